@@ -1,0 +1,30 @@
+"""The `beh` command. Verbs are loaded lazily so that `beh lint` never imports the simulator."""
+
+from __future__ import annotations
+
+import importlib
+
+import click
+
+# verb -> "module:attribute" of a click command. Each verb lives in its own module.
+COMMANDS: dict[str, str] = {}
+
+
+class LazyGroup(click.Group):
+    """A click group whose subcommands are imported only when used."""
+
+    def list_commands(self, ctx: click.Context) -> list[str]:
+        return sorted(COMMANDS)
+
+    def get_command(self, ctx: click.Context, name: str) -> click.Command | None:
+        target = COMMANDS.get(name)
+        if target is None:
+            return None
+        module_name, attribute = target.split(":")
+        return getattr(importlib.import_module(module_name), attribute)
+
+
+@click.group(cls=LazyGroup, context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(package_name="behgraph")
+def main() -> None:
+    """behgraph: write, check, compile, draw and run robot behaviour graphs (.beh files)."""

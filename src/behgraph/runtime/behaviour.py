@@ -1,0 +1,71 @@
+"""The protocol every behaviour implementation follows.
+
+A behaviour is an MCA2 module: it has input and output ports in four classes (sensor in/out,
+control in/out), parameters, and two steps. Each cycle the executor calls `sense()` in the
+bottom-up sense pass and `control()` in the top-down control pass.
+
+    class GroundContact(Behaviour):
+        def control(self) -> None:
+            force = self.i.foot_force.value          # None: no message this cycle
+            if force is not None and force[2] < self.params.threshold:
+                self.o.foot_target.value = self.i.foot_position.value - [0, 0, 0.001]
+
+- `self.i.<port>` / `self.o.<port>` are Port objects bound once by the executor; read and write
+  their `.value`. Outputs start each cycle empty (None); a behaviour may stay silent.
+- `self.params.<name>` holds the instance's parameters (defaults applied, constants resolved).
+- `self.clock` gives simulated time (`t`, seconds), the cycle number and the period `dt`.
+  Behaviours never read wall time.
+- `setup()` runs once after binding; keep per-cycle work allocation-free where it matters.
+
+Implementations are registered by name in a catalog (see behgraph.runtime.registry); a .beh file
+names the implementation, never Python code.
+"""
+
+from __future__ import annotations
+
+from types import SimpleNamespace
+from typing import Any
+
+
+class Port:
+    """One message slot. `value` is None when the port holds no message this cycle."""
+
+    __slots__ = ("name", "value")
+
+    def __init__(self, name: str) -> None:
+        self.name = name
+        self.value: Any = None
+
+
+class Clock:
+    """Simulated time, advanced by the runner, read by behaviours."""
+
+    __slots__ = ("cycle", "dt", "t")
+
+    def __init__(self, dt: float) -> None:
+        self.dt = dt
+        self.cycle = 0
+        self.t = 0.0
+
+    def advance(self) -> None:
+        self.cycle += 1
+        self.t = self.cycle * self.dt
+
+
+class Behaviour:
+    """Base class for behaviour implementations. Override `sense`, `control`, `setup`."""
+
+    path: str
+    params: SimpleNamespace
+    clock: Clock
+    i: SimpleNamespace
+    o: SimpleNamespace
+
+    def setup(self) -> None:
+        """Called once, after the executor has bound ports, parameters and the clock."""
+
+    def sense(self) -> None:
+        """Read sensor inputs, write sensor outputs (the bottom-up pass)."""
+
+    def control(self) -> None:
+        """Read sensor and control inputs, write control outputs (the top-down pass)."""

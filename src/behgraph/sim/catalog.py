@@ -1,0 +1,3 @@
+"""Implementations of the simulated plant (registered as the `sim` catalog)."""
+
+IMPLEMENTATIONS: dict[str, str] = {}

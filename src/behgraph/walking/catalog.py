@@ -1,0 +1,3 @@
+"""Implementations of the walk controller's behaviours (registered as the `walking` catalog)."""
+
+IMPLEMENTATIONS: dict[str, str] = {}
