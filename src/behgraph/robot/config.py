@@ -1,0 +1,233 @@
+"""The robot's physical description: every parameter of the simulated LAURON III in one place.
+
+The DART model (behgraph.sim), the leg kinematics (behgraph.robot.kinematics) and the controller
+all read their numbers from one `RobotConfig`. Defaults are the placeholder LAURON III figures of
+the project notes (exact figures are not public): trunk 0.50 x 0.20 x 0.10 m, 9 kg; six legs of
+1.5 kg (coxa 0.06 m, femur 0.15 m, tibia 0.16 m); 18 kg in total.
+
+Units: metres, kilograms, seconds, radians unless a field name says `_deg`. Angles that people
+edit by hand (joint limits, dead band) are in degrees; the kinematics converts once.
+
+A TOML file overrides any subset of the fields, by section:
+
+    [actuators]
+    force_limit = [12.0, 20.0, 20.0]
+    gain_spread = 0.5
+    seed = 7
+
+    [stance]
+    height = 0.18
+
+Load it with `RobotConfig.from_toml(path)`; bad keys or values raise `RobotConfigError`, whose
+message names the file and the offending field.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from pathlib import Path
+from typing import Any, Self
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+
+Triple = tuple[float, float, float]
+Limits = tuple[float, float]
+
+LEG_NAMES: tuple[str, ...] = ("L1", "L2", "L3", "R1", "R2", "R3")
+JOINT_NAMES: tuple[str, ...] = ("alpha", "beta", "gamma")
+LEG_COUNT = 6
+JOINTS_PER_LEG = 3
+
+
+class _Section(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class TrunkConfig(_Section):
+    """The trunk: a box centred on the trunk frame's origin, COM at the centre."""
+
+    length: float = Field(0.50, gt=0, description="extent along x (m)")
+    width: float = Field(0.20, gt=0, description="extent along y (m)")
+    height: float = Field(0.10, gt=0, description="extent along z (m)")
+    mass: float = Field(9.0, gt=0, description="kg")
+
+
+class LegConfig(_Section):
+    """One leg (all six are equal). Segment COMs sit at the middle of each segment."""
+
+    coxa_length: float = Field(0.06, gt=0, description="alpha axis to beta axis (m)")
+    femur_length: float = Field(0.15, gt=0, description="beta axis to gamma axis (m)")
+    tibia_length: float = Field(0.16, gt=0, description="gamma axis to the foot centre (m)")
+    segment_radius: float = Field(0.02, gt=0, description="radius of the segment capsules (m)")
+    foot_radius: float = Field(0.025, gt=0, description="radius of the foot sphere (m)")
+    coxa_mass: float = Field(0.4, gt=0, description="kg")
+    femur_mass: float = Field(0.6, gt=0, description="kg")
+    tibia_mass: float = Field(0.5, gt=0, description="kg, foot included")
+
+    @property
+    def mass(self) -> float:
+        return self.coxa_mass + self.femur_mass + self.tibia_mass
+
+
+class MountConfig(_Section):
+    """Where the legs attach (alpha axes), in the trunk frame: x per leg pair, ±y, z."""
+
+    x: Triple = Field((0.20, 0.0, -0.20), description="front, middle, hind pair (m)")
+    y: float = Field(0.10, gt=0, description="lateral offset, +y left, -y right (m)")
+    z: float = Field(0.0, description="height above the trunk centre (m)")
+
+
+class JointLimitConfig(_Section):
+    """Joint ranges in degrees (see docs/robot.md for the zero pose and signs)."""
+
+    alpha_deg: Limits = (-40.0, 40.0)
+    beta_deg: Limits = (-60.0, 90.0)
+    gamma_deg: Limits = (-90.0, 60.0)
+
+    @model_validator(mode="after")
+    def _ordered(self) -> Self:
+        for name in ("alpha_deg", "beta_deg", "gamma_deg"):
+            low, high = getattr(self, name)
+            if not low < high:
+                raise ValueError(f"{name}: lower limit {low} must be below upper limit {high}")
+        return self
+
+    def radians(self) -> tuple[Limits, Limits, Limits]:
+        """(alpha, beta, gamma) limits in radians."""
+        return tuple(  # type: ignore[return-value]
+            (math.radians(lo), math.radians(hi))
+            for lo, hi in (self.alpha_deg, self.beta_deg, self.gamma_deg)
+        )
+
+
+class ActuatorConfig(_Section):
+    """Position servos: joint velocity command k·(q* − q) + q̇*, torque and speed limited.
+
+    Real motors differ: each joint's gain and force limit are scaled by a seeded factor drawn
+    uniformly from [1 − spread, 1 + spread]. A dead band makes the servo ignore position errors
+    smaller than `dead_band_deg` (the "gets stuck" effect of the paper's section 4).
+    """
+
+    gain: float = Field(20.0, gt=0, description="servo gain k (1/s)")
+    force_limit: Triple = Field(
+        (20.0, 20.0, 20.0), description="torque limit per joint kind alpha, beta, gamma (N*m)"
+    )
+    velocity_limit: float = Field(4.0, gt=0, description="joint speed limit (rad/s)")
+    velocity_feedforward: bool = Field(
+        True, description="add q̇* estimated from successive targets to the servo command"
+    )
+    gain_spread: float = Field(0.0, ge=0, lt=1, description="relative spread of the gains")
+    strength_spread: float = Field(0.0, ge=0, lt=1, description="relative spread of force limits")
+    dead_band_deg: float = Field(0.0, ge=0, description="position errors below this are ignored")
+    joint_damping: float = Field(0.0, ge=0, description="viscous joint damping (N*m*s/rad)")
+    seed: int = Field(0, description="seed of the per-joint spread")
+
+    @model_validator(mode="after")
+    def _positive_limits(self) -> Self:
+        if min(self.force_limit) <= 0:
+            raise ValueError(f"force_limit must be positive, got {self.force_limit}")
+        return self
+
+
+class ContactConfig(_Section):
+    friction: float = Field(1.0, gt=0, description="Coulomb friction coefficient")
+    restitution: float = Field(0.0, ge=0, le=1)
+
+
+class SensorConfig(_Section):
+    """Sensor parameters. Noise is Gaussian, seeded by `noise_seed`; 0 disables it."""
+
+    contact_threshold: float = Field(2.0, ge=0, description="foot force z for ground contact (N)")
+    joint_angle_noise: float = Field(0.0, ge=0, description="std dev (rad)")
+    joint_torque_noise: float = Field(0.0, ge=0, description="std dev (N*m)")
+    foot_force_noise: float = Field(0.0, ge=0, description="std dev per axis (N)")
+    inclination_noise: float = Field(0.0, ge=0, description="std dev (rad)")
+    ir_noise: float = Field(0.0, ge=0, description="std dev (m)")
+    noise_seed: int = 0
+    ir_forward_origin: Triple = Field((0.25, 0.0, 0.0), description="trunk frame (m)")
+    ir_forward_range: float = Field(1.0, gt=0, description="max range, forward along +x (m)")
+    ir_down_origin: Triple = Field((0.25, 0.0, -0.05), description="trunk frame (m)")
+    ir_down_range: float = Field(0.5, gt=0, description="max range, down along -z (m)")
+
+
+class StanceConfig(_Section):
+    """The reference (neutral) stance the robot stands in and the balance level aims for.
+
+    `height` is the trunk origin's height above flat ground (foot sphere bottoms touch z = 0);
+    `width` the lateral distance of each foot centre from the trunk's x axis; `x_offset` shifts the
+    front, middle and hind feet forward from their mount's x.
+    """
+
+    height: float = Field(0.20, gt=0, description="m")
+    width: float = Field(0.243, gt=0, description="m")
+    x_offset: Triple = Field((0.0, 0.0, 0.0), description="front, middle, hind (m)")
+
+
+class RobotConfig(_Section):
+    """Every physical parameter of the simulated hexapod."""
+
+    trunk: TrunkConfig = TrunkConfig()
+    leg: LegConfig = LegConfig()
+    mount: MountConfig = MountConfig()
+    limits: JointLimitConfig = JointLimitConfig()
+    actuators: ActuatorConfig = ActuatorConfig()
+    contact: ContactConfig = ContactConfig()
+    sensors: SensorConfig = SensorConfig()
+    stance: StanceConfig = StanceConfig()
+
+    @property
+    def total_mass(self) -> float:
+        return self.trunk.mass + LEG_COUNT * self.leg.mass
+
+    @model_validator(mode="after")
+    def _stance_reachable(self) -> Self:
+        from behgraph.robot.kinematics import HexapodKinematics, UnreachableError
+
+        try:
+            HexapodKinematics(self).reference_joint_angles()
+        except UnreachableError as error:
+            raise ValueError(f"the reference stance is not reachable: {error}") from None
+        return self
+
+    def with_overrides(self, overrides: dict[str, Any]) -> RobotConfig:
+        """A copy with the nested `overrides` ({"actuators": {"gain": 10}}) applied."""
+        merged = _deep_merge(self.model_dump(), overrides)
+        return RobotConfig.model_validate(merged)
+
+    @classmethod
+    def from_toml(cls, path: str | Path, base: RobotConfig | None = None) -> RobotConfig:
+        """Load overrides from a TOML file on top of `base` (default: the LAURON placeholders)."""
+        path = Path(path)
+        try:
+            overrides = tomllib.loads(path.read_text(encoding="utf-8"))
+        except OSError as error:
+            raise RobotConfigError(f"{path}: cannot read: {error.strerror}") from None
+        except tomllib.TOMLDecodeError as error:
+            raise RobotConfigError(f"{path}: invalid TOML: {error}") from None
+        try:
+            return (base or cls()).with_overrides(overrides)
+        except ValidationError as error:
+            raise RobotConfigError(_describe(path, error)) from None
+
+
+class RobotConfigError(ValueError):
+    """A robot configuration file that cannot be used; the message names file and field."""
+
+
+def _deep_merge(base: dict[str, Any], overrides: dict[str, Any]) -> dict[str, Any]:
+    merged = dict(base)
+    for key, value in overrides.items():
+        if isinstance(value, dict) and isinstance(merged.get(key), dict):
+            merged[key] = _deep_merge(merged[key], value)
+        else:
+            merged[key] = value
+    return merged
+
+
+def _describe(path: Path, error: ValidationError) -> str:
+    lines = [f"{path}: invalid robot configuration"]
+    for item in error.errors():
+        field = ".".join(str(part) for part in item["loc"]) or "(top level)"
+        lines.append(f"  {field}: {item['msg']}")
+    return "\n".join(lines)

@@ -1,0 +1,119 @@
+"""Leg kinematics in the trunk frame: conventions, IK/FK round trips, reachability."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import assume, given, settings
+from hypothesis import strategies as st
+
+from behgraph.robot.config import RobotConfig
+from behgraph.robot.kinematics import HexapodKinematics, UnreachableError
+
+KIN = HexapodKinematics(RobotConfig())
+ALPHA, BETA, GAMMA = (tuple(limits) for limits in KIN.limits)
+
+
+def angles(low: float, high: float) -> st.SearchStrategy[float]:
+    return st.floats(low, high, allow_nan=False)
+
+
+def test_zero_pose_points_the_leg_straight_out() -> None:
+    cfg = RobotConfig().leg
+    reach = cfg.coxa_length + cfg.femur_length
+    left = KIN.foot_position(0, np.zeros(3))
+    right = KIN.foot_position(3, np.zeros(3))
+    assert left == pytest.approx((0.20, 0.10 + reach, -cfg.tibia_length))
+    assert right == pytest.approx((0.20, -0.10 - reach, -cfg.tibia_length))
+
+
+def test_sign_conventions() -> None:
+    zero = KIN.foot_position(1, np.zeros(3))
+    alpha = KIN.foot_position(1, np.array((0.2, 0.0, 0.0)))
+    assert alpha[0] < zero[0]  # left leg, positive alpha (counter-clockwise): backwards
+    assert KIN.foot_position(4, np.array((0.2, 0.0, 0.0)))[0] > zero[0]  # right leg: forwards
+    assert KIN.foot_position(1, np.array((0.0, 0.2, 0.0)))[2] > zero[2]  # beta lifts
+    assert KIN.foot_position(1, np.array((0.0, 0.0, 0.2)))[1] > zero[1]  # gamma extends outwards
+
+
+def test_reference_stance_matches_its_definition() -> None:
+    feet = KIN.reference_feet()
+    assert feet[:, 2] == pytest.approx(-(0.20 - 0.025))
+    assert feet[:3, 1] == pytest.approx(0.243)
+    assert feet[3:, 1] == pytest.approx(-0.243)
+    q = KIN.reference_joint_angles()
+    assert KIN.foot_positions(q) == pytest.approx(feet, abs=1e-12)
+
+
+@settings(max_examples=200, deadline=None)
+@given(
+    leg=st.integers(0, 5),
+    alpha=angles(*ALPHA),
+    beta=angles(*BETA),
+    gamma=angles(GAMMA[0], min(GAMMA[1], 0.0)),
+)
+def test_ik_inverts_fk_for_knee_up_poses(leg: int, alpha: float, beta: float, gamma: float) -> None:
+    q = np.array((alpha, beta, gamma))
+    foot = KIN.foot_position(leg, q)
+    outward = np.hypot(*(foot - KIN.mounts[leg])[:2])
+    assume(outward > 0.02)  # a foot on the alpha axis leaves alpha undefined
+    solved, reason = KIN.solve(leg, foot)
+    assert reason is None
+    assert KIN.foot_position(leg, solved) == pytest.approx(foot, abs=1e-9)
+    if gamma < -0.05:  # away from the stretched leg, the knee-up solution is unique
+        assert solved == pytest.approx(q, abs=1e-6)
+
+
+def test_vectorised_forward_kinematics_equals_per_leg() -> None:
+    rng = np.random.default_rng(1)
+    q = rng.uniform(KIN.limits[:, 0], KIN.limits[:, 1], size=(6, 3))
+    single = np.array([KIN.foot_position(leg, q[leg]) for leg in range(6)])
+    assert KIN.foot_positions(q) == pytest.approx(single, abs=1e-12)
+    _, reachable = KIN.joint_angles_all(single)
+    assert reachable.shape == (6,)
+
+
+def test_joint_points_end_at_the_foot() -> None:
+    q = np.array((0.1, 0.3, -0.4))
+    points = KIN.joint_points(5, q)
+    assert points[-1] == pytest.approx(KIN.foot_position(5, q))
+    cfg = RobotConfig().leg
+    lengths = np.linalg.norm(np.diff(points, axis=0), axis=1)
+    assert lengths == pytest.approx((cfg.coxa_length, cfg.femur_length, cfg.tibia_length))
+
+
+def test_jacobian_matches_finite_differences() -> None:
+    q = np.array((0.2, -0.1, -0.3))
+    eps = 1e-7
+    numeric = np.column_stack(
+        [
+            (KIN.foot_position(2, q + eps * e) - KIN.foot_position(2, q - eps * e)) / (2 * eps)
+            for e in np.eye(3)
+        ]
+    )
+    assert KIN.jacobian(2, q) == pytest.approx(numeric, abs=1e-6)
+
+
+def test_too_far_is_unreachable_with_a_clear_message() -> None:
+    with pytest.raises(UnreachableError, match=r"leg L1 \(0\).*more than the leg's reach"):
+        KIN.joint_angles(0, np.array((0.2, 0.8, -0.1)))
+
+
+def test_joint_limit_violation_is_unreachable_and_clamped() -> None:
+    # Reachable in the plane but behind the mount: alpha would be far beyond 40 degrees.
+    target = np.array((0.20 - 0.20, 0.15, -0.15))
+    q, reason = KIN.solve(0, target)
+    assert reason is not None and "alpha" in reason
+    assert KIN.limits[0, 0] <= q[0] <= KIN.limits[0, 1]
+    with pytest.raises(UnreachableError):
+        KIN.joint_angles(0, target)
+
+
+def test_unreachable_legs_are_flagged_in_the_vectorised_call() -> None:
+    feet = KIN.reference_feet()
+    feet[4] = (0.0, -1.0, -0.1)
+    _, reachable = KIN.joint_angles_all(feet)
+    assert reachable.tolist() == [True, True, True, True, False, True]
+    assert math.isfinite(KIN.joint_angles_all(feet)[0].sum())
