@@ -1,0 +1,1 @@
+"""Authoring tools for .beh files: drawing graphs, formatting source, syntax highlighting."""
