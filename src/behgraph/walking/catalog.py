@@ -1,3 +1,14 @@
 """Implementations of the walk controller's behaviours (registered as the `walking` catalog)."""
 
-IMPLEMENTATIONS: dict[str, str] = {}
+IMPLEMENTATIONS: dict[str, str] = {
+    "walking.leg": "behgraph.walking.legs:LegKinematics",
+    "walking.foot_contact": "behgraph.walking.legs:FootContact",
+    "walking.balance_fit": "behgraph.walking.balance:BalanceFit",
+    "walking.balance_dof": "behgraph.walking.balance:BalanceDof",
+    "walking.balance_legs": "behgraph.walking.balance:BalanceLegs",
+    "walking.posture": "behgraph.walking.adaptation:Posture",
+    "walking.ground_contact": "behgraph.walking.compliance:GroundContact",
+    "walking.step_higher": "behgraph.walking.compliance:StepHigher",
+    "walking.step": "behgraph.walking.walk:Step",
+    "walking.drive": "behgraph.walking.drive:Drive",
+}

@@ -1,0 +1,152 @@
+"""The balance level: six independent behaviours, one per body DOF, and the legs they move.
+
+Paper, section 2: the body target minimises the distance of the supporting feet to their
+reference positions; all supporting feet move together, so their mutual distances stay
+constant and only the body moves. Section 4: every cycle only a small movement; new commands
+are computed from the *last commanded* foot positions, and when a leg lags its command by more
+than a threshold the others wait for it.
+
+- `BalanceFit` computes the least-squares body correction once per cycle (a pose).
+- `BalanceDof` (six instances, `dof` = 0..5 for x, y, z, roll, pitch, yaw) each take their own
+  component of it and decide, independently, how far to move the body along that DOF this
+  cycle: a fraction of the error, limited in size and in change per cycle (acceleration).
+- `BalanceLegs` applies the six steps to every foot as one rigid motion, from the last commanded
+  positions (coordinated) or from the measured ones (`coordinated = false`), and waits while any
+  supporting leg lags.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from behgraph.runtime.behaviour import Behaviour
+from behgraph.walking import phases
+from behgraph.walking.rigid import body_correction, feet_after_body_step, offset_targets
+from behgraph.walking.robot_model import kinematics
+
+LEGS = 6
+
+
+def support_weights(loaded: list[bool], phase: list[int | None]) -> np.ndarray:
+    """1 for each leg that supports the body (loaded and not stepping), 0 otherwise."""
+    return np.array(
+        [
+            1.0 if loaded[i] and (phase[i] is None or phase[i] == phases.SUPPORT) else 0.0
+            for i in range(LEGS)
+        ]
+    )
+
+
+def limited_step(error: float, gain: float, max_step: float, previous: float, max_change: float) -> float:
+    """A fraction of the error, clamped to ±max_step and to ±max_change from the previous step."""
+    step = max(-max_step, min(max_step, gain * error))
+    return max(previous - max_change, min(previous + max_change, step))
+
+
+def _values(ports: list, default: object = None) -> list:
+    return [default if p.value is None else p.value for p in ports]
+
+
+class BalanceFit(Behaviour):
+    """The body correction that brings the supporting feet to their references.
+
+    sensor in  foot_position[6], foot_command[6]: vec3; loaded[6]: bool
+    control in phase[6]: int (optional, from walk); offset: pose (optional, from adaptation)
+    control out correction: pose (body step that would centre the body exactly)
+    params     coordinated: bool (fit the commanded, not the measured, feet), robot: str
+    """
+
+    def setup(self) -> None:
+        self.references = kinematics(getattr(self.params, "robot", "")).reference_feet()
+        self.coordinated = bool(self.params.coordinated)
+        self.feet = np.zeros((LEGS, 3))
+
+    def control(self) -> None:
+        source = self.i.foot_command if self.coordinated else self.i.foot_position
+        if any(p.value is None for p in source):
+            return
+        for leg, port in enumerate(source):
+            self.feet[leg] = port.value
+        weights = support_weights(_values(self.i.loaded, False), _phases(self.i))
+        if weights.sum() < 3:
+            return  # too few feet on the ground to say where the body belongs
+        offset = getattr(self.i, "offset", None)
+        targets = self.references
+        if offset is not None and offset.value is not None:
+            targets = offset_targets(self.references, offset.value)
+        self.o.correction.value = body_correction(self.feet, targets, weights)
+
+
+def _phases(ports: object) -> list[int | None]:
+    phase_ports = getattr(ports, "phase", None)
+    if phase_ports is None:
+        return [None] * LEGS
+    return [p.value for p in phase_ports]
+
+
+class BalanceDof(Behaviour):
+    """One body DOF: move a fraction of the remaining error, with limited speed and acceleration.
+
+    control in  correction: pose         control out step: float (m or rad this cycle)
+    params      dof: int (0..5 = x, y, z, roll, pitch, yaw), gain, max_step, max_change
+    """
+
+    def setup(self) -> None:
+        self.dof = int(self.params.dof)
+        self.gain = float(self.params.gain)
+        self.max_step = float(self.params.max_step)
+        self.max_change = float(self.params.max_change)
+        self.previous = 0.0
+
+    def control(self) -> None:
+        correction = self.i.correction.value
+        error = 0.0 if correction is None else float(correction[self.dof])
+        step = limited_step(error, self.gain, self.max_step, self.previous, self.max_change)
+        self.previous = step
+        if step != 0.0:
+            self.o.step.value = step
+
+
+class BalanceLegs(Behaviour):
+    """Moves all feet by the inverse of the body step, so that only the body moves.
+
+    sensor in  foot_position[6], foot_command[6]: vec3; lag[6]: float; loaded[6]: bool
+    control in dof[6]: float (the six BalanceDof steps); phase[6]: int (optional)
+    control out foot_target[6]: vec3
+    sensor out waiting: bool (a supporting leg lags; the others wait for it)
+    params     coordinated: bool, wait_threshold: float (m)
+    """
+
+    def setup(self) -> None:
+        self.coordinated = bool(self.params.coordinated)
+        self.wait_threshold = float(self.params.wait_threshold)
+        self.feet = np.zeros((LEGS, 3))
+        self.step = np.zeros(6)
+        self.waiting = False
+
+    def sense(self) -> None:
+        self.o.waiting.value = self.waiting
+
+    def control(self) -> None:
+        source = self.i.foot_command if self.coordinated else self.i.foot_position
+        if any(p.value is None for p in source):
+            return
+        moving = False
+        for k, port in enumerate(self.i.dof):
+            value = port.value
+            self.step[k] = 0.0 if value is None else value
+            moving = moving or value is not None
+        if not moving:
+            return
+        weights = support_weights(_values(self.i.loaded, False), _phases(self.i))
+        self.waiting = self.coordinated and any(
+            weights[leg] > 0 and (self.i.lag[leg].value or 0.0) > self.wait_threshold
+            for leg in range(LEGS)
+        )
+        if self.waiting:
+            return
+        for leg, port in enumerate(source):
+            self.feet[leg] = port.value
+        moved = feet_after_body_step(self.feet, self.step)
+        for leg, port in enumerate(self.o.foot_target):
+            port.value = moved[leg]

@@ -1,0 +1,128 @@
+"""The compliance level: keep supporting feet on the ground, and step higher after a collision.
+
+`GroundContact` (paper, section 2): a supporting or descending foot with no vertical force
+descends until it has one. A descending foot (after a step) goes down fast; a supporting foot
+that lost its load goes down slowly and only after several unloaded ticks (faster would make
+it fight the balance level's height correction and rock the robot between tripods). When the
+foot touches down, the command is set to where the foot really is, so that balance, which
+continues from the last command, does not see a lagging leg.
+
+`StepHigher`: a leg in a long horizontal move (the transfer phase) whose foot meets a force
+raises it further and retries. It sits between the step behaviour and the leg's priority
+module, and reports the conflict upwards so that the walk level lifts no other leg meanwhile.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from behgraph.runtime.behaviour import Behaviour
+from behgraph.walking import phases
+
+
+class GroundContact(Behaviour):
+    """sensor in  loaded: bool; foot_position, foot_command: vec3
+    control in phase: int (optional: without a walk level every leg is supporting)
+    control out foot_target: vec3
+    params     descent_speed, support_speed (m/s), unloaded_ticks: int, max_depth (m below the
+               position where the foot started to descend)
+    """
+
+    def setup(self) -> None:
+        self.descent_step = float(self.params.descent_speed) * self.clock.dt
+        self.support_step = float(self.params.support_speed) * self.clock.dt
+        self.unloaded_ticks = int(self.params.unloaded_ticks)
+        self.max_depth = float(self.params.max_depth)
+        self.unloaded_for = 0
+        self.lowest_z: float | None = None
+        self.descending = False
+
+    def control(self) -> None:
+        command = self.i.foot_command.value
+        if command is None:
+            return
+        phase_port = getattr(self.i, "phase", None)
+        phase = phases.SUPPORT if phase_port is None or phase_port.value is None else phase_port.value
+        if phase in (phases.LIFT, phases.TRANSFER):
+            self._reset()
+            return
+        if self.i.loaded.value:
+            if self.descending or phase == phases.DESCEND:
+                # touch-down: command where the foot really is
+                self.o.foot_target.value = self.i.foot_position.value
+            self._reset()
+            return
+        self.unloaded_for += 1
+        if phase == phases.DESCEND:
+            step = self.descent_step
+        elif self.unloaded_for >= self.unloaded_ticks:
+            step = self.support_step
+        else:
+            return
+        self.descending = True
+        if self.lowest_z is None:
+            self.lowest_z = float(command[2]) - self.max_depth
+        z = max(self.lowest_z, float(command[2]) - step)
+        self.o.foot_target.value = np.array((command[0], command[1], z))
+
+    def _reset(self) -> None:
+        self.unloaded_for = 0
+        self.lowest_z = None
+        self.descending = False
+
+
+class StepHigher(Behaviour):
+    """sensor in  foot_force, foot_position: vec3
+    control in step_target: vec3 (the step behaviour's command); phase: int
+    control out foot_target: vec3
+    sensor out conflict: bool (a collision is being resolved)
+    params     force_threshold (N, horizontal), raise_by (m per collision), max_raise (m),
+               tolerance (m: how close to the raised height before the move resumes)
+    """
+
+    def setup(self) -> None:
+        self.force_threshold = float(self.params.force_threshold)
+        self.raise_by = float(self.params.raise_by)
+        self.max_raise = float(self.params.max_raise)
+        self.tolerance = float(self.params.tolerance)
+        self.extra = 0.0
+        self.raising = False
+        self.hold_xy: tuple[float, float] = (0.0, 0.0)
+        self.conflict = False
+
+    def sense(self) -> None:
+        self.o.conflict.value = self.conflict
+
+    def control(self) -> None:
+        target = self.i.step_target.value
+        if target is None or self.i.phase.value not in (phases.LIFT, phases.TRANSFER):
+            self.extra, self.raising, self.conflict = 0.0, False, False
+            if target is not None:
+                self.o.foot_target.value = target
+            return
+        position = self.i.foot_position.value
+        if self.i.phase.value == phases.TRANSFER and self._collided():
+            if not self.raising and self.extra < self.max_raise:
+                self.extra = min(self.max_raise, self.extra + self.raise_by)
+                self.raising = True
+                self.hold_xy = (float(position[0]), float(position[1]))
+            self.conflict = True
+        raised_z = float(target[2]) + self.extra
+        if self.raising:
+            if position[2] >= raised_z - self.tolerance:
+                self.raising = False
+            else:
+                self.o.foot_target.value = np.array((self.hold_xy[0], self.hold_xy[1], raised_z))
+                return
+        if self.extra == 0.0:
+            self.o.foot_target.value = target
+        else:
+            self.o.foot_target.value = np.array((target[0], target[1], raised_z))
+
+    def _collided(self) -> bool:
+        force = self.i.foot_force.value
+        if force is None:
+            return False
+        return math.hypot(float(force[0]), float(force[1])) > self.force_threshold

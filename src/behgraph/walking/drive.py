@@ -1,0 +1,56 @@
+"""The drive level: steer by an instantaneous turning centre (paper, section 2).
+
+A direction command is the turning centre in the trunk's x-y plane (or none: straight ahead).
+Each leg's AEP is its reference position rotated about that centre by the angle that moves the
+trunk's centre half a stride along its arc (straight ahead: the reference moved forward by half
+a stride). No body trajectory is computed: balance makes the body follow the legs.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from behgraph.runtime.behaviour import Behaviour
+from behgraph.walking.robot_model import kinematics
+
+
+def anterior_extreme_positions(
+    references: np.ndarray, stride: float, turn_centre: tuple[float, float] | None
+) -> np.ndarray:
+    """(6, 3) AEPs: references rotated about the turning centre (None: translated forward).
+
+    A centre on the left (+y) turns the robot left (counter-clockwise seen from above).
+    """
+    aep = references.copy()
+    if turn_centre is None:
+        aep[:, 0] += stride / 2.0
+        return aep
+    cx, cy = turn_centre
+    radius = math.hypot(cx, cy)
+    if radius < 1e-9:
+        raise ValueError("the turning centre cannot be the trunk's centre (turning on the spot)")
+    angle = math.copysign(stride / 2.0 / radius, cy if cy != 0.0 else 1.0)
+    c, s = math.cos(angle), math.sin(angle)
+    dx, dy = references[:, 0] - cx, references[:, 1] - cy
+    aep[:, 0] = cx + c * dx - s * dy
+    aep[:, 1] = cy + s * dx + c * dy
+    return aep
+
+
+class Drive(Behaviour):
+    """control out aep[6]: vec3
+    params      stride (m), turning: bool, turn_x, turn_y (m, trunk frame), robot
+    """
+
+    def setup(self) -> None:
+        p = self.params
+        centre = (float(p.turn_x), float(p.turn_y)) if bool(p.turning) else None
+        references = kinematics(getattr(p, "robot", "")).reference_feet()
+        self.aep = anterior_extreme_positions(references, float(p.stride), centre)
+        self.messages = [self.aep[leg].copy() for leg in range(len(self.aep))]
+
+    def control(self) -> None:
+        for leg, port in enumerate(self.o.aep):
+            port.value = self.messages[leg]

@@ -1,0 +1,76 @@
+"""The legs level: per-leg kinematics and ground-contact sensing, just above the plant.
+
+`LegKinematics` turns a leg's measured joint angles into its foot position (sense pass) and a
+commanded foot position into joint targets (control pass). It remembers the last command it was
+given: the balance level's coordination mechanism computes new commands from it (paper,
+section 4), and `lag` (the distance from the commanded to the measured foot) tells balance when
+to wait. `FootContact` debounces the foot force into a `loaded` flag.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from behgraph.runtime.behaviour import Behaviour
+from behgraph.walking.robot_model import kinematics
+
+
+class LegKinematics(Behaviour):
+    """One leg: FK up, IK down, holding the last commanded foot position.
+
+    sensor in  joint_angles: float[3]      sensor out foot_position, foot_command: vec3; lag: float
+    control in foot_target: vec3           control out joint_targets: float[3]
+    params     leg: int, robot: str (TOML override file, "" = default robot)
+    """
+
+    def setup(self) -> None:
+        self.leg = int(self.params.leg)
+        self.kin = kinematics(getattr(self.params, "robot", ""))
+        self.command: np.ndarray | None = None
+        self.joint_command: np.ndarray | None = None
+
+    def sense(self) -> None:
+        angles = self.i.joint_angles.value
+        if angles is None:
+            return
+        position = self.kin.foot_position(self.leg, angles)
+        if self.command is None:
+            self.command = position
+        self.o.foot_position.value = position
+        self.o.foot_command.value = self.command
+        c, p = self.command, position
+        self.o.lag.value = math.sqrt((c[0] - p[0]) ** 2 + (c[1] - p[1]) ** 2 + (c[2] - p[2]) ** 2)
+
+    def control(self) -> None:
+        target = self.i.foot_target.value
+        if target is not None and (self.joint_command is None or target is not self.command):
+            joints, reason = self.kin.solve(self.leg, target)
+            # An unreachable target is projected onto the workspace, so that the held command
+            # is a place the foot can actually be (otherwise balance would wait for it forever).
+            self.command = target if reason is None else self.kin.foot_position(self.leg, joints)
+            self.joint_command = joints
+        if self.joint_command is not None:
+            self.o.joint_targets.value = self.joint_command
+
+
+class FootContact(Behaviour):
+    """A foot is `loaded` when its vertical force exceeded the threshold in the last few ticks.
+
+    sensor in  foot_force: vec3 (N, trunk frame)     sensor out loaded: bool
+    params     threshold: float (N), hold_ticks: int
+    """
+
+    def setup(self) -> None:
+        self.threshold = float(self.params.threshold)
+        self.hold_ticks = int(self.params.hold_ticks)
+        self.ticks_since_force = self.hold_ticks + 1
+
+    def sense(self) -> None:
+        force = self.i.foot_force.value
+        if force is not None and force[2] > self.threshold:
+            self.ticks_since_force = 0
+        else:
+            self.ticks_since_force += 1
+        self.o.loaded.value = self.ticks_since_force < self.hold_ticks

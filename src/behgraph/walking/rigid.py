@@ -1,0 +1,102 @@
+"""Rigid-body math of the balance level: the least-squares fit of feet to their references.
+
+Frames: every point is in the trunk frame. A *body step* is a pose (dx, dy, dz, rx, ry, rz): the
+new trunk frame's origin and rotation vector expressed in the old trunk frame. A foot fixed on the
+ground at p (old frame) is at R_bᵀ (p − t_b) in the new frame.
+
+The balance target (paper, section 2) minimises the distance of the supporting feet to their
+reference positions. We use the sum of *squared* distances (a weighted Kabsch fit): it has a
+closed form, is exact for six DOF at once, and each per-DOF behaviour takes one component.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numpy.typing import NDArray
+
+FloatArray = NDArray[np.float64]
+
+_SMALL_ANGLE = 1e-9
+
+
+def rotation_matrix(rotvec: FloatArray) -> FloatArray:
+    """Rodrigues: the rotation matrix of a rotation vector (axis × angle, rad)."""
+    x, y, z = float(rotvec[0]), float(rotvec[1]), float(rotvec[2])
+    angle = math.sqrt(x * x + y * y + z * z)
+    if angle < _SMALL_ANGLE:
+        return np.array(((1.0, -z, y), (z, 1.0, -x), (-y, x, 1.0)))
+    kx, ky, kz = x / angle, y / angle, z / angle
+    c, s = math.cos(angle), math.sin(angle)
+    v = 1.0 - c
+    return np.array(
+        (
+            (c + kx * kx * v, kx * ky * v - kz * s, kx * kz * v + ky * s),
+            (ky * kx * v + kz * s, c + ky * ky * v, ky * kz * v - kx * s),
+            (kz * kx * v - ky * s, kz * ky * v + kx * s, c + kz * kz * v),
+        )
+    )
+
+
+def rotation_vector(rotation: FloatArray) -> FloatArray:
+    """The rotation vector (axis × angle) of a rotation matrix, angle in [0, π)."""
+    trace = float(rotation[0, 0] + rotation[1, 1] + rotation[2, 2])
+    angle = math.acos(max(-1.0, min(1.0, (trace - 1.0) / 2.0)))
+    axis = np.array(
+        (
+            rotation[2, 1] - rotation[1, 2],
+            rotation[0, 2] - rotation[2, 0],
+            rotation[1, 0] - rotation[0, 1],
+        )
+    )
+    if angle < 1e-6:
+        return axis / 2.0
+    return axis * (angle / (2.0 * math.sin(angle)))
+
+
+def rigid_fit(
+    points: FloatArray, targets: FloatArray, weights: FloatArray
+) -> tuple[FloatArray, FloatArray]:
+    """Rotation R and translation t minimising Σ wᵢ |R pᵢ + t − qᵢ|² (weighted Kabsch).
+
+    With fewer than three weighted points (or collinear ones) the rotation is left at identity
+    and only the translation is fitted.
+    """
+    total = float(weights.sum())
+    if total <= 0.0:
+        return np.eye(3), np.zeros(3)
+    w = weights / total
+    centre_p = w @ points
+    centre_q = w @ targets
+    if np.count_nonzero(weights) < 3:
+        return np.eye(3), centre_q - centre_p
+    a = (points - centre_p) * w[:, None]
+    covariance = a.T @ (targets - centre_q)
+    u, singular, vt = np.linalg.svd(covariance)
+    if singular[1] < 1e-12:  # collinear: the rotation is not determined
+        return np.eye(3), centre_q - centre_p
+    d = 1.0 if np.linalg.det(vt.T @ u.T) > 0 else -1.0
+    rotation = vt.T @ np.diag((1.0, 1.0, d)) @ u.T
+    return rotation, centre_q - rotation @ centre_p
+
+
+def body_correction(points: FloatArray, targets: FloatArray, weights: FloatArray) -> FloatArray:
+    """The body step (x, y, z, rx, ry, rz) after which the feet best match their targets."""
+    rotation, translation = rigid_fit(points, targets, weights)
+    body_rotation = rotation.T
+    correction = np.empty(6)
+    correction[:3] = -(body_rotation @ translation)
+    correction[3:] = rotation_vector(body_rotation)
+    return correction
+
+
+def feet_after_body_step(feet: FloatArray, body_step: FloatArray) -> FloatArray:
+    """Where ground-fixed feet (n, 3) appear in the trunk frame after the body moves by a step."""
+    rotation = rotation_matrix(body_step[3:])
+    return (feet - body_step[:3]) @ rotation
+
+
+def offset_targets(references: FloatArray, offset: FloatArray) -> FloatArray:
+    """Foot targets that put the body at `offset` (a pose) relative to the referenced stance."""
+    return feet_after_body_step(references, offset)

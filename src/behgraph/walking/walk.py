@@ -1,0 +1,148 @@
+"""The walk level: each leg decides locally when to step (paper, section 2).
+
+`Step` (one per leg) runs the leg's step cycle: support → lift → transfer → descend → support.
+A step only raises the leg and carries it to its target (the AEP, from the drive level); the
+descent is left to the compliance level and the body's advance to the balance level.
+
+The decision to lift is local: a leg lifts when it is more than `min_step` away from its AEP
+(a leg that waited to be *behind* its reference would never start: the start-up deadlock),
+both (all) its neighbours are down, loaded and not resolving a conflict, and it is further along
+its support phase than each of them (ties, within `tie_margin`, go to the lower leg number).
+Neighbours exchange one number, `support_progress`: the distance still to travel back from the
+AEP while free to step, or −1 when not free. The exchange runs over edges delayed by one cycle,
+and each leg compares its neighbour's value with its own value of the same cycle, so that two
+neighbours always agree on which of them goes first.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from behgraph.runtime.behaviour import Behaviour
+from behgraph.walking import phases
+from behgraph.walking.robot_model import kinematics
+
+NOT_FREE = -1.0
+
+
+def may_lift(
+    own_progress: float,
+    neighbour_progress: list[float | None],
+    neighbour_legs: list[int],
+    leg: int,
+    min_step: float,
+    tie_margin: float,
+) -> bool:
+    """The lift rule, from the leg's own progress and its neighbours' (all of the same cycle)."""
+    if own_progress <= min_step:
+        return False
+    for other, progress in zip(neighbour_legs, neighbour_progress, strict=True):
+        if progress is None or progress < 0.0:
+            return False  # neighbour not down and loaded, or resolving a conflict
+        if progress > own_progress + tie_margin:
+            return False
+        if abs(progress - own_progress) <= tie_margin and other < leg:
+            return False
+    return True
+
+
+class Step(Behaviour):
+    """sensor in  loaded, conflict: bool; foot_position, foot_command: vec3;
+               neighbour[3]: float (support_progress of the neighbours, delayed one cycle)
+    sensor out support_progress: float
+    control in aep: vec3 (optional: without a drive level, the reference moved forward by
+               stride / 2)
+    control out target: vec3 (while lifting and transferring); phase: int (every cycle)
+    params     leg, neighbours (leg numbers of the connected neighbour slots), lift (m),
+               lift_speed, swing_speed (m/s), min_step, tie_margin, reach_tolerance (m),
+               stride (m), timeout (s per phase), robot
+    """
+
+    def setup(self) -> None:
+        p = self.params
+        self.leg = int(p.leg)
+        self.neighbour_legs = [int(n) for n in p.neighbours]
+        self.lift = float(p.lift)
+        self.lift_step = float(p.lift_speed) * self.clock.dt
+        self.swing_step = float(p.swing_speed) * self.clock.dt
+        self.min_step = float(p.min_step)
+        self.tie_margin = float(p.tie_margin)
+        self.tolerance = float(p.reach_tolerance)
+        self.timeout_ticks = max(1, round(float(p.timeout) / self.clock.dt))
+        reference = kinematics(getattr(p, "robot", "")).reference_feet()[self.leg]
+        self.default_aep = reference + np.array((float(p.stride) / 2.0, 0.0, 0.0))
+        self.phase = phases.SUPPORT
+        self.progress = 0.0
+        self.published = NOT_FREE
+        self.previous_published = NOT_FREE
+        self.point = np.zeros(3)
+        self.top_z = 0.0
+        self.ticks_in_phase = 0
+
+    def sense(self) -> None:
+        self.previous_published = self.published
+        free = self.phase == phases.SUPPORT and bool(self.i.loaded.value)
+        free = free and not self.i.conflict.value
+        self.published = self.progress if free else NOT_FREE
+        self.o.support_progress.value = self.published
+
+    def control(self) -> None:
+        position = self.i.foot_position.value
+        command = self.i.foot_command.value
+        if position is None or command is None:
+            return
+        aep_port = getattr(self.i, "aep", None)
+        aep = self.default_aep if aep_port is None or aep_port.value is None else aep_port.value
+        self.progress = math.hypot(position[0] - aep[0], position[1] - aep[1])
+        self.ticks_in_phase += 1
+        if self.phase == phases.SUPPORT:
+            self._support(command, aep)
+        elif self.phase == phases.LIFT:
+            self._lift(position, aep)
+        elif self.phase == phases.TRANSFER:
+            self._transfer(position, aep)
+        elif self.i.loaded.value:
+            self._enter(phases.SUPPORT)
+        self.o.phase.value = self.phase
+        if self.phase in (phases.LIFT, phases.TRANSFER):
+            self.o.target.value = self.point.copy()
+
+    def _support(self, command: np.ndarray, aep: np.ndarray) -> None:
+        neighbours = [port.value for port in self.i.neighbour[: len(self.neighbour_legs)]]
+        if self.previous_published < 0.0 or self.i.conflict.value:
+            return
+        if may_lift(
+            self.previous_published,
+            neighbours,
+            self.neighbour_legs,
+            self.leg,
+            self.min_step,
+            self.tie_margin,
+        ):
+            self.point[:] = command
+            self.top_z = max(float(command[2]), float(aep[2])) + self.lift
+            self._enter(phases.LIFT)
+
+    def _lift(self, position: np.ndarray, aep: np.ndarray) -> None:
+        self.point[2] = min(self.top_z, self.point[2] + self.lift_step)
+        risen = position[2] >= self.top_z - self.tolerance
+        if self.point[2] >= self.top_z and (risen or self.ticks_in_phase > self.timeout_ticks):
+            self._enter(phases.TRANSFER)
+
+    def _transfer(self, position: np.ndarray, aep: np.ndarray) -> None:
+        dx, dy = aep[0] - self.point[0], aep[1] - self.point[1]
+        distance = math.hypot(dx, dy)
+        if distance > self.swing_step:
+            self.point[0] += dx * self.swing_step / distance
+            self.point[1] += dy * self.swing_step / distance
+            return
+        self.point[0], self.point[1] = aep[0], aep[1]
+        arrived = math.hypot(position[0] - aep[0], position[1] - aep[1]) < self.tolerance
+        if arrived or self.ticks_in_phase > self.timeout_ticks:
+            self._enter(phases.DESCEND)
+
+    def _enter(self, phase: int) -> None:
+        self.phase = phase
+        self.ticks_in_phase = 0
