@@ -25,13 +25,15 @@ from enum import StrEnum
 from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field
+from typing_extensions import TypeAliasType
 
 from behgraph.compiler.span import Span
 
 SCHEDULE_FORMAT = 1
 
 BaseType = Literal["bool", "int", "float", "vec3", "pose"]
-ParamValue = bool | int | float | str | list["ParamValue"]
+# A named recursive alias: pydantic recurses forever on a plain `list["ParamValue"]` alias.
+ParamValue = TypeAliasType("ParamValue", "bool | int | float | str | list[ParamValue]")
 
 
 class PortClass(StrEnum):
