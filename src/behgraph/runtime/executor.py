@@ -1,0 +1,399 @@
+"""The executor: binds a Schedule to behaviour objects once, then runs cycles in a tight loop.
+
+Binding (`Executor(...)`) resolves every implementation through the Registry, constructs one
+object per instance, gives it its Port objects, parameters and the clock, builds the arbiters
+and compiles the schedule's steps into plain lists of callables, one list per phase of the
+multi-rate period. `cycle()` then does, without building any per-cycle structure:
+
+  1. delayed copies (the previous cycle's message) — or their clearing on cycles they skip;
+  2. every other port becomes empty;
+  3. the phase's steps in schedule order: plant read, sense pass, control pass, plant write,
+     each behaviour step followed by a check of the messages it wrote.
+
+A non-delayed copy whose destination has no other writer is not executed at all: the
+destination is bound to the source's Port object (an alias), so the message is shared for free.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+import re
+from collections.abc import Callable
+from dataclasses import dataclass
+from types import SimpleNamespace
+
+from behgraph.compiler.schedule import (
+    ArbitrateStep,
+    ControlStep,
+    CopyStep,
+    Instance,
+    PlantRead,
+    PlantWrite,
+    PortClass,
+    Schedule,
+    SenseStep,
+)
+from behgraph.compiler.schedule import Port as PortSpec
+from behgraph.runtime.arbiters import BoundArbiter, bind_arbiter
+from behgraph.runtime.behaviour import Behaviour, Clock, Port
+from behgraph.runtime.faults import BehaviourFault, NonFinitePolicy
+from behgraph.runtime.plant import Plant
+from behgraph.runtime.registry import Registry, RegistryError
+from behgraph.runtime.validation import CheckedPort, OutputCheck, make_checker
+
+Op = Callable[[], None]
+
+# Phase tables longer than this many op references fall back to a per-step divisor test.
+_MAX_PHASE_TABLE = 200_000
+_ARRAY_PORT = re.compile(r"^(?P<base>[A-Za-z_]\w*)\[(?P<index>\d+)\]$")
+
+
+class BindError(ValueError):
+    """The schedule cannot be bound: unknown implementation, missing plant, malformed ports."""
+
+
+@dataclass(frozen=True)
+class StepInfo:
+    """Where an op comes from, for fault messages."""
+
+    path: str
+    pass_: str
+
+
+@dataclass
+class _Phase:
+    delayed: list[Op]
+    clear: list[Port]
+    ops: list[Op]
+
+
+class Executor:
+    """A schedule bound to behaviour objects and a plant, ready to run `cycle()`.
+
+    registry: resolves implementation names (default: the installed catalogs).
+    plant: the object bound to the schedule's plant instance (required if there is one).
+    clock: the simulated clock (default: a new Clock with dt = 1 / base_rate_hz).
+    validate: check type and shape of every message a step writes (cheap; on by default).
+    nonfinite: what a NaN/infinity in a float message does (stop, warn, ignore).
+    """
+
+    def __init__(
+        self,
+        schedule: Schedule,
+        plant: Plant | None = None,
+        *,
+        registry: Registry | None = None,
+        clock: Clock | None = None,
+        validate: bool = True,
+        nonfinite: NonFinitePolicy | str = NonFinitePolicy.STOP,
+    ) -> None:
+        self.schedule = schedule
+        self.clock = clock if clock is not None else Clock(1.0 / schedule.base_rate_hz)
+        self.plant = plant
+        self._registry = registry if registry is not None else Registry()
+        self._validate = validate
+        self._nonfinite = NonFinitePolicy(nonfinite)
+        self._op_info: dict[int, StepInfo] = {}
+        self._op_cache: dict[object, Op] = {}
+        self.ports: list[Port] = self._bind_ports()
+        self.behaviours: dict[str, Behaviour] = self._bind_instances()
+        self.arbiters: dict[str, BoundArbiter] = {
+            a.path: bind_arbiter(a, self.ports, self.clock) for a in schedule.arbiters
+        }
+        self._period, self._phases = self._compile_phases()
+        self._setup_behaviours()
+
+    # ---- public API -------------------------------------------------------------------------
+
+    def cycle(self) -> None:
+        """Run one cycle at the clock's current cycle number (the runner advances the clock)."""
+        phase = self._phases[self.clock.cycle % self._period]
+        for op in phase.delayed:
+            op()
+        for port in phase.clear:
+            port.value = None
+        op = None
+        try:
+            for op in phase.ops:  # after a raise, `op` is the failing step
+                op()
+        except BehaviourFault:
+            raise
+        except Exception as exc:
+            raise self._fault_from(op, exc) from exc
+
+    def port(self, ref: int | str) -> Port:
+        """The bound Port object of a schedule port, by id or by path ("owner.name")."""
+        if isinstance(ref, int):
+            return self.ports[ref]
+        for spec in self.schedule.ports:
+            if spec.path == ref:
+                return self.ports[spec.id]
+        raise KeyError(f"no port {ref!r} in the schedule")
+
+    def values(self) -> list[object]:
+        """Every port's message, in port-id order (None = no message). For tests and tools."""
+        return [port.value for port in self.ports]
+
+    # ---- binding ----------------------------------------------------------------------------
+
+    def _bind_ports(self) -> list[Port]:
+        specs = self.schedule.ports
+        for position, spec in enumerate(specs):
+            if spec.id != position:
+                raise BindError(
+                    f"port {spec.path} has id {spec.id} at position {position}; "
+                    "schedule port ids must be 0..n-1 in order"
+                )
+        ports = [Port(spec.path) for spec in specs]
+        self._aliased_dsts: set[int] = set()
+        for copy_step in self._aliasable_copies():
+            ports[copy_step.dst] = ports[copy_step.src]
+            self._aliased_dsts.add(copy_step.dst)
+        return ports
+
+    def _aliasable_copies(self) -> list[CopyStep]:
+        """Non-delayed copies whose destination can share the source's Port object."""
+        writers: dict[int, int] = {}
+        for step in self.schedule.steps:
+            if isinstance(step, CopyStep):
+                writers[step.dst] = writers.get(step.dst, 0) + 1
+        reader_divisor = self._reader_divisors()
+        return [
+            step
+            for step in self.schedule.steps
+            if isinstance(step, CopyStep)
+            and not step.delayed
+            and writers[step.dst] == 1
+            and all(d % step.divisor == 0 for d in reader_divisor.get(step.dst, (1,)))
+        ]
+
+    def _reader_divisors(self) -> dict[int, list[int]]:
+        """Port id -> divisors of the steps that read it (instances' inputs, arbiters' inputs)."""
+        readers: dict[int, list[int]] = {}
+        for step in self.schedule.steps:
+            if isinstance(step, SenseStep | ControlStep | PlantWrite | PlantRead):
+                inst = self.schedule.instances[step.instance]
+                port_ids = [
+                    pid
+                    for pid in inst.ports.values()
+                    if self.schedule.ports[pid].port_class.is_input
+                ]
+            elif isinstance(step, ArbitrateStep):
+                port_ids = list(self.schedule.arbiters[step.arbiter].inputs)
+            else:
+                continue
+            for pid in port_ids:
+                readers.setdefault(pid, []).append(step.divisor)
+        return readers
+
+    def _bind_instances(self) -> dict[str, Behaviour]:
+        behaviours: dict[str, Behaviour] = {}
+        plants = [inst for inst in self.schedule.instances if inst.is_plant]
+        if len(plants) > 1:
+            raise BindError(f"the schedule has {len(plants)} plant instances; at most one")
+        if plants and self.plant is None:
+            raise BindError(
+                f"the schedule's plant {plants[0].path} ({plants[0].impl}) needs a "
+                "Plant object: pass plant=... to the Executor"
+            )
+        if not plants and self.plant is not None:
+            raise BindError("a plant was given but the schedule declares no plant instance")
+        for inst in self.schedule.instances:
+            obj = self.plant if inst.is_plant else self._construct(inst)
+            assert obj is not None
+            self._attach(obj, inst)
+            behaviours[inst.path] = obj
+        return behaviours
+
+    def _construct(self, inst: Instance) -> Behaviour:
+        try:
+            cls = self._registry.resolve(inst.impl)
+        except RegistryError as exc:
+            raise BindError(f"{inst.path}: {exc}") from exc
+        try:
+            return cls()
+        except Exception as exc:
+            raise BehaviourFault(
+                inst.path,
+                "setup",
+                0,
+                0.0,
+                f"constructing {cls.__qualname__} raised {type(exc).__name__}: {exc}",
+            ) from exc
+
+    def _attach(self, obj: Behaviour, inst: Instance) -> None:
+        inputs: dict[str, int] = {}
+        outputs: dict[str, int] = {}
+        for name, pid in inst.ports.items():
+            spec = self.schedule.ports[pid]
+            (inputs if spec.port_class.is_input else outputs)[name] = pid
+        obj.path = inst.path
+        obj.index = inst.index  # type: ignore[attr-defined]
+        obj.params = SimpleNamespace(**copy.deepcopy(inst.params))
+        obj.clock = self.clock
+        obj.i = self._namespace(inst.path, inputs)
+        obj.o = self._namespace(inst.path, outputs)
+
+    def _namespace(self, path: str, named_ports: dict[str, int]) -> SimpleNamespace:
+        plain: dict[str, Port] = {}
+        arrays: dict[str, dict[int, Port]] = {}
+        for name, pid in named_ports.items():
+            match = _ARRAY_PORT.match(name)
+            if match:
+                arrays.setdefault(match["base"], {})[int(match["index"])] = self.ports[pid]
+            else:
+                plain[name] = self.ports[pid]
+        namespace: dict[str, Port | list[Port]] = dict(plain)
+        for base, members in arrays.items():
+            if base in plain or sorted(members) != list(range(len(members))):
+                raise BindError(
+                    f"{path}: port array {base} has indices {sorted(members)}; "
+                    f"expected 0..{len(members) - 1} and no plain port {base!r}"
+                )
+            namespace[base] = [members[k] for k in range(len(members))]
+        return SimpleNamespace(**namespace)
+
+    def _setup_behaviours(self) -> None:
+        for path, obj in self.behaviours.items():
+            try:
+                obj.setup()
+            except Exception as exc:
+                raise BehaviourFault(
+                    path,
+                    "setup",
+                    self.clock.cycle,
+                    self.clock.t,
+                    f"setup() raised {type(exc).__name__}: {exc}",
+                ) from exc
+
+    # ---- compiling the steps ----------------------------------------------------------------
+
+    def _compile_phases(self) -> tuple[int, list[_Phase]]:
+        steps = self.schedule.steps
+        period = math.lcm(1, *(step.divisor for step in steps))
+        if period * len(steps) > _MAX_PHASE_TABLE:
+            return 1, [self._phase(None)]
+        return period, [self._phase(phase) for phase in range(period)]
+
+    def _phase(self, phase: int | None) -> _Phase:
+        """The ops of one phase; phase None = all steps, each guarded by its divisor."""
+        delayed: list[Op] = []
+        delayed_dsts: set[int] = set()
+        ops: list[Op] = []
+        for step in self.schedule.steps:
+            runs = phase is None or phase % step.divisor == 0
+            if isinstance(step, CopyStep) and step.delayed:
+                delayed_dsts.add(id(self.ports[step.dst]))
+                op = self._delayed_copy(step) if runs else self._clear_op(step.dst)
+                delayed.append(self._guard(op, step.divisor, phase))
+            elif runs and not (isinstance(step, CopyStep) and step.dst in self._aliased_dsts):
+                ops.extend(self._guard(op, step.divisor, phase) for op in self._step_ops(step))
+        clear = self._unique_ports(exclude=delayed_dsts)
+        return _Phase(delayed=delayed, clear=clear, ops=ops)
+
+    def _guard(self, op: Op, divisor: int, phase: int | None) -> Op:
+        if phase is not None or divisor == 1:
+            return op
+        clock = self.clock
+
+        def guarded() -> None:
+            if clock.cycle % divisor == 0:
+                op()
+
+        self._op_info[id(guarded)] = self._op_info.get(id(op), StepInfo("?", "?"))
+        return guarded
+
+    def _step_ops(self, step: object) -> list[Op]:
+        if isinstance(step, PlantRead | SenseStep):
+            return self._behaviour_ops(step.instance, "sense", PortClass.SENSOR_OUT)
+        if isinstance(step, PlantWrite | ControlStep):
+            return self._behaviour_ops(step.instance, "control", PortClass.CONTROL_OUT)
+        if isinstance(step, CopyStep):
+            return [self._copy(step)]
+        if isinstance(step, ArbitrateStep):
+            return [self._arbitrate(step)]
+        raise BindError(f"unknown step {step!r}")
+
+    def _behaviour_ops(self, index: int, pass_: str, writes: PortClass) -> list[Op]:
+        inst = self.schedule.instances[index]
+        obj = self.behaviours[inst.path]
+        op = self._cached_op(
+            obj.sense if pass_ == "sense" else obj.control, StepInfo(inst.path, pass_)
+        )
+        if not self._validate:
+            return [op]
+        checked = [
+            self._checked(self.schedule.ports[pid])
+            for pid in inst.ports.values()
+            if self.schedule.ports[pid].port_class is writes
+        ]
+        if not checked:
+            return [op]
+        check = self._cached_op(
+            OutputCheck(inst.path, pass_, checked, self.clock, self._nonfinite),
+            StepInfo(inst.path, pass_),
+            key=(inst.path, pass_, "check"),
+        )
+        return [op, check]
+
+    def _checked(self, spec: PortSpec) -> CheckedPort:
+        finite = self._nonfinite is not NonFinitePolicy.IGNORE
+        return CheckedPort(
+            self.ports[spec.id], make_checker(spec.type, finite), spec.path, spec.type
+        )
+
+    def _cached_op(self, op: Op, info: StepInfo, key: object = None) -> Op:
+        """One op object per step, shared by all phases (faults are looked up by its id)."""
+        cache_key = key if key is not None else (info.path, info.pass_)
+        op = self._op_cache.setdefault(cache_key, op)
+        self._op_info[id(op)] = info
+        return op
+
+    def _copy(self, step: CopyStep) -> Op:
+        src, dst = self.ports[step.src], self.ports[step.dst]
+
+        def copy_message() -> None:
+            dst.value = src.value
+
+        spec = self.schedule.ports[step.dst]
+        return self._cached_op(
+            copy_message, StepInfo(spec.path, step.pass_), key=("copy", step.src, step.dst)
+        )
+
+    def _delayed_copy(self, step: CopyStep) -> Op:
+        return self._copy(step)
+
+    def _clear_op(self, port_id: int) -> Op:
+        port = self.ports[port_id]
+
+        def clear() -> None:
+            port.value = None
+
+        return clear
+
+    def _arbitrate(self, step: ArbitrateStep) -> Op:
+        arbiter = self.schedule.arbiters[step.arbiter]
+        bound = self.arbiters[arbiter.path]
+        return self._cached_op(bound.evaluate, StepInfo(arbiter.path, step.pass_))
+
+    def _unique_ports(self, exclude: set[int]) -> list[Port]:
+        seen: set[int] = set(exclude)
+        unique: list[Port] = []
+        for port in self.ports:
+            if id(port) not in seen:
+                seen.add(id(port))
+                unique.append(port)
+        return unique
+
+    # ---- faults -----------------------------------------------------------------------------
+
+    def _fault_from(self, op: Op | None, exc: Exception) -> BehaviourFault:
+        info = self._op_info.get(id(op), StepInfo("<unknown step>", "?"))
+        return BehaviourFault(
+            info.path,
+            info.pass_,
+            self.clock.cycle,
+            self.clock.t,
+            f"raised {type(exc).__name__}: {exc}",
+        )
