@@ -31,6 +31,7 @@ from behgraph.runtime.plant import Plant
 from behgraph.runtime.registry import Registry
 
 FLOAT = PortType(base="float")
+BOOL = PortType(base="bool")
 VEC3 = PortType(base="vec3")
 SI, SO, CI, CO = (
     PortClass.SENSOR_IN,
@@ -177,9 +178,8 @@ class ScheduleBuilder:
     def arbitrate(self, path: str) -> ScheduleBuilder:
         index = next(k for k, a in enumerate(self.arbiters) if a.path == path)
         arbiter = self.arbiters[index]
-        self.steps.append(
-            ArbitrateStep(pass_=arbiter.port_class, level=arbiter.level, arbiter=index)
-        )
+        pass_ = "sense" if arbiter.port_class == "sensor" else "control"
+        self.steps.append(ArbitrateStep(pass_=pass_, level=arbiter.level, arbiter=index))
         return self
 
     def build(self) -> Schedule:
@@ -306,6 +306,8 @@ SCRIPTS: dict[str, Callable[[int], object]] = {
     "at3or4": lambda c: 100.0 + c if c in (3, 4) else None,
     "at2and8": lambda c: 100.0 + c if c in (2, 8) else None,
     "always": lambda c: 1000.0 + c,
+    "false_at3": lambda c: False if c == 3 else None,
+    "true": lambda c: True,
 }
 
 TEST_IMPLEMENTATIONS: dict[str, type[Behaviour]] = {

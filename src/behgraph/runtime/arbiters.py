@@ -1,62 +1,37 @@
 """Priority modules, suppressors and inhibitors, bound to Port objects once.
 
-The rules (docs/language.md defines them; tests/test_arbiters.py pins them):
+The rules are docs/language.md's ("Priority modules", "Suppression and inhibition"), pinned by
+tests/test_arbiters.py. Each cycle, when the arbiter's `arbitrate` step runs:
 
-- priority: the first input slot (highest priority first) holding a message this cycle passes
-  to the output; all others are ignored; nothing in -> nothing out.
-- suppress (inputs = [suppressor, subsumed]): a suppressor message replaces the subsumed
-  message. With a timeout, the suppression holds after the last suppressor message: while it
-  holds, the subsumed message is blocked (the output is empty unless the suppressor speaks).
-- inhibit (inputs = [inhibitor, subsumed]): an inhibitor message blocks the subsumed message
-  (the output is empty); with a timeout the block holds after the last inhibitor message.
-  The inhibitor's content never reaches the output.
+- priority: the output receives the message of the first slot (highest priority first) that
+  holds one; no slot holds a message -> the output holds none. No memory between cycles.
+- suppress (inputs = [suppressor, subsumed]), T = timeout in base cycles, hold starts at 0:
+  1. the suppressor holds a message -> output = that message; hold = T;
+  2. else hold > 0 -> the output holds nothing (the subsumed message is blocked); hold -= 1;
+  3. else -> output = the subsumed message (or nothing).
+- inhibit (inputs = [inhibitor, subsumed]): as suppress, except that in case 1 the output holds
+  nothing: the inhibitor's value is never passed on (any message inhibits, even `False`).
 
-A hold that starts at cycle c with a timeout of n cycles covers cycles c .. c+n-1 after the
-message's own cycle... see `Hold` for the exact arithmetic.
+A timeout of X seconds is ceil(X * rate - 1e-9) base cycles, as the compiler converts it.
+The executor empties every output at the start of a cycle, so "holds nothing" = "write nothing".
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
 from behgraph.compiler.schedule import Arbiter, Timeout
-from behgraph.runtime.behaviour import Clock, Port
+from behgraph.runtime.behaviour import Port
 
 
-class Hold:
-    """How long suppression/inhibition lasts after the last controlling message.
-
-    `start()` is called in the cycle of a controlling message; `active()` in a later cycle tells
-    whether that message still holds. With a timeout of n cycles, a message at cycle c holds in
-    cycles c+1 .. c+n (n further cycles); at cycle c+n+1 the subsumed input passes again.
-    A timeout in seconds is converted to cycles at bind time: n = ceil(seconds / dt), so the
-    hold lasts at least the given simulated time.
-    """
-
-    __slots__ = ("_clock", "_cycles", "_until")
-
-    def __init__(self, cycles: int, clock: Clock) -> None:
-        self._cycles = cycles
-        self._clock = clock
-        self._until = -1
-
-    def start(self) -> None:
-        self._until = self._clock.cycle + self._cycles
-
-    def active(self) -> bool:
-        return self._clock.cycle <= self._until
-
-
-def timeout_cycles(timeout: Timeout | None, dt: float) -> int:
-    """The number of cycles a timeout holds for (0 = no hold beyond the message's cycle)."""
+def timeout_cycles(timeout: Timeout | None, base_rate_hz: float) -> int:
+    """A timeout in base cycles (no timeout = 0: the hold ends with the message's cycle)."""
     if timeout is None:
         return 0
     if timeout.unit == "cycles":
         return int(timeout.value)
-    cycles = timeout.value / dt
-    nearest = round(cycles)
-    # seconds that are a whole number of periods up to float noise count as exactly that many
-    return int(nearest) if abs(cycles - nearest) < 1e-9 * max(1.0, cycles) else int(cycles) + 1
+    return max(0, math.ceil(timeout.value * base_rate_hz - 1e-9))
 
 
 class PriorityArbiter:
@@ -78,53 +53,59 @@ class PriorityArbiter:
 
 
 class Suppressor:
-    """The suppressor's message replaces the subsumed one, and blocks it while the hold lasts."""
+    """The suppressor's message replaces the subsumed one and blocks it for T more cycles."""
 
-    __slots__ = ("hold", "output", "path", "subsumed", "suppressor")
+    __slots__ = ("hold", "output", "path", "subsumed", "suppressor", "timeout")
 
     def __init__(
-        self, path: str, suppressor: Port, subsumed: Port, output: Port, hold: Hold
+        self, path: str, suppressor: Port, subsumed: Port, output: Port, timeout: int
     ) -> None:
         self.path = path
         self.suppressor = suppressor
         self.subsumed = subsumed
         self.output = output
-        self.hold = hold
+        self.timeout = timeout
+        self.hold = 0
 
     def evaluate(self) -> None:
         value = self.suppressor.value
         if value is not None:
             self.output.value = value
-            self.hold.start()
-        elif not self.hold.active():
+            self.hold = self.timeout
+        elif self.hold > 0:
+            self.hold -= 1
+        else:
             self.output.value = self.subsumed.value
 
 
 class Inhibitor:
-    """The inhibitor's message blocks the subsumed one, also while the hold lasts."""
+    """The inhibitor's message blocks the subsumed one, and for T more cycles."""
 
-    __slots__ = ("hold", "inhibitor", "output", "path", "subsumed")
+    __slots__ = ("hold", "inhibitor", "output", "path", "subsumed", "timeout")
 
     def __init__(
-        self, path: str, inhibitor: Port, subsumed: Port, output: Port, hold: Hold
+        self, path: str, inhibitor: Port, subsumed: Port, output: Port, timeout: int
     ) -> None:
         self.path = path
         self.inhibitor = inhibitor
         self.subsumed = subsumed
         self.output = output
-        self.hold = hold
+        self.timeout = timeout
+        self.hold = 0
 
     def evaluate(self) -> None:
         if self.inhibitor.value is not None:
-            self.hold.start()
-        elif not self.hold.active():
+            self.hold = self.timeout
+        elif self.hold > 0:
+            self.hold -= 1
+        else:
             self.output.value = self.subsumed.value
 
 
 BoundArbiter = PriorityArbiter | Suppressor | Inhibitor
 
 
-def bind_arbiter(arbiter: Arbiter, ports: Sequence[Port], clock: Clock) -> BoundArbiter:
+def bind_arbiter(arbiter: Arbiter, ports: Sequence[Port], base_rate_hz: float) -> BoundArbiter:
     """Build the runtime object for a schedule arbiter over the executor's Port table."""
     inputs = [ports[i] for i in arbiter.inputs]
     output = ports[arbiter.output]
@@ -133,9 +114,9 @@ def bind_arbiter(arbiter: Arbiter, ports: Sequence[Port], clock: Clock) -> Bound
     if len(inputs) != 2:
         raise ValueError(
             f"{arbiter.kind} arbiter {arbiter.path} needs exactly 2 inputs "
-            f"(controlling, subsumed), the schedule gives {len(inputs)}"
+            f"(controlling, subsumed); the schedule gives {len(inputs)}"
         )
-    hold = Hold(timeout_cycles(arbiter.timeout, clock.dt), clock)
+    timeout = timeout_cycles(arbiter.timeout, base_rate_hz)
     if arbiter.kind == "suppress":
-        return Suppressor(arbiter.path, inputs[0], inputs[1], output, hold)
-    return Inhibitor(arbiter.path, inputs[0], inputs[1], output, hold)
+        return Suppressor(arbiter.path, inputs[0], inputs[1], output, timeout)
+    return Inhibitor(arbiter.path, inputs[0], inputs[1], output, timeout)

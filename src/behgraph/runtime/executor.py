@@ -99,7 +99,7 @@ class Executor:
         self.ports: list[Port] = self._bind_ports()
         self.behaviours: dict[str, Behaviour] = self._bind_instances()
         self.arbiters: dict[str, BoundArbiter] = {
-            a.path: bind_arbiter(a, self.ports, self.clock) for a in schedule.arbiters
+            a.path: bind_arbiter(a, self.ports, schedule.base_rate_hz) for a in schedule.arbiters
         }
         self._period, self._phases = self._compile_phases()
         self._setup_behaviours()
