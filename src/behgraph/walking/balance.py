@@ -37,7 +37,9 @@ def support_weights(loaded: list[bool], phase: list[int | None]) -> np.ndarray:
     )
 
 
-def limited_step(error: float, gain: float, max_step: float, previous: float, max_change: float) -> float:
+def limited_step(
+    error: float, gain: float, max_step: float, previous: float, max_change: float
+) -> float:
     """A fraction of the error, clamped to ±max_step and to ±max_change from the previous step."""
     step = max(-max_step, min(max_step, gain * error))
     return max(previous - max_change, min(previous + max_change, step))

@@ -44,7 +44,9 @@ class GroundContact(Behaviour):
         if command is None:
             return
         phase_port = getattr(self.i, "phase", None)
-        phase = phases.SUPPORT if phase_port is None or phase_port.value is None else phase_port.value
+        phase = (
+            phases.SUPPORT if phase_port is None or phase_port.value is None else phase_port.value
+        )
         if phase in (phases.LIFT, phases.TRANSFER):
             self._reset()
             return

@@ -1,0 +1,264 @@
+"""Walking metrics from ground truth: distance, speed, falls, stance slip, stability, gait.
+
+A `Trace` collects one ground-truth sample per controller cycle (trunk pose, feet in the world,
+which feet are loaded, centre of mass, trunk contact). `summarise` turns it into the figures of
+`beh run`'s summary.json. Definitions:
+
+- `distance_m`: trunk displacement along its initial heading (x axis at the start).
+- `fell`: the trunk touched the ground, |roll| or |pitch| exceeded 45°, or a state went non-finite.
+- stance: a foot on the ground (its lowest point within `ON_GROUND` of the terrain surface) from
+  touch-down to lift-off. Ground truth is geometric on purpose: between six stiff legs on rigid
+  ground the contact solver shares the load differently every physics step, so one step's
+  contact forces say little about which feet carry the robot. Spells off the ground up to
+  `MAX_GAP_S` inside a stance do not end it, spells on it shorter than `MIN_STANCE_S` are
+  not stances. A swing is the time between two stances. Stance slip: the largest horizontal distance of the foot from where it
+  touched down.
+- `min_stability_margin_m`: the smallest distance of the centre of mass's ground projection inside
+  the support polygon of the feet touching the ground (negative: outside), over the samples
+  (every fifth) with at least three feet touching.
+- `duty_factor`: per leg, the share of the run in stance.
+- `tripod_fraction`: the share of swings (starting after `settle_s`) that overlap in time with the
+  swings of both other legs of their tripod and with no swing of the other tripod's legs.
+- `turn_radius_m`: radius of the circle fitted (least squares) to the trunk's path.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+
+FloatArray = NDArray[np.float64]
+BoolArray = NDArray[np.bool_]
+
+LEGS = 6
+TRIPODS = ((0, 4, 2), (3, 1, 5))  # {L1, R2, L3}, {R1, L2, R3}
+FALL_TILT = math.radians(45.0)
+ON_GROUND = 0.004  # m: a foot whose lowest point is this close to the ground stands on it
+MIN_STANCE_S = 0.03  # shorter loaded spells are contact flicker
+MAX_GAP_S = 0.08  # a stance foot unloaded this briefly (rocking) is still in the same stance
+
+
+@dataclass
+class Trace:
+    """Ground truth sampled once per controller cycle; grows in preallocated blocks."""
+
+    capacity: int
+    dt: float
+    count: int = 0
+    time: FloatArray = field(init=False)
+    trunk: FloatArray = field(init=False)  # (n, 3) world position
+    tilt: FloatArray = field(init=False)  # (n, 3) roll, pitch, yaw
+    feet: FloatArray = field(init=False)  # (n, 6, 3) world
+    clearance: FloatArray = field(init=False)  # (n, 6) foot sphere bottom above the ground (m)
+    com: FloatArray = field(init=False)  # (n, 3)
+    trunk_contact: BoolArray = field(init=False)  # (n,)
+
+    def __post_init__(self) -> None:
+        n = self.capacity
+        self.time = np.zeros(n)
+        self.trunk = np.zeros((n, 3))
+        self.tilt = np.zeros((n, 3))
+        self.feet = np.zeros((n, LEGS, 3))
+        self.clearance = np.zeros((n, LEGS))
+        self.com = np.zeros((n, 3))
+        self.trunk_contact = np.zeros(n, dtype=bool)
+
+    def add(
+        self,
+        t: float,
+        trunk: FloatArray,
+        tilt: FloatArray,
+        feet: FloatArray,
+        clearance: FloatArray,
+        com: FloatArray,
+        trunk_contact: bool,
+    ) -> None:
+        k = self.count
+        if k == self.capacity:
+            raise IndexError("trace full")
+        self.time[k] = t
+        self.trunk[k] = trunk
+        self.tilt[k] = tilt
+        self.feet[k] = feet
+        self.clearance[k] = clearance
+        self.com[k] = com
+        self.trunk_contact[k] = trunk_contact
+        self.count = k + 1
+
+    def view(self) -> Trace:
+        """A trace holding only the samples recorded so far (arrays are views)."""
+        out = Trace.__new__(Trace)
+        n = self.count
+        out.capacity, out.dt, out.count = n, self.dt, n
+        for name in ("time", "trunk", "tilt", "feet", "clearance", "com", "trunk_contact"):
+            setattr(out, name, getattr(self, name)[:n])
+        return out
+
+
+def stance_intervals(loaded: BoolArray, min_stance: int, max_gap: int) -> list[tuple[int, int]]:
+    """[start, end) sample intervals of stance for one leg; unloaded gaps of at most `max_gap`
+    samples are merged into the stance, stances shorter than `min_stance` samples dropped."""
+    intervals: list[tuple[int, int]] = []
+    n = len(loaded)
+    k = 0
+    while k < n:
+        if not loaded[k]:
+            k += 1
+            continue
+        start = k
+        end = k
+        while end < n:
+            while end < n and loaded[end]:
+                end += 1
+            gap = end
+            while gap < n and not loaded[gap] and gap - end < max_gap + 1:
+                gap += 1
+            if gap < n and loaded[gap] and gap - end <= max_gap:
+                end = gap
+                continue
+            break
+        if end - start >= min_stance:
+            intervals.append((start, end))
+        k = end
+    return intervals
+
+
+def swing_intervals(stances: list[tuple[int, int]], n: int) -> list[tuple[int, int]]:
+    """The swings between consecutive stances (a leg's first and last partial phases excluded)."""
+    return [(a[1], b[0]) for a, b in itertools.pairwise(stances)]
+
+
+def stance_slips(feet: FloatArray, stances: list[tuple[int, int]]) -> list[float]:
+    """Per stance: the largest horizontal distance of the foot from its touch-down point."""
+    slips = []
+    for start, end in stances:
+        xy = feet[start:end, :2]
+        slips.append(float(np.max(np.hypot(*(xy - xy[0]).T))))
+    return slips
+
+
+def _overlaps(a: tuple[int, int], b: tuple[int, int]) -> bool:
+    return a[0] < b[1] and b[0] < a[1]
+
+
+def tripod_fraction(swings: list[list[tuple[int, int]]], first_sample: int) -> float | None:
+    """Share of swings (starting at or after `first_sample`) that are clean tripod swings."""
+    total = clean = 0
+    for tripod, other in (TRIPODS, TRIPODS[::-1]):
+        for leg in tripod:
+            mates = [m for m in tripod if m != leg]
+            for swing in swings[leg]:
+                if swing[0] < first_sample:
+                    continue
+                total += 1
+                with_mates = all(any(_overlaps(swing, s) for s in swings[m]) for m in mates)
+                alone = not any(_overlaps(swing, s) for o in other for s in swings[o])
+                clean += with_mates and alone
+    return clean / total if total else None
+
+
+def _convex_hull(points: FloatArray) -> FloatArray:
+    """Counter-clockwise hull of 2-D points (monotone chain)."""
+    pts = sorted(map(tuple, points))
+    if len(pts) < 3:
+        return np.array(pts)
+
+    def cross(o: tuple, a: tuple, b: tuple) -> float:
+        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+
+    lower: list[tuple] = []
+    for p in pts:
+        while len(lower) >= 2 and cross(lower[-2], lower[-1], p) <= 0:
+            lower.pop()
+        lower.append(p)
+    upper: list[tuple] = []
+    for p in reversed(pts):
+        while len(upper) >= 2 and cross(upper[-2], upper[-1], p) <= 0:
+            upper.pop()
+        upper.append(p)
+    return np.array(lower[:-1] + upper[:-1])
+
+
+def stability_margin(com_xy: FloatArray, feet_xy: FloatArray) -> float:
+    """Signed distance of the COM projection to the support polygon's nearest edge (+ inside)."""
+    hull = _convex_hull(feet_xy)
+    if len(hull) < 3:
+        return math.nan
+    margin = math.inf
+    for k in range(len(hull)):
+        a, b = hull[k], hull[(k + 1) % len(hull)]
+        edge = b - a
+        length = math.hypot(edge[0], edge[1])
+        if length < 1e-12:
+            continue
+        # Counter-clockwise hull: the inside is to the left of each edge.
+        distance = (edge[0] * (com_xy[1] - a[1]) - edge[1] * (com_xy[0] - a[0])) / length
+        margin = min(margin, distance)
+    return margin
+
+
+def fitted_turn_radius(path_xy: FloatArray) -> float | None:
+    """Radius of the least-squares (Kåsa) circle through a path; None if it is straight."""
+    if len(path_xy) < 10:
+        return None
+    x, y = path_xy[:, 0], path_xy[:, 1]
+    a = np.column_stack((x, y, np.ones_like(x)))
+    b = x * x + y * y
+    (cx2, cy2, c), *_ = np.linalg.lstsq(a, b, rcond=None)
+    cx, cy = cx2 / 2.0, cy2 / 2.0
+    r2 = c + cx * cx + cy * cy
+    if r2 <= 0 or not math.isfinite(r2):
+        return None
+    return math.sqrt(r2)
+
+
+def _duty(stances: list[tuple[int, int]], n: int) -> float:
+    return sum(end - start for start, end in stances) / n
+
+
+def fell(trace: Trace) -> bool:
+    finite = bool(np.isfinite(trace.trunk).all() and np.isfinite(trace.tilt).all())
+    tilted = bool((np.abs(trace.tilt[:, :2]) > FALL_TILT).any())
+    return (not finite) or tilted or bool(trace.trunk_contact.any())
+
+
+def summarise(trace: Trace, settle_s: float = 5.0, turning: bool = False) -> dict[str, object]:
+    """The walking figures of a run (see the module docstring for each definition)."""
+    n = trace.count
+    if n == 0:
+        raise ValueError("empty trace")
+    heading = trace.tilt[0, 2]
+    direction = np.array((math.cos(heading), math.sin(heading)))
+    displacement = trace.trunk[-1, :2] - trace.trunk[0, :2]
+    distance = float(displacement @ direction)
+    sim_seconds = n * trace.dt
+    touching = trace.clearance < ON_GROUND
+    min_stance = max(1, round(MIN_STANCE_S / trace.dt))
+    max_gap = max(1, round(MAX_GAP_S / trace.dt))
+    stances = [stance_intervals(touching[:, leg], min_stance, max_gap) for leg in range(LEGS)]
+    swings = [swing_intervals(stances[leg], n) for leg in range(LEGS)]
+    slips = [s for leg in range(LEGS) for s in stance_slips(trace.feet[:, leg], stances[leg])]
+    margins = [
+        stability_margin(trace.com[k, :2], trace.feet[k, touching[k], :2])
+        for k in range(0, n, 5)
+        if touching[k].sum() >= 3
+    ]
+    min_margin = min(margins, default=math.nan)
+    tripod = tripod_fraction(swings, round(settle_s / trace.dt))
+    return {
+        "distance_m": distance,
+        "mean_speed_mps": distance / sim_seconds,
+        "fell": fell(trace),
+        "sim_seconds": sim_seconds,
+        "max_stance_slip_m": max(slips) if slips else 0.0,
+        "mean_stance_slip_m": float(np.mean(slips)) if slips else 0.0,
+        "min_stability_margin_m": min_margin if math.isfinite(min_margin) else None,
+        "duty_factor": [_duty(stances[leg], n) for leg in range(LEGS)],
+        "tripod_fraction": tripod,
+        "swings": sum(len(s) for s in swings),
+        "turn_radius_m": fitted_turn_radius(trace.trunk[:, :2]) if turning else None,
+    }
