@@ -248,6 +248,19 @@ class SenseAddOne(Behaviour):
             self.o.out.value = value + 1.0
 
 
+class ReusedVector(Behaviour):
+    """Writes [c, c + 0.5, -c] to `out` on even cycles, reusing one array (mutated in place)."""
+
+    def setup(self) -> None:
+        self.buffer = np.zeros(3)
+
+    def control(self) -> None:
+        c = self.clock.cycle
+        if c % 2 == 0:
+            self.buffer[:] = (c, c + 0.5, -c)
+            self.o.out.value = self.buffer
+
+
 CALL_LOG: list[tuple[str, str]] = []
 
 
@@ -317,6 +330,7 @@ TEST_IMPLEMENTATIONS: dict[str, type[Behaviour]] = {
     "test.sense_add_one": SenseAddOne,
     "test.logger": Logger,
     "test.faulty": Faulty,
+    "test.reused_vector": ReusedVector,
 }
 
 

@@ -6,14 +6,14 @@
 Each cycle: `executor.cycle()` (plant read, both passes, plant write), then the recorder (if
 any) stores every port, then `on_cycle(executor)` (metrics, progress; return True to stop
 early), then `plant.advance(dt)` and `clock.advance()`. On a BehaviourFault (or any other
-exception) the recorder records the faulty cycle as far as it got, is closed with the fault
-(the log's header names it) and the exception propagates: the log on disk holds every cycle up
-to and including the faulty one. Without a fault the caller closes the recorder.
+exception) the recorder is closed with the fault — it records the faulty cycle as far as it got
+and names the fault in the log's header — and the exception propagates: the log on disk holds
+every cycle up to and including the faulty one. Without a fault the caller closes the recorder
+(or uses it as a context manager).
 """
 
 from __future__ import annotations
 
-import contextlib
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Protocol
@@ -69,13 +69,6 @@ def run(
                 break
     except BaseException as exc:
         if recorder is not None:
-            _record_faulty_cycle(recorder)
             recorder.close(fault=exc)
         raise
     return RunResult(cycles=completed, t=clock.t, stopped_early=stopped)
-
-
-def _record_faulty_cycle(recorder: CycleRecorder) -> None:
-    """Keep what the faulty cycle wrote up to the fault (best effort: never mask the fault)."""
-    with contextlib.suppress(Exception):
-        recorder.record()
