@@ -84,6 +84,12 @@ def test_joint_points_end_at_the_foot() -> None:
     assert lengths == pytest.approx((cfg.coxa_length, cfg.femur_length, cfg.tibia_length))
 
 
+def test_vectorised_joint_points_equal_per_leg() -> None:
+    q = np.random.default_rng(2).uniform(KIN.limits[:, 0], KIN.limits[:, 1], size=(6, 3))
+    single = np.array([KIN.joint_points(leg, q[leg]) for leg in range(6)])
+    assert KIN.joint_points_all(q) == pytest.approx(single, abs=1e-12)
+
+
 def test_jacobian_matches_finite_differences() -> None:
     q = np.array((0.2, -0.1, -0.3))
     eps = 1e-7

@@ -120,6 +120,34 @@ class HexapodKinematics:
         foot = knee + self.tibia * (math.sin(beta + gamma) * outward - math.cos(beta + gamma) * up)
         return np.stack((mount, hip, knee, foot))
 
+    def joint_points_all(self, q: FloatArray) -> FloatArray:
+        """(6, 4, 3) `joint_points` of all six legs for (6, 3) joint angles."""
+        q = np.asarray(q, dtype=float)
+        alpha, beta, gamma = q[:, 0], q[:, 1], q[:, 2]
+        heading = self.base_heading + alpha
+        outward = np.stack((np.cos(heading), np.sin(heading), np.zeros(LEG_COUNT)), axis=1)
+        radial = np.stack(
+            (
+                np.zeros(LEG_COUNT),
+                np.full(LEG_COUNT, self.coxa),
+                self.coxa + self.femur * np.cos(beta),
+                self.coxa + self.femur * np.cos(beta) + self.tibia * np.sin(beta + gamma),
+            ),
+            axis=1,
+        )
+        up = np.stack(
+            (
+                np.zeros(LEG_COUNT),
+                np.zeros(LEG_COUNT),
+                self.femur * np.sin(beta),
+                self.femur * np.sin(beta) - self.tibia * np.cos(beta + gamma),
+            ),
+            axis=1,
+        )
+        points = self.mounts[:, None, :] + radial[:, :, None] * outward[:, None, :]
+        points[:, :, 2] += up
+        return points
+
     def jacobian(self, leg: int, q: FloatArray) -> FloatArray:
         """d foot_position / d q, a (3, 3) matrix (columns alpha, beta, gamma)."""
         alpha, beta, gamma = float(q[0]), float(q[1]), float(q[2])

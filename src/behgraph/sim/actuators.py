@@ -1,0 +1,91 @@
+"""The joints' position servos: DART SERVO actuators fed a velocity command every physics step.
+
+Per joint, every step: v = k·e + q̇*, where e = q* − q (zero inside the dead band), clipped to the
+velocity limit; DART realises v under the joint's force limit, so a loaded or fast-commanded
+joint lags. q̇* (velocity feed-forward, optional) is the target's rate of change estimated from
+successive targets. Gains and force limits carry a seeded per-joint spread (real motors differ).
+"""
+
+from __future__ import annotations
+
+import dartpy as dart
+import numpy as np
+from numpy.typing import NDArray
+
+from behgraph.robot.config import JOINTS_PER_LEG, LEG_COUNT, ActuatorConfig
+from behgraph.sim.model import HexapodModel
+
+FloatArray = NDArray[np.float64]
+JOINT_COUNT = LEG_COUNT * JOINTS_PER_LEG
+
+
+def actuator_spread(config: ActuatorConfig) -> tuple[FloatArray, FloatArray]:
+    """(6, 3) gain factors and (6, 3) strength factors, uniform in [1 − spread, 1 + spread]."""
+    rng = np.random.default_rng(config.seed)
+    gain = 1.0 + config.gain_spread * rng.uniform(-1.0, 1.0, size=(LEG_COUNT, JOINTS_PER_LEG))
+    strength = 1.0 + config.strength_spread * rng.uniform(
+        -1.0, 1.0, size=(LEG_COUNT, JOINTS_PER_LEG)
+    )
+    return gain, strength
+
+
+class ServoBank:
+    """The 18 leg servos of one hexapod. `apply()` must be called before every physics step."""
+
+    def __init__(self, model: HexapodModel, config: ActuatorConfig) -> None:
+        self._skeleton = model.skeleton
+        self._dofs = model.leg_dofs
+        gain_factor, strength_factor = actuator_spread(config)
+        self.gains: FloatArray = (config.gain * gain_factor).ravel()
+        self.force_limits: FloatArray = (np.array(config.force_limit) * strength_factor).ravel()
+        self.velocity_limit = config.velocity_limit
+        self.dead_band = np.radians(config.dead_band_deg)
+        self.feedforward = config.velocity_feedforward
+        self.targets: FloatArray = np.zeros(JOINT_COUNT)
+        self.target_velocities: FloatArray = np.zeros(JOINT_COUNT)
+        self._last_set_time = np.full(LEG_COUNT, -np.inf)
+        self._commands: FloatArray = np.zeros(model.skeleton.getNumDofs())
+        self._error: FloatArray = np.zeros(JOINT_COUNT)
+        self._configure_joints(model, config)
+
+    def _configure_joints(self, model: HexapodModel, config: ActuatorConfig) -> None:
+        limits = self.force_limits.reshape(LEG_COUNT, JOINTS_PER_LEG)
+        for leg, bodies in enumerate(model.legs):
+            for j, joint in enumerate(bodies.joints):
+                joint.setActuatorType(dart.dynamics.ActuatorType.SERVO)
+                joint.setForceLowerLimit(0, -limits[leg, j])
+                joint.setForceUpperLimit(0, limits[leg, j])
+                joint.setVelocityLowerLimit(0, -self.velocity_limit)
+                joint.setVelocityUpperLimit(0, self.velocity_limit)
+                joint.setDampingCoefficient(0, config.joint_damping)
+
+    def hold(self, q: FloatArray) -> None:
+        """Set all targets to `q` (6, 3) with no feed-forward (e.g. to hold a pose)."""
+        self.targets[:] = np.asarray(q, dtype=float).ravel()
+        self.target_velocities[:] = 0.0
+
+    def set_leg_target(self, leg: int, q: FloatArray, time: float) -> None:
+        """A new target for one leg at simulated `time`; updates its feed-forward velocity."""
+        block = slice(JOINTS_PER_LEG * leg, JOINTS_PER_LEG * (leg + 1))
+        elapsed = time - self._last_set_time[leg]
+        if self.feedforward and 0.0 < elapsed < np.inf:
+            self.target_velocities[block] = (np.asarray(q) - self.targets[block]) / elapsed
+        self.targets[block] = q
+        self._last_set_time[leg] = time
+
+    def keep_leg_target(self, leg: int, time: float) -> None:
+        """No new command for this leg: keep its target, stop its feed-forward."""
+        if self._last_set_time[leg] < time:
+            self.target_velocities[JOINTS_PER_LEG * leg : JOINTS_PER_LEG * (leg + 1)] = 0.0
+
+    def apply(self) -> None:
+        """Compute and set the velocity commands for the coming physics step."""
+        error = self._error
+        np.subtract(self.targets, self._skeleton.getPositions()[self._dofs], out=error)
+        if self.dead_band > 0.0:
+            error[np.abs(error) < self.dead_band] = 0.0
+        velocity = self._commands[self._dofs]
+        np.multiply(self.gains, error, out=velocity)
+        velocity += self.target_velocities
+        np.clip(velocity, -self.velocity_limit, self.velocity_limit, out=velocity)
+        self._skeleton.setCommands(self._commands)

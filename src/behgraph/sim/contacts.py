@@ -1,0 +1,87 @@
+"""Contact forces of the last physics step, attributed to the robot's parts.
+
+Each contact of DART's last collision result is matched to the robot part it touches through a
+cache keyed by the identity of DART's collision-object wrappers (the same C++ object always comes
+back as the same Python object while a reference is held): no per-contact string lookups. Both
+object orders are handled — detectors differ in which side comes first.
+"""
+
+from __future__ import annotations
+
+import dartpy as dart
+import numpy as np
+from numpy.typing import NDArray
+
+from behgraph.robot.config import LEG_COUNT, LEG_NAMES
+from behgraph.sim.model import HexapodModel
+
+FloatArray = NDArray[np.float64]
+
+OTHER = -1  # not a robot shape (the ground)
+TRUNK = 6  # part index of the trunk; 0..5 the feet, 7..12 the tibias, 13..18 the femurs
+
+
+RobotContact = tuple[int, FloatArray, FloatArray]
+"""A contact on the robot: part index, world point, force on the robot (world, N)."""
+
+
+class ContactReader:
+    """Reads DART's last collision result into per-foot forces and robot-contact flags."""
+
+    def __init__(self, world: dart.simulation.World, model: HexapodModel) -> None:
+        self._world = world
+        self._part_of_name: dict[str, int] = {"trunk_box": TRUNK}
+        for leg in range(LEG_COUNT):
+            name = LEG_NAMES[leg]
+            self._part_of_name[f"{name}_foot"] = foot_part(leg)
+            self._part_of_name[f"{name}_tibia"] = tibia_part(leg)
+            self._part_of_name[f"{name}_femur"] = femur_part(leg)
+        self._part_of_object: dict[int, tuple[object, int]] = {}
+        self.foot_force: FloatArray = np.zeros((LEG_COUNT, 3))  # world frame, on the foot
+        self.leg_touch = np.zeros(LEG_COUNT, dtype=bool)  # femur or tibia (not foot) touching
+        self.trunk_touch = False
+
+    def _part(self, collision_object: object) -> int:
+        entry = self._part_of_object.get(id(collision_object))
+        if entry is None:
+            name = collision_object.getShapeFrame().getName()  # type: ignore[attr-defined]
+            # Holding the wrapper keeps its id unique and makes DART hand back the same object.
+            entry = (collision_object, self._part_of_name.get(name, OTHER))
+            self._part_of_object[id(collision_object)] = entry
+        return entry[1]
+
+    def update(self, robot_contacts: list[RobotContact] | None = None) -> None:
+        """Recompute the readings; if a list is given, append every contact on the robot."""
+        foot_force = self.foot_force
+        foot_force.fill(0.0)
+        self.leg_touch.fill(False)
+        self.trunk_touch = False
+        for contact in self._world.getLastCollisionResult().getContacts():
+            part1 = self._part(contact.collisionObject1)
+            part2 = self._part(contact.collisionObject2)
+            if part1 == OTHER and part2 == OTHER:
+                continue
+            force = contact.force  # on object 1; object 2 receives the opposite
+            for part, on_part in ((part1, force), (part2, -force)):
+                if part == OTHER:
+                    continue
+                if part < LEG_COUNT:
+                    foot_force[part] += on_part
+                elif part == TRUNK:
+                    self.trunk_touch = True
+                else:
+                    self.leg_touch[(part - TRUNK - 1) % LEG_COUNT] = True
+                if robot_contacts is not None:
+                    robot_contacts.append((part, contact.point, on_part))
+
+
+def foot_part(leg: int) -> int:
+    return leg
+
+
+def tibia_part(leg: int) -> int:
+    return TRUNK + 1 + leg
+
+
+def femur_part(leg: int) -> int:
+    return TRUNK + 1 + LEG_COUNT + leg

@@ -1,0 +1,272 @@
+"""The hexapod as a DART skeleton, built from a `RobotConfig`.
+
+Bodies: the trunk (free joint), and per leg a coxa, femur and tibia (revolute joints alpha, beta,
+gamma with the axes and zero pose of behgraph.robot.kinematics). Collision shapes: the trunk box,
+femur and tibia capsules, and the foot sphere (a shape of the tibia body, centred at the tibia's
+end). Every body has its mass, centre of mass and inertia set (the default COM at the joint
+would make the reflected inertias far too small and the servos unstable).
+
+DOF layout of the skeleton: 0..5 the trunk's free joint (rotation vector, then translation),
+then `6 + 3 * leg + j` for joint j of leg `leg` (legs L1 L2 L3 R1 R2 R3).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import dartpy as dart
+import numpy as np
+from numpy.typing import NDArray
+
+from behgraph.robot.config import JOINT_NAMES, LEG_COUNT, LEG_NAMES, RobotConfig
+from behgraph.robot.kinematics import HexapodKinematics
+
+FloatArray = NDArray[np.float64]
+
+FREE_DOFS = 6
+LEG_DOF_OFFSET = FREE_DOFS
+BETA_GAMMA_AXIS = np.array((0.0, -1.0, 0.0))  # w = u x z, with u = the body's local +x
+
+
+@dataclass(frozen=True)
+class LegBodies:
+    coxa: dart.dynamics.BodyNode
+    femur: dart.dynamics.BodyNode
+    tibia: dart.dynamics.BodyNode
+    joints: tuple[dart.dynamics.RevoluteJoint, ...]
+    foot_shape: dart.dynamics.ShapeNode
+
+
+@dataclass(frozen=True)
+class HexapodModel:
+    """The built skeleton and handles to the parts the simulation needs every step."""
+
+    skeleton: dart.dynamics.Skeleton
+    trunk: dart.dynamics.BodyNode
+    legs: tuple[LegBodies, ...]
+    foot_offset: FloatArray  # foot centre in the tibia body's frame
+
+    @property
+    def leg_dofs(self) -> slice:
+        return slice(LEG_DOF_OFFSET, LEG_DOF_OFFSET + 3 * LEG_COUNT)
+
+
+def _translation(x: float, y: float, z: float) -> dart.math.Isometry3:
+    transform = dart.math.Isometry3()
+    transform.set_translation(np.array((x, y, z)))
+    return transform
+
+
+def _rotation_z(angle: float, translation: FloatArray) -> dart.math.Isometry3:
+    transform = dart.math.Isometry3()
+    c, s = math.cos(angle), math.sin(angle)
+    transform.set_rotation(np.array(((c, -s, 0.0), (s, c, 0.0), (0.0, 0.0, 1.0))))
+    transform.set_translation(np.asarray(translation, dtype=float))
+    return transform
+
+
+_CAPSULE_ALONG_X = np.array(((0.0, 0.0, 1.0), (0.0, 1.0, 0.0), (-1.0, 0.0, 0.0)))  # z -> x
+
+
+def _rod_inertia(mass: float, length: float, radius: float, axis: int, com: FloatArray):
+    """Inertia of a solid cylinder along `axis` (0 = x, 2 = z) with its centre at `com`."""
+    across = mass * (3 * radius**2 + length**2) / 12
+    moment = np.diag([across, across, across])
+    moment[axis, axis] = mass * radius**2 / 2
+    inertia = dart.dynamics.Inertia()
+    inertia.setMass(mass)
+    inertia.setLocalCOM(np.asarray(com, dtype=float))
+    inertia.setMoment(moment)
+    return inertia
+
+
+def _add_shape(
+    body: dart.dynamics.BodyNode,
+    shape: dart.dynamics.Shape,
+    transform: dart.math.Isometry3,
+    *,
+    collides: bool,
+    friction: float,
+    restitution: float,
+    name: str,
+) -> dart.dynamics.ShapeNode:
+    node = body.createShapeNode(shape)
+    node.setName(name)
+    node.setRelativeTransform(transform)
+    node.createVisualAspect()
+    if collides:
+        node.createCollisionAspect()
+        dynamics = node.createDynamicsAspect()
+        dynamics.setFrictionCoeff(friction)
+        dynamics.setRestitutionCoeff(restitution)
+    return node
+
+
+def _capsule(length: float, radius: float) -> dart.dynamics.CapsuleShape:
+    return dart.dynamics.CapsuleShape(radius, max(length - 2 * radius, 1e-3))
+
+
+def _along_x(start: float, length: float) -> dart.math.Isometry3:
+    transform = _translation(start + length / 2, 0.0, 0.0)
+    transform.set_rotation(_CAPSULE_ALONG_X)
+    return transform
+
+
+def build_hexapod(config: RobotConfig, name: str = "lauron") -> HexapodModel:
+    """The hexapod skeleton in its zero pose, trunk at the world origin (place it afterwards)."""
+    skeleton = dart.dynamics.Skeleton(name)
+    trunk = _build_trunk(skeleton, config)
+    kinematics = HexapodKinematics(config)
+    legs = tuple(_build_leg(skeleton, trunk, config, kinematics, leg) for leg in range(LEG_COUNT))
+    foot_offset = np.array((0.0, 0.0, -config.leg.tibia_length))
+    return HexapodModel(skeleton=skeleton, trunk=trunk, legs=legs, foot_offset=foot_offset)
+
+
+def _build_trunk(skeleton: dart.dynamics.Skeleton, config: RobotConfig) -> dart.dynamics.BodyNode:
+    _, trunk = skeleton.createFreeJointAndBodyNodePair()
+    trunk.setName("trunk")
+    size = (config.trunk.length, config.trunk.width, config.trunk.height)
+    box = dart.dynamics.BoxShape(np.array(size))
+    inertia = dart.dynamics.Inertia()
+    inertia.setMass(config.trunk.mass)
+    inertia.setLocalCOM(np.zeros(3))
+    inertia.setMoment(box.computeInertia(config.trunk.mass))
+    trunk.setInertia(inertia)
+    _add_shape(
+        trunk,
+        box,
+        dart.math.Isometry3.Identity(),
+        collides=True,
+        friction=config.contact.friction,
+        restitution=config.contact.restitution,
+        name="trunk_box",
+    )
+    return trunk
+
+
+def _revolute(
+    skeleton: dart.dynamics.Skeleton,
+    parent: dart.dynamics.BodyNode,
+    name: str,
+    parent_to_joint: dart.math.Isometry3,
+    axis: FloatArray,
+    limits: tuple[float, float],
+) -> tuple[dart.dynamics.RevoluteJoint, dart.dynamics.BodyNode]:
+    properties = dart.dynamics.RevoluteJointProperties()
+    properties.mName = name
+    properties.mAxis = np.asarray(axis, dtype=float)
+    properties.mT_ParentBodyToJoint = parent_to_joint
+    joint, body = skeleton.createRevoluteJointAndBodyNodePair(parent, properties)
+    body.setName(name.replace("_joint", ""))
+    joint.setPositionLowerLimit(0, limits[0])
+    joint.setPositionUpperLimit(0, limits[1])
+    joint.setLimitEnforcement(True)
+    return joint, body
+
+
+def _build_leg(
+    skeleton: dart.dynamics.Skeleton,
+    trunk: dart.dynamics.BodyNode,
+    config: RobotConfig,
+    kinematics: HexapodKinematics,
+    leg: int,
+) -> LegBodies:
+    geometry, contact = config.leg, config.contact
+    limits = config.limits.radians()
+    prefix = LEG_NAMES[leg]
+    r = geometry.segment_radius
+    surface = {"friction": contact.friction, "restitution": contact.restitution}
+
+    mount = _rotation_z(kinematics.base_heading[leg], kinematics.mounts[leg])
+    alpha, coxa = _revolute(
+        skeleton, trunk, f"{prefix}_coxa_joint", mount, np.array((0.0, 0.0, 1.0)), limits[0]
+    )
+    coxa.setInertia(
+        _rod_inertia(
+            geometry.coxa_mass,
+            geometry.coxa_length,
+            r,
+            0,
+            np.array((geometry.coxa_length / 2, 0.0, 0.0)),
+        )
+    )
+    _add_shape(
+        coxa,
+        _capsule(geometry.coxa_length, r),
+        _along_x(0.0, geometry.coxa_length),
+        collides=False,
+        name=f"{prefix}_coxa",
+        **surface,
+    )
+
+    beta, femur = _revolute(
+        skeleton,
+        coxa,
+        f"{prefix}_femur_joint",
+        _translation(geometry.coxa_length, 0.0, 0.0),
+        BETA_GAMMA_AXIS,
+        limits[1],
+    )
+    femur.setInertia(
+        _rod_inertia(
+            geometry.femur_mass,
+            geometry.femur_length,
+            r,
+            0,
+            np.array((geometry.femur_length / 2, 0.0, 0.0)),
+        )
+    )
+    _add_shape(
+        femur,
+        _capsule(geometry.femur_length, r),
+        _along_x(0.0, geometry.femur_length),
+        collides=True,
+        name=f"{prefix}_femur",
+        **surface,
+    )
+
+    gamma, tibia = _revolute(
+        skeleton,
+        femur,
+        f"{prefix}_tibia_joint",
+        _translation(geometry.femur_length, 0.0, 0.0),
+        BETA_GAMMA_AXIS,
+        limits[2],
+    )
+    tibia.setInertia(
+        _rod_inertia(
+            geometry.tibia_mass,
+            geometry.tibia_length,
+            r,
+            2,
+            np.array((0.0, 0.0, -geometry.tibia_length / 2)),
+        )
+    )
+    shank = geometry.tibia_length - geometry.foot_radius
+    _add_shape(
+        tibia,
+        _capsule(shank, r),
+        _translation(0.0, 0.0, -shank / 2),
+        collides=True,
+        name=f"{prefix}_tibia",
+        **surface,
+    )
+    foot = _add_shape(
+        tibia,
+        dart.dynamics.SphereShape(geometry.foot_radius),
+        _translation(0.0, 0.0, -geometry.tibia_length),
+        collides=True,
+        name=f"{prefix}_foot",
+        **surface,
+    )
+    for joint, joint_name in zip((alpha, beta, gamma), JOINT_NAMES, strict=True):
+        joint.setDofName(0, f"{prefix}_{joint_name}", False)
+    return LegBodies(
+        coxa=coxa, femur=femur, tibia=tibia, joints=(alpha, beta, gamma), foot_shape=foot
+    )
+
+
+def leg_dof(leg: int, joint: int) -> int:
+    """Index of a leg joint's DOF in the skeleton."""
+    return LEG_DOF_OFFSET + 3 * leg + joint

@@ -1,0 +1,85 @@
+"""The LAURON plant: the DART simulation behind the runtime's Plant interface.
+
+    from behgraph.sim.plant import LauronPlant
+    from behgraph.sim.world import Simulation
+    from behgraph.sim.terrain import RampTerrain
+
+    plant = LauronPlant(Simulation.create(terrain=RampTerrain(angle_deg=10), seed=1))
+    executor = Executor(schedule, registry, plant=plant)   # binds plant.i / plant.o / params
+    run(executor, plant, cycles=1000)                      # sense -> passes -> control -> advance
+    truth = plant.sim.ground_truth()                       # metrics, never the controller
+
+Ports (graphs/plant.beh, docs/architecture.md): sensor outs `joint_angles[6]`,
+`joint_torques[6]`, `foot_force[6]`, `ground_contact[6]`, `inclination`, `ir_forward`,
+`ir_down`; control in `joint_targets[6]`. A port the graph's plant declaration leaves out is
+simply not written. A `joint_targets[k]` without a message keeps leg k's last target (and stops
+its velocity feed-forward).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from behgraph.robot.config import LEG_COUNT, LEG_NAMES
+from behgraph.runtime.behaviour import Port
+from behgraph.runtime.plant import Plant
+from behgraph.sim.world import Simulation
+
+LEG_PORT_ARRAYS = ("joint_angles", "joint_torques", "foot_force", "ground_contact")
+SCALAR_PORTS = ("inclination", "ir_forward", "ir_down")
+
+
+class PlantCommandError(ValueError):
+    """A joint target the simulation cannot take (wrong shape, not finite)."""
+
+
+class LauronPlant(Plant):
+    """The simulated LAURON III. Without a Simulation, one on flat ground is created."""
+
+    def __init__(self, sim: Simulation | None = None) -> None:
+        self.sim = sim if sim is not None else Simulation.create()
+        self._leg_outputs: dict[str, list[Port]] = {}
+        self._scalar_outputs: dict[str, Port] = {}
+        self._targets: list[Port] = []
+
+    def setup(self) -> None:
+        outputs = getattr(self, "o", None)
+        inputs = getattr(self, "i", None)
+        self._leg_outputs = {
+            name: getattr(outputs, name) for name in LEG_PORT_ARRAYS if hasattr(outputs, name)
+        }
+        self._scalar_outputs = {
+            name: getattr(outputs, name) for name in SCALAR_PORTS if hasattr(outputs, name)
+        }
+        self._targets = list(getattr(inputs, "joint_targets", []))
+
+    def sense(self) -> None:
+        readings = self.sim.read_sensors()
+        for name, ports in self._leg_outputs.items():
+            values = getattr(readings, name)
+            for leg in range(LEG_COUNT):
+                ports[leg].value = values[leg]
+        scalars = self._scalar_outputs
+        if "inclination" in scalars:
+            scalars["inclination"].value = readings.inclination
+        if "ir_forward" in scalars:
+            scalars["ir_forward"].value = float(readings.ir_forward)
+        if "ir_down" in scalars:
+            scalars["ir_down"].value = float(readings.ir_down)
+
+    def control(self) -> None:
+        for leg, port in enumerate(self._targets):
+            target = port.value
+            if target is None:
+                self.sim.keep_leg_target(leg)
+                continue
+            q = np.asarray(target, dtype=float)
+            if q.shape != (3,) or not np.isfinite(q).all():
+                raise PlantCommandError(
+                    f"joint_targets[{leg}] ({LEG_NAMES[leg]}): expected 3 finite angles (rad), "
+                    f"got {target!r}"
+                )
+            self.sim.set_leg_target(leg, q)
+
+    def advance(self, seconds: float) -> None:
+        self.sim.advance(seconds)

@@ -1,0 +1,218 @@
+"""The robot's sensors, read at the controller rate from the state after the last physics step.
+
+| sensor | value | frame, unit |
+|---|---|---|
+| joint angles | (6, 3) | rad, the conventions of behgraph.robot.kinematics |
+| joint torques | (6, 3) | N·m, the servo's generalised force on each joint (motor current) |
+| foot force | (6, 3) | N, force of the ground on each foot sphere, trunk frame (+z pushes up) |
+| ground contact | (6,) bool | foot force z > `sensors.contact_threshold` |
+| inclination | (2,) | rad: roll, pitch of the trunk (Z-Y-X Euler angles, yaw-free) |
+| IR forward / down | float | m, range along trunk +x / −z to the environment, max range if none |
+
+Joint torques: in SERVO mode DART realises the motor as a constraint, so the skeleton's
+constraint forces hold motor and contact terms together; the contact term Jᵀf of every contact on
+the robot is subtracted (notes/dartpy.md: verified against hand statics). Foot forces and torques
+are instantaneous values of the last physics step. The IR rays see only the ground (a collision
+group of the environment), never the robot itself. Noise, if configured, is Gaussian and seeded.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import dartpy as dart
+import numpy as np
+from numpy.typing import NDArray
+
+from behgraph.robot.config import JOINTS_PER_LEG, LEG_COUNT, SensorConfig
+from behgraph.robot.kinematics import HexapodKinematics
+from behgraph.sim.contacts import TRUNK, ContactReader, RobotContact
+from behgraph.sim.model import HexapodModel
+
+FloatArray = NDArray[np.float64]
+
+
+@dataclass
+class SensorReadings:
+    joint_angles: FloatArray  # (6, 3) rad
+    joint_torques: FloatArray  # (6, 3) N*m
+    foot_force: FloatArray  # (6, 3) N, trunk frame
+    ground_contact: NDArray[np.bool_]  # (6,)
+    inclination: FloatArray  # (2,) rad: roll, pitch
+    ir_forward: float  # m
+    ir_down: float  # m
+
+
+def roll_pitch(rotation: FloatArray) -> tuple[float, float]:
+    """Roll and pitch (Z-Y-X Euler) of a trunk whose world rotation matrix is `rotation`.
+
+    The inclinometer sees the world's up direction in the trunk frame, u = Rᵀ·e_z =
+    (−sin pitch, sin roll·cos pitch, cos roll·cos pitch). Positive roll lifts the left side,
+    positive pitch lowers the nose.
+    """
+    up_x, up_y, up_z = rotation[2, 0], rotation[2, 1], rotation[2, 2]
+    return math.atan2(up_y, up_z), math.atan2(-up_x, math.hypot(up_y, up_z))
+
+
+class InfraredSensor:
+    """A ray cast from a trunk-frame origin along a trunk-frame direction, environment only."""
+
+    def __init__(
+        self,
+        group: dart.collision.CollisionGroup,
+        origin: tuple[float, float, float],
+        direction: tuple[float, float, float],
+        max_range: float,
+    ) -> None:
+        self._group = group
+        self._origin = np.array(origin, dtype=float)
+        self._reach = max_range * np.array(direction, dtype=float)
+        self.max_range = max_range
+        self._option = dart.collision.RaycastOption()
+        self._result = dart.collision.RaycastResult()
+
+    def read(self, rotation: FloatArray, translation: FloatArray) -> float:
+        start = rotation @ self._origin + translation
+        end = start + rotation @ self._reach
+        self._result.clear()
+        self._group.raycast(start, end, self._option, self._result)
+        hits = self._result.mRayHits
+        if not hits:
+            return self.max_range
+        return min(hit.mFraction for hit in hits) * self.max_range
+
+
+class SensorSuite:
+    """All sensors of one robot. `read()` returns fresh arrays (safe to hand to ports)."""
+
+    def __init__(
+        self,
+        world: dart.simulation.World,
+        model: HexapodModel,
+        environment: dart.collision.CollisionGroup,
+        kinematics: HexapodKinematics,
+        config: SensorConfig,
+    ) -> None:
+        self._model = model
+        self._kinematics = kinematics
+        self._skeleton = model.skeleton
+        self._config = config
+        self.contacts = ContactReader(world, model)
+        self.ir_forward = InfraredSensor(
+            environment, config.ir_forward_origin, (1.0, 0.0, 0.0), config.ir_forward_range
+        )
+        self.ir_down = InfraredSensor(
+            environment, config.ir_down_origin, (0.0, 0.0, -1.0), config.ir_down_range
+        )
+        self._rng = np.random.default_rng(config.noise_seed)
+        self._robot_contacts: list[RobotContact] = []
+
+    def read(self) -> SensorReadings:
+        transform = self._model.trunk.getWorldTransform()
+        rotation, translation = transform.rotation(), transform.translation()
+        self._robot_contacts.clear()
+        self.contacts.update(self._robot_contacts)
+        foot_force = self.contacts.foot_force @ rotation  # rows: Rᵀ·f
+        readings = SensorReadings(
+            joint_angles=self._skeleton.getPositions()[self._model.leg_dofs].reshape(
+                LEG_COUNT, JOINTS_PER_LEG
+            ),
+            joint_torques=self.motor_torques(),
+            foot_force=foot_force,
+            ground_contact=foot_force[:, 2] > self._config.contact_threshold,
+            inclination=np.array(roll_pitch(rotation)),
+            ir_forward=self.ir_forward.read(rotation, translation),
+            ir_down=self.ir_down.read(rotation, translation),
+        )
+        self._add_noise(readings)
+        return readings
+
+    def motor_torques(self) -> FloatArray:
+        """(6, 3) servo torques: constraint forces minus the contacts' Jᵀf (last update's)."""
+        motor = self._skeleton.getConstraintForces()[self._model.leg_dofs]
+        motor = motor.reshape(LEG_COUNT, JOINTS_PER_LEG)
+        if self._robot_contacts:
+            motor -= self._contact_torques()
+        return motor
+
+    def _contact_torques(self) -> FloatArray:
+        """(6, 3) generalised forces of the robot's contacts on the leg joints (Jᵀf).
+
+        Torque of joint j = axis_j · ((p − o_j) × f), in the trunk frame; plain floats, since
+        numpy's per-call overhead dominates on 3-vectors.
+        """
+        transform = self._model.trunk.getWorldTransform()
+        rotation, translation = transform.rotation().tolist(), transform.translation().tolist()
+        q = self._skeleton.getPositions()[self._model.leg_dofs].tolist()
+        kin = self._kinematics
+        torques = np.zeros((LEG_COUNT, JOINTS_PER_LEG))
+        for part, point, force in self._robot_contacts:
+            if part == TRUNK:
+                continue
+            leg, joints = part_leg(part)
+            p = _to_trunk(
+                rotation,
+                [point[0] - translation[0], point[1] - translation[1], point[2] - translation[2]],
+            )
+            f = _to_trunk(rotation, force.tolist())
+            alpha, beta = q[3 * leg], q[3 * leg + 1]
+            heading = kin.base_heading[leg] + alpha
+            c, s = math.cos(heading), math.sin(heading)
+            mount = kin.mounts[leg]
+            # Lever from the alpha axis, then the joint origins along the leg's plane.
+            lx, ly, lz = p[0] - mount[0], p[1] - mount[1], p[2] - mount[2]
+            torques[leg, 0] += lx * f[1] - ly * f[0]
+            r = kin.coxa
+            height = 0.0
+            for j in range(1, joints):
+                # Lever in the leg plane: (radial, up) offsets from the joint origin.
+                radial = c * lx + s * ly - r
+                up = lz - height
+                # axis w = u × z: w · (lever × f) = (u·lever)(z·f) − (u·f)(z·lever)
+                f_radial = c * f[0] + s * f[1]
+                torques[leg, j] += radial * f[2] - f_radial * up
+                r += kin.femur * math.cos(beta)
+                height += kin.femur * math.sin(beta)
+        return torques
+
+    def _add_noise(self, readings: SensorReadings) -> None:
+        config, rng = self._config, self._rng
+        if config.joint_angle_noise > 0:
+            readings.joint_angles += rng.normal(0.0, config.joint_angle_noise, (LEG_COUNT, 3))
+        if config.joint_torque_noise > 0:
+            readings.joint_torques += rng.normal(0.0, config.joint_torque_noise, (LEG_COUNT, 3))
+        if config.foot_force_noise > 0:
+            readings.foot_force += rng.normal(0.0, config.foot_force_noise, (LEG_COUNT, 3))
+            readings.ground_contact = readings.foot_force[:, 2] > config.contact_threshold
+        if config.inclination_noise > 0:
+            readings.inclination += rng.normal(0.0, config.inclination_noise, 2)
+        if config.ir_noise > 0:
+            readings.ir_forward = _clip_range(
+                readings.ir_forward + rng.normal(0.0, config.ir_noise), self.ir_forward.max_range
+            )
+            readings.ir_down = _clip_range(
+                readings.ir_down + rng.normal(0.0, config.ir_noise), self.ir_down.max_range
+            )
+
+
+def part_leg(part: int) -> tuple[int, int]:
+    """The leg a contact part belongs to, and how many of its joints (from alpha) it loads."""
+    if part < LEG_COUNT:
+        return part, 3
+    if part < TRUNK + 1 + LEG_COUNT:
+        return part - TRUNK - 1, 3
+    return part - TRUNK - 1 - LEG_COUNT, 2
+
+
+def _to_trunk(rotation: list[list[float]], v: list[float]) -> tuple[float, float, float]:
+    """Rᵀ·v for a row-major rotation matrix R."""
+    return (
+        rotation[0][0] * v[0] + rotation[1][0] * v[1] + rotation[2][0] * v[2],
+        rotation[0][1] * v[0] + rotation[1][1] * v[1] + rotation[2][1] * v[2],
+        rotation[0][2] * v[0] + rotation[1][2] * v[1] + rotation[2][2] * v[2],
+    )
+
+
+def _clip_range(value: float, max_range: float) -> float:
+    return min(max(value, 0.0), max_range)

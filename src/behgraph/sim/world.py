@@ -1,0 +1,250 @@
+"""The simulated world: terrain, hexapod, servos and sensors, stepped at the physics rate.
+
+    from behgraph.sim.world import Simulation
+    from behgraph.sim.terrain import RoughTerrain
+
+    sim = Simulation.create(terrain=RoughTerrain(height_range=0.05), seed=3)
+    sim.set_leg_target(0, q)          # (3,) rad; the servos track it from the next step
+    sim.advance(0.01)                 # ten 1 ms physics steps, servo command every step
+    readings = sim.read_sensors()     # the controller's view (behgraph.sim.sensors)
+    truth = sim.ground_truth()        # the metrics' view (GroundTruth), kept apart
+
+The robot starts at the origin facing +x in the reference stance (or given joint angles / foot
+positions), dropped from 1 mm onto the terrain and settled for `settle_time` with the servos
+holding that pose; `time` counts from the end of settling.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import dartpy as dart
+import numpy as np
+from numpy.typing import NDArray
+
+from behgraph.robot.config import JOINTS_PER_LEG, LEG_COUNT, RobotConfig
+from behgraph.robot.kinematics import HexapodKinematics
+from behgraph.sim.actuators import ServoBank
+from behgraph.sim.model import HexapodModel, build_hexapod
+from behgraph.sim.sensors import SensorReadings, SensorSuite, roll_pitch
+from behgraph.sim.terrain import FlatTerrain, GroundGeometry, Terrain, build_ground
+
+FloatArray = NDArray[np.float64]
+
+DETECTORS = {
+    "dart": dart.simulation.CollisionDetectorType.DART,
+    "bullet": dart.simulation.CollisionDetectorType.BULLET,
+}
+DROP_HEIGHT = 0.001  # m, gap between the lowest foot and the ground at placement
+
+
+@dataclass(frozen=True)
+class GroundTruth:
+    """The simulator's exact state, for metrics and rendering (never for the controller).
+
+    World frame, SI units. Contact forces are the ground's force on each foot.
+    """
+
+    time: float
+    trunk_position: FloatArray  # (3,)
+    trunk_rotation: FloatArray  # (3, 3), trunk frame -> world
+    trunk_rpy: FloatArray  # (3,) roll, pitch, yaw (Z-Y-X Euler)
+    trunk_linear_velocity: FloatArray  # (3,)
+    trunk_angular_velocity: FloatArray  # (3,)
+    com: FloatArray  # (3,) whole-robot centre of mass
+    foot_positions: FloatArray  # (6, 3) foot sphere centres
+    foot_velocities: FloatArray  # (6, 3)
+    foot_forces: FloatArray  # (6, 3)
+    joint_points: FloatArray  # (6, 4, 3): alpha axis, beta axis, knee, foot of each leg
+    joint_angles: FloatArray  # (6, 3)
+    joint_targets: FloatArray  # (6, 3) the servo targets in force
+    trunk_contact: bool  # the trunk box touches something
+    leg_contact: NDArray[np.bool_]  # (6,) femur or tibia (not the foot) touches something
+
+
+class Simulation:
+    """One hexapod on one terrain. Build with `Simulation.create`."""
+
+    def __init__(
+        self,
+        world: dart.simulation.World,
+        model: HexapodModel,
+        robot: RobotConfig,
+        terrain: Terrain,
+        seed: int,
+        geometry: GroundGeometry,
+        environment: dart.collision.CollisionGroup,
+    ) -> None:
+        self.world = world
+        self.model = model
+        self.robot = robot
+        self.terrain = terrain
+        self.seed = seed
+        self.geometry = geometry
+        self.kinematics = HexapodKinematics(robot)
+        self.servos = ServoBank(model, robot.actuators)
+        self.sensors = SensorSuite(world, model, environment, self.kinematics, robot.sensors)
+        self.time_step = world.getTimeStep()
+        self._time_origin = 0.0
+
+    @classmethod
+    def create(
+        cls,
+        terrain: Terrain | None = None,
+        robot: RobotConfig | None = None,
+        seed: int = 0,
+        *,
+        time_step: float = 0.001,
+        detector: str = "auto",
+        initial_joint_angles: FloatArray | None = None,
+        initial_feet: FloatArray | None = None,
+        settle_time: float = 0.5,
+    ) -> Simulation:
+        """Build the world, place the robot standing and let it settle.
+
+        terrain: FlatTerrain() by default; seed: the terrain's seed (actuator spread and sensor
+        noise have their own seeds in `robot`). detector: "auto" (the terrain's preferred one),
+        "dart" or "bullet" (both support the IR ray casts). initial_joint_angles (6, 3) rad, or
+        initial_feet (6, 3) trunk-frame foot positions whose z is replaced by the ground below
+        them; default the reference stance.
+        """
+        terrain = terrain or FlatTerrain()
+        robot = robot or RobotConfig()
+        if detector == "auto":
+            detector = terrain.preferred_detector
+        world = _make_world(time_step, detector)
+        geometry = terrain.geometry(seed)
+        ground = build_ground(geometry, robot.contact.friction, robot.contact.restitution)
+        model = build_hexapod(robot)
+        world.addSkeleton(ground)
+        world.addSkeleton(model.skeleton)
+        environment = world.getCollisionDetector().createCollisionGroup()
+        environment.addShapeFramesOf(ground.getBodyNode(0))
+        sim = cls(world, model, robot, terrain, seed, geometry, environment)
+        sim.place(initial_joint_angles, initial_feet)
+        sim.settle(settle_time)
+        return sim
+
+    # ------------------------------------------------------------------ placement
+
+    def place(self, joint_angles: FloatArray | None = None, feet: FloatArray | None = None) -> None:
+        """Put the trunk at the origin, level, with the given pose, lowest foot 1 mm up."""
+        stance_height = self.robot.stance.height
+        ground_z = self.terrain.height_at(0.0, 0.0, self.seed)
+        if joint_angles is None:
+            feet = self.kinematics.reference_feet() if feet is None else np.array(feet, float)
+            feet = self._feet_on_ground(feet, ground_z + stance_height)
+            joint_angles, reachable = self.kinematics.joint_angles_all(feet)
+            if not reachable.all():
+                legs = [int(i) for i in np.flatnonzero(~reachable)]
+                raise ValueError(f"initial foot positions unreachable for legs {legs}")
+        joint_angles = np.asarray(joint_angles, dtype=float).reshape(LEG_COUNT, JOINTS_PER_LEG)
+        feet_trunk = self.kinematics.foot_positions(joint_angles)
+        radius = self.robot.leg.foot_radius
+        clearance = [self.terrain.height_at(x, y, self.seed) + radius - z for x, y, z in feet_trunk]
+        trunk_z = max(clearance) + DROP_HEIGHT
+        positions = np.zeros(self.model.skeleton.getNumDofs())
+        positions[5] = trunk_z
+        positions[self.model.leg_dofs] = joint_angles.ravel()
+        self.model.skeleton.setPositions(positions)
+        self.model.skeleton.setVelocities(np.zeros_like(positions))
+        self.servos.hold(joint_angles)
+
+    def _feet_on_ground(self, feet: FloatArray, trunk_z: float) -> FloatArray:
+        radius = self.robot.leg.foot_radius
+        placed = feet.copy()
+        for leg, (x, y, _) in enumerate(feet):
+            placed[leg, 2] = self.terrain.height_at(x, y, self.seed) + radius - trunk_z
+        return placed
+
+    def settle(self, seconds: float) -> None:
+        """Step with the servos holding their targets, then restart the clock at zero."""
+        self.advance(seconds)
+        self._time_origin = self.world.getTime()
+
+    # ------------------------------------------------------------------ stepping
+
+    @property
+    def time(self) -> float:
+        """Simulated seconds since the end of settling."""
+        return self.world.getTime() - self._time_origin
+
+    def step(self) -> None:
+        self.servos.apply()
+        self.world.step()
+
+    def advance(self, seconds: float) -> None:
+        """Step physics for `seconds` (rounded to whole steps), servo command every step."""
+        for _ in range(round(seconds / self.time_step)):
+            self.servos.apply()
+            self.world.step()
+
+    # ------------------------------------------------------------------ commands
+
+    def set_leg_target(self, leg: int, q: FloatArray) -> None:
+        """New joint targets (alpha, beta, gamma) rad for one leg, from now on."""
+        self.servos.set_leg_target(leg, q, self.time)
+
+    def keep_leg_target(self, leg: int) -> None:
+        """No new command for this leg this cycle: hold the last target, no feed-forward."""
+        self.servos.keep_leg_target(leg, self.time)
+
+    def set_joint_targets(self, q: FloatArray) -> None:
+        """New targets for all legs, (6, 3) rad."""
+        for leg in range(LEG_COUNT):
+            self.servos.set_leg_target(leg, q[leg], self.time)
+
+    # ------------------------------------------------------------------ reading
+
+    def read_sensors(self) -> SensorReadings:
+        return self.sensors.read()
+
+    def ground_truth(self) -> GroundTruth:
+        """One snapshot of the exact state (a few tens of microseconds)."""
+        skeleton, model = self.model.skeleton, self.model
+        transform = model.trunk.getWorldTransform()
+        rotation, translation = transform.rotation(), transform.translation()
+        contacts = self.sensors.contacts
+        contacts.update()
+        joint_angles = skeleton.getPositions()[model.leg_dofs].reshape(LEG_COUNT, JOINTS_PER_LEG)
+        joint_points = self.kinematics.joint_points_all(joint_angles) @ rotation.T + translation
+        foot_velocities = np.array(
+            [bodies.tibia.getLinearVelocity(model.foot_offset) for bodies in model.legs]
+        )
+        roll, pitch = roll_pitch(rotation)
+        yaw = float(np.arctan2(rotation[1, 0], rotation[0, 0]))
+        return GroundTruth(
+            time=self.time,
+            trunk_position=np.array(translation),
+            trunk_rotation=np.array(rotation),
+            trunk_rpy=np.array((roll, pitch, yaw)),
+            trunk_linear_velocity=np.array(model.trunk.getLinearVelocity()),
+            trunk_angular_velocity=np.array(model.trunk.getAngularVelocity()),
+            com=np.array(skeleton.getCOM()),
+            foot_positions=joint_points[:, 3, :].copy(),
+            foot_velocities=foot_velocities,
+            foot_forces=contacts.foot_force.copy(),
+            joint_points=joint_points,
+            joint_angles=joint_angles,
+            joint_targets=self.servos.targets.reshape(LEG_COUNT, JOINTS_PER_LEG).copy(),
+            trunk_contact=contacts.trunk_touch,
+            leg_contact=contacts.leg_touch.copy(),
+        )
+
+    # ------------------------------------------------------------------ state
+
+    def state(self) -> FloatArray:
+        """Positions and velocities of the robot, one vector (for determinism checks)."""
+        skeleton = self.model.skeleton
+        return np.concatenate((skeleton.getPositions(), skeleton.getVelocities()))
+
+
+def _make_world(time_step: float, detector: str) -> dart.simulation.World:
+    if detector not in DETECTORS:
+        raise ValueError(f"unknown collision detector {detector!r}; choose dart or bullet")
+    world = dart.simulation.World()
+    world.setTimeStep(time_step)
+    world.setGravity(np.array((0.0, 0.0, -9.81)))
+    # Before addSkeleton, or the default detector's objects get created first.
+    world.setCollisionDetector(DETECTORS[detector])
+    return world
