@@ -12,8 +12,7 @@ which feet are loaded, centre of mass, trunk contact). `summarise` turns it into
   contact forces say little about which feet carry the robot. Spells off the ground up to
   `MAX_GAP_S` inside a stance do not end it, spells on it shorter than `MIN_STANCE_S` are
   not stances. A swing is the time between two stances. Stance slip: the largest horizontal
-  distance of the foot from where it
-  touched down.
+  distance of the foot from where it touched down.
 - `min_stability_margin_m`: the smallest distance of the centre of mass's ground projection inside
   the support polygon of the feet touching the ground (negative: outside), over the samples
   (every fifth) with at least three feet touching.
