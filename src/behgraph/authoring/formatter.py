@@ -1,0 +1,355 @@
+"""`beh fmt`: one canonical layout for .beh source.
+
+The formatter parses with the project's own grammar (src/behgraph/grammar/beh.lark, loaded, never
+copied) keeping every token, collects the comments the grammar ignores through lark's
+`lexer_callbacks`, and prints the tokens again with canonical whitespace. Only whitespace
+changes: the printed text is re-lexed and must give the very same tokens and comments, otherwise
+the formatter refuses (FormatterBug) instead of writing a changed program.
+
+The layout:
+- one statement per line; the members of `behaviour`, `plant` and `group` indented 4 spaces;
+- one space around `=`, `->`, `>` and binary operators, after `,` and `:`; none inside brackets,
+  before `(` of an instantiation, or around `.`; a unit written `float (N)`;
+- an edge with two or more `suppressed by` / `inhibited by` clauses (or a longer one than the
+  line width) puts each clause on its own continuation line, indented 4 more;
+- blank lines between statements kept, at most one; none at the start of a block or file;
+- comments kept where they were: an own-line comment stays on its own line before what followed
+  it; a trailing `//` comment stays after the token it followed, and the trailing comments of
+  consecutive lines are aligned two spaces after the longest line of the run.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from functools import lru_cache
+from importlib import resources
+
+from lark import Lark, Token, Tree
+from lark.exceptions import LarkError
+
+INDENT = "    "
+LINE_WIDTH = 100
+COMMENT_GAP = 2
+
+# Rules whose Tree children are statements, one per line.
+_STATEMENT_PARENTS = frozenset({"start", "behaviour_decl", "plant_decl", "group_decl"})
+_NO_SPACE_BEFORE = frozenset({";", ",", ")", "]", ".", ":"})
+_NO_SPACE_AFTER = frozenset({"(", "[", "."})
+
+
+class FormatError(ValueError):
+    """The text does not parse; it is left as it is. `line`/`column` are 1-based."""
+
+    def __init__(self, message: str, line: int, column: int) -> None:
+        super().__init__(message)
+        self.line = line
+        self.column = column
+
+
+class FormatterBug(RuntimeError):
+    """The formatted text would not be the same program: a bug in the formatter, never written."""
+
+
+@dataclass(frozen=True)
+class _Piece:
+    """A token of the program with the grammar context the layout needs."""
+
+    token: Token
+    rule: str  # the rule the token belongs to
+    starts_statement: bool = False
+    breaks_before: bool = False  # a wrapped clause: starts a continuation line
+
+
+@dataclass
+class _Line:
+    indent: int
+    code: str = ""
+    comment: str = ""  # a trailing comment
+    padding: int = COMMENT_GAP  # spaces between code and trailing comment
+
+
+@dataclass
+class _Printer:
+    """Accumulates output lines; `_Layout` decides what goes where."""
+
+    lines: list[_Line] = field(default_factory=list)
+    current: _Line | None = None
+
+    def write(self, text: str, indent: int, space: bool) -> None:
+        if self.current is None:
+            self.current = _Line(indent=indent, code=text)
+        else:
+            self.current.code += (" " if space else "") + text
+
+    def trail(self, comment: str) -> None:
+        """A comment after the code of the current line; the line ends there."""
+        assert self.current is not None
+        self.current.comment = comment
+        self.end_line()
+
+    def own_line(self, text: str, indent: int) -> None:
+        self.end_line()
+        self.lines.append(_Line(indent=indent, code=text))
+
+    def end_line(self) -> None:
+        if self.current is not None:
+            self.lines.append(self.current)
+            self.current = None
+
+    def blank(self) -> None:
+        """One empty line, never two in a row and never at the start."""
+        self.end_line()
+        if self.lines and self.lines[-1].code:
+            self.lines.append(_Line(indent=0))
+
+    def text(self) -> str:
+        self.end_line()
+        while self.lines and not self.lines[-1].code:
+            self.lines.pop()
+        _align_trailing_comments(self.lines)
+        rendered = []
+        for line in self.lines:
+            code = INDENT * line.indent + line.code if line.code else ""
+            if line.comment:
+                code = f"{code}{' ' * line.padding}{line.comment}"
+            rendered.append(code)
+        return _strip_line_ends("\n".join(rendered) + "\n") if rendered else ""
+
+
+def format_text(text: str) -> str:
+    """The canonical layout of `text`. Raises FormatError if it does not parse."""
+    tree, comments = _parse(text)
+    formatted = _Layout().run(_pieces(tree), comments)
+    _check_same_program(tree, comments, formatted)
+    return formatted
+
+
+def is_formatted(text: str) -> bool:
+    return format_text(text) == text
+
+
+@lru_cache(maxsize=1)
+def _grammar() -> str:
+    return resources.files("behgraph.grammar").joinpath("beh.lark").read_text(encoding="utf-8")
+
+
+class _CommentCollector:
+    """lexer_callbacks sink: lark calls it for every COMMENT, which the grammar ignores."""
+
+    def __init__(self) -> None:
+        self.comments: list[Token] = []
+
+    def __call__(self, token: Token) -> Token:
+        self.comments.append(token)
+        return token
+
+
+@lru_cache(maxsize=1)
+def _parser() -> tuple[Lark, _CommentCollector]:
+    collector = _CommentCollector()
+    parser = Lark(
+        _grammar(),
+        parser="lalr",
+        lexer="contextual",
+        keep_all_tokens=True,
+        propagate_positions=True,
+        lexer_callbacks={"COMMENT": collector},
+    )
+    return parser, collector
+
+
+def _parse(text: str) -> tuple[Tree, list[Token]]:
+    parser, collector = _parser()
+    collector.comments = []
+    try:
+        tree = parser.parse(text)
+    except LarkError as error:
+        line = getattr(error, "line", 0) or 0
+        column = getattr(error, "column", 0) or 0
+        raise FormatError(_first_line(str(error)), line, column) from None
+    except RecursionError:
+        raise FormatError("nesting too deep", 0, 0) from None
+    return tree, list(collector.comments)
+
+
+def _first_line(message: str) -> str:
+    return message.strip().splitlines()[0] if message.strip() else "syntax error"
+
+
+def _pieces(tree: Tree) -> list[_Piece]:
+    """Every token of the tree in source order, with its rule and its line-breaking marks."""
+    pieces: list[_Piece] = []
+    try:
+        _collect(tree, "start", starts=False, breaks=False, out=pieces)
+    except RecursionError:
+        raise FormatError("nesting too deep", 0, 0) from None
+    return pieces
+
+
+def _collect(
+    node: Tree | Token, rule: str, *, starts: bool, breaks: bool, out: list[_Piece]
+) -> None:
+    if isinstance(node, Token):
+        out.append(_Piece(node, rule, starts_statement=starts, breaks_before=breaks))
+        return
+    statements_inside = node.data in _STATEMENT_PARENTS
+    wrap = node.data == "edge_stmt" and _wants_wrapping(node)
+    for index, child in enumerate(node.children):
+        child_starts = starts and index == 0
+        child_breaks = breaks and index == 0
+        if isinstance(child, Tree):
+            child_starts = child_starts or statements_inside
+            child_breaks = child_breaks or (wrap and child.data == "arbitration")
+        _collect(child, node.data, starts=child_starts, breaks=child_breaks, out=out)
+
+
+def _wants_wrapping(edge: Tree) -> bool:
+    """Two or more arbitration clauses, or one that makes the line too long."""
+    clauses = [c for c in edge.children if isinstance(c, Tree) and c.data == "arbitration"]
+    if len(clauses) != 1:
+        return len(clauses) >= 2
+    words = [str(t) for t in edge.scan_values(lambda v: isinstance(v, Token))]
+    return len(INDENT) + len(" ".join(words)) > LINE_WIDTH
+
+
+def _space_between(previous: _Piece, piece: _Piece) -> bool:
+    before, value = previous.token.value, piece.token.value
+    if value in _NO_SPACE_BEFORE or before in _NO_SPACE_AFTER:
+        return False
+    if previous.rule == "neg":  # unary minus
+        return False
+    if value == "(":
+        return piece.rule not in ("instance_stmt",)  # `Cart(` but `float (N)` and `* (a + b)`
+    if value == "[":
+        return piece.rule == "list"  # `leg[6]`, `SIDES[$i]`, but `= [1, 2]`
+    return True
+
+
+class _Layout:
+    """Walks tokens and comments in source order and decides lines, indents and spaces."""
+
+    def __init__(self) -> None:
+        self.printer = _Printer()
+        self.depth = 0
+        self.in_statement = False
+        self.after_open_brace = False
+        self.line_done = False  # the current line ends before the next token
+        self.previous: _Piece | None = None
+        self.previous_end_line = 0  # source line where the last token or comment ended
+
+    def run(self, pieces: list[_Piece], comments: list[Token]) -> str:
+        items: list[_Piece | Token] = [*pieces, *comments]
+        items.sort(key=lambda item: _start(item))
+        for index, item in enumerate(items):
+            if isinstance(item, Token):
+                following = items[index + 1] if index + 1 < len(items) else None
+                self.comment(item, following)
+            else:
+                self.token(item)
+        return self.printer.text()
+
+    def _gap_before(self, line: int) -> bool:
+        return self.previous_end_line > 0 and line - self.previous_end_line > 1
+
+    def comment(self, comment: Token, following: _Piece | Token | None) -> None:
+        text = comment.value
+        same_line = self.printer.current is not None and comment.line == self.previous_end_line
+        inline = (
+            same_line
+            and text.startswith("/*")
+            and following is not None
+            and _line_of(following) == comment.end_line
+        )
+        if inline:
+            self.printer.write(text, self.depth, space=True)
+        elif same_line:
+            self.printer.trail(text)
+        else:
+            if self._gap_before(comment.line) and not self.after_open_brace:
+                self.printer.blank()
+            self.printer.own_line(text, self.depth + (1 if self.in_statement else 0))
+        self.previous_end_line = comment.end_line
+        self.after_open_brace = False
+
+    def token(self, piece: _Piece) -> None:
+        token = piece.token
+        value = token.value
+        if self.line_done:
+            self.printer.end_line()
+            self.line_done = False
+        if value == "}":
+            self.depth -= 1
+            self.printer.end_line()
+            self.printer.write(value, self.depth, space=False)
+            self.in_statement = False
+        elif piece.starts_statement:
+            self.printer.end_line()
+            if self._gap_before(token.line) and not self.after_open_brace:
+                self.printer.blank()
+            self.printer.write(value, self.depth, space=False)
+            self.in_statement = True
+        elif piece.breaks_before or self.printer.current is None:
+            self.printer.end_line()
+            self.printer.write(value, self.depth + 1, space=False)
+        else:
+            assert self.previous is not None
+            self.printer.write(value, self.depth, _space_between(self.previous, piece))
+        self.after_open_brace = value == "{"
+        if value in ("{", ";", "}"):
+            self.line_done = True  # kept open only for a trailing comment
+            self.in_statement = False
+        if value == "{":
+            self.depth += 1
+        self.previous = piece
+        self.previous_end_line = token.end_line or token.line
+
+
+def _start(item: _Piece | Token) -> int:
+    token = item if isinstance(item, Token) else item.token
+    return token.start_pos or 0
+
+
+def _line_of(item: _Piece | Token) -> int:
+    token = item if isinstance(item, Token) else item.token
+    return token.line or 0
+
+
+def _align_trailing_comments(lines: list[_Line]) -> None:
+    """Runs of consecutive lines with one-line trailing comments share one comment column."""
+    run: list[_Line] = []
+    for line in [*lines, _Line(indent=0)]:
+        if line.code and line.comment and "\n" not in line.comment and "\n" not in line.code:
+            run.append(line)
+            continue
+        width = max((_width(member) for member in run), default=0)
+        for member in run:
+            member.padding = width - _width(member) + COMMENT_GAP
+        run = []
+
+
+def _width(line: _Line) -> int:
+    return len(INDENT) * line.indent + len(line.code)
+
+
+def _strip_line_ends(text: str) -> str:
+    return "\n".join(part.rstrip() for part in text.split("\n"))
+
+
+def _tokens_of(tree: Tree) -> list[tuple[str, str]]:
+    return [(t.type, t.value) for t in tree.scan_values(lambda v: isinstance(v, Token))]
+
+
+def _comment_texts(comments: list[Token]) -> list[str]:
+    return [_strip_line_ends(c.value).rstrip() for c in comments]
+
+
+def _check_same_program(tree: Tree, comments: list[Token], formatted: str) -> None:
+    """The formatted text must hold the very same tokens and comments, in the same order."""
+    try:
+        new_tree, new_comments = _parse(formatted)
+    except FormatError as error:
+        raise FormatterBug(f"formatted text does not parse: {error}") from None
+    if _tokens_of(new_tree) != _tokens_of(tree):
+        raise FormatterBug("formatting changed the program's tokens")
+    if _comment_texts(new_comments) != _comment_texts(comments):
+        raise FormatterBug("formatting lost, moved or changed a comment")
