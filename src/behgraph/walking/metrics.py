@@ -56,6 +56,7 @@ class Trace:
     clearance: FloatArray = field(init=False)  # (n, 6) foot sphere bottom above the ground (m)
     com: FloatArray = field(init=False)  # (n, 3)
     trunk_contact: BoolArray = field(init=False)  # (n,)
+    feet_local: FloatArray = field(init=False)  # (n, 6, 3) feet in the trunk frame
 
     def __post_init__(self) -> None:
         n = self.capacity
@@ -66,6 +67,7 @@ class Trace:
         self.clearance = np.zeros((n, LEGS))
         self.com = np.zeros((n, 3))
         self.trunk_contact = np.zeros(n, dtype=bool)
+        self.feet_local = np.zeros((n, LEGS, 3))
 
     def add(
         self,
@@ -76,6 +78,7 @@ class Trace:
         clearance: FloatArray,
         com: FloatArray,
         trunk_contact: bool,
+        feet_local: FloatArray,
     ) -> None:
         k = self.count
         if k == self.capacity:
@@ -87,6 +90,7 @@ class Trace:
         self.clearance[k] = clearance
         self.com[k] = com
         self.trunk_contact[k] = trunk_contact
+        self.feet_local[k] = feet_local
         self.count = k + 1
 
     def view(self) -> Trace:
@@ -94,7 +98,16 @@ class Trace:
         out = Trace.__new__(Trace)
         n = self.count
         out.capacity, out.dt, out.count = n, self.dt, n
-        for name in ("time", "trunk", "tilt", "feet", "clearance", "com", "trunk_contact"):
+        for name in (
+            "time",
+            "trunk",
+            "tilt",
+            "feet",
+            "clearance",
+            "com",
+            "trunk_contact",
+            "feet_local",
+        ):
             setattr(out, name, getattr(self, name)[:n])
         return out
 
@@ -220,6 +233,14 @@ def _duty(stances: list[tuple[int, int]], n: int) -> float:
     return sum(end - start for start, end in stances) / n
 
 
+def leg_stances(trace: Trace) -> list[list[tuple[int, int]]]:
+    """Every leg's stance intervals (sample indices), as the summary counts them."""
+    touching = trace.clearance < ON_GROUND
+    min_stance = max(1, round(MIN_STANCE_S / trace.dt))
+    max_gap = max(1, round(MAX_GAP_S / trace.dt))
+    return [stance_intervals(touching[:, leg], min_stance, max_gap) for leg in range(LEGS)]
+
+
 def fell(trace: Trace) -> bool:
     finite = bool(np.isfinite(trace.trunk).all() and np.isfinite(trace.tilt).all())
     tilted = bool((np.abs(trace.tilt[:, :2]) > FALL_TILT).any())
@@ -237,9 +258,7 @@ def summarise(trace: Trace, settle_s: float = 5.0, turning: bool = False) -> dic
     distance = float(displacement @ direction)
     sim_seconds = n * trace.dt
     touching = trace.clearance < ON_GROUND
-    min_stance = max(1, round(MIN_STANCE_S / trace.dt))
-    max_gap = max(1, round(MAX_GAP_S / trace.dt))
-    stances = [stance_intervals(touching[:, leg], min_stance, max_gap) for leg in range(LEGS)]
+    stances = leg_stances(trace)
     swings = [swing_intervals(stances[leg], n) for leg in range(LEGS)]
     slips = [s for leg in range(LEGS) for s in stance_slips(trace.feet[:, leg], stances[leg])]
     margins = [

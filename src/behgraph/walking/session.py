@@ -1,0 +1,218 @@
+"""One walking run: compile a graph, bind it to the simulated LAURON, run it, measure it.
+
+    from behgraph.walking.session import RunOptions, run_session
+    result = run_session(RunOptions(graph=Path("graphs/lauron.beh"), seconds=20))
+    result.summary["distance_m"]
+
+This is what `beh run` executes (the CLI adds the progress bar and writes the files). The
+options that change the graph are applied to the compiled Schedule, never to the source:
+
+- `rate_hz` replaces the schedule's base rate (the physics keeps its 1 ms step);
+- `turn_centre` sets `turning`, `turn_x`, `turn_y` of every `walking.drive` instance;
+- `coordinated` (if given) sets `coordinated` of every balance instance.
+
+Metrics come from the simulator's ground truth, sampled once per cycle, never from the
+controller's sensors (behgraph.walking.metrics defines every figure).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from behgraph.compiler.schedule import Schedule
+from behgraph.robot.config import RobotConfig
+from behgraph.runtime.executor import Executor
+from behgraph.runtime.runner import run
+from behgraph.walking import metrics
+from behgraph.walking.rigid import body_correction, offset_targets
+from behgraph.walking.robot_model import kinematics
+
+DRIVE_IMPL = "walking.drive"
+BALANCE_IMPLS = ("walking.balance_fit", "walking.balance_legs")
+TERRAINS = ("flat", "rough", "ramp", "obstacle")
+
+# Progress callback: (simulated seconds done, simulated seconds in total).
+Progress = Callable[[float, float], None]
+
+
+@dataclass(frozen=True)
+class RunOptions:
+    graph: Path
+    terrain: str = "flat"
+    seed: int = 0
+    seconds: float = 20.0
+    turn_centre: tuple[float, float] | None = None
+    rate_hz: float | None = None
+    record: Path | None = None  # write the port log here
+    coordinated: bool | None = None
+    initial_offset: tuple[float, ...] | None = None  # body pose (x, y, z, roll, pitch, yaw)
+    robot: Path | None = None  # robot TOML overrides
+    terrain_params: dict[str, float] = field(default_factory=dict)
+
+
+@dataclass
+class RunResult:
+    summary: dict[str, Any]
+    trace: metrics.Trace
+    schedule: Schedule
+    sim: Any  # behgraph.sim.world.Simulation (the world at the end of the run)
+
+
+class GraphError(Exception):
+    """The graph did not compile; `report` holds the rendered diagnostics."""
+
+    def __init__(self, report: str, count: int) -> None:
+        super().__init__(report)
+        self.report = report
+        self.count = count
+
+
+def compile_schedule(graph: Path) -> Schedule:
+    """Compile a .beh graph, or raise GraphError with every diagnostic rendered."""
+    from behgraph.compiler import compile_file
+
+    result = compile_file(graph)
+    if result.schedule is None or result.diagnostics.has_errors:
+        errors = [d for d in result.diagnostics if d.severity == "error"]
+        raise GraphError(result.diagnostics.render(), len(errors))
+    return result.schedule
+
+
+def apply_options(schedule: Schedule, options: RunOptions) -> Schedule:
+    """A copy of the schedule with the run's overrides applied (see the module docstring)."""
+    schedule = schedule.model_copy(deep=True)
+    if options.rate_hz is not None:
+        schedule.base_rate_hz = float(options.rate_hz)
+    for instance in schedule.instances:
+        if instance.impl == DRIVE_IMPL and options.turn_centre is not None:
+            instance.params["turning"] = True
+            instance.params["turn_x"] = float(options.turn_centre[0])
+            instance.params["turn_y"] = float(options.turn_centre[1])
+        if instance.impl in BALANCE_IMPLS and options.coordinated is not None:
+            instance.params["coordinated"] = options.coordinated
+        if options.robot is not None and "robot" in instance.params:
+            instance.params["robot"] = str(options.robot)
+    return schedule
+
+
+def initial_feet(offset: tuple[float, ...] | None, robot: str = "") -> np.ndarray | None:
+    """Trunk-frame feet that put the body at `offset` from its centred pose (None: reference)."""
+    if offset is None:
+        return None
+    pose = np.zeros(6)
+    pose[: len(offset)] = offset
+    return offset_targets(kinematics(robot).reference_feet(), pose)
+
+
+def make_plant(options: RunOptions) -> Any:
+    from behgraph.sim.plant import LauronPlant
+    from behgraph.sim.terrain import make_terrain
+    from behgraph.sim.world import Simulation
+
+    robot = RobotConfig.from_toml(options.robot) if options.robot else RobotConfig()
+    terrain = make_terrain(options.terrain, **options.terrain_params)
+    feet = initial_feet(options.initial_offset, str(options.robot or ""))
+    sim = Simulation.create(terrain=terrain, robot=robot, seed=options.seed, initial_feet=feet)
+    return LauronPlant(sim)
+
+
+class GroundTruthSampler:
+    """The runner's per-cycle hook: one ground-truth sample into the trace, and progress."""
+
+    def __init__(self, sim: Any, trace: metrics.Trace, cycles: int, progress: Progress | None):
+        self.sim = sim
+        self.trace = trace
+        self.cycles = cycles
+        self.progress = progress
+        self.radius = sim.robot.leg.foot_radius
+        self.report_every = max(1, cycles // 200)
+
+    def __call__(self, executor: Executor) -> bool:
+        truth = self.sim.ground_truth()
+        feet = truth.foot_positions
+        ground = [self.sim.terrain.height_at(x, y, self.sim.seed) for x, y, _ in feet]
+        clearance = feet[:, 2] - self.radius - np.array(ground)
+        local = (feet - truth.trunk_position) @ truth.trunk_rotation
+        self.trace.add(
+            truth.time,
+            truth.trunk_position,
+            truth.trunk_rpy,
+            feet,
+            clearance,
+            truth.com,
+            bool(truth.trunk_contact),
+            local,
+        )
+        done = self.trace.count
+        if self.progress is not None and (done % self.report_every == 0 or done == self.cycles):
+            self.progress(done * self.trace.dt, self.cycles * self.trace.dt)
+        finite = math.isfinite(truth.trunk_position[2])
+        return not finite  # a broken state ends the run (it counts as a fall)
+
+
+def run_session(options: RunOptions, progress: Progress | None = None) -> RunResult:
+    """Compile, bind, run and measure (raises GraphError for a graph that does not compile)."""
+    schedule = apply_options(compile_schedule(options.graph), options)
+    plant = make_plant(options)
+    executor = Executor(schedule, plant)
+    dt = executor.clock.dt
+    cycles = max(1, round(options.seconds / dt))
+    trace = metrics.Trace(cycles, dt)
+    sampler = GroundTruthSampler(plant.sim, trace, cycles, progress)
+    recorder = None
+    if options.record is not None:
+        from behgraph.runtime.recorder import Recorder
+
+        recorder = Recorder(options.record, executor, meta=_meta(options))
+    started = time.perf_counter()
+    run(executor, plant, cycles, on_cycle=sampler, recorder=recorder)
+    wall = time.perf_counter() - started
+    if recorder is not None:
+        recorder.close()
+    summary = summarise_run(trace.view(), options, wall, kinematics().reference_feet())
+    return RunResult(summary=summary, trace=trace.view(), schedule=schedule, sim=plant.sim)
+
+
+def posture_error(feet_local: np.ndarray, references: np.ndarray) -> dict[str, float]:
+    """How far the body is from centred over its feet: translation (m) and rotation (rad)."""
+    correction = body_correction(feet_local, references, np.ones(len(references)))
+    return {
+        "translation_m": float(np.linalg.norm(correction[:3])),
+        "rotation_rad": float(np.linalg.norm(correction[3:])),
+    }
+
+
+def summarise_run(
+    trace: metrics.Trace, options: RunOptions, wall: float, references: np.ndarray
+) -> dict[str, Any]:
+    summary = metrics.summarise(trace, turning=options.turn_centre is not None)
+    summary.update(
+        {
+            "wall_seconds": wall,
+            "real_time_factor": summary["sim_seconds"] / wall if wall > 0 else None,
+            "graph": str(options.graph),
+            "seed": options.seed,
+            "terrain": options.terrain,
+            "turn_centre": list(options.turn_centre) if options.turn_centre else None,
+            "posture_error_start": posture_error(trace.feet_local[0], references),
+            "posture_error_end": posture_error(trace.feet_local[-1], references),
+        }
+    )
+    return summary
+
+
+def _meta(options: RunOptions) -> dict[str, Any]:
+    return {
+        "graph": str(options.graph),
+        "terrain": options.terrain,
+        "seed": options.seed,
+        "seconds": options.seconds,
+        "turn_centre": list(options.turn_centre) if options.turn_centre else None,
+    }
