@@ -7,7 +7,9 @@ import importlib
 import click
 
 # verb -> "module:attribute" of a click command. Each verb lives in its own module.
-COMMANDS: dict[str, str] = {}
+COMMANDS: dict[str, str] = {
+    "run": "behgraph.cli.run:run",
+}
 
 
 class LazyGroup(click.Group):
