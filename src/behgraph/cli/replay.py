@@ -1,0 +1,137 @@
+"""`beh replay LOG GRAPH`: feed a recording's plant outputs through a graph and compare.
+
+Exit status: 0 when the replayed messages equal the recorded ones, 1 at the first difference
+(or when the replay itself faults), 2 for a bad log or graph.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from dataclasses import asdict
+from pathlib import Path
+
+import click
+
+from behgraph.compiler.schedule import Schedule
+from behgraph.runtime.executor import BindError
+from behgraph.runtime.faults import BehaviourFault
+from behgraph.runtime.recorder import RecordingError, load_recording
+from behgraph.runtime.replay import ReplayError, ReplayReport, replay
+
+EXIT_IDENTICAL, EXIT_DIFFERENT, EXIT_BAD_INPUT = 0, 1, 2
+
+
+class GraphError(Exception):
+    """The graph could not be compiled or read; the message is ready to print."""
+
+
+@click.command("replay")
+@click.argument("log", type=click.Path(path_type=Path))
+@click.argument("graph", type=click.Path(path_type=Path))
+@click.option(
+    "--all",
+    "all_ports",
+    is_flag=True,
+    help="Compare every recorded port, not only the plant's commands.",
+)
+@click.option(
+    "--tolerance",
+    type=float,
+    default=0.0,
+    show_default=True,
+    help="Largest absolute difference of float data that still counts as equal.",
+)
+@click.option(
+    "--format",
+    "output_format",
+    type=click.Choice(["text", "json"]),
+    default="text",
+    show_default=True,
+)
+def replay_command(
+    log: Path, graph: Path, all_ports: bool, tolerance: float, output_format: str
+) -> None:
+    """Replay LOG (a recording of `beh run --record`) through GRAPH (.beh or compiled .json).
+
+    The recorded plant outputs are fed to the graph cycle by cycle; the graph's commands to the
+    plant (with --all: every port) are compared with the recording. Reports the first cycle and
+    the ports that differ.
+    """
+    try:
+        recording = load_recording(log)
+        schedule = load_schedule(graph)
+        report = replay(
+            recording, schedule, scope="all" if all_ports else "commands", tolerance=tolerance
+        )
+    except (RecordingError, ReplayError, GraphError, BindError) as exc:
+        click.echo(f"error: {exc}", err=True)
+        sys.exit(EXIT_BAD_INPUT)
+    except BehaviourFault as fault:  # in setup(): the graph cannot even start
+        click.echo(f"error: {fault}", err=True)
+        sys.exit(EXIT_BAD_INPUT)
+    if output_format == "json":
+        click.echo(json.dumps({"log": str(log), "graph": str(graph), **asdict(report)}, indent=2))
+    else:
+        click.echo(render_report(log, graph, report))
+    sys.exit(EXIT_IDENTICAL if report.identical else EXIT_DIFFERENT)
+
+
+def load_schedule(graph: Path) -> Schedule:
+    """A compiled schedule (.json from `beh compile`) or a .beh graph compiled now."""
+    if not graph.exists():
+        raise GraphError(f"{graph}: no such file")
+    if graph.suffix == ".json":
+        try:
+            return Schedule.from_json(graph.read_text(encoding="utf-8"))
+        except (ValueError, UnicodeDecodeError) as exc:
+            raise GraphError(f"{graph}: not a compiled schedule: {_first_line(exc)}") from exc
+    from behgraph.compiler import compile_file  # the compiler only when a .beh is given
+
+    result = compile_file(graph)
+    if not result.ok:
+        errors = [d for d in result.diagnostics if d.is_error]
+        shown = "\n".join(_render_diagnostic(d) for d in errors)
+        raise GraphError(f"{graph} does not compile ({len(errors)} error(s)):\n{shown}")
+    return result.schedule
+
+
+def _render_diagnostic(diagnostic: object) -> str:
+    render = getattr(diagnostic, "render", None)
+    return render() if callable(render) else str(diagnostic)
+
+
+def _first_line(exc: Exception) -> str:
+    return str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+
+
+def render_report(log: Path, graph: Path, report: ReplayReport) -> str:
+    compared = f"{len(report.compared)} port(s)"
+    lines = []
+    if report.recording_fault is not None:
+        lines.append(
+            f"note: the recorded run stopped on a fault: {report.recording_fault['message']}"
+        )
+    if not report.compared:
+        lines.append(
+            "warning: no port of the recording was compared (the graph shares none "
+            "with it, or has no plant commands; try --all)"
+        )
+    if report.fault is not None:
+        lines.append(
+            f"{log}: the replay through {graph} faulted at cycle {report.first_cycle}: "
+            f"{report.fault}"
+        )
+    elif report.identical:
+        lines.append(
+            f"{log}: identical — {report.cycles} cycle(s) replayed through {graph}, "
+            f"{compared} compared each cycle"
+        )
+    else:
+        lines.append(
+            f"{log}: first difference at cycle {report.first_cycle} "
+            f"(t = {report.t:.6g} s) in {len(report.differences)} of {compared}:"
+        )
+        for diff in report.differences:
+            lines.append(f"  {diff.port}: recorded {diff.recorded}, replayed {diff.replayed}")
+    return "\n".join(lines)

@@ -1,0 +1,209 @@
+"""Replaying a recording through a graph: feed the recorded plant outputs, compare the rest.
+
+`replay(recording, schedule)` binds the schedule to a `LogPlant` — a plant whose sensor outputs
+are the recorded ones, cycle by cycle — runs as many cycles as the recording completed, and
+compares, after every cycle, the replayed messages with the recorded ones:
+
+- scope "commands" (default): the plant's control inputs, i.e. what the controller commanded;
+- scope "all": every port that both the recording and the schedule have, except the plant's
+  sensor outputs (they are fed, not compared).
+
+It stops at the first cycle where a compared port differs and reports that cycle and every
+differing port in it, in schedule (port id) order. Equal means: both empty, or both present
+and equal (NaN equals NaN), within `tolerance` for float data.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+import numpy as np
+
+from behgraph.compiler.schedule import PortClass, Schedule
+from behgraph.runtime.behaviour import Port
+from behgraph.runtime.executor import Executor
+from behgraph.runtime.faults import BehaviourFault
+from behgraph.runtime.plant import Plant
+from behgraph.runtime.recorder import Recording
+from behgraph.runtime.registry import Registry
+from behgraph.runtime.runner import run
+from behgraph.runtime.validation import describe_value
+
+Scope = Literal["commands", "all"]
+
+
+class ReplayError(ValueError):
+    """The recording and the graph do not fit together (rate, plant, plant ports)."""
+
+
+class LogPlant(Plant):
+    """A plant that replays recorded sensor outputs; it ignores commands and time."""
+
+    def __init__(self, recording: Recording) -> None:
+        self.recording = recording
+        self._feeds: list[tuple[Port, list[object]]] = []
+
+    def setup(self) -> None:
+        for name, bound in vars(self.o).items():
+            ports = bound if isinstance(bound, list) else [bound]
+            for k, port in enumerate(ports):
+                suffix = f"[{k}]" if isinstance(bound, list) else ""
+                path = f"{self.path}.{name}{suffix}"
+                if not self.recording.has_port(path):
+                    raise ReplayError(
+                        f"{self.recording.path}: the recording has no plant "
+                        f"output {path}, which the graph reads"
+                    )
+                self._feeds.append((port, self.recording.messages(path)))
+
+    def sense(self) -> None:
+        cycle = self.clock.cycle
+        for port, messages in self._feeds:
+            port.value = messages[cycle]
+
+
+@dataclass(frozen=True)
+class PortDifference:
+    port: str
+    recorded: str  # described, e.g. "float 0.25" or "no message"
+    replayed: str
+
+
+@dataclass(frozen=True)
+class ReplayReport:
+    cycles: int  # cycles replayed
+    compared: list[str]  # port paths compared each cycle
+    first_cycle: int | None = None  # first cycle with a difference; None = identical
+    t: float | None = None
+    differences: list[PortDifference] = field(default_factory=list)
+    fault: str | None = None  # the replay itself stopped on a BehaviourFault
+    recording_fault: dict[str, Any] | None = None  # the recorded run ended with this fault
+
+    @property
+    def identical(self) -> bool:
+        return self.first_cycle is None
+
+
+def replay(
+    recording: Recording,
+    schedule: Schedule,
+    *,
+    registry: Registry | None = None,
+    scope: Scope = "commands",
+    tolerance: float = 0.0,
+) -> ReplayReport:
+    _check_compatible(recording, schedule)
+    plant = LogPlant(recording)
+    executor = Executor(schedule, plant, registry=registry)
+    compared = _compared_ports(recording, schedule, scope)
+    columns = [(executor.ports[pid], path, recording.messages(path)) for pid, path in compared]
+    cycles = _complete_cycles(recording)
+    found: list[PortDifference] = []
+
+    def compare(ex: Executor) -> bool:
+        cycle = ex.clock.cycle
+        for port, path, messages in columns:
+            recorded = messages[cycle]
+            if not _equal(recorded, port.value, tolerance):
+                found.append(PortDifference(path, _describe(recorded), _describe(port.value)))
+        return bool(found)
+
+    try:
+        run(executor, plant, cycles, on_cycle=compare)
+    except BehaviourFault as fault:
+        return ReplayReport(
+            cycles=fault.cycle,
+            compared=[p for _, p in compared],
+            first_cycle=fault.cycle,
+            t=fault.t,
+            fault=str(fault),
+            recording_fault=recording.fault,
+        )
+    if not found:
+        return ReplayReport(
+            cycles=cycles, compared=[p for _, p in compared], recording_fault=recording.fault
+        )
+    cycle = executor.clock.cycle - 1
+    return ReplayReport(
+        cycles=cycle + 1,
+        compared=[p for _, p in compared],
+        first_cycle=cycle,
+        t=cycle * executor.clock.dt,
+        differences=found,
+        recording_fault=recording.fault,
+    )
+
+
+def _check_compatible(recording: Recording, schedule: Schedule) -> None:
+    rate = recording.header.get("base_rate_hz")
+    if rate != schedule.base_rate_hz:
+        raise ReplayError(
+            f"{recording.path}: recorded at {rate} Hz, but the graph runs at "
+            f"{schedule.base_rate_hz} Hz"
+        )
+    plants = [inst.path for inst in schedule.instances if inst.is_plant]
+    recorded_plant = recording.header.get("plant")
+    if plants != ([recorded_plant] if recorded_plant else []):
+        raise ReplayError(
+            f"{recording.path}: the recording's plant is {recorded_plant!r}, "
+            f"the graph's is {plants[0] if plants else None!r}"
+        )
+    for spec in schedule.ports:
+        if spec.owner not in plants:
+            continue
+        if not recording.has_port(spec.path):
+            if spec.port_class is PortClass.SENSOR_OUT:
+                raise ReplayError(
+                    f"{recording.path}: the recording has no plant output "
+                    f"{spec.path}, which the graph reads"
+                )
+        else:
+            recorded_type = recording.port_types[spec.path]
+            if (recorded_type.base, recorded_type.shape) != (spec.type.base, spec.type.shape):
+                raise ReplayError(
+                    f"{recording.path}: plant port {spec.path} was recorded as "
+                    f"{recorded_type}, the graph declares {spec.type}"
+                )
+
+
+def _compared_ports(
+    recording: Recording, schedule: Schedule, scope: Scope
+) -> list[tuple[int, str]]:
+    plants = {inst.path for inst in schedule.instances if inst.is_plant}
+    compared = []
+    for spec in schedule.ports:
+        if not recording.has_port(spec.path):
+            continue
+        is_plant = spec.owner in plants
+        if is_plant and spec.port_class is PortClass.SENSOR_OUT:
+            continue
+        if scope == "commands" and not (is_plant and spec.port_class is PortClass.CONTROL_IN):
+            continue
+        compared.append((spec.id, spec.path))
+    return compared
+
+
+def _complete_cycles(recording: Recording) -> int:
+    """Cycles to replay: a faulty last cycle was recorded only as far as it got."""
+    return recording.cycles - 1 if recording.fault is not None else recording.cycles
+
+
+def _equal(recorded: object, replayed: object, tolerance: float) -> bool:
+    if recorded is None or replayed is None:
+        return recorded is None and replayed is None
+    a = np.asarray(recorded)
+    b = np.asarray(replayed)
+    if a.shape != b.shape:
+        return False
+    if a.dtype.kind == "f" or b.dtype.kind == "f":
+        return bool(np.allclose(a, b, rtol=0.0, atol=tolerance, equal_nan=True))
+    return bool(np.array_equal(a, b))
+
+
+def _describe(value: object) -> str:
+    if value is None:
+        return "no message"
+    if isinstance(value, np.ndarray):
+        return np.array2string(value, precision=6, separator=", ", threshold=12)
+    return describe_value(value)

@@ -1,0 +1,219 @@
+"""Replay: recorded plant outputs fed back through a graph; the first differing cycle and port."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+from click.testing import CliRunner
+
+from behgraph.cli import main
+from behgraph.compiler.schedule import Schedule
+from behgraph.runtime.executor import Executor
+from behgraph.runtime.faults import BehaviourFault
+from behgraph.runtime.recorder import Recorder, load_recording
+from behgraph.runtime.registry import Registry
+from behgraph.runtime.replay import ReplayError, replay
+from behgraph.runtime.runner import run
+from runtime_fixtures import CI, CO, FLOAT, SI, SO, ScheduleBuilder, ScriptedPlant, make_registry
+
+
+def relay_graph(*, rate: float = 100.0, offset: float | None = None) -> Schedule:
+    """plant.position -> wire (builtin.relay) -> [+ offset] -> plant.command.
+
+    With an offset, a builtin.constant suppresses the relayed command on the plant's input.
+    """
+    b = ScheduleBuilder(base_rate_hz=rate)
+    b.instance(
+        "plant",
+        "test.plant",
+        {"position": (SO, FLOAT), "command": (CI, FLOAT)},
+        level="plant",
+        is_plant=True,
+    )
+    b.instance("wire", "builtin.relay", {"inp": (SI, FLOAT), "out": (CO, FLOAT)})
+    b.plant_read().copy("plant.position", "wire.inp").sense("wire").control("wire")
+    if offset is None:
+        b.copy("wire.out", "plant.command")
+    else:
+        b.instance(
+            "hold", "builtin.constant", {"out": (CO, FLOAT)}, params={"value": offset}, level="high"
+        )
+        b.arbiter("cmd", "suppress", "control", 2)
+        b.control("hold").copy("hold.out", "cmd.in[0]").copy("wire.out", "cmd.in[1]")
+        b.arbitrate("cmd").copy("cmd.out", "plant.command")
+    return b.plant_write().build()
+
+
+def record(
+    path: Path,
+    schedule: Schedule,
+    cycles: int = 20,
+    script: object = lambda c: 0.25 * c,
+    registry: Registry | None = None,
+) -> None:
+    plant = ScriptedPlant(script)  # type: ignore[arg-type]
+    executor = Executor(schedule, plant, registry=registry)
+    with Recorder(path, executor, chunk_cycles=7) as recorder:
+        run(executor, plant, cycles, recorder=recorder)
+
+
+def test_an_unchanged_graph_replays_identically(tmp_path: Path) -> None:
+    record(tmp_path / "run.npz", relay_graph())
+    report = replay(load_recording(tmp_path / "run.npz"), relay_graph())
+    assert report.identical and report.cycles == 20
+    assert report.compared == ["plant.command"]
+
+
+def test_the_first_differing_cycle_and_port_are_reported(tmp_path: Path) -> None:
+    record(tmp_path / "run.npz", relay_graph(), script=lambda c: 2.0 if c >= 6 else 0.0)
+    report = replay(load_recording(tmp_path / "run.npz"), relay_graph(offset=2.0))
+    # the constant commands 2.0 every cycle; the recording commanded 2.0 only from cycle 6
+    assert report.first_cycle == 0 and report.t == 0.0
+    assert [(d.port, d.recorded, d.replayed) for d in report.differences] == [
+        ("plant.command", "float 0.0", "float 2.0")
+    ]
+
+
+def test_a_later_difference_is_found_after_identical_cycles(tmp_path: Path) -> None:
+    record(tmp_path / "run.npz", relay_graph(), script=lambda c: 2.0 if c < 9 else 3.0)
+    report = replay(load_recording(tmp_path / "run.npz"), relay_graph(offset=2.0))
+    assert report.first_cycle == 9 and report.t == pytest.approx(0.09)
+    assert report.cycles == 10  # stopped right after the differing cycle
+
+
+def test_all_ports_scope_compares_the_internal_ports_too(tmp_path: Path) -> None:
+    record(tmp_path / "run.npz", relay_graph(offset=1.0))
+    report = replay(load_recording(tmp_path / "run.npz"), relay_graph(offset=1.0), scope="all")
+    assert report.identical
+    assert "hold.out" in report.compared and "plant.position" not in report.compared
+    changed = replay(load_recording(tmp_path / "run.npz"), relay_graph(offset=1.5), scope="all")
+    assert [d.port for d in changed.differences] == [
+        "plant.command",
+        "hold.out",
+        "cmd.in[0]",
+        "cmd.out",
+    ]
+
+
+def test_a_graph_at_another_rate_is_refused(tmp_path: Path) -> None:
+    record(tmp_path / "run.npz", relay_graph())
+    with pytest.raises(ReplayError, match=r"recorded at 100\.0 Hz, but the graph runs at 50\.0 Hz"):
+        replay(load_recording(tmp_path / "run.npz"), relay_graph(rate=50.0))
+
+
+def test_a_recording_without_a_plant_output_the_graph_reads_is_refused(tmp_path: Path) -> None:
+    b = ScheduleBuilder()
+    b.instance(
+        "plant",
+        "test.plant",
+        {"position": (SO, FLOAT), "command": (CI, FLOAT)},
+        level="plant",
+        is_plant=True,
+    )
+    b.plant_read().plant_write()
+    record(tmp_path / "run.npz", b.build())
+    graph = relay_graph()
+    graph.ports[0].name = "height"  # the graph's plant now reads plant.height
+    graph.instances[0].ports = {"height": 0, "command": 1}
+    with pytest.raises(ReplayError, match=r"no plant output plant\.height"):
+        replay(load_recording(tmp_path / "run.npz"), graph)
+
+
+def faulty_graph() -> Schedule:
+    b = ScheduleBuilder()
+    b.instance(
+        "plant",
+        "test.plant",
+        {"position": (SO, FLOAT), "command": (CI, FLOAT)},
+        level="plant",
+        is_plant=True,
+    )
+    b.instance("gc", "test.faulty", {"out": (CO, FLOAT)}, params={"how": "raise", "at": 5})
+    b.plant_read().control("gc").copy("gc.out", "plant.command").plant_write()
+    return b.build()
+
+
+def test_a_recording_that_ended_on_a_fault_replays_its_complete_cycles(tmp_path: Path) -> None:
+    with pytest.raises(BehaviourFault):
+        record(tmp_path / "run.npz", faulty_graph(), registry=make_registry())
+    report = replay(load_recording(tmp_path / "run.npz"), faulty_graph(), registry=make_registry())
+    assert report.identical and report.cycles == 5
+    assert report.recording_fault is not None and report.recording_fault["cycle"] == 5
+
+
+def test_a_replay_that_faults_is_a_difference(tmp_path: Path) -> None:
+    b = ScheduleBuilder()
+    b.instance(
+        "plant",
+        "test.plant",
+        {"position": (SO, FLOAT), "command": (CI, FLOAT)},
+        level="plant",
+        is_plant=True,
+    )
+    b.instance("gc", "test.faulty", {"out": (CO, FLOAT)}, params={"how": "raise", "at": 50})
+    b.plant_read().control("gc").copy("gc.out", "plant.command").plant_write()
+    record(tmp_path / "run.npz", b.build(), registry=make_registry())
+    report = replay(load_recording(tmp_path / "run.npz"), faulty_graph(), registry=make_registry())
+    assert (
+        report.first_cycle == 5 and report.fault is not None and "ZeroDivisionError" in report.fault
+    )
+
+
+# ---- the `beh replay` command ---------------------------------------------------------------
+
+
+def write_graph(path: Path, schedule: Schedule) -> Path:
+    path.write_text(schedule.to_json(), encoding="utf-8")
+    return path
+
+
+def test_cli_exit_0_for_an_unchanged_graph(tmp_path: Path) -> None:
+    record(tmp_path / "run.npz", relay_graph())
+    graph = write_graph(tmp_path / "graph.json", relay_graph())
+    result = CliRunner().invoke(main, ["replay", str(tmp_path / "run.npz"), str(graph)])
+    assert result.exit_code == 0, result.output
+    assert "identical — 20 cycle(s) replayed" in result.output
+
+
+def test_cli_exit_1_names_the_first_cycle_and_port(tmp_path: Path) -> None:
+    record(tmp_path / "run.npz", relay_graph(), script=lambda c: 2.0 if c < 3 else 0.0)
+    graph = write_graph(tmp_path / "graph.json", relay_graph(offset=2.0))
+    result = CliRunner().invoke(main, ["replay", str(tmp_path / "run.npz"), str(graph)])
+    assert result.exit_code == 1
+    assert "first difference at cycle 3 (t = 0.03 s) in 1 of 1 port(s):" in result.output
+    assert "plant.command: recorded float 0.0, replayed float 2.0" in result.output
+
+
+def test_cli_json_output(tmp_path: Path) -> None:
+    record(tmp_path / "run.npz", relay_graph())
+    graph = write_graph(tmp_path / "graph.json", relay_graph(offset=0.5))
+    result = CliRunner().invoke(
+        main, ["replay", "--format", "json", str(tmp_path / "run.npz"), str(graph)]
+    )
+    assert result.exit_code == 1
+    report = json.loads(result.output)
+    assert report["first_cycle"] == 0 and report["differences"][0]["port"] == "plant.command"
+
+
+@pytest.mark.parametrize(
+    ("log_bytes", "message"),
+    [(b"garbage", "not a readable recording"), (None, "no such file")],
+)
+def test_cli_exit_2_for_a_bad_log(tmp_path: Path, log_bytes: bytes | None, message: str) -> None:
+    log = tmp_path / "run.npz"
+    if log_bytes is not None:
+        log.write_bytes(log_bytes)
+    graph = write_graph(tmp_path / "graph.json", relay_graph())
+    result = CliRunner().invoke(main, ["replay", str(log), str(graph)])
+    assert result.exit_code == 2
+    assert message in result.output and "Traceback" not in result.output
+
+
+def test_cli_exit_2_for_a_bad_graph(tmp_path: Path) -> None:
+    record(tmp_path / "run.npz", relay_graph())
+    graph = tmp_path / "graph.json"
+    graph.write_text("{ not json", encoding="utf-8")
+    result = CliRunner().invoke(main, ["replay", str(tmp_path / "run.npz"), str(graph)])
+    assert result.exit_code == 2 and "not a compiled schedule" in result.output
