@@ -20,7 +20,7 @@ The layout:
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import lru_cache
 from importlib import resources
 
@@ -57,7 +57,8 @@ class _Piece:
     token: Token
     rule: str  # the rule the token belongs to
     starts_statement: bool = False
-    breaks_before: bool = False  # a wrapped clause: starts a continuation line
+    # starts a new line indented this many levels beyond its statement (wrapped statements)
+    break_indent: int | None = None
 
 
 @dataclass
@@ -128,6 +129,12 @@ def is_formatted(text: str) -> bool:
     return format_text(text) == text
 
 
+def comments_of(text: str) -> list[str]:
+    """The comments of `text` in order, trailing whitespace of their lines removed."""
+    _, comments = _parse(text)
+    return _comment_texts(comments)
+
+
 @lru_cache(maxsize=1)
 def _grammar() -> str:
     return resources.files("behgraph.grammar").joinpath("beh.lark").read_text(encoding="utf-8")
@@ -178,38 +185,74 @@ def _first_line(message: str) -> str:
 
 def _pieces(tree: Tree) -> list[_Piece]:
     """Every token of the tree in source order, with its rule and its line-breaking marks."""
-    pieces: list[_Piece] = []
     try:
-        _collect(tree, "start", starts=False, breaks=False, out=pieces)
+        return _collect(tree, "start", depth=0)
     except RecursionError:
         raise FormatError("nesting too deep", 0, 0) from None
+
+
+def _collect(node: Tree | Token, rule: str, depth: int) -> list[_Piece]:
+    """The pieces of a subtree; `depth` is the indent of the statements directly inside it."""
+    if isinstance(node, Token):
+        return [_Piece(node, rule)]
+    pieces: list[_Piece] = []
+    statements_inside = node.data in _STATEMENT_PARENTS
+    inner_depth = depth + 1 if statements_inside and node.data != "start" else depth
+    for child in node.children:
+        child_pieces = _collect(child, node.data, inner_depth)
+        if statements_inside and isinstance(child, Tree) and child_pieces:
+            child_pieces[0] = replace(child_pieces[0], starts_statement=True)
+            _wrap_statement(child.data, child_pieces, inner_depth)
+        pieces += child_pieces
     return pieces
 
 
-def _collect(
-    node: Tree | Token, rule: str, *, starts: bool, breaks: bool, out: list[_Piece]
-) -> None:
-    if isinstance(node, Token):
-        out.append(_Piece(node, rule, starts_statement=starts, breaks_before=breaks))
+def _wrap_statement(kind: str, pieces: list[_Piece], depth: int) -> None:
+    """Break a statement over lines: arbitration clauses, or a too long argument/list sequence."""
+    clauses = [i for i, p in enumerate(pieces) if p.token.type == "ARBITRATION"]
+    too_long = _one_line_width(pieces, depth) > LINE_WIDTH
+    if kind == "edge_stmt" and (len(clauses) >= 2 or (clauses and too_long)):
+        for index in clauses:
+            pieces[index] = replace(pieces[index], break_indent=1)
         return
-    statements_inside = node.data in _STATEMENT_PARENTS
-    wrap = node.data == "edge_stmt" and _wants_wrapping(node)
-    for index, child in enumerate(node.children):
-        child_starts = starts and index == 0
-        child_breaks = breaks and index == 0
-        if isinstance(child, Tree):
-            child_starts = child_starts or statements_inside
-            child_breaks = child_breaks or (wrap and child.data == "arbitration")
-        _collect(child, node.data, starts=child_starts, breaks=child_breaks, out=out)
+    if not too_long:
+        return
+    opening = next((i for i, p in enumerate(pieces) if _opens_sequence(kind, p)), None)
+    if opening is not None:
+        _wrap_sequence(pieces, opening)
 
 
-def _wants_wrapping(edge: Tree) -> bool:
-    """Two or more arbitration clauses, or one that makes the line too long."""
-    clauses = [c for c in edge.children if isinstance(c, Tree) and c.data == "arbitration"]
-    if len(clauses) != 1:
-        return len(clauses) >= 2
-    words = [str(t) for t in edge.scan_values(lambda v: isinstance(v, Token))]
-    return len(INDENT) + len(" ".join(words)) > LINE_WIDTH
+def _opens_sequence(kind: str, piece: _Piece) -> bool:
+    value = piece.token.value
+    if kind == "instance_stmt":
+        return value == "(" and piece.rule == "instance_stmt"
+    return value == "[" and piece.rule == "list"
+
+
+def _wrap_sequence(pieces: list[_Piece], opening: int) -> None:
+    """One element per line after `opening`, the closing bracket back at the statement's indent."""
+    level = 0
+    for index in range(opening, len(pieces)):
+        value = pieces[index].token.value
+        if value in ("(", "["):
+            level += 1
+        elif value in (")", "]"):
+            level -= 1
+            if level == 0:
+                if index > opening + 1:
+                    pieces[index] = replace(pieces[index], break_indent=0)
+                return
+        starts_element = level == 1 and value in ("(", "[", ",")
+        if starts_element and pieces[index + 1].token.value not in (")", "]"):
+            pieces[index + 1] = replace(pieces[index + 1], break_indent=1)
+
+
+def _one_line_width(pieces: list[_Piece], depth: int) -> int:
+    width = len(INDENT) * depth
+    for previous, piece in zip([None, *pieces], pieces, strict=False):
+        space = previous is not None and _space_between(previous, piece)
+        width += len(piece.token.value) + (1 if space else 0)
+    return width
 
 
 def _space_between(previous: _Piece, piece: _Piece) -> bool:
@@ -288,8 +331,10 @@ class _Layout:
                 self.printer.blank()
             self.printer.write(value, self.depth, space=False)
             self.in_statement = True
-        elif piece.breaks_before or self.printer.current is None:
+        elif piece.break_indent is not None:
             self.printer.end_line()
+            self.printer.write(value, self.depth + piece.break_indent, space=False)
+        elif self.printer.current is None:  # the statement goes on after an own-line comment
             self.printer.write(value, self.depth + 1, space=False)
         else:
             assert self.previous is not None
@@ -315,16 +360,23 @@ def _line_of(item: _Piece | Token) -> int:
 
 
 def _align_trailing_comments(lines: list[_Line]) -> None:
-    """Runs of consecutive lines with one-line trailing comments share one comment column."""
-    run: list[_Line] = []
-    for line in [*lines, _Line(indent=0)]:
-        if line.code and line.comment and "\n" not in line.comment and "\n" not in line.code:
-            run.append(line)
-            continue
-        width = max((_width(member) for member in run), default=0)
-        for member in run:
-            member.padding = width - _width(member) + COMMENT_GAP
-        run = []
+    """In each paragraph (consecutive lines at one indent) trailing comments share one column,
+    two spaces after the longest line that has one."""
+    paragraph: list[_Line] = []
+    for line in [*lines, _Line(indent=-1)]:
+        breaks = not line.code or "\n" in line.code or "\n" in line.comment
+        if paragraph and (breaks or line.indent != paragraph[0].indent):
+            _align(paragraph)
+            paragraph = []
+        if not breaks:
+            paragraph.append(line)
+
+
+def _align(paragraph: list[_Line]) -> None:
+    commented = [line for line in paragraph if line.comment]
+    width = max((_width(line) for line in commented), default=0)
+    for line in commented:
+        line.padding = width - _width(line) + COMMENT_GAP
 
 
 def _width(line: _Line) -> int:

@@ -1,0 +1,175 @@
+"""`beh fmt FILE... [--check] [--diff]`: rewrite .beh files in the one canonical layout."""
+
+from __future__ import annotations
+
+import difflib
+import os
+import sys
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+import click
+
+from behgraph.authoring.formatter import FormatError, FormatterBug, format_text
+from behgraph.compiler.diagnostics import Diagnostic
+
+
+@dataclass
+class _Outcome:
+    path: str
+    original: str | None = None
+    formatted: str | None = None
+    problem: str | None = None  # diagnostics text when the file could not be formatted
+
+    @property
+    def changed(self) -> bool:
+        return self.formatted is not None and self.formatted != self.original
+
+
+@click.command("fmt")
+@click.argument("paths", nargs=-1, required=True, type=click.Path(path_type=Path))
+@click.option("--check", is_flag=True, help="Write nothing; list files that would change, exit 1.")
+@click.option("--diff", "show_diff", is_flag=True, help="Write nothing; print the changes.")
+def fmt(paths: tuple[Path, ...], check: bool, show_diff: bool) -> None:
+    """Format .beh files (directories: every .beh file below them; `-`: stdin to stdout).
+
+    The layout is canonical and idempotent, comments stay where they were and the program is
+    unchanged. A file with syntax errors is left untouched and its diagnostics are printed.
+    """
+    if paths == (Path("-"),):
+        sys.exit(_format_stdin(check))
+    files = _expand(paths)
+    outcomes = [_format_file(path) for path in files]
+    changed = [o for o in outcomes if o.changed]
+    failed = [o for o in outcomes if o.problem is not None]
+    for outcome in failed:
+        click.echo(outcome.problem, err=True)
+    for outcome in changed:
+        if show_diff:
+            click.echo(_diff(outcome), nl=False)
+        if check:
+            click.echo(f"would reformat {outcome.path}")
+        elif not show_diff:
+            _write(Path(outcome.path), outcome.formatted or "")
+            click.echo(f"reformatted {outcome.path}", err=True)
+    click.echo(_summary(len(outcomes), len(changed), len(failed), check or show_diff), err=True)
+    if failed or (check and changed):
+        sys.exit(1)
+
+
+def _expand(paths: tuple[Path, ...]) -> list[Path]:
+    files: list[Path] = []
+    for path in paths:
+        if path.is_dir():
+            files += sorted(p for p in path.rglob("*.beh") if p.is_file())
+        else:
+            files.append(path)
+    return files
+
+
+def _format_file(path: Path) -> _Outcome:
+    outcome = _Outcome(path=str(path))
+    try:
+        data = path.read_bytes()
+    except OSError as error:
+        outcome.problem = f"{path}: error: cannot read: {error.strerror or error}"
+        return outcome
+    text, problem = _decode(data, str(path))
+    if text is None:
+        outcome.problem = problem
+        return outcome
+    outcome.original = text
+    try:
+        outcome.formatted = format_text(text)
+    except FormatError as error:
+        outcome.problem = _syntax_diagnostics(text, str(path), error)
+    except FormatterBug as bug:
+        outcome.problem = f"{path}: error: not formatted, the formatter failed: {bug}"
+    return outcome
+
+
+def _decode(data: bytes, path: str) -> tuple[str | None, str | None]:
+    from behgraph.compiler.parse import decode_source
+
+    text, diagnostic = decode_source(data, path)
+    if diagnostic is not None:
+        return None, _render([diagnostic], "")
+    return text, None
+
+
+def _syntax_diagnostics(text: str, path: str, error: FormatError) -> str:
+    """The compiler's own diagnostics for the text (rendered with source lines)."""
+    from behgraph.compiler.parse import parse_text
+
+    _, diagnostics = parse_text(text, path)
+    if not diagnostics:
+        return f"{path}:{error.line}:{error.column}: error: {error}"
+    return _render(diagnostics, text)
+
+
+def _render(diagnostics: list[Diagnostic], text: str) -> str:
+    """file:line:col: error[CODE]: message, the source line with a caret, and the hint."""
+    lines = text.splitlines()
+    out = []
+    for diagnostic in diagnostics:
+        span = diagnostic.span
+        where = f"{span}: " if span else ""
+        out.append(f"{where}{diagnostic.severity.value}[{diagnostic.code}]: {diagnostic.message}")
+        if span and 0 < span.line <= len(lines):
+            source = lines[span.line - 1]
+            width = max(1, (span.end_col - span.col) if span.end_line == span.line else 1)
+            out.append(f"  | {source}")
+            out.append(f"  | {' ' * (span.col - 1)}{'^' * width} {diagnostic.label}".rstrip())
+        if diagnostic.hint:
+            out.append(f"  = hint: {diagnostic.hint}")
+    return "\n".join(out)
+
+
+def _diff(outcome: _Outcome) -> str:
+    lines = difflib.unified_diff(
+        (outcome.original or "").splitlines(keepends=True),
+        (outcome.formatted or "").splitlines(keepends=True),
+        fromfile=f"{outcome.path} (original)",
+        tofile=f"{outcome.path} (formatted)",
+    )
+    return "".join(lines)
+
+
+def _write(path: Path, text: str) -> None:
+    """Replace the file atomically, keeping its permissions."""
+    mode = path.stat().st_mode
+    handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(handle, "w", encoding="utf-8", newline="\n") as stream:
+            stream.write(text)
+        os.chmod(temporary, mode)
+        os.replace(temporary, path)
+    except BaseException:
+        Path(temporary).unlink(missing_ok=True)
+        raise
+
+
+def _summary(total: int, changed: int, failed: int, dry_run: bool) -> str:
+    verb = "would be reformatted" if dry_run else "reformatted"
+    parts = [f"{changed} file{'s' * (changed != 1)} {verb}"]
+    parts.append(f"{total - changed - failed} unchanged")
+    if failed:
+        parts.append(f"{failed} with errors left untouched")
+    return ", ".join(parts)
+
+
+def _format_stdin(check: bool) -> int:
+    text = sys.stdin.read()
+    try:
+        formatted = format_text(text)
+    except FormatError as error:
+        click.echo(_syntax_diagnostics(text, "<stdin>", error), err=True)
+        return 1
+    except FormatterBug as bug:
+        click.echo(f"<stdin>: error: not formatted, the formatter failed: {bug}", err=True)
+        return 1
+    if check:
+        return int(formatted != text)
+    click.echo(formatted, nl=False)
+    return 0

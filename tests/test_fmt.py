@@ -1,0 +1,234 @@
+"""`beh fmt`: canonical, idempotent, comments kept, program unchanged; --check, --diff, errors."""
+
+from __future__ import annotations
+
+import random
+import re
+from pathlib import Path
+
+import pytest
+from click.testing import CliRunner
+
+from behgraph.authoring.formatter import FormatError, comments_of, format_text
+from behgraph.cli import main
+from behgraph.compiler.parse import parse_text
+
+ROOT = Path(__file__).resolve().parents[1]
+SHIPPED = sorted(
+    p for pattern in ("graphs/**/*.beh", "examples/**/*.beh") for p in ROOT.glob(pattern)
+)
+CORPUS_VALID = sorted(ROOT.glob("tests/**/valid/**/*.beh"))
+ALL_FILES = SHIPPED + CORPUS_VALID
+
+
+def _ids(paths: list[Path]) -> list[str]:
+    return [str(p.relative_to(ROOT)) for p in paths]
+
+
+def _without_spans(value: object) -> object:
+    if isinstance(value, dict):
+        return {k: _without_spans(v) for k, v in value.items() if not k.endswith("span")}
+    if isinstance(value, list):
+        return [_without_spans(v) for v in value]
+    return value
+
+
+def _ast(text: str) -> object:
+    module, diagnostics = parse_text(text, "x.beh")
+    assert module is not None, diagnostics
+    return _without_spans(module.model_dump())
+
+
+def test_there_are_shipped_files_to_check() -> None:
+    assert len(SHIPPED) >= 2
+
+
+@pytest.mark.parametrize("path", ALL_FILES, ids=_ids(ALL_FILES))
+def test_formatting_is_idempotent_and_keeps_program_and_comments(path: Path) -> None:
+    original = path.read_text(encoding="utf-8")
+    formatted = format_text(original)
+    assert format_text(formatted) == formatted
+    assert _ast(formatted) == _ast(original)
+    assert comments_of(formatted) == comments_of(original)
+
+
+@pytest.mark.parametrize("path", SHIPPED, ids=_ids(SHIPPED))
+def test_shipped_file_is_formatted(path: Path) -> None:
+    text = path.read_text(encoding="utf-8")
+    assert format_text(text) == text, f"run `beh fmt {path.relative_to(ROOT)}`"
+
+
+def _mangle_line(line: str, rng: random.Random) -> str:
+    """Change only whitespace: indentation, spacing, line breaks inside a statement."""
+    code, comment = line, ""
+    if '"' in line or "/*" in line or "*/" in line:
+        return " " * rng.randint(0, 6) + line.strip()
+    if "//" in line:
+        code, comment = line.split("//", 1)
+        comment = " " * rng.randint(1, 9) + "//" + comment
+    code = code.strip()
+    if not code:
+        return " " * rng.randint(0, 6) + comment.strip()
+    code = re.sub(r"\s*(->|=|,|:|>)\s*", lambda m: rng.choice(["", " ", "  "]) + m[1] + " ", code)
+    code = re.sub(r" +", lambda m: " " * rng.randint(1, 3), code)
+    if not comment and "->" in code and rng.random() < 0.5:
+        code = code.replace("->", "->\n" + "\t" * rng.randint(0, 2), 1)
+    return "\t" * rng.randint(0, 2) + code + comment
+
+
+def _mangle(text: str, seed: int) -> str:
+    rng = random.Random(seed)
+    lines = [_mangle_line(line, rng) for line in text.splitlines()]
+    return "\n".join(lines) + "\n" * rng.randint(1, 3)
+
+
+@pytest.mark.parametrize("path", SHIPPED, ids=_ids(SHIPPED))
+def test_mangled_copy_comes_back_as_the_formatted_original(path: Path) -> None:
+    formatted = format_text(path.read_text(encoding="utf-8"))
+    mangled = _mangle(formatted, seed=len(formatted))
+    assert mangled != formatted
+    assert format_text(mangled) == formatted
+
+
+def test_layout_rules() -> None:
+    source = (
+        "rate 100   Hz ; levels a,b every 2;const X=[1,2]*-3;\n"
+        'behaviour B{impl "x";param p:float(N)=2;sensor in s[6]:vec3(m);}\n'
+        "b[6]=B( p = X [ $i ] )at a;b[*].s->c[2].t delayed;\n"
+    )
+    assert format_text(source) == (
+        "rate 100 Hz;\n"
+        "levels a, b every 2;\n"
+        "const X = [1, 2] * -3;\n"
+        "behaviour B {\n"
+        '    impl "x";\n'
+        "    param p: float (N) = 2;\n"
+        "    sensor in s[6]: vec3 (m);\n"
+        "}\n"
+        "b[6] = B(p = X[$i]) at a;\n"
+        "b[*].s -> c[2].t delayed;\n"
+    )
+
+
+def test_blank_lines_are_kept_but_collapsed_and_trimmed() -> None:
+    source = "\n\nrate 1 Hz;\n\n\n\nlevels a;\nconst X = 1;\n\n\n"
+    assert format_text(source) == "rate 1 Hz;\n\nlevels a;\nconst X = 1;\n"
+
+
+def test_comments_stay_where_they_were() -> None:
+    source = (
+        "// leading\n"
+        "rate 1 Hz; // trailing\n"
+        "levels a;      // aligned with the line above\n"
+        "\n"
+        "behaviour B {\n"
+        "// inside\n"
+        'impl "x"; /* block */\n'
+        "}\n"
+        "a.b -> /* inline */ c.d;\n"
+        "// last\n"
+    )
+    assert format_text(source) == (
+        "// leading\n"
+        "rate 1 Hz;  // trailing\n"
+        "levels a;   // aligned with the line above\n"
+        "\n"
+        "behaviour B {\n"
+        "    // inside\n"
+        '    impl "x";  /* block */\n'
+        "}\n"
+        "a.b -> /* inline */ c.d;\n"
+        "// last\n"
+    )
+
+
+def test_two_arbitration_clauses_go_on_their_own_lines() -> None:
+    source = (
+        "bal[*].foot_target -> plant.foot_targets[*] suppressed by gc[*].foot_target "
+        "suppressed by step[*].foot_target for 3 cycles;\n"
+        "walk.go -> drive.go inhibited by stop.halt for 0.05 s;\n"
+    )
+    assert format_text(source) == (
+        "bal[*].foot_target -> plant.foot_targets[*]\n"
+        "    suppressed by gc[*].foot_target\n"
+        "    suppressed by step[*].foot_target for 3 cycles;\n"
+        "walk.go -> drive.go inhibited by stop.halt for 0.05 s;\n"
+    )
+
+
+def test_long_argument_lists_put_one_argument_a_line() -> None:
+    arguments = ", ".join(f"parameter_{k} = {k}" for k in range(8))
+    formatted = format_text(f"x[6] = Type({arguments}) at walk;\n")
+    lines = formatted.splitlines()
+    assert lines[0] == "x[6] = Type("
+    assert lines[1:-1] == [f"    parameter_{k} = {k}," for k in range(7)] + ["    parameter_7 = 7"]
+    assert lines[-1] == ") at walk;"
+    assert format_text(formatted) == formatted
+
+
+def test_a_comment_inside_a_statement_keeps_the_statement_intact() -> None:
+    source = "a.b -> // why\n  c.d;\n"
+    formatted = format_text(source)
+    assert formatted == "a.b ->  // why\n    c.d;\n"
+    assert format_text(formatted) == formatted
+
+
+def test_syntax_error_raises_with_position() -> None:
+    with pytest.raises(FormatError) as caught:
+        format_text("rate 100 Hz;\nlevels a b;\n")
+    assert (caught.value.line, caught.value.column) == (2, 10)
+
+
+def _write(tmp_path: Path, name: str, text: str) -> Path:
+    path = tmp_path / name
+    path.write_text(text, encoding="utf-8")
+    return path
+
+
+def test_cli_rewrites_files_in_place(tmp_path: Path) -> None:
+    path = _write(tmp_path, "a.beh", "rate 1  Hz;levels a;\n")
+    result = CliRunner().invoke(main, ["fmt", str(path)])
+    assert result.exit_code == 0, result.output
+    assert path.read_text() == "rate 1 Hz;\nlevels a;\n"
+
+
+def test_cli_check_lists_files_that_would_change_and_exits_1(tmp_path: Path) -> None:
+    ugly = _write(tmp_path, "ugly.beh", "rate 1  Hz;\n")
+    tidy = _write(tmp_path, "tidy.beh", "rate 1 Hz;\n")
+    result = CliRunner().invoke(main, ["fmt", "--check", str(tmp_path)])
+    assert result.exit_code == 1
+    assert f"would reformat {ugly}" in result.stdout
+    assert str(tidy) not in result.stdout
+    assert ugly.read_text() == "rate 1  Hz;\n"
+    assert CliRunner().invoke(main, ["fmt", "--check", str(tidy)]).exit_code == 0
+
+
+def test_cli_diff_prints_changes_and_writes_nothing(tmp_path: Path) -> None:
+    path = _write(tmp_path, "a.beh", "rate 1  Hz;\n")
+    result = CliRunner().invoke(main, ["fmt", "--diff", str(path)])
+    assert result.exit_code == 0
+    assert "-rate 1  Hz;" in result.stdout and "+rate 1 Hz;" in result.stdout
+    assert path.read_text() == "rate 1  Hz;\n"
+
+
+def test_cli_leaves_a_file_with_syntax_errors_untouched_and_reports_it(tmp_path: Path) -> None:
+    text = "rate 100 Hz;\nlevels a b;\n"
+    path = _write(tmp_path, "bad.beh", text)
+    result = CliRunner().invoke(main, ["fmt", str(path)])
+    assert result.exit_code == 1
+    assert f"{path}:2:10" in result.stderr
+    assert "E001" in result.stderr
+    assert "Traceback" not in result.output
+    assert path.read_text() == text
+
+
+def test_cli_reports_a_missing_file_without_traceback(tmp_path: Path) -> None:
+    result = CliRunner().invoke(main, ["fmt", str(tmp_path / "missing.beh")])
+    assert result.exit_code == 1
+    assert "cannot read" in result.stderr
+
+
+def test_cli_formats_stdin_to_stdout() -> None:
+    result = CliRunner().invoke(main, ["fmt", "-"], input="rate 1  Hz;\n")
+    assert result.exit_code == 0
+    assert result.stdout == "rate 1 Hz;\n"
