@@ -8,6 +8,8 @@ import click
 
 # verb -> "module:attribute" of a click command. Each verb lives in its own module.
 COMMANDS: dict[str, str] = {
+    "fmt": "behgraph.cli.fmt:fmt",
+    "graph": "behgraph.cli.graph:graph",
     "run": "behgraph.cli.run:run",
 }
 
