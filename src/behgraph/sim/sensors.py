@@ -70,6 +70,7 @@ class InfraredSensor:
         self._reach = max_range * np.array(direction, dtype=float)
         self.max_range = max_range
         self._option = dart.collision.RaycastOption()
+        self._option.mSortByClosest = True
         self._result = dart.collision.RaycastResult()
 
     def read(self, rotation: FloatArray, translation: FloatArray) -> float:
@@ -105,6 +106,7 @@ class SensorSuite:
         self.ir_down = InfraredSensor(
             environment, config.ir_down_origin, (0.0, 0.0, -1.0), config.ir_down_range
         )
+        self.environment = environment
         self._rng = np.random.default_rng(config.noise_seed)
         self._robot_contacts: list[RobotContact] = []
 

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from functools import lru_cache
 from typing import Annotated, Literal
 
 import dartpy as dart
@@ -51,6 +52,10 @@ class _Terrain(BaseModel):
         """Height of the ground's top surface at (x, y)."""
         return 0.0
 
+    def foot_rest_height(self, x: float, y: float, radius: float, seed: int) -> float:
+        """Height of the centre of a sphere of `radius` resting on the ground above (x, y)."""
+        return self.height_at(x, y, seed) + radius
+
     @property
     def preferred_detector(self) -> str:
         """The collision detector that is fastest here and supports ray casts."""
@@ -78,9 +83,8 @@ class RoughTerrain(_Terrain):
         )
 
     def heights(self, seed: int) -> FloatArray:
-        """(nx, ny) block heights, deterministic in the seed."""
-        rng = np.random.default_rng(seed)
-        return rng.uniform(0.0, self.height_range, size=self._cells())
+        """(nx, ny) block heights, deterministic in the seed (read-only, cached)."""
+        return _block_heights(self.height_range, self._cells(), seed)
 
     def geometry(self, seed: int) -> GroundGeometry:
         heights = self.heights(seed)
@@ -100,6 +104,25 @@ class RoughTerrain(_Terrain):
                 )
             )
         return GroundGeometry(boxes)
+
+    def foot_rest_height(self, x: float, y: float, radius: float, seed: int) -> float:
+        """Exact for block tops: the sphere may rest on the edge of a higher neighbour."""
+        nx, ny = self._cells()
+        c = self.cell_size
+        heights = self.heights(seed)
+        rest = radius  # the floor around the field
+        i0 = math.floor((x - radius - self.start_x) / c)
+        j0 = math.floor((y - radius + ny * c / 2) / c)
+        for i in range(max(i0, 0), min(i0 + 2 + int(2 * radius / c), nx)):
+            for j in range(max(j0, 0), min(j0 + 2 + int(2 * radius / c), ny)):
+                x_low = self.start_x + i * c
+                y_low = -ny * c / 2 + j * c
+                dx = max(x_low - x, 0.0, x - x_low - c)
+                dy = max(y_low - y, 0.0, y - y_low - c)
+                d2 = dx * dx + dy * dy
+                if d2 < radius * radius:
+                    rest = max(rest, float(heights[i, j]) + math.sqrt(radius * radius - d2))
+        return rest
 
     def height_at(self, x: float, y: float, seed: int) -> float:
         nx, ny = self._cells()
@@ -193,6 +216,13 @@ def make_terrain(kind: str, **parameters: float) -> Terrain:
     if kind not in TERRAIN_KINDS:
         raise ValueError(f"unknown terrain {kind!r}; choose one of {', '.join(TERRAIN_KINDS)}")
     return TERRAIN_KINDS[kind](**parameters)  # type: ignore[return-value]
+
+
+@lru_cache(maxsize=16)
+def _block_heights(height_range: float, cells: tuple[int, int], seed: int) -> FloatArray:
+    heights = np.random.default_rng(seed).uniform(0.0, height_range, size=cells)
+    heights.flags.writeable = False
+    return heights
 
 
 def _base_box() -> TerrainBox:

@@ -154,7 +154,7 @@ class Simulation:
         radius = self.robot.leg.foot_radius
         placed = feet.copy()
         for leg, (x, y, _) in enumerate(feet):
-            placed[leg, 2] = self.terrain.height_at(x, y, self.seed) + radius - trunk_z
+            placed[leg, 2] = self.terrain.foot_rest_height(x, y, radius, self.seed) - trunk_z
         return placed
 
     def settle(self, seconds: float) -> None:

@@ -1,0 +1,50 @@
+"""The analytic kinematics and the DART model agree exactly."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from behgraph.robot.config import RobotConfig
+from behgraph.robot.kinematics import HexapodKinematics
+from behgraph.sim.model import build_hexapod
+
+
+@pytest.mark.parametrize(
+    "config",
+    [
+        RobotConfig(),
+        RobotConfig().with_overrides({"leg": {"femur_length": 0.2}, "mount": {"y": 0.12}}),
+    ],
+    ids=["default", "modified"],
+)
+def test_forward_kinematics_matches_dart(config: RobotConfig) -> None:
+    kin = HexapodKinematics(config)
+    model = build_hexapod(config)
+    rng = np.random.default_rng(0)
+    for _ in range(5):
+        q = rng.uniform(kin.limits[:, 0], kin.limits[:, 1], size=(6, 3))
+        positions = np.zeros(model.skeleton.getNumDofs())
+        positions[model.leg_dofs] = q.ravel()
+        model.skeleton.setPositions(positions)
+        for leg, bodies in enumerate(model.legs):
+            tibia = bodies.tibia.getWorldTransform()
+            foot = tibia.rotation() @ model.foot_offset + tibia.translation()
+            assert foot == pytest.approx(kin.foot_position(leg, q[leg]), abs=1e-12)
+            points = kin.joint_points(leg, q[leg])
+            assert bodies.femur.getWorldTransform().translation() == pytest.approx(points[1])
+            assert bodies.tibia.getWorldTransform().translation() == pytest.approx(points[2])
+
+
+def test_model_mass_and_joint_limits_come_from_the_config() -> None:
+    config = RobotConfig()
+    model = build_hexapod(config)
+    assert model.skeleton.getMass() == pytest.approx(config.total_mass)
+    limits = np.array(config.limits.radians())
+    for bodies in model.legs:
+        for j, joint in enumerate(bodies.joints):
+            assert joint.areLimitsEnforced()
+            assert joint.getPositionLowerLimit(0) == pytest.approx(limits[j, 0])
+            assert joint.getPositionUpperLimit(0) == pytest.approx(limits[j, 1])
+        # Every body's centre of mass is set, not left at its joint.
+        assert np.linalg.norm(bodies.femur.getLocalCOM()) > 0.05

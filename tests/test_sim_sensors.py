@@ -1,0 +1,132 @@
+"""Sensors against hand calculations: motor torques, foot forces, inclinometer, infrared."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from behgraph.robot.config import RobotConfig
+from behgraph.robot.kinematics import HexapodKinematics
+from behgraph.sim.terrain import ObstacleTerrain, RampTerrain
+from behgraph.sim.world import Simulation
+
+GRAVITY = 9.81
+
+
+@pytest.fixture(scope="module")
+def standing() -> Simulation:
+    sim = Simulation.create()
+    sim.advance(0.5)
+    return sim
+
+
+def leg_potential_gradient(kin: HexapodKinematics, config: RobotConfig, leg: int, q) -> np.ndarray:
+    """∂V/∂q of the leg's segments in a level trunk (V = Σ m·g·z of the segment centres)."""
+    masses = (config.leg.coxa_mass, config.leg.femur_mass, config.leg.tibia_mass)
+
+    def potential(angles: np.ndarray) -> float:
+        points = kin.joint_points(leg, angles)
+        centres = (points[:-1] + points[1:]) / 2
+        return GRAVITY * sum(m * c[2] for m, c in zip(masses, centres, strict=True))
+
+    eps = 1e-6
+    return np.array(
+        [(potential(q + eps * e) - potential(q - eps * e)) / (2 * eps) for e in np.eye(3)]
+    )
+
+
+def test_motor_torques_match_hand_statics(standing: Simulation) -> None:
+    readings = standing.read_sensors()
+    kin, config = standing.kinematics, standing.robot
+    for leg in range(6):
+        q = readings.joint_angles[leg]
+        force = readings.foot_force[leg]  # on the foot, trunk frame (level trunk)
+        # Static balance of the leg: τ_motor + Jᵀ·f_ground = ∂V/∂q.
+        expected = leg_potential_gradient(kin, config, leg, q) - kin.jacobian(leg, q).T @ force
+        assert readings.joint_torques[leg] == pytest.approx(expected, abs=0.02), leg
+    assert np.abs(readings.joint_torques[:, 1]).max() > 0.5  # the femur joints really work
+
+
+def test_foot_forces_are_the_ground_truth_in_the_trunk_frame(standing: Simulation) -> None:
+    readings = standing.read_sensors()
+    truth = standing.ground_truth()
+    assert readings.foot_force == pytest.approx(truth.foot_forces @ truth.trunk_rotation, abs=1e-9)
+    assert (readings.foot_force[:, 2] > 0).all()  # the ground pushes the feet up
+
+
+def test_lifted_foot_has_no_ground_contact() -> None:
+    sim = Simulation.create()
+    q = sim.kinematics.reference_joint_angles()
+    q[3, 1] += 0.4  # lift R1
+    sim.set_joint_targets(q)
+    sim.advance(0.5)
+    readings = sim.read_sensors()
+    assert readings.ground_contact.tolist() == [True, True, True, False, True, True]
+    assert readings.foot_force[3] == pytest.approx(np.zeros(3))
+    assert readings.foot_force[:, 2].sum() == pytest.approx(
+        sim.robot.total_mass * GRAVITY, rel=0.02
+    )
+
+
+def test_inclinometer_reads_the_trunk_tilt() -> None:
+    sim = Simulation.create()
+    q = sim.kinematics.reference_joint_angles()
+    feet = sim.kinematics.reference_feet()
+    feet[:3, 2] -= 0.03  # left feet pushed down: the left side rises
+    tilted, reachable = sim.kinematics.joint_angles_all(feet)
+    assert reachable.all()
+    sim.set_joint_targets(tilted)
+    sim.advance(1.0)
+    roll, pitch = sim.read_sensors().inclination
+    truth = sim.ground_truth()
+    assert roll == pytest.approx(math.atan2(0.03, 2 * 0.243), abs=0.02)
+    assert roll > 0.03
+    assert (roll, pitch) == pytest.approx(tuple(truth.trunk_rpy[:2]), abs=1e-9)
+    assert q.shape == (6, 3)
+
+
+def test_ir_down_measures_the_height_of_its_origin(standing: Simulation) -> None:
+    readings = standing.read_sensors()
+    truth = standing.ground_truth()
+    origin_z = truth.trunk_position[2] + standing.robot.sensors.ir_down_origin[2]
+    assert readings.ir_down == pytest.approx(origin_z, abs=1e-4)
+    assert readings.ir_forward == standing.robot.sensors.ir_forward_range  # nothing ahead
+
+
+def test_ir_forward_sees_an_obstacle_ahead() -> None:
+    sim = Simulation.create(terrain=ObstacleTerrain(height=0.3, distance=0.6), settle_time=0.2)
+    origin_x = sim.robot.sensors.ir_forward_origin[0]
+    assert sim.read_sensors().ir_forward == pytest.approx(0.6 - origin_x, abs=2e-3)
+
+
+def test_ir_down_sees_the_ramp_below() -> None:
+    terrain = RampTerrain(angle_deg=10.0, start=0.0)
+    sim = Simulation.create(terrain=terrain, settle_time=0.2)
+    truth = sim.ground_truth()
+    origin = truth.trunk_rotation @ np.array(sim.robot.sensors.ir_down_origin)
+    origin += truth.trunk_position
+    below = terrain.height_at(origin[0], origin[1], 0)
+    assert sim.read_sensors().ir_down == pytest.approx(origin[2] - below, abs=3e-3)
+
+
+def test_ir_rays_never_see_the_robot() -> None:
+    # A ray starting inside the trunk box would hit the trunk first if the robot were visible.
+    config = RobotConfig().with_overrides({"sensors": {"ir_forward_origin": [0.0, 0.0, 0.0]}})
+    sim = Simulation.create(robot=config, settle_time=0.1)
+    assert sim.read_sensors().ir_forward == config.sensors.ir_forward_range
+
+
+def test_noise_is_seeded_and_of_the_configured_size() -> None:
+    noisy = RobotConfig().with_overrides(
+        {"sensors": {"joint_angle_noise": 0.01, "foot_force_noise": 0.5, "noise_seed": 4}}
+    )
+    first = Simulation.create(robot=noisy, settle_time=0.1)
+    second = Simulation.create(robot=noisy, settle_time=0.1)
+    clean = Simulation.create(settle_time=0.1)
+    a, b, c = first.read_sensors(), second.read_sensors(), clean.read_sensors()
+    assert a.joint_angles == pytest.approx(b.joint_angles, abs=0)
+    deviation = a.joint_angles - c.joint_angles
+    assert 0.003 < deviation.std() < 0.03
+    assert not np.allclose(a.foot_force, c.foot_force)
