@@ -55,7 +55,7 @@ class Step(Behaviour):
     control in aep: vec3 (optional: without a drive level, the reference moved forward by
                stride / 2)
     control out target: vec3 (while lifting and transferring); phase: int (every cycle)
-    params     leg, neighbours (leg numbers of the connected neighbour slots), lift (m),
+    params     leg, neighbours (leg number in each neighbour slot, -1: none), lift (m),
                lift_speed, swing_speed (m/s), min_step, tie_margin, reach_tolerance (m),
                stride (m), timeout (s per phase), robot
     """
@@ -63,7 +63,9 @@ class Step(Behaviour):
     def setup(self) -> None:
         p = self.params
         self.leg = int(p.leg)
-        self.neighbour_legs = [int(n) for n in p.neighbours]
+        # Slot k of the `neighbour` port array carries leg neighbours[k]; -1 marks an empty slot.
+        self.slots = [k for k, n in enumerate(p.neighbours) if int(n) >= 0]
+        self.neighbour_legs = [int(p.neighbours[k]) for k in self.slots]
         self.lift = float(p.lift)
         self.lift_step = float(p.lift_speed) * self.clock.dt
         self.swing_step = float(p.swing_speed) * self.clock.dt
@@ -106,11 +108,13 @@ class Step(Behaviour):
         elif self.i.loaded.value:
             self._enter(phases.SUPPORT)
         self.o.phase.value = self.phase
-        if self.phase in (phases.LIFT, phases.TRANSFER):
-            self.o.target.value = self.point.copy()
+        if self.phase in (phases.LIFT, phases.TRANSFER) or self.ticks_in_phase == 0:
+            # (also on the cycle a step ends: its final point, the AEP itself, is commanded)
+            if self.phase != phases.SUPPORT:
+                self.o.target.value = self.point.copy()
 
     def _support(self, command: np.ndarray, aep: np.ndarray) -> None:
-        neighbours = [port.value for port in self.i.neighbour[: len(self.neighbour_legs)]]
+        neighbours = [self.i.neighbour[k].value for k in self.slots]
         if self.previous_published < 0.0 or self.i.conflict.value:
             return
         if may_lift(

@@ -1,0 +1,105 @@
+"""Compliance level: ground contact (descend until loaded) and the step-higher reflex."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from behgraph.walking import phases
+from behgraph.walking.compliance import GroundContact, StepHigher
+from walking_fixtures import bind, ports
+
+GC_PARAMS = {"descent_speed": 0.15, "support_speed": 0.01, "unloaded_ticks": 3, "max_depth": 0.12}
+
+
+def _ground_contact():
+    inputs = ports(loaded=None, foot_position=None, foot_command=None, phase=None)
+    outputs = ports(foot_target=None)
+    return bind(GroundContact(), GC_PARAMS, inputs, outputs), inputs, outputs
+
+
+def _tick(gc, inputs, outputs, command, position, loaded, phase):
+    inputs.foot_command.value = command
+    inputs.foot_position.value = position
+    inputs.loaded.value = loaded
+    inputs.phase.value = phase
+    outputs.foot_target.value = None
+    gc.control()
+    return outputs.foot_target.value
+
+
+def test_descending_foot_goes_down_at_descent_speed_until_loaded_then_snaps() -> None:
+    gc, inputs, outputs = _ground_contact()
+    command = np.array([0.2, 0.24, -0.14])
+    target = _tick(gc, inputs, outputs, command, command, False, phases.DESCEND)
+    np.testing.assert_allclose(target, command - (0, 0, 0.0015))
+    measured = np.array([0.2, 0.24, -0.170])
+    target = _tick(
+        gc, inputs, outputs, np.array([0.2, 0.24, -0.176]), measured, True, phases.SUPPORT
+    )
+    np.testing.assert_allclose(target, measured)  # touch-down: command the real position
+    assert _tick(gc, inputs, outputs, measured, measured, True, phases.SUPPORT) is None
+
+
+def test_supporting_foot_descends_slowly_and_only_after_several_unloaded_ticks() -> None:
+    gc, inputs, outputs = _ground_contact()
+    command = np.array([0.0, 0.24, -0.175])
+    assert _tick(gc, inputs, outputs, command, command, False, phases.SUPPORT) is None
+    assert _tick(gc, inputs, outputs, command, command, False, phases.SUPPORT) is None
+    target = _tick(gc, inputs, outputs, command, command, False, phases.SUPPORT)
+    np.testing.assert_allclose(target, command - (0, 0, 0.0001))
+
+
+def test_descent_stops_at_max_depth() -> None:
+    gc, inputs, outputs = _ground_contact()
+    command = np.array([0.0, 0.24, -0.10])
+    for _ in range(200):
+        target = _tick(gc, inputs, outputs, command, command, False, phases.DESCEND)
+        command = target
+    assert command[2] == -0.10 - 0.12
+
+
+def test_stepping_leg_is_left_to_the_step() -> None:
+    gc, inputs, outputs = _ground_contact()
+    command = np.array([0.0, 0.24, -0.14])
+    assert _tick(gc, inputs, outputs, command, command, False, phases.TRANSFER) is None
+
+
+def _step_higher():
+    inputs = ports(foot_force=None, foot_position=None, step_target=None, phase=None)
+    outputs = ports(foot_target=None, conflict=None)
+    params = {"force_threshold": 8.0, "raise_by": 0.03, "max_raise": 0.09, "tolerance": 0.01}
+    return bind(StepHigher(), params, inputs, outputs), inputs, outputs
+
+
+def test_step_higher_passes_the_step_through_without_collision() -> None:
+    sh, inputs, outputs = _step_higher()
+    inputs.step_target.value = np.array([0.1, 0.24, -0.14])
+    inputs.phase.value = phases.TRANSFER
+    inputs.foot_force.value = np.zeros(3)
+    inputs.foot_position.value = np.array([0.05, 0.24, -0.14])
+    sh.control()
+    sh.sense()
+    assert outputs.foot_target.value is inputs.step_target.value
+    assert outputs.conflict.value is False
+
+
+def test_collision_in_transfer_raises_the_foot_then_retries_higher() -> None:
+    sh, inputs, outputs = _step_higher()
+    target = np.array([0.1, 0.24, -0.14])
+    inputs.step_target.value = target
+    inputs.phase.value = phases.TRANSFER
+    inputs.foot_force.value = np.array([-15.0, 0.0, 1.0])  # something in front of the foot
+    inputs.foot_position.value = np.array([0.05, 0.24, -0.14])
+    sh.control()
+    sh.sense()
+    assert outputs.conflict.value is True
+    np.testing.assert_allclose(outputs.foot_target.value, [0.05, 0.24, -0.11])  # straight up
+    inputs.foot_force.value = np.zeros(3)
+    inputs.foot_position.value = np.array([0.05, 0.24, -0.115])  # risen
+    sh.control()
+    np.testing.assert_allclose(outputs.foot_target.value, [0.1, 0.24, -0.11])  # on, higher
+    inputs.phase.value = phases.DESCEND
+    inputs.step_target.value = None
+    sh.control()
+    sh.sense()
+    assert outputs.conflict.value is False

@@ -1,0 +1,97 @@
+"""Walk level: the decentralised lift rule and the step cycle of one leg."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from behgraph.walking import phases
+from behgraph.walking.robot_model import kinematics
+from behgraph.walking.walk import Step, may_lift
+from walking_fixtures import bind, ports
+
+REFERENCES = kinematics().reference_feet()
+
+
+def test_lift_rule() -> None:
+    assert may_lift(0.06, [0.02, 0.03], [1, 3], 0, 0.03, 0.005)
+    assert not may_lift(0.02, [0.0, 0.0], [1, 3], 0, 0.03, 0.005)  # too close to its AEP
+    assert not may_lift(0.06, [0.02, -1.0], [1, 3], 0, 0.03, 0.005)  # a neighbour is stepping
+    assert not may_lift(0.06, [0.02, None], [1, 3], 0, 0.03, 0.005)  # no news from it yet
+    assert not may_lift(0.06, [0.08, 0.0], [1, 3], 0, 0.03, 0.005)  # a neighbour is further
+    # a tie goes to the lower leg number: L2 (1) yields to L1 (0), L1 does not yield to L2
+    assert not may_lift(0.06, [0.062, 0.0, 0.0], [0, 2, 4], 1, 0.03, 0.005)
+    assert may_lift(0.062, [0.06, 0.0], [1, 3], 0, 0.03, 0.005)
+
+
+def test_two_neighbours_never_both_decide_to_lift() -> None:
+    rng = np.random.default_rng(1)
+    for _ in range(500):
+        a, b = rng.uniform(0.0, 0.1, size=2)
+        first = may_lift(a, [b], [1], 0, 0.03, 0.005)
+        second = may_lift(b, [a], [0], 1, 0.03, 0.005)
+        assert not (first and second)
+
+
+def _step(leg: int = 0):
+    inputs = ports(
+        loaded=None, conflict=None, foot_position=None, foot_command=None, neighbour=3, aep=None
+    )
+    outputs = ports(support_progress=None, target=None, phase=None)
+    params = {
+        "leg": leg,
+        "neighbours": [1, 3, -1],
+        "lift": 0.03,
+        "lift_speed": 0.2,
+        "swing_speed": 0.4,
+        "min_step": 0.03,
+        "tie_margin": 0.005,
+        "reach_tolerance": 0.015,
+        "stride": 0.12,
+        "timeout": 1.0,
+    }
+    return bind(Step(), params, inputs, outputs), inputs, outputs
+
+
+def test_a_step_lifts_carries_the_foot_to_the_aep_and_leaves_the_descent() -> None:
+    step, inputs, outputs = _step()
+    foot = REFERENCES[0] - (0.04, 0.0, 0.0)  # behind its reference
+    aep = REFERENCES[0] + (0.06, 0.0, 0.0)
+    seen = []
+    for _ in range(200):
+        inputs.foot_position.value = foot.copy()
+        inputs.foot_command.value = foot.copy()
+        inputs.loaded.value = bool(step.phase in (phases.SUPPORT,)) and foot[2] <= REFERENCES[0][2]
+        inputs.conflict.value = False
+        inputs.aep.value = aep
+        for port in inputs.neighbour:
+            port.value = 0.0  # both neighbours down, loaded, just stepped
+        outputs.target.value = None
+        step.sense()
+        step.control()
+        seen.append(outputs.phase.value)
+        if outputs.target.value is not None:
+            foot = outputs.target.value  # an ideal leg follows its command
+        if outputs.phase.value == phases.DESCEND:
+            break
+    assert seen[0] == phases.SUPPORT and phases.LIFT in seen and phases.TRANSFER in seen
+    assert seen[-1] == phases.DESCEND
+    np.testing.assert_allclose(foot[:2], aep[:2], atol=1e-9)
+    assert foot[2] == REFERENCES[0][2] + 0.03  # still up: the descent is compliance's job
+    assert outputs.target.value is None or step.phase == phases.DESCEND
+
+
+def test_no_lift_while_the_leg_resolves_a_conflict() -> None:
+    step, inputs, outputs = _step()
+    foot = REFERENCES[0] - (0.04, 0.0, 0.0)
+    for _ in range(5):
+        inputs.foot_position.value = foot
+        inputs.foot_command.value = foot
+        inputs.loaded.value = True
+        inputs.conflict.value = True
+        inputs.aep.value = REFERENCES[0] + (0.06, 0.0, 0.0)
+        for port in inputs.neighbour:
+            port.value = 0.0
+        step.sense()
+        step.control()
+        assert outputs.phase.value == phases.SUPPORT
+        assert outputs.support_progress.value == -1.0
