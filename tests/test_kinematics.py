@@ -57,8 +57,9 @@ def test_reference_stance_matches_its_definition() -> None:
 def test_ik_inverts_fk_for_knee_up_poses(leg: int, alpha: float, beta: float, gamma: float) -> None:
     q = np.array((alpha, beta, gamma))
     foot = KIN.foot_position(leg, q)
-    outward = np.hypot(*(foot - KIN.mounts[leg])[:2])
-    assume(outward > 0.02)  # a foot on the alpha axis leaves alpha undefined
+    heading = KIN.base_heading[leg] + alpha
+    outward = (foot - KIN.mounts[leg])[:2] @ (np.cos(heading), np.sin(heading))
+    assume(outward > 0.02)  # IK places feet outward of the alpha axis; on it alpha is undefined
     solved, reason = KIN.solve(leg, foot)
     assert reason is None
     assert KIN.foot_position(leg, solved) == pytest.approx(foot, abs=1e-9)
