@@ -8,8 +8,14 @@ import click
 
 # verb -> "module:attribute" of a click command. Each verb lives in its own module.
 COMMANDS: dict[str, str] = {
+    "check": "behgraph.cli.lint:lint",
+    "compile": "behgraph.cli.compile:compile_command",
+    "lint": "behgraph.cli.lint:lint",
+    "plan": "behgraph.cli.plan:plan",
+    "schema": "behgraph.cli.schema:schema",
     "fmt": "behgraph.cli.fmt:fmt",
     "graph": "behgraph.cli.graph:graph",
+    "replay": "behgraph.cli.replay:replay_command",
     "run": "behgraph.cli.run:run",
 }
 

@@ -103,6 +103,9 @@ class Timeout(BaseModel):
 
     value: float
     unit: Literal["cycles", "s"]
+    # The same timeout in base cycles, computed by the compiler (seconds: ceil(value * rate));
+    # None only in schedules written before this field existed.
+    cycles: int | None = None
 
 
 class Arbiter(BaseModel):

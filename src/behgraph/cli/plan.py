@@ -1,0 +1,66 @@
+"""`beh plan FILE`: print the schedule readably, one step a line."""
+
+from __future__ import annotations
+
+import sys
+
+import click
+
+from behgraph.cli.lint import (
+    EXIT_ERRORS,
+    EXIT_USAGE,
+    known_implementations,
+    print_diagnostics,
+    unreadable,
+)
+from behgraph.compiler import schedule as s
+from behgraph.compiler.pipeline import compile_file
+
+
+def step_line(schedule: s.Schedule, number: int, step: s.Step) -> str:
+    """`  12  sense    compliance  sense      leg[3].gc  (every 2)`"""
+    ports = schedule.ports
+    if isinstance(step, s.CopyStep):
+        what = f"{ports[step.src].path} -> {ports[step.dst].path}"
+        if step.delayed:
+            what += "  (previous cycle)"
+    elif isinstance(step, s.ArbitrateStep):
+        arbiter = schedule.arbiters[step.arbiter]
+        slots = ", ".join(ports[i].name for i in arbiter.inputs)
+        what = f"{arbiter.path}  {arbiter.kind}({slots})"
+        if arbiter.timeout is not None:
+            what += f" for {arbiter.timeout.value:g} {arbiter.timeout.unit}"
+    else:
+        what = schedule.instances[step.instance].path
+    rate = f"  (every {step.divisor})" if step.divisor != 1 else ""
+    return f"{number:>5}  {step.pass_:<8} {step.level:<12} {step.kind:<11} {what}{rate}"
+
+
+def plan_text(schedule: s.Schedule) -> str:
+    head = (
+        f"# {schedule.source}: {len(schedule.steps)} steps, {len(schedule.instances)} "
+        f"instances, {len(schedule.arbiters)} arbiters, {len(schedule.ports)} ports, "
+        f"base rate {schedule.base_rate_hz:g} Hz\n"
+        f"# levels (bottom to top): {', '.join(schedule.levels)}\n"
+        f"{'step':>5}  {'pass':<8} {'level':<12} {'kind':<11} what\n"
+    )
+    lines = [step_line(schedule, n, step) for n, step in enumerate(schedule.steps)]
+    return head + "\n".join(lines) + "\n"
+
+
+@click.command(
+    "plan",
+    epilog="""\b
+Example:
+  beh plan examples/hello.beh""",
+)
+@click.argument("file", type=click.Path(dir_okay=False))
+def plan(file: str) -> None:
+    """Print the schedule of FILE: one step a line with its pass, level and instance path."""
+    result = compile_file(file, known_impls=known_implementations())
+    print_diagnostics(result)
+    if unreadable(result):
+        sys.exit(EXIT_USAGE)
+    if not result.ok or result.schedule is None:
+        sys.exit(EXIT_ERRORS)
+    click.echo(plan_text(result.schedule), nl=False)

@@ -1,0 +1,1274 @@
+"""AST -> checked Graph: resolve names, evaluate parameters, expand arrays, inline groups.
+
+Elaboration reports every name, type and structure problem it meets and goes on; the pass
+checks and lints run afterwards on the Graph it built (see check.py).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable
+from dataclasses import dataclass, field
+
+from behgraph.compiler import ast
+from behgraph.compiler.diagnostics import Diagnostics, Label
+from behgraph.compiler.expressions import Env, EvalError, Value, did_you_mean, evaluate
+from behgraph.compiler.graph import PLANT_LEVEL, Copy, FlatArbiter, FlatInstance, FlatPort, Graph
+from behgraph.compiler.schedule import PortClass, PortType, Timeout
+from behgraph.compiler.span import Span
+from behgraph.compiler.types import PARAM_BASES, PORT_BASES, conform, resolve_type, same_type
+
+DEFAULT_RATE_HZ = 100.0
+
+
+@dataclass
+class PortInfo:
+    """A port of a behaviour type, its type resolved."""
+
+    decl: ast.PortDecl
+    type: PortType
+    size: int | None
+
+
+@dataclass
+class PortSel:
+    """What an endpoint's port part names, before port-array indexing."""
+
+    port_class: PortClass
+    type: PortType
+    elements: list[list[int]]  # per port-array element (one for a scalar port): concrete ids
+    is_array: bool
+
+
+@dataclass
+class Member:
+    """A name in a scope: an instance (array), a group instance (array) or a priority module."""
+
+    kind: str  # "behaviour" | "group" | "priority"
+    span: Span
+    is_array: bool
+    elements: list[object]  # FlatInstance index, exports dict, or arbiter index
+
+
+@dataclass
+class Resolved:
+    entries: list[list[int]]  # one per `*` index (or a single entry)
+    star: bool
+    port_class: PortClass
+    type: PortType
+
+
+@dataclass
+class Scope:
+    prefix: str
+    params: dict[str, Value]
+    group: ast.GroupDecl | None
+    members: dict[str, Member] = field(default_factory=dict)
+    used_params: set[str] = field(default_factory=set)
+
+
+class Elaborator:
+    def __init__(
+        self,
+        root: ast.Module,
+        imported: list[ast.Module],
+        diags: Diagnostics,
+        known_impls: frozenset[str] | set[str] | None,
+    ) -> None:
+        self.root = root
+        self.modules = [root, *imported]
+        self.diags = diags
+        self.known_impls = known_impls
+        self.types: dict[str, ast.BehaviourDecl] = {}
+        self.groups: dict[str, ast.GroupDecl] = {}
+        self.consts: dict[str, ast.ConstDecl] = {}
+        self.const_values: dict[str, Value | None] = {}
+        self.evaluating: list[str] = []
+        self.used_names: set[str] = set()  # types, groups and constants referred to
+        self.port_infos: dict[str, dict[str, PortInfo] | None] = {}
+        self.levels: dict[str, int] = {}
+        self.level_divisors: list[int] = []
+        self.group_stack: list[str] = []
+        self.writers: dict[int, list[Span]] = {}
+        self.rate = DEFAULT_RATE_HZ
+        self.graph = Graph(source=root.file, base_rate_hz=self.rate, levels=[])
+        self.root_env = Env(self._lookup_global, self._global_names)
+        self.plant_instances: list[FlatInstance] = []
+        self.is_graph = bool(
+            root.instances or root.edges or root.priorities or root.rates or root.levels
+        )
+
+    # ---- entry point --------------------------------------------------------------------
+    def run(self) -> Graph:
+        self._declare()
+        self._check_imported_modules()
+        self._rate_and_levels()
+        self._check_types()
+        scope = Scope(prefix="", params={}, group=None)
+        self._body(self.root, scope, self.root_env)
+        self._plant_count()
+        return self.graph
+
+    # ---- declarations ---------------------------------------------------------------------
+    def _declare(self) -> None:
+        seen: dict[str, Span] = {}
+        consts_seen: dict[str, Span] = {}
+        for module in self.modules:
+            for decl in module.behaviours:
+                if self._unique(decl.name, decl.name_span, seen, "type"):
+                    self.types[decl.name] = decl
+            for group in module.groups:
+                if self._unique(group.name, group.name_span, seen, "group"):
+                    self.groups[group.name] = group
+            for const in module.consts:
+                if self._unique(const.name, const.span, consts_seen, "constant"):
+                    self.consts[const.name] = const
+
+    def _unique(self, name: str, span: Span, seen: dict[str, Span], what: str) -> bool:
+        if name in seen:
+            self.diags.error(
+                "E106",
+                f"the {what} name `{name}` is declared twice",
+                span,
+                label="declared again here",
+                labels=[Label(span=seen[name], message="first declared here")],
+                hint="rename one of them",
+            )
+            return False
+        seen[name] = span
+        return True
+
+    def _check_imported_modules(self) -> None:
+        for module in self.modules[1:]:
+            stray = [
+                *module.instances,
+                *module.edges,
+                *module.priorities,
+                *module.rates,
+                *module.levels,
+            ]
+            for stmt in stray[:1]:
+                self.diags.error(
+                    "E312",
+                    "an imported file may hold only declarations",
+                    stmt.span,
+                    label="not a declaration",
+                    hint="move instances, edges, `rate` and `levels` into the "
+                    "graph file that imports this one",
+                )
+
+    def _rate_and_levels(self) -> None:
+        root = self.root
+        for extra in root.rates[1:]:
+            self.diags.error(
+                "E314",
+                "`rate` is given twice",
+                extra.span,
+                labels=[Label(span=root.rates[0].span, message="first given here")],
+                hint="a graph has one base rate",
+            )
+        for extra in root.levels[1:]:
+            self.diags.error(
+                "E314",
+                "`levels` is given twice",
+                extra.span,
+                labels=[Label(span=root.levels[0].span, message="first given here")],
+                hint="list all levels, bottom to top, in one `levels` statement",
+            )
+        if root.rates:
+            rate = root.rates[0]
+            if rate.hz <= 0:
+                self.diags.error(
+                    "E307",
+                    "the base rate must be positive",
+                    rate.span,
+                    hint="for example `rate 100 Hz;`",
+                )
+            else:
+                self.rate = float(rate.hz)
+        elif self.is_graph:
+            self.diags.error(
+                "E307",
+                "the graph has no base rate",
+                _file_start(root.file),
+                hint="add `rate 100 Hz;` (or the rate you want)",
+            )
+        self.graph.base_rate_hz = self.rate
+        if root.levels:
+            for decl in root.levels[0].levels:
+                self._add_level(decl)
+        elif self.is_graph and (root.instances or root.edges):
+            self.diags.error(
+                "E307",
+                "the graph has no `levels`",
+                _file_start(root.file),
+                hint="add `levels a, b, c;` listing its levels bottom to top",
+            )
+
+    def _add_level(self, decl: ast.LevelDecl) -> None:
+        if decl.name == "plant":
+            self.diags.error(
+                "E310",
+                "`plant` cannot be a level name",
+                decl.span,
+                hint="the plant sits below every level; name the levels after what they do",
+            )
+            return
+        if decl.name in self.levels:
+            self.diags.error(
+                "E106",
+                f"level `{decl.name}` is listed twice",
+                decl.span,
+                hint="each level appears once in `levels`",
+            )
+            return
+        self.levels[decl.name] = len(self.graph.levels)
+        self.graph.levels.append(decl.name)
+        self.level_divisors.append(self._divisor(decl.rate) if decl.rate else 1)
+
+    def _divisor(self, spec: ast.RateSpec) -> int:
+        if spec.kind == "every":
+            k = spec.value
+            if isinstance(k, int) and k >= 1:
+                return k
+            self.diags.error(
+                "E306",
+                f"`every {k}`: a divisor must be a positive integer",
+                spec.span,
+                hint="`every 2` runs on every second base cycle",
+            )
+            return 1
+        hz = spec.value
+        ratio = self.rate / hz if hz > 0 else 0.0
+        k = round(ratio)
+        if hz > 0 and k >= 1 and abs(ratio - k) < 1e-9 * max(1.0, ratio):
+            return k
+        self.diags.error(
+            "E306",
+            f"{_num(hz)} Hz does not divide the base rate {_num(self.rate)} Hz",
+            spec.span,
+            hint="a level or instance runs at the base rate divided by a positive integer",
+        )
+        return 1
+
+    # ---- types ----------------------------------------------------------------------------
+    def _check_types(self) -> None:
+        for decl in self.types.values():
+            self._ports_of(decl)
+            self._check_impl(decl)
+            names: dict[str, Span] = {}
+            for param in decl.params:
+                self._unique(param.name, param.span, names, "parameter or port")
+                self._param_type(param)
+            for port in decl.ports:
+                self._unique(port.name, port.span, names, "parameter or port")
+
+    def _check_impl(self, decl: ast.BehaviourDecl) -> None:
+        if not decl.impls:
+            self.diags.error(
+                "E318",
+                f"`{decl.name}` does not name its implementation",
+                decl.name_span,
+                hint='add `impl "catalog.name";` to the type',
+            )
+            return
+        for extra in decl.impls[1:]:
+            self.diags.error(
+                "E106",
+                "`impl` is given twice",
+                extra.span,
+                hint="a type has exactly one implementation",
+            )
+        impl = decl.impls[0]
+        if self.known_impls is not None and impl.name not in self.known_impls:
+            self.diags.error(
+                "E110",
+                f"unknown implementation `{impl.name}`",
+                impl.span,
+                hint=did_you_mean(impl.name, self.known_impls)
+                or "implementations are registered in catalogs "
+                "(entry points `behgraph.behaviours`)",
+            )
+
+    def _ports_of(self, decl: ast.BehaviourDecl) -> dict[str, PortInfo] | None:
+        if decl.name in self.port_infos:
+            return self.port_infos[decl.name]
+        infos: dict[str, PortInfo] = {}
+        for port in decl.ports:
+            try:
+                port_type = resolve_type(port.type, PORT_BASES, self._size)
+                size = self._size(port.size) if port.size is not None else None
+            except EvalError as exc:
+                self._report(exc)
+                continue
+            assert isinstance(port_type, PortType)
+            if port.optional and not port.port_class.is_input:
+                self.diags.error(
+                    "E319",
+                    "`optional` on an output",
+                    port.span,
+                    hint="only inputs can be optional; outputs may always stay silent",
+                )
+            if decl.is_plant and port.port_class not in (
+                PortClass.SENSOR_OUT,
+                PortClass.CONTROL_IN,
+            ):
+                self.diags.error(
+                    "E315",
+                    f"a plant cannot have a {port.port_class.value.replace('_', ' ')} port",
+                    port.span,
+                    hint="a plant has `sensor out` ports (what it measures) and "
+                    "`control in` ports (what it is commanded)",
+                )
+            infos.setdefault(port.name, PortInfo(decl=port, type=port_type, size=size))
+        self.port_infos[decl.name] = infos
+        return infos
+
+    def _param_type(self, param: ast.ParamDecl) -> PortType | str | None:
+        try:
+            return resolve_type(param.type, PARAM_BASES, self._size)
+        except EvalError as exc:
+            self._report(exc)
+            return None
+
+    def _size(self, bracket: ast.Bracket) -> int:
+        value: Value = bracket.value
+        if value == "*":
+            raise EvalError(
+                "E208",
+                "`*` is not a size",
+                bracket.span,
+                hint="a size is a positive integer or an integer constant",
+            )
+        if isinstance(value, str):
+            value = self._lookup_global(value, bracket.span)
+        if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+            raise EvalError(
+                "E208", f"an array size must be a positive integer, found {value!r}", bracket.span
+            )
+        if value > 100_000:
+            raise EvalError(
+                "E208",
+                f"array size {value} is too large",
+                bracket.span,
+                hint="at most 100000 elements",
+            )
+        return value
+
+    # ---- names and constants ------------------------------------------------------------
+    def _global_names(self) -> list[str]:
+        return list(self.consts)
+
+    def _lookup_global(self, name: str, span: Span) -> Value:
+        if name not in self.consts:
+            raise EvalError(
+                "E107",
+                f"unknown name `{name}`",
+                span,
+                hint=did_you_mean(name, self.consts) or f"declare it with `const {name} = ...;`",
+            )
+        self.used_names.add(name)
+        if name in self.const_values:
+            value = self.const_values[name]
+            if value is None:
+                raise EvalError("E107", f"constant `{name}` could not be evaluated", span)
+            return value
+        if name in self.evaluating:
+            chain = " -> ".join([*self.evaluating[self.evaluating.index(name) :], name])
+            raise EvalError(
+                "E107",
+                f"constant `{name}` is defined in terms of itself ({chain})",
+                span,
+                hint="break the circle with a literal value",
+            )
+        self.evaluating.append(name)
+        try:
+            value = evaluate(self.consts[name].value, self.root_env)
+        except EvalError as exc:
+            self.const_values[name] = None
+            if exc.code == "E107" and "in terms of itself" in exc.message:
+                raise
+            self._report(exc)
+            raise EvalError("E107", f"constant `{name}` could not be evaluated", span) from exc
+        finally:
+            self.evaluating.pop()
+        self.const_values[name] = value
+        return value
+
+    def _scope_env(self, scope: Scope) -> Env:
+        if scope.group is None:
+            return self.root_env
+
+        def lookup(name: str, span: Span) -> Value:
+            if name in scope.params:
+                scope.used_params.add(name)
+                return scope.params[name]
+            if name in self.consts:
+                return self._lookup_global(name, span)
+            raise EvalError(
+                "E107",
+                f"unknown name `{name}`",
+                span,
+                hint=did_you_mean(name, [*scope.params, *self.consts])
+                or "inside a group, expressions may use the group's parameters and constants",
+            )
+
+        return Env(lookup, lambda: [*scope.params, *self.consts])
+
+    def _report(self, exc: EvalError) -> None:
+        self.diags.error(exc.code, exc.message, exc.span, hint=exc.hint)
+
+    # ---- bodies ---------------------------------------------------------------------------
+    def _body(self, body: ast.Body, scope: Scope, env: Env) -> None:
+        for stmt in body.instances:
+            self._instance_stmt(stmt, scope, env)
+        for decl in body.priorities:
+            self._priority(decl, scope)
+        for edge in body.edges:
+            self._edge(edge, scope)
+
+    def _declare_member(self, scope: Scope, name: str, member: Member) -> bool:
+        previous = scope.members.get(name)
+        if previous is not None:
+            self.diags.error(
+                "E106",
+                f"`{name}` is declared twice in this scope",
+                member.span,
+                labels=[Label(span=previous.span, message="first declared here")],
+                hint="instance and priority module names must be unique",
+            )
+            return False
+        scope.members[name] = member
+        return True
+
+    def _array_size(self, size: ast.Bracket | None) -> int | None:
+        if size is None:
+            return None
+        try:
+            return self._size(size)
+        except EvalError as exc:
+            self._report(exc)
+            return None
+
+    def _instance_stmt(self, stmt: ast.InstanceStmt, scope: Scope, env: Env) -> None:
+        count = self._array_size(stmt.size)
+        if stmt.size is not None and count is None:
+            return
+        decl = self.types.get(stmt.type_name)
+        group = self.groups.get(stmt.type_name)
+        if decl is None and group is None:
+            self.diags.error(
+                "E101",
+                f"unknown behaviour type or group `{stmt.type_name}`",
+                stmt.type_span,
+                label="not declared",
+                hint=did_you_mean(stmt.type_name, [*self.types, *self.groups])
+                or "declare it with `behaviour`, `plant` or `group`, or import the file that does",
+            )
+            return
+        self.used_names.add(stmt.type_name)
+        indices: list[int | None] = list(range(count)) if count is not None else [None]
+        if group is not None:
+            member = Member("group", stmt.span, count is not None, [])
+            if self._declare_member(scope, stmt.name, member):
+                self._group_instances(stmt, group, indices, scope, env, member)
+            return
+        assert decl is not None
+        member = Member("behaviour", stmt.span, count is not None, [])
+        if not self._declare_member(scope, stmt.name, member):
+            return
+        level, divisor = self._placement(stmt, decl)
+        self._check_arg_names(stmt, decl.params)
+        ports = self._ports_of(decl) or {}
+        impl = decl.impls[0].name if decl.impls else ""
+        for index in indices:
+            path = scope.prefix + stmt.name + ("" if index is None else f"[{index}]")
+            params = self._params(stmt, decl.params, env.with_index(index))
+            instance = FlatInstance(
+                path=path,
+                type_name=decl.name,
+                impl=impl,
+                level=level,
+                divisor=divisor,
+                index=index,
+                params=params,
+                ports={},
+                is_plant=decl.is_plant,
+                span=stmt.span,
+                type_span=stmt.type_span,
+            )
+            self._add_ports(instance, ports, len(self.graph.instances))
+            member.elements.append(len(self.graph.instances))
+            self.graph.instances.append(instance)
+            if decl.is_plant:
+                self.plant_instances.append(instance)
+
+    def _placement(self, stmt: ast.InstanceStmt, decl: ast.BehaviourDecl) -> tuple[int, int]:
+        if decl.is_plant:
+            if stmt.level is not None:
+                self.diags.error(
+                    "E310",
+                    "the plant instance has no level",
+                    stmt.level_span,
+                    hint=f"the plant sits below every level; remove `at {stmt.level}`",
+                )
+            return PLANT_LEVEL, 1
+        if stmt.level is None:
+            self.diags.error(
+                "E310",
+                f"`{stmt.name}` has no level",
+                stmt.span,
+                hint=f"place it on a level: `... at {next(iter(self.levels), 'LEVEL')};`",
+            )
+            return 0, 1
+        level = self.levels.get(stmt.level)
+        if level is None:
+            self.diags.error(
+                "E104",
+                f"unknown level `{stmt.level}`",
+                stmt.level_span,
+                hint=did_you_mean(stmt.level, self.levels)
+                or "levels are declared with `levels a, b, c;`",
+            )
+            return 0, 1
+        divisor = self._divisor(stmt.rate) if stmt.rate else self.level_divisors[level]
+        return level, divisor
+
+    def _check_arg_names(self, stmt: ast.InstanceStmt, params: list[ast.ParamDecl]) -> None:
+        names = {p.name for p in params}
+        given: set[str] = set()
+        for arg in stmt.args:
+            if arg.name not in names:
+                self.diags.error(
+                    "E105",
+                    f"`{stmt.type_name}` has no parameter `{arg.name}`",
+                    arg.span,
+                    hint=did_you_mean(arg.name, names)
+                    or (
+                        f"its parameters are {', '.join(sorted(names))}"
+                        if names
+                        else f"`{stmt.type_name}` has no parameters"
+                    ),
+                )
+            elif arg.name in given:
+                self.diags.error("E106", f"parameter `{arg.name}` is given twice", arg.span)
+            given.add(arg.name)
+        for param in params:
+            if param.default is None and param.name not in given:
+                self.diags.error(
+                    "E111",
+                    f"missing parameter `{param.name}` of `{stmt.type_name}`",
+                    stmt.span,
+                    labels=[Label(span=param.span, message="declared here")],
+                    hint=f"give it: `{stmt.type_name}({param.name} = ...)`",
+                )
+
+    def _params(
+        self, stmt: ast.InstanceStmt, params: list[ast.ParamDecl], env: Env
+    ) -> dict[str, Value]:
+        args = {arg.name: arg for arg in stmt.args}
+        values: dict[str, Value] = {}
+        for param in params:
+            arg = args.get(param.name)
+            expr = arg.value if arg is not None else param.default
+            if expr is None:
+                continue
+            try:
+                value = evaluate(expr, env if arg is not None else self.root_env)
+            except EvalError as exc:
+                self._report(exc)
+                continue
+            param_type = self._param_type(param)
+            if param_type is None:
+                continue
+            base, shape = (
+                ("string", ()) if param_type == "string" else (param_type.base, param_type.shape)
+            )  # type: ignore[union-attr]
+            try:
+                values[param.name] = conform(value, base, shape)
+            except ValueError as exc:
+                self.diags.error(
+                    "E203",
+                    f"parameter `{param.name}`: {exc}",
+                    expr.span,
+                    labels=[Label(span=param.type.span, message="declared here")],
+                    hint=f"`{param.name}` is declared `{_type_ref_text(param.type)}`",
+                )
+        return values
+
+    def _add_ports(self, instance: FlatInstance, ports: dict[str, PortInfo], index: int) -> None:
+        for name, info in ports.items():
+            required = info.decl.port_class.is_input and not info.decl.optional
+            names = [name] if info.size is None else [f"{name}[{k}]" for k in range(info.size)]
+            for port_name in names:
+                port_id = len(self.graph.ports)
+                self.graph.ports.append(
+                    FlatPort(
+                        id=port_id,
+                        owner=instance.path,
+                        name=port_name,
+                        port_class=info.decl.port_class,
+                        type=info.type,
+                        required=required,
+                        owner_kind="i",
+                        owner_index=index,
+                        span=info.decl.span,
+                    )
+                )
+                instance.ports[port_name] = port_id
+
+    # ---- groups ---------------------------------------------------------------------------
+    def _group_instances(
+        self,
+        stmt: ast.InstanceStmt,
+        group: ast.GroupDecl,
+        indices: list[int | None],
+        scope: Scope,
+        env: Env,
+        member: Member,
+    ) -> None:
+        if stmt.level is not None:
+            self.diags.error(
+                "E310",
+                "a group instance has no level",
+                stmt.level_span,
+                hint="the instances inside the group carry their own levels",
+            )
+        if group.name in self.group_stack:
+            chain = " -> ".join([*self.group_stack, group.name])
+            self.diags.error(
+                "E317",
+                f"group `{group.name}` contains itself ({chain})",
+                stmt.span,
+                hint="a group cannot instantiate itself, directly or through other groups",
+            )
+            return
+        self._check_arg_names(stmt, group.params)
+        self.group_stack.append(group.name)
+        try:
+            for index in indices:
+                params = self._params(stmt, group.params, env.with_index(index))
+                prefix = scope.prefix + stmt.name + ("" if index is None else f"[{index}]") + "."
+                inner = Scope(prefix=prefix, params=params, group=group)
+                self._body(group, inner, self._scope_env(inner))
+                member.elements.append(self._exports(group, inner))
+                if index in (0, None):
+                    self._unused_group_params(group, inner)
+        finally:
+            self.group_stack.pop()
+
+    def _unused_group_params(self, group: ast.GroupDecl, inner: Scope) -> None:
+        for param in group.params:
+            if param.name not in inner.used_params and param.name in inner.params:
+                self.diags.warning(
+                    "W102",
+                    f"parameter `{param.name}` of group `{group.name}` is never used",
+                    param.span,
+                    hint="remove it, or pass it to an instance inside the group",
+                )
+
+    def _exports(self, group: ast.GroupDecl, inner: Scope) -> dict[str, PortSel]:
+        exports: dict[str, PortSel] = {}
+        for export in group.exports:
+            if export.name in exports:
+                self.diags.error("E106", f"export `{export.name}` is declared twice", export.span)
+                continue
+            selection = self._export_selection(export, inner)
+            if selection is not None:
+                exports[export.name] = selection
+        return exports
+
+    def _export_selection(self, export: ast.ExportStmt, inner: Scope) -> PortSel | None:
+        merged: PortSel | None = None
+        for target in export.targets:
+            if _has_star(target):
+                self.diags.error(
+                    "E316",
+                    "`*` cannot be exported",
+                    target.span,
+                    hint="export one port (or one whole port array)",
+                )
+                return None
+            selection = self._port_selection(target, inner)
+            if selection is None:
+                return None
+            if merged is None:
+                merged = PortSel(
+                    selection.port_class,
+                    selection.type,
+                    [list(e) for e in selection.elements],
+                    selection.is_array,
+                )
+                continue
+            if (
+                selection.port_class != merged.port_class
+                or not same_type(selection.type, merged.type)
+                or len(selection.elements) != len(merged.elements)
+            ):
+                self.diags.error(
+                    "E201",
+                    f"export `{export.name}`: `{target}` does not match "
+                    "the first target's class and type",
+                    target.span,
+                    hint="all targets of one export have the same class and type",
+                )
+                return None
+            for mine, theirs in zip(merged.elements, selection.elements, strict=True):
+                mine.extend(theirs)
+        if merged is not None and not merged.port_class.is_input and len(export.targets) > 1:
+            self.diags.error(
+                "E320",
+                f"output export `{export.name}` has {len(export.targets)} targets",
+                export.span,
+                hint="an exported output aliases exactly one inner output; use a "
+                "priority module to combine outputs",
+            )
+            return None
+        return merged
+
+    # ---- endpoints --------------------------------------------------------------------------
+    def _port_selection(self, ep: ast.Endpoint, scope: Scope) -> PortSel | None:
+        """The port that `ep` names, with the instance part indexed (for exports)."""
+        resolved = self._resolve(ep, scope, allow_port_array=True)
+        if resolved is None:
+            return None
+        return resolved  # type: ignore[return-value]
+
+    def _resolve(
+        self, ep: ast.Endpoint, scope: Scope, allow_port_array: bool = False
+    ) -> Resolved | PortSel | None:
+        member = scope.members.get(ep.instance)
+        if member is None:
+            self.diags.error(
+                "E102",
+                f"unknown instance `{ep.instance}`",
+                ep.span,
+                hint=did_you_mean(ep.instance, scope.members)
+                or (
+                    "names inside a group refer to the group's own instances"
+                    if scope.group is not None
+                    else None
+                ),
+            )
+            return None
+        elements = self._pick(member, ep.instance_index, ep, ep.instance)
+        if elements is None:
+            return None
+        selections = [self._member_ports(member, element, ep) for element in elements]
+        if any(sel is None for sel in selections):
+            return None
+        first = selections[0]
+        assert first is not None
+        if first.is_array and ep.port_index is None:
+            if allow_port_array and len(elements) == 1:
+                return first
+            self.diags.error(
+                "E205",
+                f"`{ep.port}` is a port array of {len(first.elements)}; index it",
+                ep.span,
+                hint=f"`{ep.instance}.{ep.port}[0]`, or `[*]` for every element",
+            )
+            return None
+        port_picks = self._pick_port(first, ep)
+        if port_picks is None:
+            return None
+        star_instance = ep.instance_index is not None and ep.instance_index.is_star
+        star_port = ep.port_index is not None and ep.port_index.is_star
+        if star_instance and star_port:
+            self.diags.error(
+                "E316",
+                "more than one `*` in an endpoint",
+                ep.span,
+                hint="pair one index at a time; write separate edges for the rest",
+            )
+            return None
+        entries: list[list[int]] = []
+        for sel in selections:
+            assert sel is not None
+            for k in port_picks:
+                entries.append(sel.elements[k])
+        if allow_port_array:
+            return PortSel(first.port_class, first.type, entries, False)
+        return Resolved(entries, star_instance or star_port, first.port_class, first.type)
+
+    def _pick(
+        self, member: Member, bracket: ast.Bracket | None, ep: ast.Endpoint, name: str
+    ) -> list[object] | None:
+        if not member.is_array:
+            if bracket is not None:
+                self.diags.error(
+                    "E205",
+                    f"`{name}` is not an array",
+                    bracket.span,
+                    hint=f"write `{name}.{ep.port}`",
+                )
+                return None
+            return member.elements
+        if bracket is None:
+            self.diags.error(
+                "E205",
+                f"`{name}` is an array of {len(member.elements)}; index it",
+                ep.span,
+                hint=f"`{name}[0].{ep.port}`, or `{name}[*].{ep.port}` for all",
+            )
+            return None
+        picks = self._index(bracket, len(member.elements), name)
+        return None if picks is None else [member.elements[k] for k in picks]
+
+    def _pick_port(self, sel: PortSel, ep: ast.Endpoint) -> list[int] | None:
+        if not sel.is_array:
+            if ep.port_index is not None:
+                self.diags.error(
+                    "E205",
+                    f"port `{ep.port}` is not a port array",
+                    ep.port_index.span,
+                    hint="remove the index",
+                )
+                return None
+            return [0]
+        assert ep.port_index is not None
+        return self._index(ep.port_index, len(sel.elements), ep.port)
+
+    def _index(self, bracket: ast.Bracket, size: int, name: str) -> list[int] | None:
+        if bracket.is_star:
+            return list(range(size))
+        value: Value = bracket.value
+        if isinstance(value, str):
+            try:
+                value = self._lookup_global(value, bracket.span)
+            except EvalError as exc:
+                self._report(exc)
+                return None
+        if isinstance(value, bool) or not isinstance(value, int):
+            self.diags.error("E207", f"an index must be an integer, found {value!r}", bracket.span)
+            return None
+        if not 0 <= value < size:
+            self.diags.error(
+                "E204",
+                f"index {value} out of range for `{name}` of {size}",
+                bracket.span,
+                hint=f"valid indices are 0 to {size - 1}",
+            )
+            return None
+        return [value]
+
+    def _member_ports(self, member: Member, element: object, ep: ast.Endpoint) -> PortSel | None:
+        if member.kind == "behaviour":
+            instance = self.graph.instances[element]  # type: ignore[index]
+            infos = self.port_infos.get(instance.type_name) or {}
+            info = infos.get(ep.port)
+            if info is None:
+                self.diags.error(
+                    "E103",
+                    f"`{instance.type_name}` has no port `{ep.port}`",
+                    ep.span,
+                    hint=did_you_mean(ep.port, infos) or _listing("its ports are", infos),
+                )
+                return None
+            if info.size is None:
+                ids = [[instance.ports[ep.port]]]
+            else:
+                ids = [[instance.ports[f"{ep.port}[{k}]"]] for k in range(info.size)]
+            return PortSel(info.decl.port_class, info.type, ids, info.size is not None)
+        if member.kind == "priority":
+            arbiter = self.graph.arbiters[element]  # type: ignore[index]
+            names = self._arbiter_port_names(arbiter)
+            if ep.port not in names:
+                self.diags.error(
+                    "E103",
+                    f"priority module `{ep.instance}` has no port `{ep.port}`",
+                    ep.span,
+                    hint=did_you_mean(ep.port, names) or _listing("its ports are", names),
+                )
+                return None
+            port = self.graph.ports[names[ep.port]]
+            return PortSel(port.port_class, port.type, [[port.id]], False)
+        exports: dict[str, PortSel] = element  # type: ignore[assignment]
+        sel = exports.get(ep.port)
+        if sel is None:
+            self.diags.error(
+                "E103",
+                f"group instance `{ep.instance}` exports no port `{ep.port}`",
+                ep.span,
+                hint=did_you_mean(ep.port, exports) or _listing("it exports", exports),
+            )
+            return None
+        return sel
+
+    def _arbiter_port_names(self, arbiter: FlatArbiter) -> dict[str, int]:
+        names = {self.graph.ports[i].name: i for i in arbiter.inputs}
+        names["out"] = arbiter.output
+        return names
+
+    # ---- priority modules and arbiters ----------------------------------------------------
+    def _priority(self, decl: ast.PriorityDecl, scope: Scope) -> None:
+        count = self._array_size(decl.size)
+        if decl.size is not None and count is None:
+            return
+        member = Member("priority", decl.span, count is not None, [])
+        if not self._declare_member(scope, decl.name, member):
+            return
+        try:
+            port_type = resolve_type(decl.type, PORT_BASES, self._size)
+        except EvalError as exc:
+            self._report(exc)
+            return
+        assert isinstance(port_type, PortType)
+        seen: dict[str, Span] = {}
+        slots: list[ast.Slot] = []
+        for slot in decl.slots:
+            if slot.name in seen:
+                self.diags.error(
+                    "E308",
+                    f"slot `{slot.name}` appears twice: equal priorities",
+                    slot.span,
+                    labels=[Label(span=seen[slot.name], message="first here")],
+                    hint="each slot has its own priority; name them differently",
+                )
+            elif slot.name == "out":
+                self.diags.error(
+                    "E106",
+                    "a slot cannot be called `out`",
+                    slot.span,
+                    hint="`out` is the priority module's output port",
+                )
+            else:
+                seen[slot.name] = slot.span
+                slots.append(slot)
+        indices: list[int | None] = list(range(count)) if count is not None else [None]
+        for index in indices:
+            path = scope.prefix + decl.name + ("" if index is None else f"[{index}]")
+            arbiter = self._new_arbiter(
+                path,
+                "priority",
+                decl.port_class,
+                port_type,
+                [s.name for s in slots],
+                None,
+                decl.span,
+            )
+            member.elements.append(arbiter)
+
+    def _new_arbiter(
+        self,
+        path: str,
+        kind: str,
+        port_class: str,
+        port_type: PortType,
+        input_names: list[str],
+        timeout: Timeout | None,
+        span: Span,
+    ) -> int:
+        index = len(self.graph.arbiters)
+        in_class = PortClass(f"{port_class}_in")
+        out_class = PortClass(f"{port_class}_out")
+        inputs = [
+            self._arbiter_port(
+                path, name, in_class, port_type, index, span, required=(kind != "priority")
+            )
+            for name in input_names
+        ]
+        output = self._arbiter_port(path, "out", out_class, port_type, index, span, False)
+        self.graph.arbiters.append(
+            FlatArbiter(
+                path=path,
+                kind=kind,
+                port_class=port_class,
+                inputs=inputs,
+                output=output,
+                timeout=timeout,
+                span=span,
+            )
+        )  # type: ignore[arg-type]
+        return index
+
+    def _arbiter_port(
+        self,
+        owner: str,
+        name: str,
+        port_class: PortClass,
+        port_type: PortType,
+        index: int,
+        span: Span,
+        required: bool,
+    ) -> int:
+        port_id = len(self.graph.ports)
+        self.graph.ports.append(
+            FlatPort(
+                id=port_id,
+                owner=owner,
+                name=name,
+                port_class=port_class,
+                type=port_type,
+                required=required,
+                owner_kind="a",
+                owner_index=index,
+                span=span,
+            )
+        )
+        return port_id
+
+    # ---- edges ----------------------------------------------------------------------------
+    def _edge(self, edge: ast.EdgeStmt, scope: Scope) -> None:
+        src = self._resolve(edge.src, scope)
+        dst = self._resolve(edge.dst, scope)
+        if not isinstance(src, Resolved) or not isinstance(dst, Resolved):
+            return
+        if not self._compatible(src, dst, edge.src, edge.dst):
+            return
+        pairs = self._pairs(src, dst, edge)
+        if pairs is None:
+            return
+        if edge.delayed and edge.arbitrations:
+            self.diags.error(
+                "E313",
+                "a delayed edge cannot be suppressed or inhibited",
+                edge.arbitrations[0].span,
+                hint="delay the suppressing edge instead, or drop `delayed`",
+            )
+            return
+        sources = [src_ids[0] for src_ids, _ in pairs]
+        for j, clause in enumerate(edge.arbitrations, start=1):
+            sources = self._arbitrate(clause, j, sources, pairs, src, scope, edge)
+            if sources is None:
+                return
+        for source, (_, dst_ids) in zip(sources, pairs, strict=True):
+            for dst_id in dst_ids:
+                self._copy(source, dst_id, edge.delayed, edge.span)
+
+    def _compatible(
+        self, src: Resolved, dst: Resolved, src_ep: ast.Endpoint, dst_ep: ast.Endpoint
+    ) -> bool:
+        if src.port_class.is_input:
+            self.diags.error(
+                "E301",
+                f"`{src_ep}` is an input; an edge starts at an output",
+                src_ep.span,
+                hint=f"did you mean `{dst_ep} -> {src_ep}`?"
+                if not dst.port_class.is_input
+                else None,
+            )
+            return False
+        if not dst.port_class.is_input:
+            self.diags.error(
+                "E301",
+                f"`{dst_ep}` is an output; an edge ends at an input",
+                dst_ep.span,
+                hint="edges go from an output to an input",
+            )
+            return False
+        if src.port_class.is_sensor != dst.port_class.is_sensor:
+            self.diags.error(
+                "E301",
+                f"`{_class_text(src.port_class)}` cannot feed `{_class_text(dst.port_class)}`",
+                dst_ep.span,
+                labels=[Label(span=src_ep.span, message=_class_text(src.port_class))],
+                hint="sensor outputs feed sensor inputs, control outputs feed control inputs",
+            )
+            return False
+        return self._same_type(src.type, dst.type, src_ep, dst_ep)
+
+    def _same_type(self, a: PortType, b: PortType, a_ep: ast.Endpoint, b_ep: ast.Endpoint) -> bool:
+        if not same_type(a, b):
+            self.diags.error(
+                "E201",
+                f"type mismatch: `{a_ep}` is {_type_word(a)}, `{b_ep}` is {_type_word(b)}",
+                b_ep.span,
+                labels=[Label(span=a_ep.span, message=f"this is {_type_word(a)}")],
+                hint="both ends of an edge carry the same type and shape",
+            )
+            return False
+        if a.unit and b.unit and a.unit != b.unit:
+            self.diags.error(
+                "E202",
+                f"unit mismatch: `{a_ep}` is in {a.unit}, `{b_ep}` in {b.unit}",
+                b_ep.span,
+                labels=[Label(span=a_ep.span, message=f"in {a.unit}")],
+                hint="convert in a behaviour, or fix the declared unit",
+            )
+            return False
+        return True
+
+    def _pairs(
+        self, src: Resolved, dst: Resolved, edge: ast.EdgeStmt
+    ) -> list[tuple[list[int], list[int]]] | None:
+        if src.star and dst.star:
+            if len(src.entries) != len(dst.entries):
+                self.diags.error(
+                    "E206",
+                    f"`*` stands for {len(src.entries)} on the left but "
+                    f"{len(dst.entries)} on the right",
+                    edge.span,
+                    hint="pair arrays of the same size",
+                )
+                return None
+            return list(zip(src.entries, dst.entries, strict=True))
+        if src.star:
+            self.diags.error(
+                "E304",
+                f"`{edge.src}` gives `{edge.dst}` {len(src.entries)} writers",
+                edge.span,
+                hint="an input has one writer; combine them with a priority module",
+            )
+            return None
+        return [(src.entries[0], entry) for entry in dst.entries]
+
+    def _arbitrate(
+        self,
+        clause: ast.Arbitration,
+        j: int,
+        sources: list[int],
+        pairs: list[tuple[list[int], list[int]]],
+        src: Resolved,
+        scope: Scope,
+        edge: ast.EdgeStmt,
+    ) -> list[int] | None:
+        by = self._resolve(clause.by, scope)
+        if not isinstance(by, Resolved):
+            return None
+        if by.port_class.is_input or by.port_class.is_sensor != src.port_class.is_sensor:
+            self.diags.error(
+                "E301",
+                f"`{clause.by}` must be a {_class_word(src.port_class)} output",
+                clause.by.span,
+                hint="the suppressing (inhibiting) message comes from an output of "
+                "the same class as the wire",
+            )
+            return None
+        if clause.kind == "suppress" and not self._same_type(
+            src.type, by.type, edge.src, clause.by
+        ):
+            return None
+        if by.star and len(by.entries) != len(pairs):
+            self.diags.error(
+                "E206",
+                f"`*` stands for {len(by.entries)} in `{clause.by}` but the "
+                f"edge has {len(pairs)} wires",
+                clause.by.span,
+            )
+            return None
+        timeout = self._timeout(clause.timeout)
+        port_class = "sensor" if src.port_class.is_sensor else "control"
+        controller = "suppressor" if clause.kind == "suppress" else "inhibitor"
+        outputs: list[int] = []
+        for k, (source, (_, dst_ids)) in enumerate(zip(sources, pairs, strict=True)):
+            by_id = by.entries[k if by.star else 0][0]
+            target = self.graph.ports[dst_ids[0]]
+            path = f"{target.path}:{clause.kind}{j}"
+            index = self._new_arbiter(
+                path,
+                clause.kind,
+                port_class,
+                src.type,
+                [controller, "subsumed"],
+                timeout,
+                clause.span,
+            )
+            arbiter = self.graph.arbiters[index]
+            self._copy(by_id, arbiter.inputs[0], False, edge.span)
+            self._copy(source, arbiter.inputs[1], False, edge.span)
+            outputs.append(arbiter.output)
+        return outputs
+
+    def _timeout(self, spec: ast.TimeoutSpec | None) -> Timeout | None:
+        if spec is None:
+            return None
+        if spec.unit == "cycles":
+            if not isinstance(spec.value, int):
+                self.diags.error(
+                    "E313",
+                    f"`{_num(spec.value)} cycles`: a timeout in cycles is a whole number",
+                    spec.span,
+                    hint="write whole cycles, or a time in seconds: `for 0.05 s`",
+                )
+                return None
+            cycles = spec.value
+        else:
+            cycles = math.ceil(spec.value * self.rate - 1e-9)
+        if spec.value * (1 if spec.unit == "cycles" else self.rate) < 1 - 1e-9:
+            self.diags.warning(
+                "W302",
+                f"timeout `{_num(spec.value)} {spec.unit}` is shorter "
+                f"than one cycle ({_num(1 / self.rate)} s)",
+                spec.span,
+                hint="it has no effect; drop it or make it at least one cycle",
+            )
+        return Timeout(value=spec.value, unit=spec.unit, cycles=max(cycles, 0))
+
+    def _copy(self, src: int, dst: int, delayed: bool, span: Span) -> None:
+        previous = self.writers.get(dst)
+        if previous is not None:
+            port = self.graph.ports[dst]
+            self.diags.error(
+                "E304",
+                f"`{port.path}` has two writers",
+                span,
+                label="second writer",
+                labels=[Label(span=previous[0], message="first writer")],
+                hint="an input has one writer: combine them with a priority module "
+                "or a suppression (`... suppressed by ...`)",
+            )
+            previous.append(span)
+            return
+        self.writers[dst] = [span]
+        self.graph.copies.append(Copy(src=src, dst=dst, delayed=delayed, span=span))
+
+    # ---- graph-level checks ---------------------------------------------------------------
+    def _plant_count(self) -> None:
+        if not self.is_graph:
+            return
+        if not self.plant_instances:
+            self.diags.error(
+                "E311",
+                "the graph has no plant instance",
+                _file_start(self.root.file),
+                hint="declare one: `plant = MyPlant();` (import the file that "
+                "declares the plant type)",
+            )
+        for extra in self.plant_instances[1:]:
+            self.diags.error(
+                "E311",
+                "a graph has exactly one plant instance",
+                extra.span,
+                labels=[Label(span=self.plant_instances[0].span, message="the first plant")],
+                hint="remove the extra plant",
+            )
+
+
+def _has_star(ep: ast.Endpoint) -> bool:
+    return any(b is not None and b.is_star for b in (ep.instance_index, ep.port_index))
+
+
+def _file_start(file: str) -> Span:
+    return Span(file=file, line=1, col=1, end_line=1, end_col=2)
+
+
+def _num(value: float) -> str:
+    return f"{value:g}"
+
+
+def _class_text(port_class: PortClass) -> str:
+    return port_class.value.replace("_", " ")
+
+
+def _class_word(port_class: PortClass) -> str:
+    return "sensor" if port_class.is_sensor else "control"
+
+
+def _type_word(port_type: PortType) -> str:
+    dims = "".join(f"[{n}]" for n in port_type.shape)
+    return f"`{port_type.base}{dims}`"
+
+
+def _type_ref_text(ref: ast.TypeRef) -> str:
+    dims = "".join(f"[{d.value}]" for d in ref.dims)
+    return f"{ref.name}{dims}"
+
+
+def _listing(prefix: str, names: Iterable[str]) -> str | None:
+    names = sorted(names)
+    if not names:
+        return None
+    return (
+        f"{prefix} " + ", ".join(f"`{n}`" for n in names[:12]) + (", …" if len(names) > 12 else "")
+    )

@@ -1,0 +1,115 @@
+"""Reading .beh files and following their imports (relative to the importing file)."""
+
+from __future__ import annotations
+
+import errno
+import os
+
+from behgraph.compiler import ast
+from behgraph.compiler.diagnostics import Diagnostic, Diagnostics, Label, error
+from behgraph.compiler.parse import decode_source, parse_text
+from behgraph.compiler.span import Span
+
+
+def read_source(path: str) -> tuple[str | None, Diagnostic | None]:
+    """The text of a file, or the diagnostic saying why it cannot be read."""
+    try:
+        with open(path, "rb") as handle:
+            data = handle.read()
+    except OSError as exc:
+        return None, _unreadable(path, exc, None)
+    return decode_source(data, path)
+
+
+def _unreadable(path: str, exc: OSError, span: Span | None) -> Diagnostic:
+    where = span or Span(file=path, line=1, col=1, end_line=1, end_col=1)
+    if exc.errno == errno.ELOOP:
+        return error(
+            "E109",
+            f"`{path}` is a symlink loop",
+            where,
+            hint="the link points (through other links) back at itself",
+        )
+    if isinstance(exc, FileNotFoundError):
+        return error(
+            "E108",
+            f"no such file `{path}`",
+            where,
+            hint="an import is relative to the file that contains it",
+        )
+    if isinstance(exc, IsADirectoryError):
+        return error("E108", f"`{path}` is a directory, not a .beh file", where)
+    reason = exc.strerror or type(exc).__name__
+    return error("E108", f"cannot read `{path}`: {reason}", where)
+
+
+class Loader:
+    """Parses a root text and every file it imports, transitively, each file once."""
+
+    def __init__(self, diags: Diagnostics) -> None:
+        self.diags = diags
+        self.sources: dict[str, str] = {}
+        self.imported: list[ast.Module] = []
+        self._loaded: set[str] = set()
+
+    def load_root(self, text: str, path: str) -> ast.Module | None:
+        self.sources[path] = text
+        module = self._parse(text, path)
+        if module is None:
+            return None
+        real = _real(path)
+        self._loaded.add(real)
+        self._follow(module, [real], [path])
+        return module
+
+    def _parse(self, text: str, path: str) -> ast.Module | None:
+        module, problems = parse_text(text, path)
+        self.diags.items.extend(problems)
+        return module
+
+    def _follow(self, module: ast.Module, stack: list[str], shown: list[str]) -> None:
+        base = os.path.dirname(module.file) if not module.file.startswith("<") else ""
+        for imp in module.imports:
+            path = os.path.normpath(os.path.join(base, imp.path))
+            real = _real(path)
+            if real in stack:
+                chain = " -> ".join(f"`{p}`" for p in [*shown[stack.index(real) :], path])
+                self.diags.error(
+                    "E109",
+                    f"import cycle: {chain}",
+                    imp.span,
+                    hint="move the shared declarations into a file both import",
+                )
+                continue
+            if real in self._loaded:
+                continue
+            self._loaded.add(real)
+            child = self._load_file(path, imp)
+            if child is not None:
+                self.imported.append(child)
+                self._follow(child, [*stack, real], [*shown, path])
+
+    def _load_file(self, path: str, imp: ast.Import) -> ast.Module | None:
+        try:
+            with open(path, "rb") as handle:
+                data = handle.read()
+        except OSError as exc:
+            self.diags.items.append(_unreadable(path, exc, imp.span))
+            return None
+        text, problem = decode_source(data, path)
+        if problem is not None:
+            problem.labels.append(Label(span=imp.span, message="imported here"))
+            self.diags.items.append(problem)
+            return None
+        assert text is not None
+        self.sources[path] = text
+        return self._parse(text, path)
+
+
+def _real(path: str) -> str:
+    if path.startswith("<"):
+        return path
+    try:
+        return os.path.realpath(path)
+    except (OSError, ValueError):
+        return os.path.abspath(path)

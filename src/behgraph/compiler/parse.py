@@ -1,0 +1,558 @@
+"""Text -> AST: the lark LALR parser with an inline transformer, and syntax diagnostics.
+
+The transformer runs inside the parser (no intermediate parse tree), which keeps parsing cheap.
+Bad input of any kind (binary, invalid UTF-8, truncated, deeply nested) becomes a Diagnostic.
+"""
+
+from __future__ import annotations
+
+from functools import cache
+from importlib.resources import files
+from typing import Any, NamedTuple
+
+from lark import Lark, Token, Transformer
+from lark.exceptions import UnexpectedCharacters, UnexpectedInput, UnexpectedToken
+from lark.lexer import PatternStr
+
+from behgraph.compiler import ast
+from behgraph.compiler.diagnostics import Diagnostic, error
+from behgraph.compiler.schedule import PortClass
+from behgraph.compiler.span import Span
+
+MAX_FILE_BYTES = 8 * 1024 * 1024
+MAX_EXPRESSION_DEPTH = 100
+
+_TERMINAL_NAMES = {
+    "NAME": "a name",
+    "INT": "an integer",
+    "FLOAT": "a number",
+    "STRING": "a string",
+    "UNIT": "a unit",
+    "PORT_KIND": "`sensor` or `control`",
+    "PORT_DIR": "`in` or `out`",
+    "ARBITRATION": "`suppressed` or `inhibited`",
+    "TIME_UNIT": "`cycles` or `s`",
+    "ADD_OP": "`+` or `-`",
+    "MUL_OP": "`*` or `/`",
+    "INDEX_VAR": "`$i`",
+    "$END": "end of file",
+}
+
+
+class _Unit(NamedTuple):
+    value: str
+    close: Token
+
+
+class NestingTooDeep(Exception):
+    def __init__(self, span: Span) -> None:
+        super().__init__("nesting too deep")
+        self.span = span
+
+
+def grammar_text() -> str:
+    return files("behgraph.grammar").joinpath("beh.lark").read_text(encoding="utf-8")
+
+
+class AstBuilder(Transformer):
+    """Callbacks named after grammar rules; each returns an AST node (or a building block)."""
+
+    def __init__(self) -> None:
+        super().__init__(visit_tokens=False)
+        self.file = "<string>"
+        self._depth: dict[int, int] = {}
+
+    # -- spans --------------------------------------------------------------------------
+    def _span(self, first: Any, last: Any) -> Span:
+        a = first.span if not isinstance(first, Token) else None
+        b = last.span if not isinstance(last, Token) else None
+        return Span(
+            file=self.file,
+            line=first.line if a is None else a.line,
+            col=first.column if a is None else a.col,
+            end_line=last.end_line if b is None else b.end_line,
+            end_col=last.end_column if b is None else b.end_col,
+        )
+
+    def _token_span(self, token: Token) -> Span:
+        return self._span(token, token)
+
+    # -- expressions --------------------------------------------------------------------
+    def _nest(self, node: Any, *children: Any) -> Any:
+        depth = 1 + max((self._depth.get(id(c), 0) for c in children), default=0)
+        if depth > MAX_EXPRESSION_DEPTH:
+            raise NestingTooDeep(node.span)
+        self._depth[id(node)] = depth
+        return node
+
+    def number(self, c: list[Any]) -> ast.Number:
+        tok = c[0]
+        value: int | float = int(tok) if tok.type == "INT" else float(tok)
+        return ast.Number(value=value, span=self._token_span(tok))
+
+    def string(self, c: list[Any]) -> ast.String:
+        tok = c[0]
+        return ast.String(value=_unquote(tok), span=self._token_span(tok))
+
+    def true(self, c: list[Any]) -> ast.Bool:
+        return ast.Bool(value=True, span=self._token_span(c[0]))
+
+    def false(self, c: list[Any]) -> ast.Bool:
+        return ast.Bool(value=False, span=self._token_span(c[0]))
+
+    def ref(self, c: list[Any]) -> ast.Ref:
+        return ast.Ref(name=str(c[0]), span=self._token_span(c[0]))
+
+    def index_var(self, c: list[Any]) -> ast.IndexVar:
+        return ast.IndexVar(span=self._token_span(c[0]))
+
+    def list(self, c: list[Any]) -> ast.ListExpr:
+        items = [x for x in c if not isinstance(x, Token)]
+        return self._nest(ast.ListExpr(items=items, span=self._span(c[0], c[-1])), *items)
+
+    def binop(self, c: list[Any]) -> ast.BinOp:
+        left, op, right = c
+        node = ast.BinOp(op=str(op), left=left, right=right, span=self._span(left, right))
+        return self._nest(node, left, right)
+
+    def neg(self, c: list[Any]) -> ast.Neg:
+        node = ast.Neg(operand=c[1], span=self._span(c[0], c[1]))
+        return self._nest(node, c[1])
+
+    def subscript(self, c: list[Any]) -> ast.Subscript:
+        base, index = c[0], c[2]
+        node = ast.Subscript(base=base, index=index, span=self._span(base, c[3]))
+        return self._nest(node, base, index)
+
+    def atom(self, c: list[Any]) -> Any:  # "(" expr ")"
+        return self._nest(c[1], c[1])
+
+    # -- small pieces -------------------------------------------------------------------
+    def bracket(self, c: list[Any]) -> ast.Bracket:
+        tok = c[1]
+        value: int | str = int(tok) if tok.type == "INT" else str(tok)
+        return ast.Bracket(value=value, span=self._span(c[0], c[2]))
+
+    def unit(self, c: list[Any]) -> _Unit:
+        return _Unit(str(c[1]), c[2])
+
+    def type_ref(self, c: list[Any]) -> ast.TypeRef:
+        name = c[0]
+        dims = [x for x in c[1:] if isinstance(x, ast.Bracket)]
+        unit = c[-1] if isinstance(c[-1], _Unit) else None
+        last = unit.close if unit else (dims[-1] if dims else name)
+        return ast.TypeRef(
+            name=str(name),
+            dims=dims,
+            unit=unit.value if unit else None,
+            span=self._span(name, last),
+        )
+
+    def inst_name(self, c: list[Any]) -> Token:
+        return c[0]
+
+    def slot(self, c: list[Any]) -> ast.Slot:
+        return ast.Slot(name=str(c[0]), span=self._token_span(c[0]))
+
+    # -- file-level statements ----------------------------------------------------------
+    def import_stmt(self, c: list[Any]) -> ast.Import:
+        return ast.Import(path=_unquote(c[1]), span=self._span(c[0], c[-1]))
+
+    def rate_stmt(self, c: list[Any]) -> ast.RateStmt:
+        return ast.RateStmt(hz=c[1].value, span=self._span(c[0], c[-1]))
+
+    def every(self, c: list[Any]) -> ast.RateSpec:
+        return ast.RateSpec(kind="every", value=c[1].value, span=self._span(c[0], c[1]))
+
+    def at_hz(self, c: list[Any]) -> ast.RateSpec:
+        return ast.RateSpec(kind="hz", value=c[1].value, span=self._span(c[0], c[2]))
+
+    def level_item(self, c: list[Any]) -> ast.LevelDecl:
+        rate = c[1] if len(c) > 1 else None
+        return ast.LevelDecl(name=str(c[0]), rate=rate, span=self._span(c[0], c[-1]))
+
+    def levels_stmt(self, c: list[Any]) -> ast.LevelsStmt:
+        levels = [x for x in c if isinstance(x, ast.LevelDecl)]
+        return ast.LevelsStmt(levels=levels, span=self._span(c[0], c[-1]))
+
+    def const_decl(self, c: list[Any]) -> ast.ConstDecl:
+        return ast.ConstDecl(name=str(c[1]), value=c[3], span=self._span(c[0], c[-1]))
+
+    # -- types ----------------------------------------------------------------------------
+    def impl_decl(self, c: list[Any]) -> ast.ImplDecl:
+        return ast.ImplDecl(name=_unquote(c[1]), span=self._span(c[0], c[-1]))
+
+    def param_decl(self, c: list[Any]) -> ast.ParamDecl:
+        default = c[5] if len(c) > 5 else None
+        return ast.ParamDecl(
+            name=str(c[1]), type=c[3], default=default, span=self._span(c[0], c[-1])
+        )
+
+    def port_decl(self, c: list[Any]) -> ast.PortDecl:
+        optional = c[0].type == "OPTIONAL"
+        kind, direction, name = c[1:4] if optional else c[0:3]
+        rest = c[4:] if optional else c[3:]
+        size = rest[0] if isinstance(rest[0], ast.Bracket) else None
+        type_ref = next(x for x in rest if isinstance(x, ast.TypeRef))
+        return ast.PortDecl(
+            name=str(name),
+            port_class=PortClass(f"{kind}_{direction}"),
+            size=size,
+            type=type_ref,
+            optional=optional,
+            span=self._span(c[0], c[-1]),
+        )
+
+    def _type_decl(self, c: list[Any], is_plant: bool) -> ast.BehaviourDecl:
+        members = c[3:-1]
+        return ast.BehaviourDecl(
+            name=str(c[1]),
+            is_plant=is_plant,
+            impls=[m for m in members if isinstance(m, ast.ImplDecl)],
+            params=[m for m in members if isinstance(m, ast.ParamDecl)],
+            ports=[m for m in members if isinstance(m, ast.PortDecl)],
+            span=self._span(c[0], c[-1]),
+            name_span=self._token_span(c[1]),
+        )
+
+    def behaviour_decl(self, c: list[Any]) -> ast.BehaviourDecl:
+        return self._type_decl(c, is_plant=False)
+
+    def plant_decl(self, c: list[Any]) -> ast.BehaviourDecl:
+        return self._type_decl(c, is_plant=True)
+
+    # -- groups ---------------------------------------------------------------------------
+    def export_stmt(self, c: list[Any]) -> ast.ExportStmt:
+        targets = [x for x in c if isinstance(x, ast.Endpoint)]
+        return ast.ExportStmt(name=str(c[1]), targets=targets, span=self._span(c[0], c[-1]))
+
+    def group_decl(self, c: list[Any]) -> ast.GroupDecl:
+        group = ast.GroupDecl(
+            name=str(c[1]), span=self._span(c[0], c[-1]), name_span=self._token_span(c[1])
+        )
+        for member in c[3:-1]:
+            _add_body_member(group, member)
+        return group
+
+    # -- instances, edges, arbiters -------------------------------------------------------
+    def arg(self, c: list[Any]) -> ast.Arg:
+        return ast.Arg(name=str(c[0]), value=c[2], span=self._span(c[0], c[2]))
+
+    def placement(self, c: list[Any]) -> tuple[Token, ast.RateSpec | None]:
+        return (c[1], c[2] if len(c) > 2 else None)
+
+    def instance_stmt(self, c: list[Any]) -> ast.InstanceStmt:
+        name = c[0]
+        size = c[1] if isinstance(c[1], ast.Bracket) else None
+        type_tok = c[3] if size is not None else c[2]
+        placement = next((x for x in c if isinstance(x, tuple)), None)
+        level_tok, rate = placement if placement else (None, None)
+        return ast.InstanceStmt(
+            name=str(name),
+            size=size,
+            type_name=str(type_tok),
+            type_span=self._token_span(type_tok),
+            args=[x for x in c if isinstance(x, ast.Arg)],
+            level=str(level_tok) if level_tok is not None else None,
+            level_span=self._token_span(level_tok) if level_tok is not None else None,
+            rate=rate,
+            span=self._span(name, c[-1]),
+        )
+
+    def endpoint(self, c: list[Any]) -> ast.Endpoint:
+        instance = c[0]
+        i = 1
+        instance_index = None
+        if isinstance(c[i], ast.Bracket):
+            instance_index = c[i]
+            i += 1
+        port = c[i + 1]
+        port_index = c[i + 2] if len(c) > i + 2 else None
+        return ast.Endpoint(
+            instance=str(instance),
+            instance_index=instance_index,
+            port=str(port),
+            port_index=port_index,
+            span=self._span(instance, c[-1]),
+        )
+
+    def delayed(self, c: list[Any]) -> Token:
+        return c[0]
+
+    def timeout(self, c: list[Any]) -> ast.TimeoutSpec:
+        return ast.TimeoutSpec(value=c[1].value, unit=str(c[2]), span=self._span(c[0], c[2]))
+
+    def arbitration(self, c: list[Any]) -> ast.Arbitration:
+        kind = "suppress" if str(c[0]) == "suppressed" else "inhibit"
+        timeout = c[3] if len(c) > 3 else None
+        return ast.Arbitration(kind=kind, by=c[2], timeout=timeout, span=self._span(c[0], c[-1]))
+
+    def edge_stmt(self, c: list[Any]) -> ast.EdgeStmt:
+        delayed = next((x for x in c[3:] if isinstance(x, Token) and x == "delayed"), None)
+        return ast.EdgeStmt(
+            src=c[0],
+            dst=c[2],
+            delayed=delayed is not None,
+            delayed_span=self._token_span(delayed) if delayed is not None else None,
+            arbitrations=[x for x in c if isinstance(x, ast.Arbitration)],
+            span=self._span(c[0], c[-1]),
+        )
+
+    def priority_decl(self, c: list[Any]) -> ast.PriorityDecl:
+        size = c[2] if isinstance(c[2], ast.Bracket) else None
+        rest = c[4:] if size is not None else c[3:]
+        return ast.PriorityDecl(
+            name=str(c[1]),
+            size=size,
+            port_class=str(rest[0]),
+            type=rest[1],
+            slots=[x for x in rest if isinstance(x, ast.Slot)],
+            span=self._span(c[0], c[-1]),
+        )
+
+    # -- the file -------------------------------------------------------------------------
+    def start(self, c: list[Any]) -> ast.Module:
+        module = ast.Module(file=self.file)
+        for stmt in c:
+            if isinstance(stmt, ast.Import):
+                module.imports.append(stmt)
+            elif isinstance(stmt, ast.RateStmt):
+                module.rates.append(stmt)
+            elif isinstance(stmt, ast.LevelsStmt):
+                module.levels.append(stmt)
+            elif isinstance(stmt, ast.ConstDecl):
+                module.consts.append(stmt)
+            elif isinstance(stmt, ast.BehaviourDecl):
+                module.behaviours.append(stmt)
+            elif isinstance(stmt, ast.GroupDecl):
+                module.groups.append(stmt)
+            else:
+                _add_body_member(module, stmt)
+        return module
+
+
+def _add_body_member(body: ast.Body, member: Any) -> None:
+    if isinstance(member, ast.InstanceStmt):
+        body.instances.append(member)
+    elif isinstance(member, ast.EdgeStmt):
+        body.edges.append(member)
+    elif isinstance(member, ast.PriorityDecl):
+        body.priorities.append(member)
+    elif isinstance(member, ast.ParamDecl) and isinstance(body, ast.GroupDecl):
+        body.params.append(member)
+    elif isinstance(member, ast.ExportStmt) and isinstance(body, ast.GroupDecl):
+        body.exports.append(member)
+
+
+def _unquote(token: Token) -> str:
+    body = str(token)[1:-1]
+    if "\\" not in body:
+        return body
+    out: list[str] = []
+    chars = iter(body)
+    for ch in chars:
+        if ch == "\\":
+            nxt = next(chars, "")
+            out.append({"n": "\n", "t": "\t"}.get(nxt, nxt))
+        else:
+            out.append(ch)
+    return "".join(out)
+
+
+@cache
+def _parser() -> tuple[Lark, AstBuilder]:
+    builder = AstBuilder()
+    parser = Lark(
+        grammar_text(),
+        parser="lalr",
+        lexer="contextual",
+        keep_all_tokens=True,
+        transformer=builder,
+        maybe_placeholders=False,
+    )
+    return parser, builder
+
+
+@cache
+def tree_parser() -> Lark:
+    """The same grammar building a plain lark tree (the benchmark's bare-parse baseline)."""
+    return Lark(grammar_text(), parser="lalr", lexer="contextual")
+
+
+def decode_source(data: bytes, path: str) -> tuple[str | None, Diagnostic | None]:
+    """Bytes -> text, or the diagnostic saying why the bytes are not a .beh file."""
+    if len(data) > MAX_FILE_BYTES:
+        return None, error(
+            "E006",
+            f"file is too large ({len(data)} bytes)",
+            Span(file=path, line=1, col=1, end_line=1, end_col=1),
+            hint=f"a .beh file may hold at most {MAX_FILE_BYTES} bytes",
+        )
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        return None, _not_text(data, exc.start, path, "is not valid UTF-8")
+    nul = text.find("\0")
+    if nul >= 0:
+        return None, _not_text(data, len(text[:nul].encode()), path, "contains a NUL byte")
+    return text.removeprefix("\ufeff"), None
+
+
+def _not_text(data: bytes, offset: int, path: str, why: str) -> Diagnostic:
+    line = data.count(b"\n", 0, offset) + 1
+    col = offset - (data.rfind(b"\n", 0, offset) + 1) + 1
+    span = Span(file=path, line=line, col=col, end_line=line, end_col=col + 1)
+    return error(
+        "E004",
+        f"file {why} (byte {offset})",
+        span,
+        hint="a .beh file is UTF-8 text; is this a binary file?",
+    )
+
+
+def parse_text(text: str, path: str) -> tuple[ast.Module | None, list[Diagnostic]]:
+    """Parse one file's text. On a syntax error returns (None, [the diagnostic])."""
+    if len(text) > MAX_FILE_BYTES:
+        return None, [
+            error(
+                "E006",
+                f"file is too large ({len(text)} characters)",
+                Span(file=path, line=1, col=1, end_line=1, end_col=1),
+            )
+        ]
+    parser, builder = _parser()
+    builder.file = path
+    builder._depth = {}
+    try:
+        return parser.parse(text), []
+    except NestingTooDeep as exc:
+        return None, [
+            error(
+                "E005",
+                "expression nested too deeply",
+                exc.span,
+                hint=f"at most {MAX_EXPRESSION_DEPTH} levels of nesting; "
+                "use constants to name the parts",
+            )
+        ]
+    except UnexpectedInput as exc:
+        return None, [_syntax_error(exc, text, path, parser)]
+    except RecursionError:
+        return None, [
+            error(
+                "E005",
+                "input nested too deeply",
+                Span(file=path, line=1, col=1, end_line=1, end_col=1),
+            )
+        ]
+    finally:
+        builder._depth = {}
+
+
+def _syntax_error(exc: UnexpectedInput, text: str, path: str, parser: Lark) -> Diagnostic:
+    if isinstance(exc, UnexpectedToken) and exc.token.type == "$END":
+        line, col = _end_position(text)
+        expected = _expected(exc.expected, parser)
+        return error(
+            "E003",
+            "unexpected end of file",
+            _point(path, line, col),
+            label="the file ends here",
+            hint=f"expected {expected}",
+        )
+    if isinstance(exc, UnexpectedToken) and exc.token.type == "UNIT" and "UNIT" not in exc.expected:
+        # the lexer's fallback matched the permissive unit pattern: really a bad character
+        tok = exc.token
+        return _bad_character(text, tok.start_pos or 0, path, tok.line, tok.column)
+    if isinstance(exc, UnexpectedToken):
+        tok = exc.token
+        span = Span(
+            file=path,
+            line=tok.line,
+            col=tok.column,
+            end_line=tok.end_line or tok.line,
+            end_col=tok.end_column or tok.column + 1,
+        )
+        shown = _shorten(str(tok))
+        return error(
+            "E001",
+            f"unexpected `{shown}`",
+            span,
+            label=f"expected {_expected(exc.expected, parser)}",
+            hint=_token_hint(tok, exc.expected),
+        )
+    assert isinstance(exc, UnexpectedCharacters)
+    return _bad_character(text, exc.pos_in_stream, path, exc.line, exc.column)
+
+
+def _bad_character(text: str, pos: int, path: str, line: int, col: int) -> Diagnostic:
+    rest = text[pos : pos + 2]
+    span = _point(path, line, col)
+    if rest == "/*":
+        return error(
+            "E002",
+            "unterminated block comment",
+            span,
+            label="opened here",
+            hint="close it with `*/`",
+        )
+    if rest.startswith('"'):
+        return error(
+            "E002",
+            "unterminated string",
+            span,
+            label="opened here",
+            hint='close it with `"` on the same line',
+        )
+    char = text[pos : pos + 1]
+    shown = repr(char)[1:-1] if not char.isprintable() else char
+    return error(
+        "E002",
+        f"unexpected character `{shown}`",
+        span,
+        label="not part of the language",
+        hint="names are letters, digits and `_`; statements end with `;`",
+    )
+
+
+def _token_hint(tok: Token, expected: set[str]) -> str:
+    if "SEMICOLON" in expected:
+        return "did you forget a `;` at the end of the previous statement?"
+    if tok.type == "NAME" and "PORT_KIND" in expected:
+        return "a port is declared as `sensor in NAME: TYPE;` (or sensor out, control in/out)"
+    return "see docs/language.md for the syntax of each statement"
+
+
+def _expected(names: set[str], parser: Lark) -> str:
+    shown: list[str] = []
+    for name in sorted(names):
+        if name in _TERMINAL_NAMES:
+            shown.append(_TERMINAL_NAMES[name])
+            continue
+        try:
+            pattern = parser.get_terminal(name).pattern
+        except KeyError:
+            shown.append(name)
+            continue
+        shown.append(f"`{pattern.value}`" if isinstance(pattern, PatternStr) else name.lower())
+    shown = sorted(set(shown))
+    if len(shown) > 8:
+        return "one of " + ", ".join(shown[:8]) + ", …"
+    if len(shown) == 1:
+        return shown[0]
+    return "one of " + ", ".join(shown)
+
+
+def _shorten(text: str, limit: int = 30) -> str:
+    text = text.replace("\n", "\\n")
+    return text if len(text) <= limit else text[: limit - 1] + "…"
+
+
+def _end_position(text: str) -> tuple[int, int]:
+    line = text.count("\n") + 1
+    col = len(text) - (text.rfind("\n") + 1) + 1
+    return line, col
+
+
+def _point(path: str, line: int, col: int) -> Span:
+    return Span(file=path, line=line, col=col, end_line=line, end_col=col + 1)

@@ -1,0 +1,96 @@
+"""The compiler's entry points: text or file in, diagnostics and (if clean) a Schedule out."""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from dataclasses import dataclass, field
+
+from behgraph.compiler import ast
+from behgraph.compiler.diagnostics import Diagnostic, Diagnostics
+from behgraph.compiler.elaborate import Elaborator
+from behgraph.compiler.graph import Graph
+from behgraph.compiler.lints import check_connections, check_priorities, check_unused
+from behgraph.compiler.loader import Loader, read_source
+from behgraph.compiler.passes import check_cycles, check_directions, dependencies
+from behgraph.compiler.plan import build_schedule
+from behgraph.compiler.schedule import Schedule
+from behgraph.compiler.span import Span
+
+
+@dataclass
+class CompileResult:
+    schedule: Schedule | None
+    diagnostics: list[Diagnostic]
+    sources: dict[str, str] = field(default_factory=dict)  # file -> text, for rendering
+    module: ast.Module | None = None  # the root file's AST (None on a syntax error)
+    graph: Graph | None = None
+
+    @property
+    def ok(self) -> bool:
+        return self.schedule is not None and not any(d.is_error for d in self.diagnostics)
+
+    @property
+    def errors(self) -> list[Diagnostic]:
+        return [d for d in self.diagnostics if d.is_error]
+
+
+def compile_text(
+    text: str, path: str = "<string>", *, known_impls: Iterable[str] | None = None
+) -> CompileResult:
+    """Check and plan a graph given as text; imports are relative to `path`'s directory."""
+    diags = Diagnostics()
+    loader = Loader(diags)
+    impls = frozenset(known_impls) if known_impls is not None else None
+    try:
+        return _compile(text, path, impls, diags, loader)
+    except RecursionError:
+        diags.error("E005", "input nested too deeply", _start(path))
+    except Exception as exc:  # the last line of defence: report, never a traceback
+        diags.error(
+            "E999",
+            f"internal compiler error: {type(exc).__name__}: {exc}",
+            _start(path),
+            hint="this is a bug in behgraph; please report it with the file that caused it",
+        )
+    return CompileResult(None, _finish(diags), loader.sources)
+
+
+def compile_file(path: str, *, known_impls: Iterable[str] | None = None) -> CompileResult:
+    text, problem = read_source(path)
+    if problem is not None:
+        return CompileResult(None, [problem])
+    assert text is not None
+    return compile_text(text, path, known_impls=known_impls)
+
+
+def _compile(
+    text: str, path: str, impls: frozenset[str] | None, diags: Diagnostics, loader: Loader
+) -> CompileResult:
+    root = loader.load_root(text, path)
+    if root is None:
+        return CompileResult(None, _finish(diags), loader.sources)
+    if diags.has_errors and not loader.imported:
+        return CompileResult(None, _finish(diags), loader.sources, root)
+    elaborator = Elaborator(root, loader.imported, diags, impls)
+    graph = elaborator.run()
+    check_connections(graph, diags)
+    check_priorities(graph, diags)
+    check_unused(root, elaborator.used_names, diags, elaborator.is_graph)
+    deps = dependencies(graph)
+    check_directions(graph, deps, diags)
+    check_cycles(graph, deps, diags)
+    schedule = None
+    if not diags.has_errors and elaborator.is_graph:
+        schedule = build_schedule(graph, deps)
+    return CompileResult(schedule, _finish(diags), loader.sources, root, graph)
+
+
+def _finish(diags: Diagnostics) -> list[Diagnostic]:
+    unique: dict[tuple[str, object, str], Diagnostic] = {}
+    for diag in diags.sorted():
+        unique.setdefault((diag.code, diag.span, diag.message), diag)
+    return list(unique.values())
+
+
+def _start(path: str) -> Span:
+    return Span(file=path, line=1, col=1, end_line=1, end_col=2)

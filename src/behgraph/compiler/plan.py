@@ -1,0 +1,172 @@
+"""Checked Graph -> Schedule: the flat, deterministic list of steps (docs/schedule.md).
+
+Order: delayed copies; plant_read; sense steps bottom-up; control steps top-down; plant_write.
+Every step is preceded by the copies (and arbiter evaluations, with their own input copies)
+that feed it. Ties are broken by declaration order, never by object identity.
+"""
+
+from __future__ import annotations
+
+from behgraph.compiler import schedule as s
+from behgraph.compiler.graph import Copy, Graph
+from behgraph.compiler.passes import CONTROL, SENSE, Dependency, pass_order
+
+
+class _Planner:
+    def __init__(self, graph: Graph, deps: list[Dependency]) -> None:
+        self.graph = graph
+        self.deps = deps
+        self.steps: list[s.Step] = []
+        self.writer: dict[int, Copy] = {c.dst: c for c in graph.copies}
+        self.arbiter_level: dict[int, str] = {}
+        self.inputs_of = self._inputs_of_instances()
+
+    def _inputs_of_instances(self) -> list[list[int]]:
+        inputs: list[list[int]] = [[] for _ in self.graph.instances]
+        for port in self.graph.ports:
+            if port.owner_kind == "i" and port.port_class.is_input:
+                inputs[port.owner_index].append(port.id)
+        return inputs
+
+    def plan(self) -> list[s.Step]:
+        graph = self.graph
+        for copy in graph.copies:
+            if copy.delayed:
+                level = self._owner_level(copy.dst)
+                self.steps.append(
+                    s.CopyStep(pass_=SENSE, level=level, src=copy.src, dst=copy.dst, delayed=True)
+                )
+        plant = next((k for k, inst in enumerate(graph.instances) if inst.is_plant), None)
+        if plant is not None:
+            self.steps.append(s.PlantRead(pass_=SENSE, level="plant", instance=plant))
+        for k in pass_order(graph, self.deps, SENSE):
+            self._feed(
+                self.inputs_of[k],
+                sensor=True,
+                pass_=SENSE,
+                level=graph.level_name(graph.instances[k].level),
+            )
+            self.steps.append(
+                s.SenseStep(
+                    pass_=SENSE,
+                    level=self._level(k),
+                    instance=k,
+                    divisor=graph.instances[k].divisor,
+                )
+            )
+        self._leftover_arbiters("sensor", SENSE)
+        for k in pass_order(graph, self.deps, CONTROL):
+            self._feed(self.inputs_of[k], sensor=False, pass_=CONTROL, level=self._level(k))
+            self.steps.append(
+                s.ControlStep(
+                    pass_=CONTROL,
+                    level=self._level(k),
+                    instance=k,
+                    divisor=graph.instances[k].divisor,
+                )
+            )
+        if plant is not None:
+            self._feed(self.inputs_of[plant], sensor=False, pass_=CONTROL, level="plant")
+        self._leftover_arbiters("control", CONTROL)
+        if plant is not None:
+            self.steps.append(s.PlantWrite(pass_=CONTROL, level="plant", instance=plant))
+        return self.steps
+
+    def _level(self, instance: int) -> str:
+        return self.graph.level_name(self.graph.instances[instance].level)
+
+    def _owner_level(self, port_id: int) -> str:
+        port = self.graph.ports[port_id]
+        if port.owner_kind == "i":
+            return self._level(port.owner_index)
+        return self.arbiter_level.get(port.owner_index, self._fallback_level())
+
+    def _fallback_level(self) -> str:
+        return self.graph.levels[0] if self.graph.levels else "plant"
+
+    def _feed(self, inputs: list[int], sensor: bool, pass_: str, level: str) -> None:
+        """Emit the copies (and the arbiters behind them) that fill `inputs`."""
+        for port_id in inputs:
+            port = self.graph.ports[port_id]
+            if port.port_class.is_sensor != sensor:
+                continue
+            copy = self.writer.get(port_id)
+            if copy is None or copy.delayed:
+                continue
+            src = self.graph.ports[copy.src]
+            if src.owner_kind == "a":
+                self._arbiter(src.owner_index, sensor, pass_, level)
+            self.steps.append(s.CopyStep(pass_=pass_, level=level, src=copy.src, dst=copy.dst))
+
+    def _arbiter(self, index: int, sensor: bool, pass_: str, level: str) -> None:
+        if index in self.arbiter_level:
+            return
+        self.arbiter_level[index] = level
+        self._feed(self.graph.arbiters[index].inputs, sensor, pass_, level)
+        self.steps.append(s.ArbitrateStep(pass_=pass_, level=level, arbiter=index))
+
+    def _leftover_arbiters(self, port_class: str, pass_: str) -> None:
+        """Arbiters no instance reads in this pass (dangling, or read through a delayed edge)."""
+        for index, arbiter in enumerate(self.graph.arbiters):
+            if arbiter.port_class == port_class and index not in self.arbiter_level:
+                level = (
+                    self.graph.levels[-1 if pass_ == SENSE else 0] if self.graph.levels else "plant"
+                )
+                self._arbiter(index, port_class == "sensor", pass_, level)
+
+
+def build_schedule(graph: Graph, deps: list[Dependency]) -> s.Schedule:
+    steps = _Planner(graph, deps).plan()
+    planner_levels = _arbiter_levels(graph, steps)
+    ports = [
+        s.Port(
+            id=p.id,
+            owner=p.owner,
+            name=p.name,
+            port_class=p.port_class,
+            type=p.type,
+            required=p.required,
+        )
+        for p in graph.ports
+    ]
+    instances = [
+        s.Instance(
+            path=i.path,
+            type_name=i.type_name,
+            impl=i.impl,
+            level=graph.level_name(i.level),
+            divisor=i.divisor,
+            index=i.index,
+            params=i.params,
+            ports=i.ports,
+            is_plant=i.is_plant,
+            span=i.span,
+        )
+        for i in graph.instances
+    ]
+    arbiters = [
+        s.Arbiter(
+            path=a.path,
+            kind=a.kind,
+            port_class=a.port_class,
+            level=planner_levels.get(k, "plant"),
+            inputs=a.inputs,
+            output=a.output,
+            timeout=a.timeout,
+            span=a.span,
+        )
+        for k, a in enumerate(graph.arbiters)
+    ]
+    return s.Schedule(
+        source=graph.source,
+        base_rate_hz=graph.base_rate_hz,
+        levels=["plant", *graph.levels],
+        ports=ports,
+        instances=instances,
+        arbiters=arbiters,
+        steps=steps,
+    )
+
+
+def _arbiter_levels(graph: Graph, steps: list[s.Step]) -> dict[int, str]:
+    return {step.arbiter: step.level for step in steps if isinstance(step, s.ArbitrateStep)}

@@ -1,0 +1,75 @@
+"""Rustc-style rendering of diagnostics: header, source line, caret, labels, hint and notes.
+
+examples/bad.beh:7:9: error[E101]: unknown behaviour type or group `GrondContact`
+  |
+7 | gc[6] = GrondContact(index = $i) at compliance;
+  |         ^^^^^^^^^^^^ not declared
+  = hint: did you mean `GroundContact`?
+"""
+
+from __future__ import annotations
+
+from rich.text import Text
+
+from behgraph.compiler.diagnostics import Diagnostic
+from behgraph.compiler.span import Span
+
+_SEVERITY_STYLE = {"error": "bold red", "warning": "bold yellow"}
+_MAX_LINE = 200
+
+
+def render(diag: Diagnostic, sources: dict[str, str]) -> Text:
+    style = _SEVERITY_STYLE[diag.severity.value]
+    out = Text()
+    where = f"{diag.span}: " if diag.span else ""
+    out.append(where, style="bold")
+    out.append(f"{diag.severity.value}[{diag.code}]", style=style)
+    out.append(f": {diag.message}\n", style="bold")
+    spans = [(diag.span, diag.label, style)] if diag.span else []
+    spans += [(label.span, label.message, "bold blue") for label in diag.labels]
+    width = max((len(str(span.line)) for span, _, _ in spans), default=1)
+    gutter = " " * width + " |"
+    shown_any = False
+    for span, message, caret_style in spans:
+        line = _source_line(sources, span)
+        if line is None:
+            if span is not diag.span:
+                out.append(f"{' ' * width} = note: {message} at {span}\n", style="dim")
+            continue
+        shown_any = True
+        out.append(gutter + "\n", style="bold blue")
+        out.append(f"{span.line:>{width}} | ", style="bold blue")
+        out.append(line + "\n")
+        start = min(span.col - 1, len(line))
+        end = span.end_col - 1 if span.end_line == span.line else len(line)
+        carets = "^" * max(1, min(end, len(line)) - start)
+        out.append(gutter, style="bold blue")
+        out.append(
+            " " + " " * start + carets + (f" {message}" if message else "") + "\n",
+            style=caret_style,
+        )
+    if diag.hint:
+        out.append(f"{' ' * width} = ", style="bold blue")
+        out.append(f"hint: {diag.hint}\n")
+    for note in diag.notes:
+        out.append(f"{' ' * width} = ", style="bold blue")
+        out.append(f"note: {note}\n")
+    if not shown_any and diag.label:
+        out.append(f"{' ' * width} = note: {diag.label}\n", style="dim")
+    return out
+
+
+def render_plain(diag: Diagnostic, sources: dict[str, str]) -> str:
+    return render(diag, sources).plain
+
+
+def _source_line(sources: dict[str, str], span: Span) -> str | None:
+    text = sources.get(span.file)
+    if text is None:
+        return None
+    lines = text.split("\n")
+    if not 1 <= span.line <= len(lines):
+        return None
+    line = lines[span.line - 1].rstrip("\r").expandtabs(1)
+    line = "".join(ch if ch.isprintable() else "?" for ch in line)
+    return line if len(line) <= _MAX_LINE else line[:_MAX_LINE] + "…"

@@ -1,0 +1,63 @@
+"""Port and parameter types: resolving a written TypeRef and checking values against it."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+from behgraph.compiler import ast
+from behgraph.compiler.expressions import EvalError, Value, describe, did_you_mean
+from behgraph.compiler.schedule import PortType
+
+PORT_BASES = ("bool", "int", "float", "vec3", "pose")
+PARAM_BASES = (*PORT_BASES, "string")
+_ELEMENT_LENGTH = {"vec3": 3, "pose": 6}
+
+SizeResolver = Callable[[ast.Bracket], int]
+
+
+def resolve_type(ref: ast.TypeRef, bases: tuple[str, ...], size: SizeResolver) -> PortType | str:
+    """A PortType, or for `string` parameters the string "string". Raises EvalError."""
+    if ref.name not in bases:
+        hint = did_you_mean(ref.name, bases) or "types are " + ", ".join(bases)
+        raise EvalError("E101", f"unknown type `{ref.name}`", ref.span, hint=hint)
+    shape = tuple(size(dim) for dim in ref.dims)
+    if ref.name == "string":
+        if shape:
+            raise EvalError("E201", "a string parameter cannot be an array", ref.span)
+        return "string"
+    return PortType(base=ref.name, shape=shape, unit=ref.unit)  # type: ignore[arg-type]
+
+
+def conform(value: Value, base: str, shape: tuple[int, ...]) -> Value:
+    """`value` converted to the type (ints widen to float), or ValueError with the reason."""
+    if shape:
+        if not isinstance(value, list) or len(value) != shape[0]:
+            raise ValueError(f"expected a list of {shape[0]}, found {describe(value)}")
+        return [conform(item, base, shape[1:]) for item in value]
+    if base in _ELEMENT_LENGTH:
+        return conform(value, "float", (_ELEMENT_LENGTH[base],))
+    if base == "bool":
+        if not isinstance(value, bool):
+            raise ValueError(f"expected a bool, found {describe(value)}")
+        return value
+    if base == "string":
+        if not isinstance(value, str):
+            raise ValueError(f"expected a string, found {describe(value)}")
+        return value
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise ValueError(
+            f"expected {'an int' if base == 'int' else 'a float'}, found {describe(value)}"
+        )
+    if base == "int":
+        if not isinstance(value, int):
+            raise ValueError(f"expected an int, found {describe(value)}")
+        return value
+    return float(value)
+
+
+def same_type(a: PortType, b: PortType) -> bool:
+    return a.base == b.base and a.shape == b.shape
+
+
+def type_text(port_type: PortType) -> str:
+    return str(port_type)
