@@ -108,10 +108,10 @@ class Step(Behaviour):
         elif self.i.loaded.value:
             self._enter(phases.SUPPORT)
         self.o.phase.value = self.phase
-        if self.phase in (phases.LIFT, phases.TRANSFER) or self.ticks_in_phase == 0:
-            # (also on the cycle a step ends: its final point, the AEP itself, is commanded)
-            if self.phase != phases.SUPPORT:
-                self.o.target.value = self.point.copy()
+        stepping = self.phase in (phases.LIFT, phases.TRANSFER)
+        step_ended = self.phase == phases.DESCEND and self.ticks_in_phase == 0
+        if stepping or step_ended:  # the cycle a step ends commands its final point, the AEP
+            self.o.target.value = self.point.copy()
 
     def _support(self, command: np.ndarray, aep: np.ndarray) -> None:
         neighbours = [self.i.neighbour[k].value for k in self.slots]
