@@ -157,3 +157,43 @@ def test_validation_can_be_switched_off() -> None:
         faulty_graph("string", at=1), plant, registry=make_registry(), validate=False
     )
     assert run(executor, plant, 3).cycles == 3
+
+
+def consumer_graph(how: str) -> Schedule:
+    """leg.gc writes (maybe bad) -> user.add adds one -> plant.command."""
+    b = ScheduleBuilder()
+    b.instance(
+        "plant",
+        "test.plant",
+        {"position": (SO, FLOAT), "command": (CI, FLOAT)},
+        level="plant",
+        is_plant=True,
+    )
+    b.instance(
+        "gc", "test.faulty", {"out": (CO, FLOAT)}, params={"how": how, "at": 2}, level="high"
+    )
+    b.instance("add", "test.add_one", {"inp": (CI, FLOAT), "out": (CO, FLOAT)})
+    b.plant_read().control("gc").copy("gc.out", "add.inp").control("add")
+    b.copy("add.out", "plant.command").plant_write()
+    return b.build()
+
+
+def test_a_consumer_crashing_on_a_bad_message_blames_the_writer() -> None:
+    plant = ScriptedPlant()
+    executor = Executor(consumer_graph("string"), plant, registry=make_registry())
+    with pytest.raises(BehaviourFault) as caught:
+        run(executor, plant, 5)
+    fault = caught.value
+    assert (fault.path, fault.cycle, fault.port) == ("gc", 2, "gc.out")
+    assert fault.reason.endswith(
+        '; then add (control pass) raised TypeError: can only concatenate str (not "float") to str'
+    )
+
+
+def test_the_plant_never_receives_a_bad_command() -> None:
+    plant = ScriptedPlant()
+    executor = Executor(consumer_graph("nan"), plant, registry=make_registry())
+    with pytest.raises(BehaviourFault) as caught:
+        run(executor, plant, 5)
+    assert caught.value.path == "gc"  # the first writer of a NaN, not `add` that passed it on
+    assert plant.commands == [1.0, 2.0]

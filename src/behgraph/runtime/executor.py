@@ -40,7 +40,7 @@ from behgraph.runtime.behaviour import Behaviour, Clock, Port
 from behgraph.runtime.faults import BehaviourFault, NonFinitePolicy
 from behgraph.runtime.plant import Plant
 from behgraph.runtime.registry import Registry, RegistryError
-from behgraph.runtime.validation import CheckedPort, OutputCheck, make_checker
+from behgraph.runtime.validation import CheckedPort, PassCheck, make_checker
 
 Op = Callable[[], None]
 
@@ -101,6 +101,7 @@ class Executor:
         self.arbiters: dict[str, BoundArbiter] = {
             a.path: bind_arbiter(a, self.ports, schedule.base_rate_hz) for a in schedule.arbiters
         }
+        self._checks = self._pass_checks() if validate else {}
         self._period, self._phases = self._compile_phases()
         self._setup_behaviours()
 
@@ -121,6 +122,11 @@ class Executor:
             raise
         except Exception as exc:
             raise self._fault_from(op, exc) from exc
+
+    def check_messages(self) -> None:
+        """Check every output message written so far this cycle (BehaviourFault if bad)."""
+        for check in self._checks.values():
+            check.raise_first_bad()
 
     def port(self, ref: int | str) -> Port:
         """The bound Port object of a schedule port, by id or by path ("owner.name")."""
@@ -281,14 +287,21 @@ class Executor:
         delayed: list[Op] = []
         delayed_dsts: set[int] = set()
         ops: list[Op] = []
+        pending_checks = dict(self._checks)
         for step in self.schedule.steps:
             runs = phase is None or phase % step.divisor == 0
             if isinstance(step, CopyStep) and step.delayed:
                 delayed_dsts.add(id(self.ports[step.dst]))
-                op = self._delayed_copy(step) if runs else self._clear_op(step.dst)
+                op = self._copy(step) if runs else self._clear_op(step.dst)
                 delayed.append(self._guard(op, step.divisor, phase))
-            elif runs and not (isinstance(step, CopyStep) and step.dst in self._aliased_dsts):
-                ops.extend(self._guard(op, step.divisor, phase) for op in self._step_ops(step))
+                continue
+            if step.pass_ == "control" and "sense" in pending_checks:
+                ops.append(pending_checks.pop("sense"))
+            if isinstance(step, PlantWrite) and "control" in pending_checks:
+                ops.append(pending_checks.pop("control"))
+            if runs and not (isinstance(step, CopyStep) and step.dst in self._aliased_dsts):
+                ops.append(self._guard(self._step_op(step), step.divisor, phase))
+        ops.extend(pending_checks.values())
         clear = self._unique_ports(exclude=delayed_dsts)
         return _Phase(delayed=delayed, clear=clear, ops=ops)
 
@@ -304,44 +317,50 @@ class Executor:
         self._op_info[id(guarded)] = self._op_info.get(id(op), StepInfo("?", "?"))
         return guarded
 
-    def _step_ops(self, step: object) -> list[Op]:
+    def _step_op(self, step: object) -> Op:
         if isinstance(step, PlantRead | SenseStep):
-            return self._behaviour_ops(step.instance, "sense", PortClass.SENSOR_OUT)
+            return self._behaviour_op(step.instance, "sense")
         if isinstance(step, PlantWrite | ControlStep):
-            return self._behaviour_ops(step.instance, "control", PortClass.CONTROL_OUT)
+            return self._behaviour_op(step.instance, "control")
         if isinstance(step, CopyStep):
-            return [self._copy(step)]
+            return self._copy(step)
         if isinstance(step, ArbitrateStep):
-            return [self._arbitrate(step)]
+            return self._arbitrate(step)
         raise BindError(f"unknown step {step!r}")
 
-    def _behaviour_ops(self, index: int, pass_: str, writes: PortClass) -> list[Op]:
+    def _behaviour_op(self, index: int, pass_: str) -> Op:
         inst = self.schedule.instances[index]
         obj = self.behaviours[inst.path]
-        op = self._cached_op(
-            obj.sense if pass_ == "sense" else obj.control, StepInfo(inst.path, pass_)
-        )
-        if not self._validate:
-            return [op]
-        checked = [
-            self._checked(self.schedule.ports[pid])
-            for pid in inst.ports.values()
-            if self.schedule.ports[pid].port_class is writes
-        ]
-        if not checked:
-            return [op]
-        check = self._cached_op(
-            OutputCheck(inst.path, pass_, checked, self.clock, self._nonfinite),
-            StepInfo(inst.path, pass_),
-            key=(inst.path, pass_, "check"),
-        )
-        return [op, check]
+        method = obj.sense if pass_ == "sense" else obj.control
+        return self._cached_op(method, StepInfo(inst.path, pass_))
 
-    def _checked(self, spec: PortSpec) -> CheckedPort:
+    def _pass_checks(self) -> dict[str, PassCheck]:
+        """One check per pass over the outputs its steps write, in step order."""
+        written: dict[str, list[CheckedPort]] = {"sense": [], "control": []}
+        seen: set[tuple[int, str]] = set()
+        for step in self.schedule.steps:
+            if not isinstance(step, PlantRead | SenseStep | ControlStep | PlantWrite):
+                continue
+            pass_ = "sense" if isinstance(step, PlantRead | SenseStep) else "control"
+            if (step.instance, pass_) in seen:
+                continue
+            seen.add((step.instance, pass_))
+            writes = PortClass.SENSOR_OUT if pass_ == "sense" else PortClass.CONTROL_OUT
+            inst = self.schedule.instances[step.instance]
+            for pid in inst.ports.values():
+                spec = self.schedule.ports[pid]
+                if spec.port_class is writes:
+                    written[pass_].append(self._checked(spec, inst.path, pass_))
+        return {
+            pass_: PassCheck(ports, self.clock, self._nonfinite)
+            for pass_, ports in written.items()
+            if ports
+        }
+
+    def _checked(self, spec: PortSpec, writer: str, pass_: str) -> CheckedPort:
         finite = self._nonfinite is not NonFinitePolicy.IGNORE
-        return CheckedPort(
-            self.ports[spec.id], make_checker(spec.type, finite), spec.path, spec.type
-        )
+        checker = make_checker(spec.type, finite)
+        return CheckedPort(self.ports[spec.id], checker, spec.path, spec.type, writer, pass_)
 
     def _cached_op(self, op: Op, info: StepInfo, key: object = None) -> Op:
         """One op object per step, shared by all phases (faults are looked up by its id)."""
@@ -360,9 +379,6 @@ class Executor:
         return self._cached_op(
             copy_message, StepInfo(spec.path, step.pass_), key=("copy", step.src, step.dst)
         )
-
-    def _delayed_copy(self, step: CopyStep) -> Op:
-        return self._copy(step)
 
     def _clear_op(self, port_id: int) -> Op:
         port = self.ports[port_id]
@@ -389,11 +405,19 @@ class Executor:
     # ---- faults -----------------------------------------------------------------------------
 
     def _fault_from(self, op: Op | None, exc: Exception) -> BehaviourFault:
+        """The fault for a step that raised — unless an earlier step wrote a bad message
+        (a likely cause), which is then the fault reported."""
         info = self._op_info.get(id(op), StepInfo("<unknown step>", "?"))
-        return BehaviourFault(
-            info.path,
-            info.pass_,
-            self.clock.cycle,
-            self.clock.t,
-            f"raised {type(exc).__name__}: {exc}",
-        )
+        raised = f"raised {type(exc).__name__}: {exc}"
+        try:
+            self.check_messages()
+        except BehaviourFault as earlier:
+            return BehaviourFault(
+                earlier.path,
+                earlier.pass_,
+                earlier.cycle,
+                earlier.t,
+                f"{earlier.reason}; then {info.path} ({info.pass_} pass) {raised}",
+                port=earlier.port,
+            )
+        return BehaviourFault(info.path, info.pass_, self.clock.cycle, self.clock.t, raised)

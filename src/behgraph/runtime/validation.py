@@ -76,60 +76,77 @@ def describe_value(value: object) -> str:
 
 @dataclass(frozen=True)
 class CheckedPort:
+    """An output port to check, and who writes it (for the fault message)."""
+
     port: Port
     check: Checker
     path: str
     type: PortType
+    writer: str  # instance path
+    pass_: str  # the pass whose step writes it
 
 
-class OutputCheck:
-    """Validates the outputs one step wrote; raises BehaviourFault (or warns) on a bad message."""
+class PassCheck:
+    """Checks every message the steps of one pass wrote, in one loop at the end of the pass.
 
-    __slots__ = ("_clock", "_pass", "_path", "_policy", "_ports", "_warned")
+    Plain `float` messages — the common case — are tested inline (`type(v) is float` and, if
+    finiteness is checked, `v - v == 0.0`, which fails for NaN and ±inf); anything else goes
+    through its port's checker. When something is wrong, the ports are scanned again in step
+    order so that the fault names the first writer of a bad message.
+    """
 
-    def __init__(
-        self,
-        path: str,
-        pass_: str,
-        ports: Sequence[CheckedPort],
-        clock: Clock,
-        policy: NonFinitePolicy,
-    ) -> None:
-        self._path = path
-        self._pass = pass_
-        self._ports = tuple((p.port, p.check, p) for p in ports)
+    __slots__ = ("_clock", "_finite", "_floats", "_others", "_policy", "_ports", "_warned")
+
+    def __init__(self, ports: Sequence[CheckedPort], clock: Clock, policy: NonFinitePolicy) -> None:
+        self._ports = tuple(ports)
         self._clock = clock
         self._policy = policy
+        self._finite = policy is not NonFinitePolicy.IGNORE
+        self._floats = tuple(p.port for p in ports if _is_plain_float(p.type))
+        self._others = tuple((p.port, p.check) for p in ports if not _is_plain_float(p.type))
         self._warned: set[str] = set()
 
     def __call__(self) -> None:
-        for port, check, checked in self._ports:
+        if self._finite:
+            for port in self._floats:
+                value = port.value
+                if value is not None and (type(value) is not float or value - value != 0.0):
+                    self.raise_first_bad()
+        else:
+            for port in self._floats:
+                value = port.value
+                if value is not None and type(value) is not float:
+                    self.raise_first_bad()
+        for port, check in self._others:
             value = port.value
             if value is not None and check(value):
+                self.raise_first_bad()
+
+    def raise_first_bad(self) -> None:
+        """Raise a BehaviourFault for the first bad message, in step order (or warn)."""
+        for checked in self._ports:
+            value = checked.port.value
+            if value is not None and checked.check(value):
                 self._report(checked, value)
 
     def _report(self, checked: CheckedPort, value: object) -> None:
-        verdict = checked.check(value)
         clock = self._clock
-        if verdict == WRONG_TYPE:
-            raise BehaviourFault(
-                self._path,
-                self._pass,
-                clock.cycle,
-                clock.t,
+        if checked.check(value) == WRONG_TYPE:
+            reason = (
                 f"wrote a value of the wrong type to {checked.path} (declared "
-                f"{checked.type}): got {describe_value(value)}",
-                port=checked.path,
+                f"{checked.type}): got {describe_value(value)}"
             )
-        if self._policy is NonFinitePolicy.STOP:
-            raise BehaviourFault(
-                self._path,
-                self._pass,
-                clock.cycle,
-                clock.t,
-                f"wrote a non-finite value (NaN or infinity) to {checked.path}",
-                port=checked.path,
-            )
-        if checked.path not in self._warned:
-            self._warned.add(checked.path)
-            warn_nonfinite(checked.path, self._pass, clock.cycle, clock.t)
+        elif self._policy is NonFinitePolicy.STOP:
+            reason = f"wrote a non-finite value (NaN or infinity) to {checked.path}"
+        else:
+            if checked.path not in self._warned:
+                self._warned.add(checked.path)
+                warn_nonfinite(checked.path, checked.pass_, clock.cycle, clock.t)
+            return
+        raise BehaviourFault(
+            checked.writer, checked.pass_, clock.cycle, clock.t, reason, port=checked.path
+        )
+
+
+def _is_plain_float(port_type: PortType) -> bool:
+    return port_type.base == "float" and not port_type.shape

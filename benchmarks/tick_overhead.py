@@ -1,0 +1,240 @@
+"""Per-cycle cost of the executor against hand-called code and py_trees (issue 4, Performance).
+
+For graphs of N trivial behaviours (N = 10, 60, 600) — a chain `b[k].out -> b[k+1].inp` in the
+control pass where every 5th behaviour is fed by a two-slot priority module over the two
+behaviours before it — measure the time of one cycle of:
+
+  (a) the executor bound to the schedule (with output validation on, and with it off);
+  (b) the same behaviour classes called by hand in the same order, with the same data passing:
+      shared Port objects along edges, the priority modules evaluated inline, outputs cleared;
+  (c) py_trees ticking a Sequence of N trivial behaviours passing the same value along
+      (plain attributes, no blackboard: the cheapest data passing py_trees allows).
+
+The three are measured interleaved, `--repeats` times each, and the medians are reported with
+the ratios a/b (goal <= 1.5) and c/a (goal >= 10).
+
+    .venv/bin/python benchmarks/tick_overhead.py [--repeats 15] [--sizes 10 60 600]
+"""
+
+from __future__ import annotations
+
+import argparse
+import gc
+import statistics
+import time
+from collections.abc import Callable
+from types import SimpleNamespace
+
+import py_trees
+
+from behgraph.compiler.schedule import (
+    Arbiter,
+    ArbitrateStep,
+    ControlStep,
+    CopyStep,
+    Instance,
+    Port,
+    PortClass,
+    PortType,
+    Schedule,
+)
+from behgraph.runtime.behaviour import Behaviour, Clock
+from behgraph.runtime.behaviour import Port as RuntimePort
+from behgraph.runtime.executor import Executor
+from behgraph.runtime.registry import Registry
+
+FLOAT = PortType(base="float")
+PRIORITY_EVERY = 5
+
+
+class Trivial(Behaviour):
+    """out = inp + 1 (0 when nothing comes in)."""
+
+    def control(self) -> None:
+        value = self.i.inp.value
+        self.o.out.value = 1.0 if value is None else value + 1.0
+
+
+def fed_by_priority(k: int) -> bool:
+    return k >= 2 and k % PRIORITY_EVERY == 0
+
+
+def chain_schedule(n: int) -> Schedule:
+    ports: list[Port] = []
+    instances: list[Instance] = []
+    arbiters: list[Arbiter] = []
+    steps: list[object] = []
+
+    def port(owner: str, name: str, cls: PortClass) -> int:
+        ports.append(Port(id=len(ports), owner=owner, name=name, port_class=cls, type=FLOAT))
+        return len(ports) - 1
+
+    outs: list[int] = []
+    for k in range(n):
+        path = f"b[{k}]"
+        inp = port(path, "inp", PortClass.CONTROL_IN)
+        out = port(path, "out", PortClass.CONTROL_OUT)
+        instances.append(
+            Instance(
+                path=path,
+                type_name="Trivial",
+                impl="bench.trivial",
+                level="low",
+                index=k,
+                ports={"inp": inp, "out": out},
+            )
+        )
+        if fed_by_priority(k):
+            slots = [port(f"p[{k}]", f"slot{s}", PortClass.CONTROL_IN) for s in range(2)]
+            prio_out = port(f"p[{k}]", "out", PortClass.CONTROL_OUT)
+            arbiters.append(
+                Arbiter(
+                    path=f"p[{k}]",
+                    kind="priority",
+                    port_class="control",
+                    level="low",
+                    inputs=slots,
+                    output=prio_out,
+                )
+            )
+            steps.append(CopyStep(pass_="control", level="low", src=outs[k - 1], dst=slots[0]))
+            steps.append(CopyStep(pass_="control", level="low", src=outs[k - 2], dst=slots[1]))
+            steps.append(ArbitrateStep(pass_="control", level="low", arbiter=len(arbiters) - 1))
+            steps.append(CopyStep(pass_="control", level="low", src=prio_out, dst=inp))
+        elif k > 0:
+            steps.append(CopyStep(pass_="control", level="low", src=outs[k - 1], dst=inp))
+        steps.append(ControlStep(pass_="control", level="low", instance=k))
+        outs.append(out)
+    return Schedule(
+        source="<benchmark>",
+        base_rate_hz=100.0,
+        levels=["plant", "low"],
+        ports=ports,
+        instances=instances,
+        arbiters=arbiters,
+        steps=steps,
+    )
+
+
+def executor_cycle(n: int, validate: bool) -> Callable[[], None]:
+    registry = Registry({"bench.trivial": Trivial}, use_catalogs=False)
+    executor = Executor(chain_schedule(n), registry=registry, validate=validate)
+    return executor.cycle
+
+
+def hand_cycle(n: int) -> Callable[[], None]:
+    """The same classes wired by hand: Port objects shared along edges, priorities inline."""
+    clock = Clock(0.01)
+    behaviours: list[Trivial] = []
+    outputs: list[RuntimePort] = []
+    prio_outputs: list[RuntimePort] = []
+    plan: list[tuple[Trivial, tuple[RuntimePort, RuntimePort, RuntimePort] | None]] = []
+    for k in range(n):
+        behaviour = Trivial()
+        out = RuntimePort(f"b[{k}].out")
+        prio = None
+        if fed_by_priority(k):
+            inp = RuntimePort(f"p[{k}].out")
+            prio = (outputs[k - 1], outputs[k - 2], inp)
+            prio_outputs.append(inp)
+        else:
+            inp = outputs[k - 1] if k > 0 else RuntimePort(f"b[{k}].inp")
+        behaviour.i = SimpleNamespace(inp=inp)
+        behaviour.o = SimpleNamespace(out=out)
+        behaviour.params = SimpleNamespace()
+        behaviour.clock = clock
+        behaviours.append(behaviour)
+        outputs.append(out)
+        plan.append((behaviour, prio))
+    cleared = outputs + prio_outputs
+
+    def cycle() -> None:
+        for port in cleared:
+            port.value = None
+        for behaviour, prio in plan:
+            if prio is not None:
+                first, second, dst = prio
+                value = first.value
+                dst.value = value if value is not None else second.value
+            behaviour.control()
+
+    return cycle
+
+
+class TrivialTreeBehaviour(py_trees.behaviour.Behaviour):
+    def __init__(self, name: str, previous: TrivialTreeBehaviour | None) -> None:
+        super().__init__(name)
+        self.previous = previous
+        self.value: float | None = None
+
+    def update(self) -> py_trees.common.Status:
+        before = self.previous.value if self.previous is not None else None
+        self.value = 1.0 if before is None else before + 1.0
+        return py_trees.common.Status.SUCCESS
+
+
+def py_trees_cycle(n: int) -> Callable[[], None]:
+    children: list[TrivialTreeBehaviour] = []
+    for k in range(n):
+        children.append(TrivialTreeBehaviour(f"b{k}", children[-1] if children else None))
+    root = py_trees.composites.Sequence("root", memory=False, children=children)
+    root.setup_with_descendants()
+    return root.tick_once
+
+
+def seconds_per_cycle(cycle: Callable[[], None], cycles: int) -> float:
+    gc.disable()
+    try:
+        start = time.perf_counter()
+        for _ in range(cycles):
+            cycle()
+        return (time.perf_counter() - start) / cycles
+    finally:
+        gc.enable()
+
+
+def measure(n: int, repeats: int) -> dict[str, float]:
+    candidates = {
+        "executor": executor_cycle(n, validate=True),
+        "executor_novalidate": executor_cycle(n, validate=False),
+        "hand": hand_cycle(n),
+        "py_trees": py_trees_cycle(n),
+    }
+    cycles = max(20, 20_000 // n)
+    samples: dict[str, list[float]] = {name: [] for name in candidates}
+    for cycle in candidates.values():
+        seconds_per_cycle(cycle, cycles // 4)  # warm up
+    for _ in range(repeats):
+        for name, cycle in candidates.items():
+            samples[name].append(seconds_per_cycle(cycle, cycles))
+    return {name: statistics.median(values) for name, values in samples.items()}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeats", type=int, default=15)
+    parser.add_argument("--sizes", type=int, nargs="+", default=[10, 60, 600])
+    args = parser.parse_args()
+    print(
+        f"median per-cycle time over {args.repeats} interleaved repeats (µs); "
+        "per behaviour in brackets"
+    )
+    print(
+        f"{'N':>5} {'(a) executor':>20} {'a, no validation':>20} {'(b) by hand':>20} "
+        f"{'(c) py_trees':>20} {'a/b':>6} {'a_nv/b':>7} {'c/a':>6} {'(a-b)/N':>9}"
+    )
+    for n in args.sizes:
+        m = measure(n, args.repeats)
+        a, anv, b, c = m["executor"], m["executor_novalidate"], m["hand"], m["py_trees"]
+
+        def cell(seconds: float) -> str:
+            return f"{seconds * 1e6:9.1f} [{seconds * 1e9 / n:5.0f} ns]"
+
+        print(
+            f"{n:>5} {cell(a):>20} {cell(anv):>20} {cell(b):>20} {cell(c):>20} "
+            f"{a / b:6.2f} {anv / b:7.2f} {c / a:6.1f} {(a - b) * 1e9 / n:7.0f}ns"
+        )
+
+
+if __name__ == "__main__":
+    main()
