@@ -1,0 +1,204 @@
+"""Headless pictures of a run: stick-figure robot on its terrain, from ground-truth snapshots.
+
+    from behgraph.sim.render import render_animation, render_still
+
+    snapshots = []                       # e.g. one sim.ground_truth() every 5 cycles
+    ...
+    render_animation(snapshots, sim.geometry, "run.gif")       # GIF (Pillow), <= max_frames
+    render_still(snapshots[-1], sim.geometry, "end.png", trail=snapshots)
+
+Matplotlib with the Agg canvas only (no pyplot, no display). The view follows the trunk. Feet
+loaded above the contact threshold are drawn filled, lifted feet hollow; the trunk's path so
+far is drawn as a trail on the ground.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+from matplotlib.animation import PillowWriter
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+from numpy.typing import NDArray
+
+from behgraph.robot.config import LEG_COUNT, RobotConfig
+from behgraph.sim.terrain import BASE_SIZE, GroundGeometry, TerrainBox
+from behgraph.sim.world import GroundTruth
+
+FloatArray = NDArray[np.float64]
+
+VIEW_HALF_WIDTH = 0.6  # m around the trunk
+VIEW_HEIGHT = 0.6
+LEG_COLOURS = ("tab:blue", "tab:blue", "tab:blue", "tab:red", "tab:red", "tab:red")
+# Box edges by corner index (corners ordered by the bits of x, y, z).
+_BOX_EDGES = [(0, 1), (2, 3), (4, 5), (6, 7), (0, 2), (1, 3), (4, 6), (5, 7),
+              (0, 4), (1, 5), (2, 6), (3, 7)]  # fmt: skip
+
+
+def _box_corners(center: FloatArray, size: FloatArray, rotation: FloatArray) -> FloatArray:
+    signs = np.array([[(i >> 0) & 1, (i >> 1) & 1, (i >> 2) & 1] for i in range(8)]) - 0.5
+    return center + (signs * size) @ rotation.T
+
+
+def _pitch_rotation(pitch: float) -> FloatArray:
+    c, s = np.cos(pitch), np.sin(pitch)
+    return np.array(((c, 0.0, s), (0.0, 1.0, 0.0), (-s, 0.0, c)))
+
+
+Window = tuple[float, float, float, float]  # x0, x1, y0, y1
+
+
+def _clipped_box(box: TerrainBox, window: Window) -> FloatArray | None:
+    """Corners of the part of `box` inside the window (in x and y), or None if none is."""
+    x0, x1, y0, y1 = window
+    cos_pitch = np.cos(box.pitch)
+    half = np.array(box.size) / 2
+    center = np.array(box.center)
+    low_x = max(-half[0], (x0 - center[0]) / cos_pitch)
+    high_x = min(half[0], (x1 - center[0]) / cos_pitch)
+    low_y, high_y = max(-half[1], y0 - center[1]), min(half[1], y1 - center[1])
+    if low_x >= high_x or low_y >= high_y:
+        return None
+    rotation = _pitch_rotation(box.pitch)
+    local_center = np.array(((low_x + high_x) / 2, (low_y + high_y) / 2, 0.0))
+    size = np.array((high_x - low_x, high_y - low_y, box.size[2]))
+    return _box_corners(center + rotation @ local_center, size, rotation)
+
+
+def _terrain_faces(geometry: GroundGeometry, window: Window) -> list[FloatArray]:
+    """The floor of the window and the top and side faces of every block inside it."""
+    x0, x1, y0, y1 = window
+    faces = [np.array(((x0, y0, 0.0), (x1, y0, 0.0), (x1, y1, 0.0), (x0, y1, 0.0)))]
+    for box in geometry.boxes:
+        if box.size[0] >= BASE_SIZE:
+            continue
+        corners = _clipped_box(box, window)
+        if corners is None:
+            continue
+        for quad in ((0, 1, 5, 4), (2, 3, 7, 6), (0, 2, 6, 4), (1, 3, 7, 5), (4, 5, 7, 6)):
+            faces.append(corners[list(quad)])
+    return faces
+
+
+class _Scene:
+    """One figure, the terrain drawn once, robot artists updated per frame."""
+
+    def __init__(
+        self,
+        geometry: GroundGeometry,
+        robot: RobotConfig,
+        size: tuple[float, float],
+    ) -> None:
+        self.robot = robot
+        self.figure = Figure(figsize=size)
+        FigureCanvasAgg(self.figure)
+        self.geometry = geometry
+        self.axes = self.figure.add_subplot(projection="3d", computed_zorder=False)
+        self.terrain: Poly3DCollection | None = None
+        self.axes.set_box_aspect((1.0, 1.0, VIEW_HEIGHT / (2 * VIEW_HALF_WIDTH)))
+        self.axes.set_xlabel("x (m)")
+        self.axes.set_ylabel("y (m)")
+        self.axes.set_zlabel("z (m)")
+        self.legs = [
+            self.axes.plot([], [], [], "-o", color=colour, markersize=2, linewidth=2, zorder=3)[0]
+            for colour in LEG_COLOURS
+        ]
+        self.trunk = [
+            self.axes.plot([], [], [], color="k", linewidth=1.5, zorder=3)[0] for _ in _BOX_EDGES
+        ]
+        self.loaded = self.axes.plot([], [], [], "o", color="tab:green", markersize=6, zorder=4)[0]
+        self.lifted = self.axes.plot([], [], [], "o", mfc="none", color="tab:orange", zorder=4)[0]
+        self.trail = self.axes.plot([], [], [], color="tab:purple", linewidth=1, zorder=2)[0]
+        self.title = self.axes.set_title("")
+
+    def _draw_terrain(self, window: Window) -> None:
+        if self.terrain is not None:
+            self.terrain.remove()
+        self.terrain = Poly3DCollection(
+            _terrain_faces(self.geometry, window),
+            facecolor="0.85",
+            edgecolor="0.55",
+            linewidth=0.3,
+            zorder=1,
+        )
+        self.axes.add_collection3d(self.terrain)
+
+    def draw(self, snapshot: GroundTruth, trail: Sequence[GroundTruth]) -> None:
+        x, y, _ = snapshot.trunk_position
+        w = VIEW_HALF_WIDTH
+        self._draw_terrain((x - w, x + w, y - w, y + w))
+        for leg in range(LEG_COUNT):
+            points = snapshot.joint_points[leg]
+            self.legs[leg].set_data_3d(points[:, 0], points[:, 1], points[:, 2])
+        trunk = self.robot.trunk
+        corners = _box_corners(
+            snapshot.trunk_position,
+            np.array((trunk.length, trunk.width, trunk.height)),
+            snapshot.trunk_rotation,
+        )
+        for line, (a, b) in zip(self.trunk, _BOX_EDGES, strict=True):
+            line.set_data_3d(*corners[[a, b]].T)
+        loaded = snapshot.foot_forces[:, 2] > self.robot.sensors.contact_threshold
+        feet = snapshot.foot_positions
+        self.loaded.set_data_3d(*feet[loaded].T)
+        self.lifted.set_data_3d(*feet[~loaded].T)
+        path = np.array([s.trunk_position for s in trail]) if trail else np.zeros((0, 3))
+        inside = (np.abs(path[:, 0] - x) < w) & (np.abs(path[:, 1] - y) < w)
+        self.trail.set_data_3d(path[inside, 0], path[inside, 1], np.full(inside.sum(), 0.001))
+        self.axes.set_xlim(x - w, x + w)
+        self.axes.set_ylim(y - w, y + w)
+        ground = float(snapshot.trunk_position[2] - self.robot.stance.height)
+        self.axes.set_zlim(ground - 0.1, ground - 0.1 + VIEW_HEIGHT)
+        flags = " TRUNK CONTACT" if snapshot.trunk_contact else ""
+        self.title.set_text(f"t = {snapshot.time:6.2f} s{flags}")
+
+
+def _frame_indices(count: int, max_frames: int) -> list[int]:
+    if count <= max_frames:
+        return list(range(count))
+    return sorted({round(i) for i in np.linspace(0, count - 1, max_frames)})
+
+
+def render_animation(
+    snapshots: Sequence[GroundTruth],
+    geometry: GroundGeometry,
+    path: str | Path,
+    *,
+    robot: RobotConfig | None = None,
+    fps: int = 10,
+    max_frames: int = 80,
+    size: tuple[float, float] = (6.0, 4.5),
+    dpi: int = 80,
+) -> Path:
+    """Write a GIF of the snapshots (evenly subsampled to at most `max_frames`); its path."""
+    if not snapshots:
+        raise ValueError("render_animation: no snapshots to draw")
+    path = Path(path)
+    scene = _Scene(geometry, robot or RobotConfig(), size)
+    writer = PillowWriter(fps=fps)
+    with writer.saving(scene.figure, str(path), dpi):
+        for index in _frame_indices(len(snapshots), max_frames):
+            scene.draw(snapshots[index], snapshots[: index + 1])
+            writer.grab_frame()
+    return path
+
+
+def render_still(
+    snapshot: GroundTruth,
+    geometry: GroundGeometry,
+    path: str | Path,
+    *,
+    trail: Sequence[GroundTruth] = (),
+    robot: RobotConfig | None = None,
+    size: tuple[float, float] = (6.0, 4.5),
+    dpi: int = 100,
+) -> Path:
+    """Write one PNG frame of `snapshot` (with the trunk's path from `trail`); its path."""
+    path = Path(path)
+    scene = _Scene(geometry, robot or RobotConfig(), size)
+    scene.draw(snapshot, trail)
+    scene.figure.savefig(path, dpi=dpi)
+    return path
