@@ -37,7 +37,7 @@ BoolArray = NDArray[np.bool_]
 LEGS = 6
 TRIPODS = ((0, 4, 2), (3, 1, 5))  # {L1, R2, L3}, {R1, L2, R3}
 FALL_TILT = math.radians(45.0)
-ON_GROUND = 0.004  # m: a foot whose lowest point is this close to the ground stands on it
+ON_GROUND = 0.002  # m: a foot whose lowest point is this close to the ground stands on it
 MIN_STANCE_S = 0.03  # shorter loaded spells are contact flicker
 MAX_GAP_S = 0.08  # a stance foot unloaded this briefly (rocking) is still in the same stance
 

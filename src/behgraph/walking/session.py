@@ -160,8 +160,9 @@ class GroundTruthSampler:
     def __call__(self, executor: Executor) -> bool:
         truth = self.sim.ground_truth()
         feet = truth.foot_positions
-        ground = [self.sim.terrain.height_at(x, y, self.sim.seed) for x, y, _ in feet]
-        clearance = feet[:, 2] - self.radius - np.array(ground)
+        rest = self.sim.terrain.foot_rest_height
+        seed, radius = self.sim.seed, self.radius
+        clearance = feet[:, 2] - np.array([rest(x, y, radius, seed) for x, y, _ in feet])
         local = (feet - truth.trunk_position) @ truth.trunk_rotation
         self.trace.add(
             truth.time,
