@@ -10,10 +10,10 @@ behaviours before it — measure the time of one cycle of:
   (c) py_trees ticking a Sequence of N trivial behaviours passing the same value along
       (plain attributes, no blackboard: the cheapest data passing py_trees allows).
 
-The three are measured interleaved, `--repeats` times each, and the medians are reported with
-the ratios a/b (goal <= 1.5) and c/a (goal >= 10).
+The candidates run interleaved, briefly, `--repeats` times each; reported are the median times
+and the medians of the per-repeat ratios a/b (goal <= 1.5) and c/a (goal >= 10).
 
-    .venv/bin/python benchmarks/tick_overhead.py [--repeats 15] [--sizes 10 60 600]
+    .venv/bin/python benchmarks/tick_overhead.py [--repeats 41] [--sizes 10 60 600]
 """
 
 from __future__ import annotations
@@ -193,46 +193,55 @@ def seconds_per_cycle(cycle: Callable[[], None], cycles: int) -> float:
         gc.enable()
 
 
-def measure(n: int, repeats: int) -> dict[str, float]:
+def measure(n: int, repeats: int) -> tuple[dict[str, float], dict[str, float]]:
+    """Median seconds per cycle of each candidate, and the median of the per-repeat ratios.
+
+    Each repeat runs every candidate briefly, one right after the other, so that the ratios
+    compare runs made under the same load (the machine is shared); the medians of the ratios
+    are steadier than ratios of medians.
+    """
     candidates = {
-        "executor": executor_cycle(n, validate=True),
-        "executor_novalidate": executor_cycle(n, validate=False),
-        "hand": hand_cycle(n),
-        "py_trees": py_trees_cycle(n),
+        "a": executor_cycle(n, validate=True),
+        "a_nv": executor_cycle(n, validate=False),
+        "b": hand_cycle(n),
+        "c": py_trees_cycle(n),
     }
-    cycles = max(20, 20_000 // n)
+    cycles = max(5, 2_000 // n)
     samples: dict[str, list[float]] = {name: [] for name in candidates}
     for cycle in candidates.values():
-        seconds_per_cycle(cycle, cycles // 4)  # warm up
+        seconds_per_cycle(cycle, cycles)  # warm up
     for _ in range(repeats):
         for name, cycle in candidates.items():
             samples[name].append(seconds_per_cycle(cycle, cycles))
-    return {name: statistics.median(values) for name, values in samples.items()}
+    ratios = {
+        "a/b": [a / b for a, b in zip(samples["a"], samples["b"], strict=True)],
+        "a_nv/b": [a / b for a, b in zip(samples["a_nv"], samples["b"], strict=True)],
+        "c/a": [c / a for c, a in zip(samples["c"], samples["a"], strict=True)],
+    }
+    medians = {name: statistics.median(values) for name, values in samples.items()}
+    return medians, {name: statistics.median(values) for name, values in ratios.items()}
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--repeats", type=int, default=15)
+    parser.add_argument("--repeats", type=int, default=41)
     parser.add_argument("--sizes", type=int, nargs="+", default=[10, 60, 600])
     args = parser.parse_args()
     print(
-        f"median per-cycle time over {args.repeats} interleaved repeats (µs); "
-        "per behaviour in brackets"
+        f"median per-cycle time over {args.repeats} interleaved repeats (µs), per behaviour "
+        "in brackets; ratios are medians of per-repeat ratios"
     )
     print(
         f"{'N':>5} {'(a) executor':>20} {'a, no validation':>20} {'(b) by hand':>20} "
         f"{'(c) py_trees':>20} {'a/b':>6} {'a_nv/b':>7} {'c/a':>6} {'(a-b)/N':>9}"
     )
     for n in args.sizes:
-        m = measure(n, args.repeats)
-        a, anv, b, c = m["executor"], m["executor_novalidate"], m["hand"], m["py_trees"]
-
-        def cell(seconds: float) -> str:
-            return f"{seconds * 1e6:9.1f} [{seconds * 1e9 / n:5.0f} ns]"
-
+        m, r = measure(n, args.repeats)
+        cells = [f"{m[k] * 1e6:9.1f} [{m[k] * 1e9 / n:5.0f} ns]" for k in ("a", "a_nv", "b", "c")]
         print(
-            f"{n:>5} {cell(a):>20} {cell(anv):>20} {cell(b):>20} {cell(c):>20} "
-            f"{a / b:6.2f} {anv / b:7.2f} {c / a:6.1f} {(a - b) * 1e9 / n:7.0f}ns"
+            f"{n:>5} {cells[0]:>20} {cells[1]:>20} {cells[2]:>20} {cells[3]:>20} "
+            f"{r['a/b']:6.2f} {r['a_nv/b']:7.2f} {r['c/a']:6.1f} "
+            f"{(m['a'] - m['b']) * 1e9 / n:7.0f}ns"
         )
 
 

@@ -86,19 +86,16 @@ def load_schedule(graph: Path) -> Schedule:
             return Schedule.from_json(graph.read_text(encoding="utf-8"))
         except (ValueError, UnicodeDecodeError) as exc:
             raise GraphError(f"{graph}: not a compiled schedule: {_first_line(exc)}") from exc
-    from behgraph.compiler import compile_file  # the compiler only when a .beh is given
+    from behgraph.catalogs import implementation_names
+    from behgraph.compiler.pipeline import compile_file
+    from behgraph.compiler.render import render_plain
 
-    result = compile_file(graph)
-    if not result.ok:
-        errors = [d for d in result.diagnostics if d.is_error]
-        shown = "\n".join(_render_diagnostic(d) for d in errors)
+    result = compile_file(str(graph), known_impls=implementation_names())
+    if not result.ok or result.schedule is None:
+        errors = result.errors
+        shown = "\n".join(render_plain(d, result.sources).rstrip() for d in errors)
         raise GraphError(f"{graph} does not compile ({len(errors)} error(s)):\n{shown}")
     return result.schedule
-
-
-def _render_diagnostic(diagnostic: object) -> str:
-    render = getattr(diagnostic, "render", None)
-    return render() if callable(render) else str(diagnostic)
 
 
 def _first_line(exc: Exception) -> str:

@@ -29,6 +29,8 @@ def timeout_cycles(timeout: Timeout | None, base_rate_hz: float) -> int:
     """A timeout in base cycles (no timeout = 0: the hold ends with the message's cycle)."""
     if timeout is None:
         return 0
+    if timeout.cycles is not None:  # converted by the compiler
+        return timeout.cycles
     if timeout.unit == "cycles":
         return int(timeout.value)
     return max(0, math.ceil(timeout.value * base_rate_hz - 1e-9))

@@ -89,10 +89,11 @@ class CheckedPort:
 class PassCheck:
     """Checks every message the steps of one pass wrote, in one loop at the end of the pass.
 
-    Plain `float` messages — the common case — are tested inline (`type(v) is float` and, if
-    finiteness is checked, `v - v == 0.0`, which fails for NaN and ±inf); anything else goes
-    through its port's checker. When something is wrong, the ports are scanned again in step
-    order so that the fault names the first writer of a bad message.
+    Plain `float` messages — the common case — are tested inline: `type(v) is float`, and, if
+    finiteness is checked, their sum must be finite (NaN or ±inf in any makes it NaN or ±inf;
+    a sum that merely overflows sends the check down the precise path, which finds nothing).
+    Anything else goes through its port's checker. When something is wrong, the ports are
+    scanned again in step order so that the fault names the first writer of a bad message.
     """
 
     __slots__ = ("_clock", "_finite", "_floats", "_others", "_policy", "_ports", "_warned")
@@ -108,10 +109,15 @@ class PassCheck:
 
     def __call__(self) -> None:
         if self._finite:
+            total = 0.0  # NaN or ±inf anywhere makes the sum non-finite
             for port in self._floats:
                 value = port.value
-                if value is not None and (type(value) is not float or value - value != 0.0):
+                if type(value) is float:
+                    total += value
+                elif value is not None:
                     self.raise_first_bad()
+            if total - total != 0.0:
+                self.raise_first_bad()
         else:
             for port in self._floats:
                 value = port.value
