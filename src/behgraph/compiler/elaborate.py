@@ -28,6 +28,17 @@ class PortInfo:
     decl: ast.PortDecl
     type: PortType
     size: int | None
+    names: list[str] = field(default_factory=list)  # the port's name(s) once expanded
+    port_class: PortClass = PortClass.SENSOR_IN
+    required: bool = False
+    span: Span | None = None
+
+    def __post_init__(self) -> None:
+        name = self.decl.name
+        self.names = [name] if self.size is None else [f"{name}[{k}]" for k in range(self.size)]
+        self.port_class = self.decl.port_class
+        self.required = self.port_class.is_input and not self.decl.optional
+        self.span = self.decl.span
 
 
 @dataclass
@@ -86,6 +97,7 @@ class Elaborator:
         self.evaluating: list[str] = []
         self.used_names: set[str] = set()  # types, groups and constants referred to
         self.port_infos: dict[str, dict[str, PortInfo] | None] = {}
+        self.param_types: dict[int, PortType | str | None] = {}  # by id() of the ParamDecl
         self.levels: dict[str, int] = {}
         self.level_divisors: list[int] = []
         self.group_stack: list[str] = []
@@ -325,11 +337,16 @@ class Elaborator:
         return infos
 
     def _param_type(self, param: ast.ParamDecl) -> PortType | str | None:
+        key = id(param)
+        if key in self.param_types:
+            return self.param_types[key]
         try:
-            return resolve_type(param.type, PARAM_BASES, self._size)
+            result: PortType | str | None = resolve_type(param.type, PARAM_BASES, self._size)
         except EvalError as exc:
             self._report(exc)
-            return None
+            result = None
+        self.param_types[key] = result
+        return result
 
     def _size(self, bracket: ast.Bracket) -> int:
         value: Value = bracket.value
@@ -597,24 +614,13 @@ class Elaborator:
         return values
 
     def _add_ports(self, instance: FlatInstance, ports: dict[str, PortInfo], index: int) -> None:
-        for name, info in ports.items():
-            required = info.decl.port_class.is_input and not info.decl.optional
-            names = [name] if info.size is None else [f"{name}[{k}]" for k in range(info.size)]
-            for port_name in names:
-                port_id = len(self.graph.ports)
-                self.graph.ports.append(
-                    FlatPort(
-                        id=port_id,
-                        owner=instance.path,
-                        name=port_name,
-                        port_class=info.decl.port_class,
-                        type=info.type,
-                        required=required,
-                        owner_kind="i",
-                        owner_index=index,
-                        span=info.decl.span,
-                    )
-                )
+        graph_ports = self.graph.ports
+        owner = instance.path
+        for info in ports.values():
+            for port_name in info.names:
+                port_id = len(graph_ports)
+                graph_ports.append(FlatPort(port_id, owner, port_name, info.port_class,
+                                            info.type, info.required, "i", index, info.span))
                 instance.ports[port_name] = port_id
 
     # ---- groups ---------------------------------------------------------------------------

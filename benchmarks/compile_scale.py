@@ -1,0 +1,105 @@
+"""How the compiler scales: graphs of 100, 1,000 and 10,000 instances, about five edges each.
+
+For each size: the bare lark parse of the text (the same grammar building a plain parse tree),
+the whole pipeline (parse to AST + check + plan, `compile_text`), their ratio, and the growth
+from one size to the next. Medians of several runs, measured side by side.
+
+    .venv/bin/python benchmarks/compile_scale.py            # 100, 1000, 10000
+    .venv/bin/python benchmarks/compile_scale.py --sizes 100 1000 --repeat 5
+
+Goals (issue 2): pipeline <= 1.5x the bare parse; 10x the size <= 11x the time; 1,000
+instances check in under 1 s.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+
+from behgraph.compiler.parse import tree_parser
+from behgraph.compiler.pipeline import compile_text
+
+LEVELS = 5
+
+HEADER = """\
+rate 100 Hz;
+levels l0, l1, l2, l3, l4 every 2;
+
+plant Rig {
+    impl "bench.rig";
+    sensor out reading: float (m);
+    control in command: float (m);
+}
+
+behaviour Unit {
+    impl "bench.unit";
+    param gain: float = 1.0;
+    param index: int = 0;
+    optional sensor in s0: float (m);
+    optional sensor in s1: float (m);
+    optional sensor in s2: float (m);
+    sensor out estimate: float (m);
+    optional control in c0: float (m);
+    optional control in c1: float (m);
+    control out command: float (m);
+}
+
+plant = Rig();
+"""
+
+
+def generate(n: int) -> str:
+    """n instances on five levels; sensor edges rise from earlier instances, control edges
+    descend from later ones, so the graph is valid and acyclic in both passes."""
+    lines = [HEADER]
+    for i in range(n):
+        level = i * LEVELS // n
+        lines.append(f"u{i} = Unit(gain = {1 + i % 7}.5, index = {i}) at l{level};\n")
+    lines.append("plant.reading -> u0.s0;\n")
+    for i in range(n):
+        for k, j in enumerate((i - 1, i - 2, i - 3)):
+            if j >= 0:
+                lines.append(f"u{j}.estimate -> u{i}.s{k};\n")
+        for k, j in enumerate((i + 1, i + 2)):
+            if j < n:
+                lines.append(f"u{j}.command -> u{i}.c{k};\n")
+    lines.append("u0.command -> plant.command;\n")
+    return "".join(lines)
+
+
+def median_seconds(action, repeat: int) -> float:
+    times = []
+    for _ in range(repeat):
+        start = time.perf_counter()
+        action()
+        times.append(time.perf_counter() - start)
+    return statistics.median(times)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--sizes", type=int, nargs="+", default=[100, 1000, 10000])
+    parser.add_argument("--repeat", type=int, default=5)
+    args = parser.parse_args()
+    lark_parser = tree_parser()
+    compile_text(generate(10), "<warm-up>")
+    print(f"{'instances':>9} {'edges':>7} {'bytes':>9} {'lark parse s':>12} "
+          f"{'pipeline s':>11} {'ratio':>6} {'growth':>7}")
+    previous: float | None = None
+    for n in args.sizes:
+        text = generate(n)
+        result = compile_text(text, f"<bench-{n}>")
+        assert result.ok, [d.message for d in result.diagnostics[:5]]
+        edges = text.count("->")
+        repeat = max(1, args.repeat if n <= 1000 else min(args.repeat, 3))
+        parse = median_seconds(lambda t=text: lark_parser.parse(t), repeat)
+        pipeline = median_seconds(lambda t=text, n=n: compile_text(t, f"<bench-{n}>"), repeat)
+        growth = f"{pipeline / previous:6.1f}x" if previous else "      -"
+        print(f"{n:>9} {edges:>7} {len(text):>9} {parse:>12.3f} {pipeline:>11.3f} "
+              f"{pipeline / parse:>6.2f} {growth:>7}")
+        previous = pipeline
+
+
+if __name__ == "__main__":
+    main()
