@@ -274,6 +274,16 @@ class Logger(Behaviour):
         CALL_LOG.append((self.path, "control"))
 
 
+class LoggingPlant(Plant):
+    """A plant that appends ("plant", "plant_read" / "plant_write") to CALL_LOG."""
+
+    def sense(self) -> None:
+        CALL_LOG.append((self.path, "plant_read"))
+
+    def control(self) -> None:
+        CALL_LOG.append((self.path, "plant_write"))
+
+
 class Faulty(Behaviour):
     """Misbehaves at cycle params.at in the way params.how says; fine before."""
 
