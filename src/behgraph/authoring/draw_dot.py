@@ -24,6 +24,11 @@ CONTROL_FILL = "#f7dedb"
 CONTEXT_COLOUR = "#9a9a9a"
 BAND_FILLS = ("#f4f4f4", "#ebebeb")
 FONT = "Helvetica"
+BUNDLE_WIDTH = "2.2"  # a folded array of wires
+LEGEND = (
+    "blue: sensor data (rises in the sense pass) · red: commands (descend in the control pass)"
+    " · bold: an array of wires · dashed: delayed one cycle (z⁻¹)"
+)
 
 # Reading order of port classes down each side of a box (Fig. 3 of the paper).
 _LEFT = (PortClass.SENSOR_OUT, PortClass.SENSOR_IN)
@@ -59,7 +64,7 @@ def to_dot(drawing: Drawing, *, tooltips: bool = True) -> str:
 
 def _title(drawing: Drawing) -> str:
     rate = f" — {drawing.base_rate_hz:g} Hz" if drawing.base_rate_hz else ""
-    return f"{drawing.title}{rate}"
+    return f"{drawing.title}{rate}\n{LEGEND}"
 
 
 def _band(drawing: Drawing, index: int, level: str, tooltips: bool) -> list[str]:
@@ -117,17 +122,12 @@ def _node(node: NodeView, svg_id: str, tooltips: bool) -> str:
             "width": "0.32",
             "fixedsize": "true",
             "fontsize": "12",
-            "xlabel": _arbiter_caption(node),
+            "xlabel": node.timeout,
             "color": CONTEXT_COLOUR if node.context else "black",
         }
         return f"{_q(node.key)} [{_attrs(attrs)}];"
     label = _priority_table(node) if node.kind == "priority" else _box_table(node)
     return f"{_q(node.key)} [{_attrs(attrs)}, label=<{label}>];"
-
-
-def _arbiter_caption(node: NodeView) -> str:
-    name = node.label.rsplit(".", 1)[-1]
-    return f"{name}\n{node.timeout}" if node.timeout else name
 
 
 def _box_table(node: NodeView) -> str:
@@ -193,10 +193,10 @@ def _empty_cell() -> str:
 def _priority_table(node: NodeView) -> str:
     """Fig. 4: numbered input slots (1 = highest priority) and one output."""
     slots = "".join(
-        f'<TD PORT="in{slot}" BGCOLOR="white"><FONT POINT-SIZE="9">{slot}</FONT></TD>'
-        for slot in range(1, node.slots + 1)
+        f'<TD PORT="in{slot}" BGCOLOR="white">{_small(f"{slot} {name}")}</TD>'
+        for slot, name in enumerate(node.slots, start=1)
     )
-    span = max(node.slots, 1)
+    span = max(len(node.slots), 1)
     caption = f"<B>{escape(node.label.rsplit('.', 1)[-1])}</B>"
     fill = CONTROL_FILL if node.arbitrates == "control" else SENSOR_FILL
     title = f'<TR><TD COLSPAN="{span}" BGCOLOR="{fill}">{caption}</TD></TR>'
@@ -206,6 +206,10 @@ def _priority_table(node: NodeView) -> str:
         f'<TABLE BORDER="1" CELLBORDER="1" CELLSPACING="0" CELLPADDING="2" COLOR="{border}">'
         f"<TR>{slots}</TR>{title}{out}</TABLE>"
     )
+
+
+def _small(text: str) -> str:
+    return f'<FONT POINT-SIZE="9">{escape(text)}</FONT>'
 
 
 def port_id(node: NodeView, port_key: str) -> str:
@@ -233,12 +237,10 @@ def _edge(drawing: Drawing, index: int, edge: EdgeView) -> str:
     colour = SENSOR_COLOUR if edge.pass_name == "sensor" else CONTROL_COLOUR
     attrs = {"id": f"e{index}", "color": colour}
     if edge.count > 1:
-        attrs["label"] = f"×{edge.count}"
-        attrs["fontcolor"] = colour
+        attrs["penwidth"] = BUNDLE_WIDTH
     if edge.delayed:
-        attrs["style"] = "dashed"
-        attrs["label"] = (attrs.get("label", "") + " z⁻¹").strip()
-        attrs["constraint"] = "false"
+        attrs |= {"style": "dashed", "constraint": "false", "fontcolor": colour}
+        attrs["label"] = f"z⁻¹ ×{edge.count}" if edge.count > 1 else "z⁻¹"
     subsumed = drawing.node(edge.dst[0]).kind in ("suppress", "inhibit") and edge.dst[1] == "in2"
     src, dst = _endpoint(drawing, edge.src), _endpoint(drawing, edge.dst)
     if edge.pass_name == "sensor":

@@ -52,12 +52,12 @@ class NodeView:
     key: str  # folded path, e.g. "walk.step[*]"
     kind: NodeKind
     level: str
-    count: int = 1
+    count: int = 1  # elements of the instance array (1: not an array)
     type_name: str = ""
     impl: str = ""
     ports: list[PortView] = field(default_factory=list)
     params: dict[str, list[ParamValue]] = field(default_factory=dict)
-    slots: int = 0  # arbiters: number of input slots
+    slots: list[str] = field(default_factory=list)  # arbiters: input slot names, first wins
     arbitrates: PassName | None = None  # arbiters: sensor or control messages
     timeout: str = ""  # suppress / inhibit: "200 ms", "3 cycles"
     divisor: int = 1
@@ -141,10 +141,12 @@ def build_drawing(
     for arbiter in schedule.arbiters:
         builder.add_arbiter(arbiter)
     edges = builder.edges(s for s in schedule.steps if isinstance(s, CopyStep))
+    nodes = list(builder.nodes.values())
+    _keep_wired_group_ports(nodes, edges)
     drawing = Drawing(
         title=schedule.source,
-        levels=list(schedule.levels),
-        nodes=list(builder.nodes.values()),
+        levels=[name for name in schedule.levels if any(n.level == name for n in nodes)],
+        nodes=nodes,
         edges=edges,
         base_rate_hz=schedule.base_rate_hz,
     )
@@ -172,64 +174,95 @@ class _Builder:
         self.schedule = schedule
         self.options = options
         self.nodes: dict[str, NodeView] = {}
+        self.elements: dict[str, set[str]] = {}  # node key -> the unfolded paths it stands for
+        self.first_element: dict[str, str] = {}  # group key -> the element its ports come from
         self.endpoint: dict[int, tuple[str, str]] = {}  # Port.id -> (node key, port key)
 
-    def _node_key(self, path: str) -> tuple[str, bool]:
-        """The node an instance path is drawn as, and whether it is a collapsed group."""
-        key = path if self.options.expand else fold_key(path)
-        depth = self.options.depth
-        parts = _split_path(key)
-        if depth is not None and len(parts) > depth:
-            return ".".join(parts[: max(depth, 1)]), True
-        return key, False
+    def _fold(self, path: str) -> str:
+        return path if self.options.expand else fold_key(path)
 
-    def _port_key(self, name: str) -> str:
-        return name if self.options.expand else fold_key(name)
+    def _group(self, owner: str) -> tuple[str, str] | None:
+        """(group path, unfolded group path) if `owner` lies deeper than --depth, else None."""
+        depth = self.options.depth
+        parts = owner.split(".")
+        if depth is None or len(parts) <= depth:
+            return None
+        prefix = ".".join(parts[:depth])
+        return self._fold(prefix), prefix
+
+    def _group_node(self, key: str, level: str) -> NodeView:
+        node = self.nodes.get(key)
+        if node is None:
+            node = NodeView(key=key, kind="group", level=level, count=0)
+            self.nodes[key] = node
+        return node
+
+    def _count(self, key: str, element: str) -> None:
+        self.elements.setdefault(key, set()).add(element)
+        self.nodes[key].count = len(self.elements[key])
 
     def add_instance(self, instance: Instance) -> None:
-        key, grouped = self._node_key(instance.path)
-        kind: NodeKind = "group" if grouped else ("plant" if instance.is_plant else "behaviour")
+        group = self._group(instance.path)
+        if group is not None:
+            self._add_to_group(group, instance.path, instance.level, instance.ports)
+            return
+        key = self._fold(instance.path)
         node = self.nodes.get(key)
         if node is None:
             node = NodeView(
                 key=key,
-                kind=kind,
+                kind="plant" if instance.is_plant else "behaviour",
                 level=instance.level,
-                count=0,
-                type_name="" if grouped else instance.type_name,
-                impl="" if grouped else instance.impl,
+                type_name=instance.type_name,
+                impl=instance.impl,
                 divisor=instance.divisor,
                 source=str(instance.span) if instance.span else "",
             )
             self.nodes[key] = node
-        node.count += 1
+        first = key not in self.elements
+        self._count(key, instance.path)
         for name, value in instance.params.items():
             node.params.setdefault(name, []).append(value)
         for port_name, port_id in instance.ports.items():
-            port = self.schedule.ports[port_id]
-            port_key = self._port_key(port_name)
-            if grouped:
-                port_key = self._port_key(_relative(instance.path, key)) + "." + port_key
+            port_key = self._fold(port_name)
             self.endpoint[port_id] = (key, port_key)
-            if node.count == 1 or grouped:
-                _add_port(node, port_key, port)
+            if first:
+                _add_port(node, port_key, self.schedule.ports[port_id])
+
+    def _add_to_group(
+        self, group: tuple[str, str], path: str, level: str, ports: dict[str, int]
+    ) -> None:
+        """An instance or arbiter hidden in a collapsed group: its ports become group ports."""
+        key, prefix = group
+        node = self._group_node(key, level)
+        self._count(key, prefix)
+        inner = self._fold(path[len(prefix) + 1 :])
+        first_element = self.first_element.setdefault(key, prefix) == prefix
+        for port_name, port_id in ports.items():
+            port_key = f"{inner}.{self._fold(port_name)}"
+            self.endpoint[port_id] = (key, port_key)
+            if first_element:
+                _add_port(node, port_key, self.schedule.ports[port_id])
 
     def add_arbiter(self, arbiter: Arbiter) -> None:
-        key, _ = self._node_key(arbiter.path)
-        node = self.nodes.get(key)
-        if node is None:
-            node = NodeView(
+        consumer = arbiter.path.split(":")[0].rsplit(".", 1)[0] if ":" in arbiter.path else ""
+        group = self._group(consumer or arbiter.path)
+        if group is not None:
+            slots = {f"in{slot}": port for slot, port in enumerate(arbiter.inputs, start=1)}
+            self._add_to_group(group, arbiter.path, arbiter.level, slots | {"out": arbiter.output})
+            return
+        key = self._fold(arbiter.path)
+        if key not in self.nodes:
+            self.nodes[key] = NodeView(
                 key=key,
                 kind=arbiter.kind,
                 level=arbiter.level,
-                count=0,
-                slots=len(arbiter.inputs),
+                slots=[self.schedule.ports[i].name for i in arbiter.inputs],
                 arbitrates=arbiter.port_class,
                 timeout=_timeout_text(arbiter),
                 source=str(arbiter.span) if arbiter.span else "",
             )
-            self.nodes[key] = node
-        node.count += 1
+        self._count(key, arbiter.path)
         for slot, port_id in enumerate(arbiter.inputs, start=1):
             self.endpoint[port_id] = (key, f"in{slot}")
         self.endpoint[arbiter.output] = (key, "out")
@@ -254,6 +287,14 @@ class _Builder:
         return src_key == dst_key and self.nodes[src_key].kind == "group"
 
 
+def _keep_wired_group_ports(nodes: list[NodeView], edges: list[EdgeView]) -> None:
+    """A collapsed group shows only the ports wired to something outside it."""
+    wired = {end for edge in edges for end in (edge.src, edge.dst)}
+    for node in nodes:
+        if node.kind == "group":
+            node.ports = [port for port in node.ports if (node.key, port.key) in wired]
+
+
 def _add_port(node: NodeView, key: str, port: Port) -> None:
     existing = node.port(key)
     if existing is None:
@@ -262,17 +303,11 @@ def _add_port(node: NodeView, key: str, port: Port) -> None:
         existing.count += 1
 
 
-def _split_path(path: str) -> list[str]:
-    return path.split(".")
-
-
-def _relative(path: str, group_key: str) -> str:
-    return path[len(group_key) + 1 :] if path.startswith(group_key + ".") else path
-
-
 def _timeout_text(arbiter: Arbiter) -> str:
     timeout = arbiter.timeout
     if timeout is None:
         return ""
     value = f"{timeout.value:g}"
-    return f"{value} s" if timeout.unit == "s" else f"{value} cycles"
+    if timeout.unit == "cycles":
+        return f"{value} cycles"
+    return f"{value} s ({timeout.cycles} cycles)" if timeout.cycles is not None else f"{value} s"

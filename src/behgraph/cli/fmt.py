@@ -94,36 +94,24 @@ def _decode(data: bytes, path: str) -> tuple[str | None, str | None]:
 
     text, diagnostic = decode_source(data, path)
     if diagnostic is not None:
-        return None, _render([diagnostic], "")
+        return None, _render([diagnostic], {})
     return text, None
 
 
 def _syntax_diagnostics(text: str, path: str, error: FormatError) -> str:
-    """The compiler's own diagnostics for the text (rendered with source lines)."""
+    """The compiler's own diagnostics for the text, rendered with their source lines."""
     from behgraph.compiler.parse import parse_text
 
     _, diagnostics = parse_text(text, path)
     if not diagnostics:
         return f"{path}:{error.line}:{error.column}: error: {error}"
-    return _render(diagnostics, text)
+    return _render(diagnostics, {path: text})
 
 
-def _render(diagnostics: list[Diagnostic], text: str) -> str:
-    """file:line:col: error[CODE]: message, the source line with a caret, and the hint."""
-    lines = text.splitlines()
-    out = []
-    for diagnostic in diagnostics:
-        span = diagnostic.span
-        where = f"{span}: " if span else ""
-        out.append(f"{where}{diagnostic.severity.value}[{diagnostic.code}]: {diagnostic.message}")
-        if span and 0 < span.line <= len(lines):
-            source = lines[span.line - 1]
-            width = max(1, (span.end_col - span.col) if span.end_line == span.line else 1)
-            out.append(f"  | {source}")
-            out.append(f"  | {' ' * (span.col - 1)}{'^' * width} {diagnostic.label}".rstrip())
-        if diagnostic.hint:
-            out.append(f"  = hint: {diagnostic.hint}")
-    return "\n".join(out)
+def _render(diagnostics: list[Diagnostic], sources: dict[str, str]) -> str:
+    from behgraph.compiler.render import render
+
+    return "".join(render(diagnostic, sources).plain for diagnostic in diagnostics).rstrip("\n")
 
 
 def _diff(outcome: _Outcome) -> str:

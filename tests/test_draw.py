@@ -1,0 +1,183 @@
+"""`beh graph`: the drawing folded from the Schedule, its DOT (golden files), SVG/PNG/HTML."""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import shutil
+from pathlib import Path
+
+import pytest
+from click.testing import CliRunner
+
+from behgraph.authoring.draw_dot import to_dot
+from behgraph.authoring.draw_html import node_details, to_html
+from behgraph.authoring.drawing import UnknownLevel, build_drawing
+from behgraph.cli import main
+from behgraph.compiler.pipeline import compile_file
+from behgraph.compiler.schedule import Schedule
+
+ROOT = Path(__file__).resolve().parents[1]
+GOLDEN = ROOT / "tests/golden"
+UPDATE = os.environ.get("BEH_UPDATE_GOLDEN") == "1"
+HAS_DOT = shutil.which("dot") is not None
+
+
+def _schedule(relative: str) -> Schedule:
+    """Compile with the path relative to the repository, as a user in its root would."""
+    cwd = Path.cwd()
+    os.chdir(ROOT)
+    try:
+        result = compile_file(relative)
+    finally:
+        os.chdir(cwd)
+    assert result.ok and result.schedule is not None, result.diagnostics
+    return result.schedule
+
+
+def _drawn_sources() -> list[str]:
+    examples = sorted(str(p.relative_to(ROOT)) for p in (ROOT / "examples").glob("*.beh"))
+    valid = [path for path in examples if compile_file(str(ROOT / path)).ok]
+    return valid + sorted(str(p.relative_to(ROOT)) for p in GOLDEN.glob("*.beh"))
+
+
+@pytest.mark.parametrize("source", _drawn_sources())
+def test_dot_matches_its_golden_file(source: str) -> None:
+    dot = to_dot(build_drawing(_schedule(source)))
+    golden = GOLDEN / (Path(source).stem + ".dot")
+    if UPDATE:
+        golden.write_text(dot, encoding="utf-8")
+    assert golden.exists(), f"no golden file; run BEH_UPDATE_GOLDEN=1 pytest {__file__}"
+    assert dot == golden.read_text(encoding="utf-8"), (
+        f"{source} draws differently; if intended: BEH_UPDATE_GOLDEN=1 pytest tests/test_draw.py"
+    )
+
+
+def test_drawing_is_deterministic() -> None:
+    first = to_dot(build_drawing(_schedule("graphs/lauron.beh")))
+    second = to_dot(build_drawing(_schedule("graphs/lauron.beh")))
+    assert first == second
+
+
+def test_lauron_bands_stack_the_levels_bottom_to_top_with_folded_legs() -> None:
+    schedule = _schedule("graphs/lauron.beh")
+    drawing = build_drawing(schedule)
+    assert drawing.levels == ["plant", *[level for level in schedule.levels if level != "plant"]]
+    assert len(drawing.levels) >= 6  # the plant, the legs and the paper's five levels
+    dot = to_dot(drawing)
+    clusters = re.findall(r'subgraph "cluster_(\d+)_(\w+)"', dot)
+    assert [name for _, name in clusters] == drawing.levels
+    kin = drawing.node("kin[*]")
+    assert (kin.label, kin.count, kin.level) == ("kin[6]", 6, "legs")
+    assert 'PORT="in1"' in dot  # a priority module with numbered slots
+    priority = next(node for node in drawing.nodes if node.kind == "priority")
+    assert priority.slots == ["step", "contact", "balance"]
+
+
+def test_expand_draws_every_leg() -> None:
+    drawing = build_drawing(_schedule("graphs/lauron.beh"), expand=True)
+    legs = sorted(node.key for node in drawing.nodes if node.key.startswith("kin["))
+    assert legs == [f"kin[{k}]" for k in range(6)]
+    plant = drawing.node("plant")
+    assert {f"foot_force[{k}]" for k in range(6)} <= {port.key for port in plant.ports}
+
+
+def test_suppression_and_inhibition_are_circled_s_and_i_with_their_timeouts() -> None:
+    drawing = build_drawing(_schedule("tests/golden/fig5_suppression.beh"))
+    kinds = sorted((n.kind, n.timeout) for n in drawing.nodes if n.kind in ("suppress", "inhibit"))
+    assert kinds == [("inhibit", "0.05 s (5 cycles)"), ("suppress", ""), ("suppress", "3 cycles")]
+    dot = to_dot(drawing)
+    assert dot.count('label="S"') == 2 and dot.count('label="I"') == 1
+    # the subsumed wire runs through the S: no arrowhead where it enters the circle
+    assert 'arrowtail="none"' in dot
+
+
+def test_level_selects_one_level_and_the_nodes_wired_to_it() -> None:
+    drawing = build_drawing(_schedule("graphs/lauron.beh"), level="compliance")
+    inside = {node.key for node in drawing.nodes if not node.context}
+    assert inside == {node.key for node in drawing.nodes if node.level == "compliance"}
+    assert inside and len(drawing.nodes) > len(inside)
+    assert all(node.level != "drive" for node in drawing.nodes)
+    with pytest.raises(UnknownLevel, match="walk"):
+        build_drawing(_schedule("graphs/lauron.beh"), level="nowhere")
+
+
+def test_depth_collapses_groups_to_their_exported_wires() -> None:
+    schedule = _schedule("tests/golden/groups.beh")
+    flat = build_drawing(schedule)
+    assert {"joint[*].filter", "joint[*].servo"} <= {node.key for node in flat.nodes}
+    collapsed = build_drawing(schedule, depth=1)
+    joint = collapsed.node("joint[*]")
+    assert (joint.kind, joint.label) == ("group", "joint[2]")
+    assert sorted(port.key for port in joint.ports) == ["filter.raw", "servo.torque"]
+    assert collapsed.levels == ["plant", "low"]
+
+
+def test_html_page_is_self_contained_and_describes_every_node() -> None:
+    drawing = build_drawing(_schedule("tests/golden/groups.beh"))
+    page = to_html(drawing, '<?xml version="1.0"?>\n<svg viewBox="0 0 10 10"><g id="n0"/></svg>')
+    assert page.startswith("<!DOCTYPE html>") and "<svg" in page and "<?xml" not in page
+    assert "<script src" not in page and "http://" not in page.replace("http://www.w3.org", "")
+    data = json.loads(re.search(r'id="behgraph-data">(.*?)</script>', page, re.S)[1])
+    assert data == json.loads(json.dumps(node_details(drawing)))
+    servo = next(n for n in data["nodes"].values() if n["label"] == "joint[2].servo")
+    assert servo["params"]["gain"] == "0.5" and servo["type"] == "Servo"
+    assert {p["name"] for p in servo["ports"]} == {"angle", "torque"}
+
+
+def _graph(*args: str) -> object:
+    cwd = Path.cwd()
+    os.chdir(ROOT)
+    try:
+        return CliRunner().invoke(main, ["graph", *args])
+    finally:
+        os.chdir(cwd)
+
+
+def test_cli_writes_dot_to_stdout_by_default() -> None:
+    result = _graph("tests/golden/groups.beh")
+    assert result.exit_code == 0, result.output
+    assert result.stdout.startswith("digraph behgraph {")
+
+
+def test_cli_svg_needs_graphviz_and_says_so(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    out = tmp_path / "hello.svg"
+    if HAS_DOT:
+        result = _graph("tests/golden/groups.beh", "-o", str(out))
+        assert result.exit_code == 0, result.output
+        assert "<svg" in out.read_text(encoding="utf-8")
+    monkeypatch.setenv("PATH", str(tmp_path))  # no `dot` here
+    result = _graph("tests/golden/groups.beh", "-o", str(tmp_path / "missing.png"))
+    assert result.exit_code == 1
+    assert "Graphviz" in result.stderr and "`dot`" in result.stderr
+    assert "Traceback" not in result.output
+    assert not (tmp_path / "missing.png").exists()
+
+
+def test_cli_html_page(tmp_path: Path) -> None:
+    out = tmp_path / "lauron.html"
+    result = _graph("graphs/lauron.beh", "-o", str(out))
+    if not HAS_DOT:  # the page inlines Graphviz's SVG: without `dot`, a clear error
+        assert result.exit_code == 1 and "Graphviz" in result.stderr
+        return
+    assert result.exit_code == 0, result.output
+    page = out.read_text(encoding="utf-8")
+    assert '<g id="n0" class="node">' in page and "behgraph-data" in page
+
+
+def test_cli_refuses_a_graph_with_errors(tmp_path: Path) -> None:
+    bad = tmp_path / "bad.beh"
+    bad.write_text("rate 100 Hz;\nlevels a;\nplant = Nothing();\n", encoding="utf-8")
+    result = _graph(str(bad))
+    assert result.exit_code == 1
+    assert "E101" in result.stderr and "Traceback" not in result.output
+
+
+def test_cli_rejects_an_unknown_suffix_and_level(tmp_path: Path) -> None:
+    result = _graph("tests/golden/groups.beh", "-o", str(tmp_path / "x.jpg"))
+    assert result.exit_code == 1 and ".svg" in result.stderr
+    result = _graph("tests/golden/groups.beh", "--level", "nowhere")
+    assert result.exit_code == 1 and "plant, low, high" in result.stderr
