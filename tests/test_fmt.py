@@ -232,3 +232,26 @@ def test_cli_formats_stdin_to_stdout() -> None:
     result = CliRunner().invoke(main, ["fmt", "-"], input="rate 1  Hz;\n")
     assert result.exit_code == 0
     assert result.stdout == "rate 1 Hz;\n"
+
+
+def _hooks() -> dict[str, str]:
+    """id -> entry of .pre-commit-hooks.yaml (a flat list of mappings; no YAML library needed)."""
+    hooks: dict[str, str] = {}
+    current = ""
+    for line in (ROOT / ".pre-commit-hooks.yaml").read_text(encoding="utf-8").splitlines():
+        if line.startswith("- id:"):
+            current = line.split(":", 1)[1].strip()
+        elif line.strip().startswith("entry:"):
+            hooks[current] = line.split(":", 1)[1].strip()
+    return hooks
+
+
+def test_pre_commit_hooks_run_lint_and_fmt_check(tmp_path: Path) -> None:
+    hooks = _hooks()
+    assert hooks["beh-lint"] == "beh lint"
+    assert hooks["beh-fmt-check"] == "beh fmt --check"
+    ugly = _write(tmp_path, "ugly.beh", "rate 1  Hz;\n")
+    check = hooks["beh-fmt-check"].split()[1:]
+    assert CliRunner().invoke(main, [*check, str(ugly)]).exit_code == 1
+    assert CliRunner().invoke(main, [*hooks["beh-fmt"].split()[1:], str(ugly)]).exit_code == 0
+    assert CliRunner().invoke(main, [*check, str(ugly)]).exit_code == 0
