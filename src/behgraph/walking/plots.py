@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import matplotlib
 
@@ -51,3 +52,10 @@ def trajectory_plot(trace: metrics.Trace, path: Path, title: str = "") -> None:
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
+
+
+def animation(result: Any, path: Path) -> Path:
+    """A GIF of the run from its ground-truth snapshots (the simulator's headless renderer)."""
+    from behgraph.sim.render import render_animation
+
+    return render_animation(result.snapshots, result.sim.geometry, path, robot=result.sim.robot)

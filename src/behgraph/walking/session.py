@@ -37,6 +37,7 @@ from behgraph.walking.robot_model import kinematics
 DRIVE_IMPL = "walking.drive"
 BALANCE_IMPLS = ("walking.balance_fit", "walking.balance_legs")
 TERRAINS = ("flat", "rough", "ramp", "obstacle")
+SNAPSHOT_EVERY = 10  # cycles between the ground-truth snapshots kept for the animation
 
 # Progress callback: (simulated seconds done, simulated seconds in total).
 Progress = Callable[[float, float], None]
@@ -63,6 +64,7 @@ class RunResult:
     trace: metrics.Trace
     schedule: Schedule
     sim: Any  # behgraph.sim.world.Simulation (the world at the end of the run)
+    snapshots: list[Any] = field(default_factory=list)  # GroundTruth every SNAPSHOT_EVERY cycles
 
 
 class GraphError(Exception):
@@ -156,9 +158,12 @@ class GroundTruthSampler:
         self.progress = progress
         self.radius = sim.robot.leg.foot_radius
         self.report_every = max(1, cycles // 200)
+        self.snapshots: list[Any] = []
 
     def __call__(self, executor: Executor) -> bool:
         truth = self.sim.ground_truth()
+        if self.trace.count % SNAPSHOT_EVERY == 0:
+            self.snapshots.append(truth)
         feet = truth.foot_positions
         rest = self.sim.terrain.foot_rest_height
         seed, radius = self.sim.seed, self.radius
@@ -201,7 +206,13 @@ def run_session(options: RunOptions, progress: Progress | None = None) -> RunRes
     if recorder is not None:
         recorder.close()
     summary = summarise_run(trace.view(), options, wall, kinematics().reference_feet())
-    return RunResult(summary=summary, trace=trace.view(), schedule=schedule, sim=plant.sim)
+    return RunResult(
+        summary=summary,
+        trace=trace.view(),
+        schedule=schedule,
+        sim=plant.sim,
+        snapshots=sampler.snapshots,
+    )
 
 
 def posture_error(feet_local: np.ndarray, references: np.ndarray) -> dict[str, float]:
