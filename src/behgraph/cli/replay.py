@@ -130,5 +130,8 @@ def render_report(log: Path, graph: Path, report: ReplayReport) -> str:
             f"(t = {report.t:.6g} s) in {len(report.differences)} of {compared}:"
         )
         for diff in report.differences:
-            lines.append(f"  {diff.port}: recorded {diff.recorded}, replayed {diff.replayed}")
+            largest = f" (largest difference {diff.largest:.3g})" if diff.largest else ""
+            lines.append(
+                f"  {diff.port}: recorded {diff.recorded}, replayed {diff.replayed}{largest}"
+            )
     return "\n".join(lines)

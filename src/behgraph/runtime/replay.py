@@ -68,6 +68,7 @@ class PortDifference:
     port: str
     recorded: str  # described, e.g. "float 0.25" or "no message"
     replayed: str
+    largest: float | None = None  # largest absolute difference, for numeric messages
 
 
 @dataclass(frozen=True)
@@ -106,7 +107,14 @@ def replay(
         for port, path, messages in columns:
             recorded = messages[cycle]
             if not _equal(recorded, port.value, tolerance):
-                found.append(PortDifference(path, _describe(recorded), _describe(port.value)))
+                found.append(
+                    PortDifference(
+                        path,
+                        _describe(recorded),
+                        _describe(port.value),
+                        _largest_difference(recorded, port.value),
+                    )
+                )
         return bool(found)
 
     try:
@@ -202,8 +210,22 @@ def _equal(recorded: object, replayed: object, tolerance: float) -> bool:
 
 
 def _describe(value: object) -> str:
+    """Full precision (shortest round-trip repr), so that tiny differences show."""
     if value is None:
         return "no message"
     if isinstance(value, np.ndarray):
-        return np.array2string(value, precision=6, separator=", ", threshold=12)
+        if value.size <= 24:
+            return repr(value.tolist())
+        return np.array2string(value, separator=", ", threshold=12)
     return describe_value(value)
+
+
+def _largest_difference(recorded: object, replayed: object) -> float | None:
+    if recorded is None or replayed is None:
+        return None
+    try:
+        a = np.asarray(recorded, dtype=np.float64)
+        b = np.asarray(replayed, dtype=np.float64)
+        return float(np.max(np.abs(a - b))) if a.shape == b.shape and a.size else None
+    except (TypeError, ValueError):
+        return None
