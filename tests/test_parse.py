@@ -1,0 +1,167 @@
+"""The grammar and the parser: every construct parses to the AST the language reference says."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+from lark import Lark
+
+from behgraph.compiler import ast
+from behgraph.compiler.parse import grammar_text, parse_text
+from behgraph.compiler.schedule import PortClass
+
+EXAMPLES = sorted((Path(__file__).parent.parent / "examples").glob("*.beh"))
+
+
+def parse(text: str) -> ast.Module:
+    module, problems = parse_text(text, "t.beh")
+    assert not problems, problems
+    assert module is not None
+    return module
+
+
+def test_behaviour_type_with_ports_params_and_impl() -> None:
+    module = parse("""
+        behaviour GroundContact {
+            impl "walking.ground_contact";
+            param threshold: float (N) = 2.0;
+            param index: int;
+            sensor in force: vec3 (N);
+            optional sensor in loaded: bool;
+            control out target: float[3] (rad);
+            sensor out forces[6]: vec3[2] (N*m);
+        }""")
+    decl = module.behaviours[0]
+    assert decl.name == "GroundContact" and not decl.is_plant
+    assert decl.impls[0].name == "walking.ground_contact"
+    assert [(p.name, p.type.name, p.type.unit) for p in decl.params] == [
+        ("threshold", "float", "N"), ("index", "int", None)]
+    assert isinstance(decl.params[0].default, ast.Number) and decl.params[1].default is None
+    ports = {p.name: p for p in decl.ports}
+    assert ports["force"].port_class is PortClass.SENSOR_IN and not ports["force"].optional
+    assert ports["loaded"].optional
+    assert ports["target"].type.dims[0].value == 3
+    assert ports["forces"].size is not None and ports["forces"].size.value == 6
+    assert ports["forces"].type.unit == "N*m" and ports["forces"].type.dims[0].value == 2
+
+
+def test_plant_declaration_and_instance_named_plant() -> None:
+    module = parse('plant Hexapod { impl "sim.lauron"; sensor out s: float; }\n'
+                   "plant = Hexapod();\nplant.s -> a.b;")
+    assert module.behaviours[0].is_plant
+    assert module.instances[0].name == "plant" and module.instances[0].level is None
+    assert module.edges[0].src.instance == "plant"
+
+
+def test_rate_levels_with_divisors() -> None:
+    module = parse("rate 100 Hz;\nlevels a, b every 2, c at 10 Hz;")
+    assert module.rates[0].hz == 100
+    levels = module.levels[0].levels
+    assert [lv.name for lv in levels] == ["a", "b", "c"]
+    assert levels[0].rate is None
+    assert (levels[1].rate.kind, levels[1].rate.value) == ("every", 2)
+    assert (levels[2].rate.kind, levels[2].rate.value) == ("hz", 10)
+
+
+def test_instances_arrays_and_per_index_parameters() -> None:
+    module = parse("bal[6] = BalanceDof(dof = $i, side = SIDES[$i] * 2) at balance every 5;")
+    stmt = module.instances[0]
+    assert stmt.size.value == 6 and stmt.type_name == "BalanceDof" and stmt.level == "balance"
+    assert stmt.rate.value == 5
+    dof, side = stmt.args
+    assert isinstance(dof.value, ast.IndexVar)
+    assert isinstance(side.value, ast.BinOp) and isinstance(side.value.left, ast.Subscript)
+
+
+def test_edges_with_indices_stars_delay_and_arbitration() -> None:
+    module = parse("plant.foot_force[*] -> gc[*].force;\n"
+                   "gc[2].target -> prio[2].contact delayed;\n"
+                   "a.x -> b.y suppressed by c.z for 3 cycles inhibited by d[1].w for 0.05 s;")
+    star, delayed, arbitrated = module.edges
+    assert star.src.port_index.is_star and star.dst.instance_index.is_star
+    assert delayed.delayed and delayed.src.instance_index.value == 2
+    first, second = arbitrated.arbitrations
+    assert (first.kind, first.timeout.value, first.timeout.unit) == ("suppress", 3, "cycles")
+    assert (second.kind, second.timeout.value, second.timeout.unit) == ("inhibit", 0.05, "s")
+    assert str(second.by) == "d[1].w"
+
+
+def test_priority_module_slots_in_order() -> None:
+    module = parse("priority target[6]: control vec3 (m) = step > contact > balance;")
+    decl = module.priorities[0]
+    assert decl.port_class == "control" and decl.size.value == 6
+    assert [s.name for s in decl.slots] == ["step", "contact", "balance"]
+
+
+def test_group_with_params_exports_and_body() -> None:
+    module = parse("""
+        group Leg {
+            param index: int;
+            gc = GroundContact(index = index) at compliance;
+            step = Step() at walk;
+            step.lifted -> gc.loaded;
+            priority p: control vec3 = a > b;
+            export force = gc.force, step.force;
+            export target = gc.target;
+        }""")
+    group = module.groups[0]
+    assert [p.name for p in group.params] == ["index"]
+    assert [i.name for i in group.instances] == ["gc", "step"]
+    assert len(group.edges) == 1 and len(group.priorities) == 1
+    assert [len(e.targets) for e in group.exports] == [2, 1]
+
+
+def test_import_const_and_comments() -> None:
+    module = parse('// line comment\nimport "lib/x.beh"; /* block\n comment */ const A = -1e-3;')
+    assert module.imports[0].path == "lib/x.beh"
+    assert module.consts[0].name == "A"
+    assert isinstance(module.consts[0].value, ast.Neg)
+
+
+def test_keywords_are_names_where_no_keyword_fits() -> None:
+    module = parse("prio[*].out -> plant.in[*];\nx = T(for = 1, s = 2) at out;")
+    assert module.edges[0].src.port == "out" and module.edges[0].dst.port == "in"
+    assert [a.name for a in module.instances[0].args] == ["for", "s"]
+
+
+def test_spans_point_at_the_source() -> None:
+    module = parse("\n\n  gc[6] = GroundContact() at compliance;")
+    stmt = module.instances[0]
+    assert (stmt.span.line, stmt.span.col) == (3, 3)
+    assert (stmt.type_span.line, stmt.type_span.col, stmt.type_span.end_col) == (3, 11, 24)
+    assert stmt.span.end_col == len("  gc[6] = GroundContact() at compliance;") + 1
+
+
+@pytest.mark.parametrize("path", EXAMPLES, ids=lambda p: p.name)
+def test_ast_round_trips_through_json(path: Path) -> None:
+    module = parse(path.read_text())
+    assert ast.Module.model_validate_json(module.model_dump_json()) == module
+
+
+def test_comments_are_a_named_terminal_a_formatter_can_collect() -> None:
+    comments: list[str] = []
+    parser = Lark(grammar_text(), parser="lalr",
+                  lexer_callbacks={"COMMENT": lambda tok: comments.append(str(tok))})
+    parser.parse("// one\nrate 100 Hz; /* two */\n")
+    assert comments == ["// one", "/* two */"]
+
+
+@pytest.mark.parametrize(("text", "code", "line", "col"), [
+    ("rate 100 Hz", "E003", 1, 12),
+    ("levels a b;", "E001", 1, 10),
+    ("x = T() at l; @", "E002", 1, 15),
+    ("/* never closed", "E002", 1, 1),
+    ('import "no end;', "E002", 1, 8),
+    ("const A = " + "(" * 150 + "1" + ")" * 150 + ";", "E005", 1, 161),  # the innermost expression
+])
+def test_syntax_errors_have_code_and_position(text: str, code: str, line: int, col: int) -> None:
+    module, problems = parse_text(text, "t.beh")
+    assert module is None
+    assert [(d.code, d.span.line, d.span.col) for d in problems] == [(code, line, col)]
+
+
+def test_syntax_error_says_what_was_expected() -> None:
+    _, problems = parse_text("behaviour X { foo }", "t.beh")
+    assert problems[0].code == "E001"
+    assert "`sensor` or `control`" in problems[0].label and "`impl`" in problems[0].label
