@@ -295,6 +295,9 @@ class Faulty(Behaviour):
         if how == "raise":
             raise ZeroDivisionError("the leg is confused")
         self.o.out.value = {
+            "vec_nan": np.array([0.0, np.nan, 1.0]),
+            "vec_float32": np.ones(3, dtype=np.float32),
+            "vec_int": np.ones(3, dtype=np.int64),
             "string": "fast",
             "nan": float("nan"),
             "inf": float("inf"),

@@ -84,6 +84,23 @@ def test_non_finite_messages_stop_the_run_by_default(how: str) -> None:
     assert fault.cycle == 4 and "non-finite value" in fault.reason
 
 
+def test_a_non_finite_vector_stops_the_run() -> None:
+    fault = run_until_fault(faulty_graph("vec_nan", at=0, out_type=VEC3))
+    assert fault.cycle == 0 and fault.reason == (
+        "wrote a non-finite value (NaN or infinity) to leg[2].gc.out"
+    )
+
+
+def test_a_float32_vector_is_a_valid_message_and_an_int_vector_is_not() -> None:
+    plant = ScriptedPlant()
+    executor = Executor(
+        faulty_graph("vec_float32", at=0, out_type=VEC3), plant, registry=make_registry()
+    )
+    assert run(executor, plant, 3).cycles == 3
+    fault = run_until_fault(faulty_graph("vec_int", at=0, out_type=VEC3))
+    assert "declared vec3" in fault.reason and "dtype int64" in fault.reason
+
+
 def test_non_finite_messages_can_warn_once_per_port_instead() -> None:
     plant = ScriptedPlant()
     executor = Executor(

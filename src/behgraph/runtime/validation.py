@@ -87,29 +87,56 @@ class CheckedPort:
 
 
 class PassCheck:
-    """Checks every message the steps of one pass wrote, in one loop at the end of the pass.
+    """Checks every message the steps of one pass wrote, at the end of the pass.
 
-    Plain `float` messages — the common case — are tested inline: `type(v) is float`, and, if
-    finiteness is checked, their sum must be finite (NaN or ±inf in any makes it NaN or ±inf;
-    a sum that merely overflows sends the check down the precise path, which finds nothing).
-    Anything else goes through its port's checker. When something is wrong, the ports are
-    scanned again in step order so that the fault names the first writer of a bad message.
+    Three groups, each cheap in its own way:
+    - plain `float` ports, tested inline: `type(v) is float`, and, if finiteness is checked,
+      their sum must be finite (NaN or ±inf in any makes it NaN or ±inf; a sum that merely
+      overflows sends the check down the precise path, which then finds nothing);
+    - float-array ports (vec3, pose, float[n] ...): exact type, shape and dtype inline, then
+      one `isfinite` over all of them concatenated — one numpy call, not one per port;
+    - the rest (bool, int, their arrays) through their port's checker.
+    When something looks wrong, the ports are scanned again with the precise checkers in step
+    order, so that the fault names the first writer of a bad message.
     """
 
-    __slots__ = ("_clock", "_finite", "_floats", "_others", "_policy", "_ports", "_warned")
+    __slots__ = (
+        "_arrays",
+        "_clock",
+        "_finite",
+        "_floats",
+        "_others",
+        "_policy",
+        "_ports",
+        "_warned",
+    )
 
     def __init__(self, ports: Sequence[CheckedPort], clock: Clock, policy: NonFinitePolicy) -> None:
         self._ports = tuple(ports)
         self._clock = clock
         self._policy = policy
         self._finite = policy is not NonFinitePolicy.IGNORE
-        self._floats = tuple(p.port for p in ports if _is_plain_float(p.type))
-        self._others = tuple((p.port, p.check) for p in ports if not _is_plain_float(p.type))
+        self._floats = tuple(p.port for p in ports if _group(p.type) == "float")
+        self._arrays = tuple(
+            (p.port, value_shape(p.type), np.dtype(np.float64))
+            for p in ports
+            if _group(p.type) == "float_array"
+        )
+        self._others = tuple((p.port, p.check) for p in ports if _group(p.type) == "other")
         self._warned: set[str] = set()
 
     def __call__(self) -> None:
+        self._check_floats()
+        if self._arrays:
+            self._check_float_arrays()
+        for port, check in self._others:
+            value = port.value
+            if value is not None and check(value):
+                self.raise_first_bad()
+
+    def _check_floats(self) -> None:
         if self._finite:
-            total = 0.0  # NaN or ±inf anywhere makes the sum non-finite
+            total = 0.0
             for port in self._floats:
                 value = port.value
                 if type(value) is float:
@@ -123,10 +150,19 @@ class PassCheck:
                 value = port.value
                 if value is not None and type(value) is not float:
                     self.raise_first_bad()
-        for port, check in self._others:
+
+    def _check_float_arrays(self) -> None:
+        ndarray = np.ndarray
+        present = []
+        for port, shape, dtype in self._arrays:
             value = port.value
-            if value is not None and check(value):
-                self.raise_first_bad()
+            if value is None:
+                continue
+            if type(value) is not ndarray or value.shape != shape or value.dtype is not dtype:
+                self.raise_first_bad()  # returns if it is valid after all (e.g. float32)
+            present.append(value)
+        if self._finite and present and not np.isfinite(np.concatenate(present, axis=None)).all():
+            self.raise_first_bad()
 
     def raise_first_bad(self) -> None:
         """Raise a BehaviourFault for the first bad message, in step order (or warn)."""
@@ -154,5 +190,7 @@ class PassCheck:
         )
 
 
-def _is_plain_float(port_type: PortType) -> bool:
-    return port_type.base == "float" and not port_type.shape
+def _group(port_type: PortType) -> str:
+    if port_type.base in ("float", "vec3", "pose"):
+        return "float" if not value_shape(port_type) else "float_array"
+    return "other"
