@@ -1,0 +1,120 @@
+"""`beh experiment NAME`: reproduce the paper's results (and the comparison it could not make)."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+from typing import Any
+
+import click
+
+NAMES = ("rotation", "tripod", "terrain", "turn", "obstacle", "ramp", "compare", "all")
+
+EXAMPLE = """
+\b
+Examples:
+  beh experiment rotation --out results/exp --seeds 3
+  beh experiment tripod --seeds 10 --jobs 2
+  beh experiment all --quick --out results/quick      (a few minutes)
+  beh experiment all --out results/full               (the full report, results/full/report.md)
+"""
+
+
+@click.command(epilog=EXAMPLE)
+@click.argument("name", type=click.Choice(NAMES))
+@click.option(
+    "--out",
+    "out_dir",
+    type=click.Path(file_okay=False, path_type=Path),
+    help="write NAME.json and plots here (for `all`: also report.md)",
+)
+@click.option("--seeds", type=click.IntRange(min=1), default=10, show_default=True)
+@click.option(
+    "--jobs", "workers", type=click.IntRange(min=1), help="parallel runs (default: all cores)"
+)
+@click.option("--quick", is_flag=True, help="fewer seeds and shorter runs (minutes)")
+@click.option(
+    "--amplitude",
+    "amplitude_deg",
+    type=click.FloatRange(min=0.5, max=30.0),
+    default=15.0,
+    show_default=True,
+    help="rotation: body yaw amplitude (deg)",
+)
+@click.option(
+    "--actuators",
+    type=click.Choice(["uneven", "default", "uneven_dead_band"]),
+    default="uneven",
+    show_default=True,
+    help="rotation: actuator setting",
+)
+def experiment_command(
+    name: str,
+    out_dir: Path | None,
+    seeds: int,
+    workers: int | None,
+    quick: bool,
+    amplitude_deg: float,
+    actuators: str,
+) -> None:
+    """Run experiment NAME (or all of them), print its table, write NAME.json and plots."""
+    from rich.console import Console
+
+    from behgraph.experiments.base import Options
+    from behgraph.experiments.registry import NAMES as EXPERIMENTS
+
+    console = Console(stderr=True)
+    options = Options(seeds=seeds, quick=quick, amplitude_deg=amplitude_deg, actuators=actuators)
+    names = list(EXPERIMENTS) if name == "all" else [name]
+    if name == "all" and out_dir is None:
+        out_dir = Path("results") / ("experiments-quick" if quick else "experiments")
+    results = []
+    try:
+        for each in names:
+            result = _run_with_progress(each, options, out_dir, workers, console)
+            _print_table(result.table)
+            results.append(result)
+    except Exception as error:  # a graph that does not compile, a run that fails: no traceback
+        console.print(f"[red]experiment failed:[/] {type(error).__name__}: {error}")
+        sys.exit(1)
+    if name == "all" and out_dir is not None:
+        from behgraph.experiments.report import write_report
+
+        path = write_report(results, options, out_dir)
+        console.print(f"wrote {path}")
+    elif out_dir is not None:
+        console.print(f"wrote {out_dir}/{name}.json")
+
+
+def _run_with_progress(
+    name: str, options: Any, out_dir: Path | None, workers: int | None, console: Any
+) -> Any:
+    from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
+
+    from behgraph.experiments.session import run_experiment
+
+    columns = (
+        TextColumn("[bold]{task.description}"),
+        BarColumn(),
+        TextColumn("{task.completed:.0f}/{task.total:.0f} s simulated"),
+        TimeRemainingColumn(),
+    )
+    with Progress(*columns, console=console, transient=True) as bar:
+        task = bar.add_task(f"experiment {name}", total=1.0)
+
+        def progress(done: float, total: float) -> None:
+            bar.update(task, completed=done, total=total)
+
+        return run_experiment(name, options, out_dir, workers, progress)
+
+
+def _print_table(spec: Any) -> None:
+    from rich.console import Console
+    from rich.table import Table
+
+    table = Table(title=spec.title)
+    for column in spec.columns:
+        table.add_column(column)
+    for row in spec.rows:
+        table.add_row(*row)
+    Console().print(table)

@@ -1,0 +1,87 @@
+"""What every experiment shares: its options, its result, and the protocol it follows.
+
+An experiment is a module with four functions, so that the CLI, the parallel runner and the
+report treat them all alike:
+
+    jobs(options) -> list[Job]                     the independent runs (any order)
+    analyse(outcomes, options) -> dict             the figures, JSON-ready (outcomes in job order)
+    table(result) -> Table                         the small table the CLI prints
+    plot(outcomes, result, out_dir) -> list[str]   plot files written (names relative to out_dir)
+
+`Experiment` bundles them; `EXPERIMENTS` (behgraph.experiments.registry) names them.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from behgraph.experiments.runs import Job, Outcome
+
+GRAPHS_DIR = Path(__file__).resolve().parents[3] / "graphs"
+DECENTRALISED = str(GRAPHS_DIR / "lauron.beh")
+CENTRALISED = str(GRAPHS_DIR / "centralised.beh")
+CONTROLLERS = {"decentralised": DECENTRALISED, "centralised": CENTRALISED}
+
+
+@dataclass(frozen=True)
+class Options:
+    seeds: int = 10
+    quick: bool = False
+    amplitude_deg: float = 15.0  # rotation
+    actuators: str = "uneven"  # rotation's actuator setting
+    graphs: dict[str, str] = field(default_factory=lambda: dict(CONTROLLERS))
+
+
+@dataclass(frozen=True)
+class Table:
+    title: str
+    columns: list[str]
+    rows: list[list[str]]
+
+
+@dataclass(frozen=True)
+class Experiment:
+    name: str
+    summary: str
+    jobs: Callable[[Options], list[Job]]
+    analyse: Callable[[Sequence[Outcome], Options], dict[str, Any]]
+    table: Callable[[dict[str, Any]], Table]
+    plot: Callable[[Sequence[Outcome], dict[str, Any], Path], list[str]]
+
+
+def median(values: Sequence[float | None]) -> float | None:
+    """Median with None counted as +inf (a run that never got there); None if that is the
+    median itself or there are no values."""
+    if not values:
+        return None
+    filled = [math.inf if v is None else float(v) for v in values]
+    value = float(np.median(filled))
+    return value if math.isfinite(value) else None
+
+
+def mean(values: Sequence[float | None]) -> float | None:
+    kept = [float(v) for v in values if v is not None and math.isfinite(v)]
+    return float(np.mean(kept)) if kept else None
+
+
+def fmt(value: Any, spec: str = "{:.3f}") -> str:
+    if value is None:
+        return "–"
+    if isinstance(value, bool):
+        return "yes" if value else "no"
+    if isinstance(value, float) and not math.isfinite(value):
+        return "–"
+    return spec.format(value)
+
+
+def by_label(outcomes: Sequence[Outcome]) -> dict[str, list[Outcome]]:
+    groups: dict[str, list[Outcome]] = {}
+    for outcome in outcomes:
+        groups.setdefault(outcome.job.label, []).append(outcome)
+    return groups

@@ -1,0 +1,180 @@
+"""`rotation`: the paper's posture test — foot slip while the body turns from −A to +A.
+
+Legs stand at their reference positions; graphs/rotation.beh has the balance level rotate the
+body about the vertical axis, first to −A, then to +A (A = 15° by default). Three variants of
+the balance level, each on the same actuators (`Options.actuators`, default "uneven": see
+behgraph.experiments.runs.ACTUATORS) and seeds (the seed of the per-joint actuator spread):
+
+- `coordinated`: the paper's mechanism — new commands from the last *commanded* foot positions,
+  and every leg waits while a supporting leg lags its command by more than the threshold;
+- `uncoordinated`: commands from the *measured* foot positions, no waiting (the paper's
+  "first approach");
+- `no_wait`: commands from the commanded positions but no waiting (a precomputed trajectory,
+  as a centralised controller executes it).
+
+Foot slip, per foot: the largest horizontal distance of the foot (ground truth, world frame)
+from where it stood when the −A → +A rotation began, over that rotation and one second after
+it. The paper: below 1 cm with coordination; 3–4 cm in FZI's implementation.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from behgraph.experiments.base import GRAPHS_DIR, Experiment, Options, Table, by_label, fmt
+from behgraph.experiments.runs import ACTUATORS, Job, Outcome
+from behgraph.experiments.sweep import DONE, SWEEP
+from behgraph.robot.config import LEG_NAMES
+
+GRAPH = str(GRAPHS_DIR / "rotation.beh")
+SWEEP_IMPL = "experiments.body_yaw_sweep"
+LEGS_IMPL = "walking.balance_legs"
+TIMEOUT_S = 30.0  # per phase of the sweep
+PAPER = {"coordinated_max_foot_slip_m": "< 0.01", "fzi_max_foot_slip_m": "0.03 – 0.04"}
+
+VARIANTS: dict[str, tuple[bool, tuple[tuple[str, str, Any], ...]]] = {
+    "coordinated": (True, ()),
+    "uncoordinated": (False, ()),
+    "no_wait": (True, ((LEGS_IMPL, "wait_threshold", 1e9),)),
+}
+
+
+def seed_count(options: Options) -> int:
+    return min(options.seeds, 2) if options.quick else options.seeds
+
+
+def jobs(options: Options) -> list[Job]:
+    out = []
+    for variant, (coordinated, params) in VARIANTS.items():
+        for seed in range(seed_count(options)):
+            out.append(
+                Job(
+                    graph=GRAPH,
+                    seconds=0.5 + 2 * TIMEOUT_S + 1.0,
+                    actuators=options.actuators,
+                    actuator_seed=seed,
+                    coordinated=coordinated,
+                    params=((SWEEP_IMPL, "amplitude_deg", options.amplitude_deg), *params),
+                    probes=("sweep.phase", "move.waiting"),
+                    stop_port="sweep.finished",
+                    stop_delay=1.0,
+                    label=variant,
+                )
+            )
+    return out
+
+
+def foot_slip(outcome: Outcome) -> dict[str, Any]:
+    """Slip per foot over the −A → +A rotation, and how the rotation went."""
+    phase = outcome.probes["sweep.phase"]
+    start = int(np.argmax(phase >= SWEEP)) if (phase >= SWEEP).any() else 0
+    feet = outcome.trace.feet[start:, :, :2]
+    slip = np.hypot(*(feet - feet[0]).transpose(2, 0, 1)).max(axis=0)
+    whole = outcome.trace.feet[:, :, :2]
+    whole_slip = np.hypot(*(whole - whole[0]).transpose(2, 0, 1)).max(axis=0)
+    yaw = np.degrees(outcome.trace.tilt[:, 2] - outcome.trace.tilt[0, 2])
+    done = np.flatnonzero(phase >= DONE)
+    dt = outcome.trace.dt
+    sweep_s = (done[0] - start) * dt if len(done) else None
+    return {
+        "actuator_seed": outcome.job.actuator_seed,
+        "max_foot_slip_m": float(slip.max()),
+        "foot_slip_m": {LEG_NAMES[leg]: float(slip[leg]) for leg in range(len(slip))},
+        "max_foot_slip_whole_run_m": float(whole_slip.max()),
+        "yaw_range_deg": [float(yaw.min()), float(yaw.max())],
+        "sweep_seconds": sweep_s,
+        "completed": bool(len(done)) and outcome.trace.count < round(outcome.job.seconds / dt),
+        "waiting_share": float(np.nanmean(outcome.probes["move.waiting"])),
+    }
+
+
+def analyse(outcomes: Sequence[Outcome], options: Options) -> dict[str, Any]:
+    result: dict[str, Any] = {
+        "amplitude_deg": options.amplitude_deg,
+        "actuators": {"setting": options.actuators, "overrides": ACTUATORS[options.actuators]},
+        "seeds": seed_count(options),
+        "paper": PAPER,
+    }
+    for variant, group in by_label(outcomes).items():
+        runs = [foot_slip(o) for o in group]
+        per_foot = {name: max(run["foot_slip_m"][name] for run in runs) for name in LEG_NAMES}
+        result[variant] = {
+            "max_foot_slip_m": max(run["max_foot_slip_m"] for run in runs),
+            "median_max_foot_slip_m": float(np.median([r["max_foot_slip_m"] for r in runs])),
+            "foot_slip_m": per_foot,
+            "completed": all(run["completed"] for run in runs),
+            "per_seed": runs,
+        }
+    coordinated = result.get("coordinated", {}).get("max_foot_slip_m")
+    uncoordinated = result.get("uncoordinated", {}).get("max_foot_slip_m")
+    if coordinated and uncoordinated:
+        result["uncoordinated_over_coordinated"] = uncoordinated / coordinated
+    return result
+
+
+def table(result: dict[str, Any]) -> Table:
+    rows = []
+    for variant in VARIANTS:
+        if variant not in result:
+            continue
+        entry = result[variant]
+        seconds = [r["sweep_seconds"] for r in entry["per_seed"] if r["sweep_seconds"]]
+        rows.append(
+            [
+                variant,
+                fmt(entry["max_foot_slip_m"] * 1000, "{:.1f}"),
+                fmt(entry["median_max_foot_slip_m"] * 1000, "{:.1f}"),
+                " ".join(f"{v * 1000:.1f}" for v in entry["foot_slip_m"].values()),
+                fmt(float(np.mean(seconds)) if seconds else None, "{:.1f}"),
+                fmt(entry["completed"]),
+            ]
+        )
+    title = (
+        f"rotation ±{result['amplitude_deg']:g}° ({result['actuators']['setting']} actuators, "
+        f"{result['seeds']} seed(s)); paper: < 10 mm coordinated, 30–40 mm FZI"
+    )
+    columns = ["variant", "max slip mm", "median mm", "per foot mm (L1..R3)", "sweep s", "done"]
+    return Table(title, columns, rows)
+
+
+def plot(outcomes: Sequence[Outcome], result: dict[str, Any], out_dir: Path) -> list[str]:
+    from behgraph.experiments.plotting import plt
+
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4))
+    groups = by_label(outcomes)
+    for variant, group in groups.items():
+        outcome = group[0]
+        t = outcome.trace.time
+        yaw = np.degrees(outcome.trace.tilt[:, 2] - outcome.trace.tilt[0, 2])
+        axes[0].plot(t, yaw, label=variant)
+        slip = foot_slip(outcome)
+        axes[1].bar(
+            np.arange(len(LEG_NAMES)) + 0.27 * list(groups).index(variant),
+            [v * 1000 for v in slip["foot_slip_m"].values()],
+            width=0.27,
+            label=variant,
+        )
+    axes[0].set_xlabel("time (s)")
+    axes[0].set_ylabel("body yaw (deg)")
+    axes[0].set_title("body rotation (seed 0)")
+    axes[0].legend(fontsize=8)
+    axes[1].axhline(10, color="k", ls="--", lw=1)
+    axes[1].axhspan(30, 40, color="tab:red", alpha=0.15, label="FZI (paper)")
+    axes[1].set_xticks(np.arange(len(LEG_NAMES)) + 0.27, LEG_NAMES)
+    axes[1].set_ylabel("foot slip (mm)")
+    axes[1].set_title("slip per foot during −A → +A (seed 0)")
+    axes[1].legend(fontsize=8)
+    fig.tight_layout()
+    name = "rotation.png"
+    fig.savefig(out_dir / name, dpi=110)
+    plt.close(fig)
+    return [name]
+
+
+EXPERIMENT = Experiment(
+    "rotation", "body yaw −A → +A on standing legs: foot slip", jobs, analyse, table, plot
+)
