@@ -5,6 +5,7 @@ from __future__ import annotations
 import hashlib
 from pathlib import Path
 
+from behgraph.compiler.pipeline import compile_file
 from behgraph.compiler.schedule import Schedule
 from behgraph.runtime.executor import Executor
 from behgraph.runtime.recorder import Recorder
@@ -78,3 +79,25 @@ def test_binding_twice_gives_the_same_messages_every_cycle() -> None:
     first, second = message_trace(30), message_trace(30)
     assert first == second
     assert any(v is not None for row in first for v in row)
+
+
+GRAPHS = Path(__file__).resolve().parents[1] / "graphs"
+
+
+def lauron_recording(path: Path, cycles: int) -> bytes:
+    """A short run of the shipped LAURON controller on the DART plant, recorded."""
+    from behgraph.sim.plant import LauronPlant
+
+    result = compile_file(str(GRAPHS / "lauron.beh"))
+    assert result.ok and result.schedule is not None
+    plant = LauronPlant()
+    executor = Executor(result.schedule, plant)
+    with Recorder(path, executor) as recorder:
+        run(executor, plant, cycles, recorder=recorder)
+    return path.read_bytes()
+
+
+def test_the_lauron_controller_on_dart_records_identically_twice(tmp_path: Path) -> None:
+    first = lauron_recording(tmp_path / "one.npz", 15)
+    second = lauron_recording(tmp_path / "two.npz", 15)
+    assert first == second
