@@ -15,6 +15,8 @@ from behgraph.compiler.span import Span
 
 SENSE = "sense"
 CONTROL = "control"
+MAX_CYCLE_NOTES = 50  # a cycle through thousands of instances is still printed readably
+MAX_CYCLE_LABELS = 8
 
 
 @dataclass(frozen=True, slots=True)
@@ -187,9 +189,11 @@ def _cycle_through(
 def _report_cycle(graph: Graph, pass_: str, cycle: list[Dependency], diags: Diagnostics) -> None:
     names = [graph.instances[dep.src].path for dep in cycle] + [graph.instances[cycle[0].src].path]
     notes = [f"{_wire_text(graph, dep)}   ({dep.copies[-1].span})" for dep in cycle]
+    if len(notes) > MAX_CYCLE_NOTES:
+        notes = [*notes[:MAX_CYCLE_NOTES], f"… and {len(notes) - MAX_CYCLE_NOTES} more edges"]
     labels = [
         Label(span=dep.copies[-1].span, message=f"edge {k + 1} of the cycle")
-        for k, dep in enumerate(cycle[1:], start=1)
+        for k, dep in enumerate(cycle[1:MAX_CYCLE_LABELS], start=1)
     ]
     diags.error(
         "E303",
