@@ -217,3 +217,69 @@ def test_cli_exit_2_for_a_bad_graph(tmp_path: Path) -> None:
     graph.write_text("{ not json", encoding="utf-8")
     result = CliRunner().invoke(main, ["replay", str(tmp_path / "run.npz"), str(graph)])
     assert result.exit_code == 2 and "not a compiled schedule" in result.output
+
+
+BEH_GRAPH = """
+rate 50 Hz;
+levels act;
+
+plant Cart {
+    impl "sim.lauron";            // any registered plant name: the caller supplies the plant
+    sensor out position: float;
+    control in command: float;
+}
+
+behaviour Wire {
+    impl "builtin.relay";
+    sensor in inp: float;
+    control out out: float;
+}
+
+behaviour Hold {
+    impl "builtin.constant";
+    param value: float;
+    control out out: float;
+}
+
+plant = Cart();
+wire = Wire() at act;
+hold = Hold(value = HOLD) at act;
+plant.position -> wire.inp;
+wire.out -> plant.command suppressed by hold.out;
+"""
+
+
+def beh_file(path: Path, hold: float) -> Path:
+    path.write_text(BEH_GRAPH.replace("HOLD", str(hold)), encoding="utf-8")
+    return path
+
+
+def compile_beh(path: Path) -> Schedule:
+    from behgraph.compiler.pipeline import compile_file
+
+    result = compile_file(str(path))
+    assert result.ok and result.schedule is not None, [d.message for d in result.diagnostics]
+    return result.schedule
+
+
+def test_cli_replays_through_a_beh_graph(tmp_path: Path) -> None:
+    graph = beh_file(tmp_path / "cart.beh", 0.5)
+    record(tmp_path / "run.npz", compile_beh(graph), cycles=12)
+    same = CliRunner().invoke(main, ["replay", str(tmp_path / "run.npz"), str(graph)])
+    assert same.exit_code == 0, same.output
+    changed = beh_file(tmp_path / "changed.beh", 0.75)
+    result = CliRunner().invoke(main, ["replay", str(tmp_path / "run.npz"), str(changed)])
+    assert result.exit_code == 1
+    assert "first difference at cycle 0 (t = 0 s)" in result.output
+    assert "plant.command: recorded float 0.5, replayed float 0.75" in result.output
+
+
+def test_cli_reports_a_graph_that_does_not_compile(tmp_path: Path) -> None:
+    graph = beh_file(tmp_path / "cart.beh", 0.5)
+    record(tmp_path / "run.npz", compile_beh(graph), cycles=3)
+    broken = tmp_path / "broken.beh"
+    broken.write_text(BEH_GRAPH.replace("HOLD", "0.5").replace("Wire() at", "Wyre() at"))
+    result = CliRunner().invoke(main, ["replay", str(tmp_path / "run.npz"), str(broken)])
+    assert result.exit_code == 2
+    assert "does not compile" in result.output and "Wyre" in result.output
+    assert "Traceback" not in result.output
