@@ -51,7 +51,8 @@ def test_direction_is_checked_through_arbiters() -> None:
 
 
 def test_cycle_within_a_pass_is_reported_with_its_whole_path() -> None:
-    body = "a = OS() at low;\nb = OS() at low;\nc = OS() at low;\na.o -> b.i;\nb.o -> c.i;\nc.o -> a.i;\n"
+    body = ("a = OS() at low;\nb = OS() at low;\nc = OS() at low;\n"
+            "a.o -> b.i;\nb.o -> c.i;\nc.o -> a.i;\n")
     result = compile_text(PRELUDE + body, "t.beh")
     (cycle,) = [d for d in result.diagnostics if d.code == "E303"]
     assert cycle.message == "cycle in the sense pass: `a` -> `b` -> `c` -> `a`"
@@ -76,7 +77,8 @@ def test_cycle_through_an_arbiter() -> None:
 
 
 def test_control_may_read_own_sensor_inputs_sense_and_control_are_separate_passes() -> None:
-    body = ("behaviour Both { impl \"t\"; optional sensor in s: float (m); sensor out so: float (m);"
+    body = ("behaviour Both { impl \"t\"; optional sensor in s: float (m);"
+            " sensor out so: float (m);"
             " optional control in c: float (m); control out co: float (m); }\n"
             "a = Both() at low;\nb = Both() at low;\na.so -> b.s;\nb.co -> a.c;\n")
     assert errors(body) == []

@@ -49,12 +49,12 @@ GOLDEN = """\
    12  control  low          control     a
    13  control  low          copy        late.o -> low_ctl.i:suppress1.suppressor
    14  control  low          copy        top.o -> low_ctl.i:suppress1.subsumed
-   15  control  low          arbitrate   low_ctl.i:suppress1  suppress(suppressor, subsumed) for 0.05 s
+   15  control  low          arbitrate   {ARBITRATE}
    16  control  low          copy        low_ctl.i:suppress1.out -> low_ctl.i
    17  control  low          control     low_ctl
    18  control  plant        copy        low_ctl.o -> plant.c
    19  control  plant        plant_write plant
-"""
+""".format(ARBITRATE="low_ctl.i:suppress1  suppress(suppressor, subsumed) for 0.05 s")
 
 
 def compiled(text: str = GRAPH) -> s.Schedule:
