@@ -14,7 +14,7 @@ from behgraph.compiler import compile_file
 from behgraph.walking.session import RunOptions, run_session
 
 GRAPHS = Path(__file__).resolve().parent.parent / "graphs"
-CONTROLLERS = ["lauron.beh", "balance_only.beh"]
+CONTROLLERS = ["lauron.beh", "balance_only.beh", "balance_compliance.beh", "four_levels.beh"]
 
 
 @pytest.mark.parametrize("name", CONTROLLERS)
