@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import random
 import re
 from pathlib import Path
@@ -255,3 +256,40 @@ def test_pre_commit_hooks_run_lint_and_fmt_check(tmp_path: Path) -> None:
     assert CliRunner().invoke(main, [*check, str(ugly)]).exit_code == 1
     assert CliRunner().invoke(main, [*hooks["beh-fmt"].split()[1:], str(ugly)]).exit_code == 0
     assert CliRunner().invoke(main, [*check, str(ugly)]).exit_code == 0
+
+
+def _tokens(text: str) -> list[str]:
+    from lark import Lark, Token
+
+    from behgraph.compiler.parse import grammar_text
+
+    parser = Lark(grammar_text(), parser="lalr", lexer="contextual", keep_all_tokens=True)
+    return [str(t) for t in parser.parse(text).scan_values(lambda v: isinstance(v, Token))]
+
+
+_SEPARATORS = [" ", "  ", "\n", "\t", "\n\n\n", " /* note */ ", " // note\n", "\n// own line\n"]
+
+
+def _scramble(tokens: list[str], rng: random.Random) -> str:
+    """The same tokens with random whitespace and comments between them (none next to a unit,
+    whose characters the grammar reads as one token)."""
+    out = [tokens[0]]
+    for previous, token in itertools.pairwise(tokens):
+        near_unit = previous == "(" and token not in ("(", ")") and not token[0].isalnum()
+        choices = _SEPARATORS[:5] if near_unit or token == ")" else _SEPARATORS
+        out.append(rng.choice(choices))
+        out.append(token)
+    return "".join(out) + "\n"
+
+
+@pytest.mark.parametrize("path", SHIPPED, ids=_ids(SHIPPED))
+def test_scrambled_whitespace_and_comments_format_safely(path: Path) -> None:
+    """Random layouts, comments anywhere: program and comments survive, the output is stable."""
+    tokens = _tokens(path.read_text(encoding="utf-8"))
+    rng = random.Random(path.name)
+    for _ in range(3):
+        scrambled = _scramble(tokens, rng)
+        formatted = format_text(scrambled)
+        assert format_text(formatted) == formatted
+        assert _ast(formatted) == _ast(scrambled)
+        assert comments_of(formatted) == comments_of(scrambled)

@@ -277,6 +277,7 @@ class _Layout:
         self.in_statement = False
         self.after_open_brace = False
         self.line_done = False  # the current line ends before the next token
+        self.after_inline_comment = False
         self.previous: _Piece | None = None
         self.previous_end_line = 0  # source line where the last token or comment ended
 
@@ -299,12 +300,15 @@ class _Layout:
         same_line = self.printer.current is not None and comment.line == self.previous_end_line
         inline = (
             same_line
+            and not self.line_done
             and text.startswith("/*")
             and following is not None
             and _line_of(following) == comment.end_line
+            and _stays_on_the_line(following)
         )
         if inline:
-            self.printer.write(text, self.depth, space=True)
+            space = self.previous is None or self.previous.token.value not in _NO_SPACE_AFTER
+            self.printer.write(text, self.depth, space=space)
         elif same_line:
             self.printer.trail(text)
         else:
@@ -313,6 +317,7 @@ class _Layout:
             self.printer.own_line(text, self.depth + (1 if self.in_statement else 0))
         self.previous_end_line = comment.end_line
         self.after_open_brace = False
+        self.after_inline_comment = inline
 
     def token(self, piece: _Piece) -> None:
         token = piece.token
@@ -338,7 +343,9 @@ class _Layout:
             self.printer.write(value, self.depth + 1, space=False)
         else:
             assert self.previous is not None
-            self.printer.write(value, self.depth, _space_between(self.previous, piece))
+            after_comment = self.after_inline_comment and value not in _NO_SPACE_BEFORE
+            space = after_comment or _space_between(self.previous, piece)
+            self.printer.write(value, self.depth, space)
         self.after_open_brace = value == "{"
         if value in ("{", ";", "}"):
             self.line_done = True  # kept open only for a trailing comment
@@ -347,6 +354,14 @@ class _Layout:
             self.depth += 1
         self.previous = piece
         self.previous_end_line = token.end_line or token.line
+        self.after_inline_comment = False
+
+
+def _stays_on_the_line(item: _Piece | Token) -> bool:
+    """False for a token the layout puts at the start of a new line."""
+    if isinstance(item, Token):
+        return True
+    return item.break_indent is None and not item.starts_statement and item.token.value != "}"
 
 
 def _start(item: _Piece | Token) -> int:
