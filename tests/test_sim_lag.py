@@ -104,3 +104,32 @@ def test_dead_band_ignores_small_errors() -> None:
     banded.set_joint_targets(q)
     banded.advance(0.3)
     assert abs(banded.ground_truth().joint_angles[0, 0] - q[0, 0]) < np.radians(1.0)
+
+
+def track_ramp(robot: RobotConfig, command_every: int) -> float:
+    """Max joint error (rad) of L1 swinging alpha at 1 rad/s in the air, commanded every
+    `command_every` 10 ms cycles and silent in between."""
+    sim = Simulation.create(robot=robot)
+    q = sim.kinematics.reference_joint_angles()
+    q[0, 1] += 0.4
+    sim.set_joint_targets(q)
+    sim.advance(0.3)
+    worst = 0.0
+    for cycle in range(30):
+        if cycle % command_every == 0:
+            q[0, 0] = 0.01 * cycle
+            sim.set_leg_target(0, q[0])
+        else:
+            sim.keep_leg_target(0)
+        sim.advance(0.01)
+        truth = sim.ground_truth()
+        if cycle > 10:
+            worst = max(worst, abs(truth.joint_targets[0, 0] - truth.joint_angles[0, 0]))
+    return worst
+
+
+def test_velocity_feedforward_cuts_the_tracking_lag_also_at_a_lower_command_rate() -> None:
+    for every in (1, 2):
+        with_ff = track_ramp(actuators(velocity_feedforward=True), every)
+        without = track_ramp(actuators(velocity_feedforward=False), every)
+        assert with_ff < 0.5 * without, every

@@ -44,19 +44,22 @@ class ServoBank:
         self.targets: FloatArray = np.zeros(JOINT_COUNT)
         self.target_velocities: FloatArray = np.zeros(JOINT_COUNT)
         self._last_set_time = np.full(LEG_COUNT, -np.inf)
+        self._feedforward_until = np.full(LEG_COUNT, -np.inf)
         self._commands: FloatArray = np.zeros(model.skeleton.getNumDofs())
         self._error: FloatArray = np.zeros(JOINT_COUNT)
         self._configure_joints(model, config)
 
     def _configure_joints(self, model: HexapodModel, config: ActuatorConfig) -> None:
+        # The speed limit is applied by clipping the command. DART's own joint velocity limits
+        # are left infinite: with a SERVO joint at its velocity limit, DART 6.20 kept the joint
+        # at that speed whatever the command (measured: a swing ran through its target into
+        # the joint stop at -4 rad/s while +4 rad/s was commanded).
         limits = self.force_limits.reshape(LEG_COUNT, JOINTS_PER_LEG)
         for leg, bodies in enumerate(model.legs):
             for j, joint in enumerate(bodies.joints):
                 joint.setActuatorType(dart.dynamics.ActuatorType.SERVO)
                 joint.setForceLowerLimit(0, -limits[leg, j])
                 joint.setForceUpperLimit(0, limits[leg, j])
-                joint.setVelocityLowerLimit(0, -self.velocity_limit)
-                joint.setVelocityUpperLimit(0, self.velocity_limit)
                 joint.setDampingCoefficient(0, config.joint_damping)
 
     def hold(self, q: FloatArray) -> None:
@@ -70,12 +73,15 @@ class ServoBank:
         elapsed = time - self._last_set_time[leg]
         if self.feedforward and 0.0 < elapsed < np.inf:
             self.target_velocities[block] = (np.asarray(q) - self.targets[block]) / elapsed
+            # Valid until the next command is due at the same command rate.
+            self._feedforward_until[leg] = time + elapsed
         self.targets[block] = q
         self._last_set_time[leg] = time
 
     def keep_leg_target(self, leg: int, time: float) -> None:
-        """No new command for this leg: keep its target, stop its feed-forward."""
-        if self._last_set_time[leg] < time:
+        """No new command for this leg: keep its target; once the next command at the rate of
+        the last two is overdue, stop the feed-forward (the target is standing still)."""
+        if time >= self._feedforward_until[leg] - 1e-9:
             self.target_velocities[JOINTS_PER_LEG * leg : JOINTS_PER_LEG * (leg + 1)] = 0.0
 
     def apply(self) -> None:

@@ -186,7 +186,8 @@ class Simulation:
         self.servos.set_leg_target(leg, q, self.time)
 
     def keep_leg_target(self, leg: int) -> None:
-        """No new command for this leg this cycle: hold the last target, no feed-forward."""
+        """No new command for this leg this cycle: hold the last target (feed-forward stops
+        once the next command is overdue at the previous command rate)."""
         self.servos.keep_leg_target(leg, self.time)
 
     def set_joint_targets(self, q: FloatArray) -> None:
