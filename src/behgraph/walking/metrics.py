@@ -14,8 +14,8 @@ which feet are loaded, centre of mass, trunk contact). `summarise` turns it into
   not stances. A swing is the time between two stances. Stance slip: the largest horizontal
   distance of the foot from where it touched down.
 - `min_stability_margin_m`: the smallest distance of the centre of mass's ground projection inside
-  the support polygon of the feet touching the ground (negative: outside), over the samples
-  (every fifth) with at least three feet touching.
+  the support polygon of the feet in stance (negative: outside), over the samples (every fifth)
+  with at least three feet in stance.
 - `duty_factor`: per leg, the share of the run in stance.
 - `tripod_fraction`: the share of swings (starting after `settle_s`) that overlap in time with the
   swings of both other legs of their tripod and with no swing of the other tripod's legs.
@@ -257,8 +257,11 @@ def summarise(trace: Trace, settle_s: float = 5.0, turning: bool = False) -> dic
     displacement = trace.trunk[-1, :2] - trace.trunk[0, :2]
     distance = float(displacement @ direction)
     sim_seconds = n * trace.dt
-    touching = trace.clearance < ON_GROUND
     stances = leg_stances(trace)
+    touching = np.zeros((n, LEGS), dtype=bool)
+    for leg in range(LEGS):
+        for start, end in stances[leg]:
+            touching[start:end, leg] = True
     swings = [swing_intervals(stances[leg], n) for leg in range(LEGS)]
     slips = [s for leg in range(LEGS) for s in stance_slips(trace.feet[:, leg], stances[leg])]
     margins = [
