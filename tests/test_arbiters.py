@@ -185,3 +185,11 @@ def test_any_message_inhibits_even_false(pass_: str) -> None:
 )
 def test_timeout_in_base_cycles(value: float, unit: str, rate: float, cycles: int) -> None:
     assert timeout_cycles(Timeout(value=value, unit=unit), rate) == cycles
+
+
+def test_seconds_follow_the_schedules_rate_even_if_changed_after_compiling() -> None:
+    # a compiled Timeout carries cycles for the compile-time rate; the runtime converts the
+    # seconds at the rate it runs (beh run --rate rewrites base_rate_hz)
+    compiled = Timeout(value=0.02, unit="s", cycles=2)
+    assert timeout_cycles(compiled, 100.0) == 2
+    assert timeout_cycles(compiled, 200.0) == 4

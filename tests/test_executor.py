@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import pytest
 
+from behgraph.runtime.behaviour import Clock
 from behgraph.runtime.executor import BindError, Executor
 from behgraph.runtime.runner import run
 from runtime_fixtures import CI, CO, FLOAT, SI, SO, ScheduleBuilder, ScriptedPlant, make_registry
@@ -179,3 +180,30 @@ def test_run_rejects_a_plant_other_than_the_bound_one() -> None:
     executor = Executor(chain().build(), ScriptedPlant(), registry=make_registry())
     with pytest.raises(ValueError, match="bound to"):
         run(executor, ScriptedPlant(), 1)
+
+
+def test_an_injected_clock_is_the_one_behaviours_see() -> None:
+    clock = Clock(0.01)
+    plant = ScriptedPlant()
+    executor = Executor(chain().build(), plant, registry=make_registry(), clock=clock)
+    run(executor, plant, 3)
+    assert executor.behaviours["src"].clock is clock and clock.cycle == 3
+
+
+def test_a_clock_with_another_period_is_a_bind_error() -> None:
+    with pytest.raises(BindError, match=r"period 0\.005 s is not the schedule's base period"):
+        Executor(chain().build(), ScriptedPlant(), registry=make_registry(), clock=Clock(0.005))
+
+
+def test_a_schedule_of_another_format_is_a_bind_error() -> None:
+    schedule = chain().build()
+    schedule.format = 99
+    with pytest.raises(BindError, match="schedule format 99 is not supported"):
+        Executor(schedule, ScriptedPlant(), registry=make_registry())
+
+
+def test_a_malformed_arbiter_is_a_bind_error() -> None:
+    b = ScheduleBuilder()
+    b.arbiter("sup", "suppress", "control", 3)
+    with pytest.raises(BindError, match="arbiter sup: suppress arbiter sup needs exactly 2"):
+        Executor(b.build(), registry=make_registry())

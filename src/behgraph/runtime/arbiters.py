@@ -12,7 +12,7 @@ tests/test_arbiters.py. Each cycle, when the arbiter's `arbitrate` step runs:
 - inhibit (inputs = [inhibitor, subsumed]): as suppress, except that in case 1 the output holds
   nothing: the inhibitor's value is never passed on (any message inhibits, even `False`).
 
-A timeout of X seconds is ceil(X * rate - 1e-9) base cycles, as the compiler converts it.
+A timeout of X seconds is ceil(X * rate - 1e-9) base cycles, the compiler's conversion.
 The executor empties every output at the start of a cycle, so "holds nothing" = "write nothing".
 """
 
@@ -26,11 +26,14 @@ from behgraph.runtime.behaviour import Port
 
 
 def timeout_cycles(timeout: Timeout | None, base_rate_hz: float) -> int:
-    """A timeout in base cycles (no timeout = 0: the hold ends with the message's cycle)."""
+    """A timeout in base cycles (no timeout = 0: the hold ends with the message's cycle).
+
+    Seconds are converted here, at the schedule's base rate, with the compiler's formula, rather
+    than taken from `Timeout.cycles`: equal for a schedule as compiled, and still right when a
+    caller changes `base_rate_hz` after compiling (as `beh run --rate` does).
+    """
     if timeout is None:
         return 0
-    if timeout.cycles is not None:  # converted by the compiler
-        return timeout.cycles
     if timeout.unit == "cycles":
         return int(timeout.value)
     return max(0, math.ceil(timeout.value * base_rate_hz - 1e-9))

@@ -24,6 +24,7 @@ from dataclasses import dataclass
 from types import SimpleNamespace
 
 from behgraph.compiler.schedule import (
+    SCHEDULE_FORMAT,
     ArbitrateStep,
     ControlStep,
     CopyStep,
@@ -89,7 +90,7 @@ class Executor:
         nonfinite: NonFinitePolicy | str = NonFinitePolicy.STOP,
     ) -> None:
         self.schedule = schedule
-        self.clock = clock if clock is not None else Clock(1.0 / schedule.base_rate_hz)
+        self.clock = self._checked_clock(schedule, clock)
         self.plant = plant
         self._registry = registry if registry is not None else Registry()
         self._validate = validate
@@ -98,9 +99,7 @@ class Executor:
         self._op_cache: dict[object, Op] = {}
         self.ports: list[Port] = self._bind_ports()
         self.behaviours: dict[str, Behaviour] = self._bind_instances()
-        self.arbiters: dict[str, BoundArbiter] = {
-            a.path: bind_arbiter(a, self.ports, schedule.base_rate_hz) for a in schedule.arbiters
-        }
+        self.arbiters: dict[str, BoundArbiter] = self._bind_arbiters()
         self._checks = self._pass_checks() if validate else {}
         self._period, self._phases = self._compile_phases()
         self._setup_behaviours()
@@ -142,6 +141,27 @@ class Executor:
         return [port.value for port in self.ports]
 
     # ---- binding ----------------------------------------------------------------------------
+
+    @staticmethod
+    def _checked_clock(schedule: Schedule, clock: Clock | None) -> Clock:
+        if schedule.format != SCHEDULE_FORMAT:
+            raise BindError(
+                f"schedule format {schedule.format} is not supported (this runtime "
+                f"runs format {SCHEDULE_FORMAT}): recompile the graph"
+            )
+        if not schedule.base_rate_hz > 0:
+            raise BindError(
+                f"the schedule's base rate must be positive, not {schedule.base_rate_hz}"
+            )
+        period = 1.0 / schedule.base_rate_hz
+        if clock is None:
+            return Clock(period)
+        if not math.isclose(clock.dt, period, rel_tol=1e-9):
+            raise BindError(
+                f"the clock's period {clock.dt} s is not the schedule's base period "
+                f"{period} s ({schedule.base_rate_hz} Hz)"
+            )
+        return clock
 
     def _bind_ports(self) -> list[Port]:
         specs = self.schedule.ports
@@ -259,6 +279,17 @@ class Executor:
                 )
             namespace[base] = [members[k] for k in range(len(members))]
         return SimpleNamespace(**namespace)
+
+    def _bind_arbiters(self) -> dict[str, BoundArbiter]:
+        arbiters: dict[str, BoundArbiter] = {}
+        for arbiter in self.schedule.arbiters:
+            try:
+                arbiters[arbiter.path] = bind_arbiter(
+                    arbiter, self.ports, self.schedule.base_rate_hz
+                )
+            except (ValueError, IndexError) as exc:
+                raise BindError(f"arbiter {arbiter.path}: {exc}") from exc
+        return arbiters
 
     def _setup_behaviours(self) -> None:
         for path, obj in self.behaviours.items():
