@@ -108,7 +108,7 @@ def _anchor(index: int) -> str:
 
 def node_id(drawing: Drawing, key: str) -> str:
     """The SVG id of a node: `n` and its position in the Drawing."""
-    return f"n{next(i for i, node in enumerate(drawing.nodes) if node.key == key)}"
+    return f"n{drawing.position(key)}"
 
 
 def _node(node: NodeView, svg_id: str, tooltips: bool) -> str:
