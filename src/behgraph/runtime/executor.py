@@ -8,10 +8,13 @@ multi-rate period. `cycle()` then does, without building any per-cycle structure
   1. delayed copies (the previous cycle's message) — or their clearing on cycles they skip;
   2. every other port becomes empty;
   3. the phase's steps in schedule order: plant read, sense pass, control pass, plant write,
-     each behaviour step followed by a check of the messages it wrote.
+     with a check of the messages written at the end of the sense pass and right before the
+     plant write (validation.PassCheck).
 
 A non-delayed copy whose destination has no other writer is not executed at all: the
 destination is bound to the source's Port object (an alias), so the message is shared for free.
+A step whose behaviour does not override `sense()`/`control()` (the base class's no-op) is left
+out of the lists as well.
 """
 
 from __future__ import annotations
@@ -330,11 +333,22 @@ class Executor:
                 ops.append(pending_checks.pop("sense"))
             if isinstance(step, PlantWrite) and "control" in pending_checks:
                 ops.append(pending_checks.pop("control"))
-            if runs and not (isinstance(step, CopyStep) and step.dst in self._aliased_dsts):
+            if runs and not self._is_free(step):
                 ops.append(self._guard(self._step_op(step), step.divisor, phase))
         ops.extend(pending_checks.values())
         clear = self._unique_ports(exclude=delayed_dsts)
         return _Phase(delayed=delayed, clear=clear, ops=ops)
+
+    def _is_free(self, step: object) -> bool:
+        """Steps that need no op: aliased copies, and behaviour steps that are base no-ops."""
+        if isinstance(step, CopyStep):
+            return step.dst in self._aliased_dsts
+        if isinstance(step, PlantRead | SenseStep | PlantWrite | ControlStep):
+            obj = self.behaviours[self.schedule.instances[step.instance].path]
+            sense = isinstance(step, PlantRead | SenseStep)
+            method = type(obj).sense if sense else type(obj).control
+            return method is (Behaviour.sense if sense else Behaviour.control)
+        return False
 
     def _guard(self, op: Op, divisor: int, phase: int | None) -> Op:
         if phase is not None or divisor == 1:
@@ -422,7 +436,9 @@ class Executor:
     def _arbitrate(self, step: ArbitrateStep) -> Op:
         arbiter = self.schedule.arbiters[step.arbiter]
         bound = self.arbiters[arbiter.path]
-        return self._cached_op(bound.evaluate, StepInfo(arbiter.path, step.pass_))
+        return self._cached_op(
+            bound.evaluate, StepInfo(arbiter.path, step.pass_), key=("arbiter", arbiter.path)
+        )
 
     def _unique_ports(self, exclude: set[int]) -> list[Port]:
         seen: set[int] = set(exclude)
