@@ -48,3 +48,26 @@ def test_model_mass_and_joint_limits_come_from_the_config() -> None:
             assert joint.getPositionUpperLimit(0) == pytest.approx(limits[j, 1])
         # Every body's centre of mass is set, not left at its joint.
         assert np.linalg.norm(bodies.femur.getLocalCOM()) > 0.05
+
+
+def test_leg_collisions_can_be_switched_off() -> None:
+    def colliding(config: RobotConfig) -> set[str]:
+        model = build_hexapod(config)
+        names = set()
+        for body in (
+            model.trunk,
+            *(b for leg in model.legs for b in (leg.coxa, leg.femur, leg.tibia)),
+        ):
+            for index in range(body.getNumShapeNodes()):
+                node = body.getShapeNode(index)
+                if node.hasCollisionAspect():
+                    names.add(node.getName())
+        return names
+
+    full = colliding(RobotConfig())
+    feet_only = colliding(RobotConfig().with_overrides({"contact": {"leg_collisions": False}}))
+    assert {"L1_femur", "L1_tibia", "L1_foot", "trunk_box"} <= full
+    assert feet_only == {
+        "trunk_box",
+        *(f"{leg}_foot" for leg in ("L1", "L2", "L3", "R1", "R2", "R3")),
+    }

@@ -133,6 +133,11 @@ class ActuatorConfig(_Section):
 class ContactConfig(_Section):
     friction: float = Field(1.0, gt=0, description="Coulomb friction coefficient")
     restitution: float = Field(0.0, ge=0, le=1)
+    leg_collisions: bool = Field(
+        True,
+        description="femur and tibia capsules collide (a swinging leg can hit an obstacle); "
+        "off: only the feet and the trunk do, ~10 % less physics time",
+    )
 
 
 class SensorConfig(_Section):

@@ -165,6 +165,57 @@ def _revolute(
     return joint, body
 
 
+@dataclass(frozen=True)
+class _Segment:
+    """One leg segment: its joint, length, mass, and whether it collides."""
+
+    name: str
+    parent_to_joint: dart.math.Isometry3
+    axis: FloatArray
+    limits: tuple[float, float]
+    length: float
+    mass: float
+    along_z: bool  # the tibia hangs along −z; coxa and femur point along +x
+    collides: bool
+
+
+def _build_segment(
+    skeleton: dart.dynamics.Skeleton,
+    parent: dart.dynamics.BodyNode,
+    segment: _Segment,
+    config: RobotConfig,
+) -> tuple[dart.dynamics.RevoluteJoint, dart.dynamics.BodyNode]:
+    joint, body = _revolute(
+        skeleton,
+        parent,
+        f"{segment.name}_joint",
+        segment.parent_to_joint,
+        segment.axis,
+        segment.limits,
+    )
+    radius = config.leg.segment_radius
+    half = segment.length / 2
+    com = np.array((0.0, 0.0, -half)) if segment.along_z else np.array((half, 0.0, 0.0))
+    body.setInertia(
+        _rod_inertia(segment.mass, segment.length, radius, 2 if segment.along_z else 0, com)
+    )
+    # The tibia's capsule stops at the foot sphere's centre; the sphere is the foot.
+    shank = segment.length - (config.leg.foot_radius if segment.along_z else 0.0)
+    placement = (
+        _translation(0.0, 0.0, -shank / 2) if segment.along_z else _along_x(0.0, segment.length)
+    )
+    _add_shape(
+        body,
+        _capsule(shank, radius),
+        placement,
+        collides=segment.collides,
+        name=segment.name,
+        friction=config.contact.friction,
+        restitution=config.contact.restitution,
+    )
+    return joint, body
+
+
 def _build_leg(
     skeleton: dart.dynamics.Skeleton,
     trunk: dart.dynamics.BodyNode,
@@ -172,98 +223,60 @@ def _build_leg(
     kinematics: HexapodKinematics,
     leg: int,
 ) -> LegBodies:
-    geometry, contact = config.leg, config.contact
+    geometry = config.leg
     limits = config.limits.radians()
     prefix = LEG_NAMES[leg]
-    r = geometry.segment_radius
-    surface = {"friction": contact.friction, "restitution": contact.restitution}
-
-    mount = _rotation_z(kinematics.base_heading[leg], kinematics.mounts[leg])
-    alpha, coxa = _revolute(
-        skeleton, trunk, f"{prefix}_coxa_joint", mount, np.array((0.0, 0.0, 1.0)), limits[0]
-    )
-    coxa.setInertia(
-        _rod_inertia(
-            geometry.coxa_mass,
+    segments = (
+        _Segment(
+            f"{prefix}_coxa",
+            _rotation_z(kinematics.base_heading[leg], kinematics.mounts[leg]),
+            np.array((0.0, 0.0, 1.0)),
+            limits[0],
             geometry.coxa_length,
-            r,
-            0,
-            np.array((geometry.coxa_length / 2, 0.0, 0.0)),
-        )
-    )
-    _add_shape(
-        coxa,
-        _capsule(geometry.coxa_length, r),
-        _along_x(0.0, geometry.coxa_length),
-        collides=False,
-        name=f"{prefix}_coxa",
-        **surface,
-    )
-
-    beta, femur = _revolute(
-        skeleton,
-        coxa,
-        f"{prefix}_femur_joint",
-        _translation(geometry.coxa_length, 0.0, 0.0),
-        BETA_GAMMA_AXIS,
-        limits[1],
-    )
-    femur.setInertia(
-        _rod_inertia(
-            geometry.femur_mass,
+            geometry.coxa_mass,
+            along_z=False,
+            collides=False,  # hidden next to the trunk
+        ),
+        _Segment(
+            f"{prefix}_femur",
+            _translation(geometry.coxa_length, 0.0, 0.0),
+            BETA_GAMMA_AXIS,
+            limits[1],
             geometry.femur_length,
-            r,
-            0,
-            np.array((geometry.femur_length / 2, 0.0, 0.0)),
-        )
-    )
-    _add_shape(
-        femur,
-        _capsule(geometry.femur_length, r),
-        _along_x(0.0, geometry.femur_length),
-        collides=True,
-        name=f"{prefix}_femur",
-        **surface,
-    )
-
-    gamma, tibia = _revolute(
-        skeleton,
-        femur,
-        f"{prefix}_tibia_joint",
-        _translation(geometry.femur_length, 0.0, 0.0),
-        BETA_GAMMA_AXIS,
-        limits[2],
-    )
-    tibia.setInertia(
-        _rod_inertia(
-            geometry.tibia_mass,
+            geometry.femur_mass,
+            along_z=False,
+            collides=config.contact.leg_collisions,
+        ),
+        _Segment(
+            f"{prefix}_tibia",
+            _translation(geometry.femur_length, 0.0, 0.0),
+            BETA_GAMMA_AXIS,
+            limits[2],
             geometry.tibia_length,
-            r,
-            2,
-            np.array((0.0, 0.0, -geometry.tibia_length / 2)),
-        )
+            geometry.tibia_mass,
+            along_z=True,
+            collides=config.contact.leg_collisions,
+        ),
     )
-    shank = geometry.tibia_length - geometry.foot_radius
-    _add_shape(
-        tibia,
-        _capsule(shank, r),
-        _translation(0.0, 0.0, -shank / 2),
-        collides=True,
-        name=f"{prefix}_tibia",
-        **surface,
-    )
+    parent = trunk
+    joints, bodies = [], []
+    for segment in segments:
+        joint, parent = _build_segment(skeleton, parent, segment, config)
+        joints.append(joint)
+        bodies.append(parent)
     foot = _add_shape(
-        tibia,
+        bodies[2],
         dart.dynamics.SphereShape(geometry.foot_radius),
         _translation(0.0, 0.0, -geometry.tibia_length),
         collides=True,
         name=f"{prefix}_foot",
-        **surface,
+        friction=config.contact.friction,
+        restitution=config.contact.restitution,
     )
-    for joint, joint_name in zip((alpha, beta, gamma), JOINT_NAMES, strict=True):
+    for joint, joint_name in zip(joints, JOINT_NAMES, strict=True):
         joint.setDofName(0, f"{prefix}_{joint_name}", False)
     return LegBodies(
-        coxa=coxa, femur=femur, tibia=tibia, joints=(alpha, beta, gamma), foot_shape=foot
+        coxa=bodies[0], femur=bodies[1], tibia=bodies[2], joints=tuple(joints), foot_shape=foot
     )
 
 
