@@ -215,6 +215,23 @@ class Script(Behaviour):
             self._emit()
 
 
+class Sequence(Behaviour):
+    """Plays params.values, one per cycle (a negative entry = stay silent), in params.pass_."""
+
+    def _emit(self) -> None:
+        values = self.params.values
+        value = values[self.clock.cycle] if self.clock.cycle < len(values) else -1.0
+        self.o.out.value = None if value < 0 else float(value)
+
+    def sense(self) -> None:
+        if self.params.pass_ == "sense":
+            self._emit()
+
+    def control(self) -> None:
+        if self.params.pass_ == "control":
+            self._emit()
+
+
 class Probe(Behaviour):
     """Remembers the message on its input `inp` each time it runs (both passes)."""
 
@@ -338,6 +355,7 @@ SCRIPTS: dict[str, Callable[[int], object]] = {
 
 TEST_IMPLEMENTATIONS: dict[str, type[Behaviour]] = {
     "test.script": Script,
+    "test.sequence": Sequence,
     "test.probe": Probe,
     "test.add_one": AddOne,
     "test.sense_add_one": SenseAddOne,

@@ -9,6 +9,8 @@ at3 = 103 in cycle 3 only; at3or4 = 100 + c in cycles 3 and 4; at2and8 = 100 + c
 from __future__ import annotations
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from behgraph.compiler.schedule import PortType, Timeout
 from behgraph.runtime.arbiters import timeout_cycles
@@ -193,3 +195,84 @@ def test_seconds_follow_the_schedules_rate_even_if_changed_after_compiling() -> 
     compiled = Timeout(value=0.02, unit="s", cycles=2)
     assert timeout_cycles(compiled, 100.0) == 2
     assert timeout_cycles(compiled, 200.0) == 4
+
+
+# ---- properties: the executor against the rules written out directly -----------------------
+
+SILENT = -1.0
+messages = st.lists(st.sampled_from([SILENT, SILENT, 0.0, 1.0, 2.5]), min_size=1, max_size=14)
+
+
+def played(kind: str, rows: list[list[float]], pass_: str, timeout: int = 0) -> list[object]:
+    """Run sequences `rows` (one per slot) through an arbiter; what its consumer saw."""
+    out_cls, in_cls = (SO, SI) if pass_ == "sense" else (CO, CI)
+    data = "sensor" if pass_ == "sense" else "control"
+    cycles = max(len(r) for r in rows)
+    b = ScheduleBuilder()
+    for k, row in enumerate(rows):
+        b.instance(
+            f"src{k}",
+            "test.sequence",
+            {"out": (out_cls, FLOAT)},
+            params={"values": row, "pass_": pass_},
+        )
+    b.arbiter("arb", kind, data, len(rows), timeout=(timeout, "cycles") if timeout else None)
+    b.instance(
+        "probe", "test.probe", {"inp": (in_cls, FLOAT)}, params={"pass_": pass_}, level="high"
+    )
+    step = b.sense if pass_ == "sense" else b.control
+    for k in range(len(rows)):
+        step(f"src{k}").copy(f"src{k}.out", f"arb.in[{k}]")
+    b.arbitrate("arb").copy("arb.out", "probe.inp")
+    step("probe")
+    executor = Executor(b.build(), registry=make_registry())
+    run(executor, None, cycles)
+    return executor.behaviours["probe"].seen
+
+
+def message(row: list[float], cycle: int) -> float | None:
+    value = row[cycle] if cycle < len(row) else SILENT
+    return None if value < 0 else value
+
+
+def rule_priority(rows: list[list[float]], cycle: int) -> float | None:
+    return next((m for m in (message(r, cycle) for r in rows) if m is not None), None)
+
+
+def rule_hold(kind: str, rows: list[list[float]], cycles: int, timeout: int) -> list[object]:
+    """docs/language.md, "Suppression and inhibition", steps 1-3, literally."""
+    controlling, subsumed = rows
+    hold, seen = 0, []
+    for cycle in range(cycles):
+        if message(controlling, cycle) is not None:
+            seen.append(message(controlling, cycle) if kind == "suppress" else None)
+            hold = timeout
+        elif hold > 0:
+            seen.append(None)
+            hold -= 1
+        else:
+            seen.append(message(subsumed, cycle))
+    return seen
+
+
+@settings(max_examples=40, deadline=None)
+@given(rows=st.lists(messages, min_size=1, max_size=4), pass_=st.sampled_from(PASSES))
+def test_priority_matches_its_rule_for_any_messages(rows: list[list[float]], pass_: str) -> None:
+    cycles = max(len(r) for r in rows)
+    assert played("priority", rows, pass_) == [rule_priority(rows, c) for c in range(cycles)]
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    controlling=messages,
+    subsumed=messages,
+    kind=st.sampled_from(["suppress", "inhibit"]),
+    timeout=st.integers(0, 4),
+    pass_=st.sampled_from(PASSES),
+)
+def test_suppression_and_inhibition_match_their_rules_for_any_messages(
+    controlling: list[float], subsumed: list[float], kind: str, timeout: int, pass_: str
+) -> None:
+    rows = [controlling, subsumed]
+    cycles = max(len(r) for r in rows)
+    assert played(kind, rows, pass_, timeout) == rule_hold(kind, rows, cycles, timeout)
