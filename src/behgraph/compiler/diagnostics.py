@@ -65,6 +65,7 @@ CODES: dict[str, str] = {
     "E319": "`optional` on an output",
     "E320": "output export with more than one target",
     "E999": "internal compiler error",
+    "W001": "empty file",
     "W101": "declared but never used",
     "W102": "group parameter never used",
     "W103": "constant never used",
@@ -118,12 +119,22 @@ class Diagnostic(BaseModel):
         }
 
 
+def _with_hint(code: str, extra: dict[str, object]) -> dict[str, object]:
+    if not extra.get("hint"):
+        extra["hint"] = f"see `{code}` in docs/language.md (Diagnostics)"
+    return extra
+
+
 def error(code: str, message: str, span: Span | None, **extra: object) -> Diagnostic:
-    return Diagnostic(code=code, severity=Severity.ERROR, message=message, span=span, **extra)
+    return Diagnostic(
+        code=code, severity=Severity.ERROR, message=message, span=span, **_with_hint(code, extra)
+    )
 
 
 def warning(code: str, message: str, span: Span | None, **extra: object) -> Diagnostic:
-    return Diagnostic(code=code, severity=Severity.WARNING, message=message, span=span, **extra)
+    return Diagnostic(
+        code=code, severity=Severity.WARNING, message=message, span=span, **_with_hint(code, extra)
+    )
 
 
 class Diagnostics:

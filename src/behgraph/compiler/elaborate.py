@@ -19,6 +19,10 @@ from behgraph.compiler.span import Span
 from behgraph.compiler.types import PARAM_BASES, PORT_BASES, conform, resolve_type, same_type
 
 DEFAULT_RATE_HZ = 100.0
+_EVAL_HINTS = {
+    "E207": "expressions combine numbers with + - * / and index lists with an integer",
+    "E208": "a size is a positive integer or the name of an integer constant",
+}
 
 
 @dataclass
@@ -433,7 +437,9 @@ class Elaborator:
         return Env(lookup, lambda: [*scope.params, *self.consts])
 
     def _report(self, exc: EvalError) -> None:
-        self.diags.error(exc.code, exc.message, exc.span, hint=exc.hint)
+        self.diags.error(
+            exc.code, exc.message, exc.span, hint=exc.hint or _EVAL_HINTS.get(exc.code)
+        )
 
     # ---- bodies ---------------------------------------------------------------------------
     def _body(self, body: ast.Body, scope: Scope, env: Env) -> None:
@@ -474,6 +480,8 @@ class Elaborator:
         decl = self.types.get(stmt.type_name)
         group = self.groups.get(stmt.type_name)
         if decl is None and group is None:
+            # a poisoned name: edges to it stay silent instead of repeating the error
+            scope.members.setdefault(stmt.name, Member("error", stmt.span, True, []))
             self.diags.error(
                 "E101",
                 f"unknown behaviour type or group `{stmt.type_name}`",
@@ -619,8 +627,19 @@ class Elaborator:
         for info in ports.values():
             for port_name in info.names:
                 port_id = len(graph_ports)
-                graph_ports.append(FlatPort(port_id, owner, port_name, info.port_class,
-                                            info.type, info.required, "i", index, info.span))
+                graph_ports.append(
+                    FlatPort(
+                        port_id,
+                        owner,
+                        port_name,
+                        info.port_class,
+                        info.type,
+                        info.required,
+                        "i",
+                        index,
+                        info.span,
+                    )
+                )
                 instance.ports[port_name] = port_id
 
     # ---- groups ---------------------------------------------------------------------------
@@ -756,6 +775,8 @@ class Elaborator:
                     else None
                 ),
             )
+            return None
+        if member.kind == "error":
             return None
         elements = self._pick(member, ep.instance_index, ep, ep.instance)
         if elements is None:

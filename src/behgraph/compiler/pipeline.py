@@ -71,6 +71,13 @@ def _compile(
         return CompileResult(None, _finish(diags), loader.sources)
     if diags.has_errors and not loader.imported:
         return CompileResult(None, _finish(diags), loader.sources, root)
+    if _is_empty(root):
+        diags.warning(
+            "W001",
+            "the file declares nothing",
+            _start(path),
+            hint="a .beh file holds declarations, instances and edges; see docs/language.md",
+        )
     elaborator = Elaborator(root, loader.imported, diags, impls)
     graph = elaborator.run()
     check_connections(graph, diags)
@@ -83,6 +90,21 @@ def _compile(
     if not diags.has_errors and elaborator.is_graph:
         schedule = build_schedule(graph, deps)
     return CompileResult(schedule, _finish(diags), loader.sources, root, graph)
+
+
+def _is_empty(module: ast.Module) -> bool:
+    parts = (
+        module.imports,
+        module.rates,
+        module.levels,
+        module.consts,
+        module.behaviours,
+        module.groups,
+        module.instances,
+        module.edges,
+        module.priorities,
+    )
+    return not any(parts)
 
 
 def _finish(diags: Diagnostics) -> list[Diagnostic]:
