@@ -139,8 +139,8 @@ def _box_table(node: NodeView) -> str:
     title = _box_title(node)
     cells = []
     for row in range(rows):
-        cell_left = _port_cell(node, left[row], "LEFT") if row < len(left) else _empty_cell()
-        cell_right = _port_cell(node, right[row], "RIGHT") if row < len(right) else _empty_cell()
+        cell_left = _side_cell(node, left, row, "LEFT")
+        cell_right = _side_cell(node, right, row, "RIGHT")
         middle = (
             f'<TD ROWSPAN="{rows}" BGCOLOR="{_box_fill(node)}">{title}</TD>' if row == 0 else ""
         )
@@ -186,7 +186,12 @@ def _port_cell(node: NodeView, port: PortView, align: str) -> str:
     )
 
 
-def _empty_cell() -> str:
+def _side_cell(node: NodeView, side: list[PortView], row: int, align: str) -> str:
+    """The port of this row on one side; a side without ports has no column at all."""
+    if not side:
+        return ""
+    if row < len(side):
+        return _port_cell(node, side[row], align)
     return '<TD BORDER="0"></TD>'
 
 

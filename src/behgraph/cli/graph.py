@@ -81,9 +81,14 @@ def _drawing(file: Path, *, level: str | None, depth: int | None, expand: bool) 
 
     result = compile_file(str(file))
     schedule = result.schedule
-    if not result.ok or schedule is None:
+    if result.errors:
         print_diagnostics(result)
         _fail(f"{file}: not drawn: the graph has errors")
+    if schedule is None:
+        _fail(
+            f"{file}: nothing to draw: a library file (declarations only, no `rate`, `levels` or "
+            "instances); draw a graph that imports it"
+        )
     try:
         return build_drawing(schedule, expand=expand, level=level, depth=depth)
     except UnknownLevel as problem:
