@@ -1,8 +1,9 @@
 """The adaptation level: shift the balance target from exteroceptive data (paper, section 2).
 
 Balance only sees where the feet are relative to the body. `Posture` moves its target from the
-body's other sensors: it levels the trunk from the inclinometers (slowly, as an integrator),
-shifts the body forward when the trunk pitches nose-up (climbing a ramp), and raises it when the
+body's other sensors: it levels the trunk from the inclinometers (slowly, as an integrator, and
+only partly: a trunk level on a steep slope leaves the legs at the ends of their range), shifts
+the body forward in proportion to the ground's slope when climbing, and raises it when the
 downward infrared ranger sees an obstacle under the front of the trunk.
 """
 
@@ -42,8 +43,10 @@ class Posture(Behaviour):
             # Rotating the target against the measured tilt levels the trunk over time.
             self.offset[3] = clamp(self.offset[3] - self.level_rate * roll, self.max_tilt)
             self.offset[4] = clamp(self.offset[4] - self.level_rate * pitch, self.max_tilt)
-            # Nose-up pitch is negative about +y: climbing, shift the body forward.
-            self.offset[0] = clamp(-self.ramp_shift * pitch, self.max_shift)
+            # The ground's slope is the trunk's pitch minus the pitch the leveller added to the
+            # target. Nose-up is negative about +y: climbing, shift the body forward (uphill).
+            slope = pitch - self.offset[4]
+            self.offset[0] = clamp(-self.ramp_shift * slope, self.max_shift)
         ir_down = self.i.ir_down.value
         if ir_down is not None:
             obstacle = self.ir_nominal - float(ir_down)
