@@ -176,6 +176,11 @@ def test_cli_refuses_a_graph_with_errors(tmp_path: Path) -> None:
     assert "E101" in result.stderr and "Traceback" not in result.output
 
 
+def test_cli_says_a_library_file_has_nothing_to_draw() -> None:
+    result = _graph("graphs/plant.beh")
+    assert result.exit_code == 1 and "nothing to draw" in result.stderr
+
+
 def test_cli_rejects_an_unknown_suffix_and_level(tmp_path: Path) -> None:
     result = _graph("tests/golden/groups.beh", "-o", str(tmp_path / "x.jpg"))
     assert result.exit_code == 1 and ".svg" in result.stderr

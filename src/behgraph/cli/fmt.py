@@ -109,9 +109,16 @@ def _syntax_diagnostics(text: str, path: str, error: FormatError) -> str:
 
 
 def _render(diagnostics: list[Diagnostic], sources: dict[str, str]) -> str:
+    """Rustc-style, as `beh lint` prints them; coloured only when stderr is a terminal."""
+    from rich.console import Console
+
     from behgraph.compiler.render import render
 
-    return "".join(render(diagnostic, sources).plain for diagnostic in diagnostics).rstrip("\n")
+    console = Console(stderr=True, highlight=False, soft_wrap=True)
+    with console.capture() as captured:
+        for diagnostic in diagnostics:
+            console.print(render(diagnostic, sources), end="")
+    return captured.get().rstrip("\n")
 
 
 def _diff(outcome: _Outcome) -> str:
