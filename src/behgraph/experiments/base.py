@@ -13,6 +13,7 @@ report treat them all alike:
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -85,3 +86,48 @@ def by_label(outcomes: Sequence[Outcome]) -> dict[str, list[Outcome]]:
     for outcome in outcomes:
         groups.setdefault(outcome.job.label, []).append(outcome)
     return groups
+
+
+WALK_KEYS = (
+    "distance_m",
+    "mean_speed_mps",
+    "fell",
+    "max_stance_slip_m",
+    "mean_stance_slip_m",
+    "min_stability_margin_m",
+    "tripod_fraction",
+)
+
+
+def walk_figures(outcome: Outcome) -> dict[str, Any]:
+    """The `beh run` summary figures of one run that every walking experiment reports."""
+    figures = {key: outcome.summary.get(key) for key in WALK_KEYS}
+    figures["seed"] = outcome.job.seed
+    return figures
+
+
+def controller_jobs(
+    make: Callable[[Options, str], list[Job]], options: Options, controllers: Sequence[str]
+) -> list[Job]:
+    """`make(options, graph)` for each controller, labels prefixed "controller/"."""
+    out = []
+    for controller in controllers:
+        for job in make(options, options.graphs[controller]):
+            out.append(dataclasses.replace(job, label=f"{controller}/{job.label}"))
+    return out
+
+
+def split_label(label: str) -> tuple[str, str]:
+    controller, _, rest = label.partition("/")
+    return controller, rest
+
+
+def by_controller(outcomes: Sequence[Outcome]) -> dict[str, list[Outcome]]:
+    groups: dict[str, list[Outcome]] = {}
+    for outcome in outcomes:
+        groups.setdefault(split_label(outcome.job.label)[0], []).append(outcome)
+    return groups
+
+
+def rate(flags: Sequence[bool]) -> float | None:
+    return sum(bool(f) for f in flags) / len(flags) if flags else None

@@ -1,0 +1,157 @@
+"""`ramp`: climbing a slope — the adaptation level shifts the body forward.
+
+The slope starts at x = `START_M` and rises for `LENGTH_M` (behgraph.sim.terrain.RampTerrain).
+A run succeeds when the robot did not fall and its trunk got `GOAL_M` up the slope. The body
+shift is where the trunk sits ahead of its feet: the trunk-frame x of the trunk's origin minus
+the mean x of the feet, averaged over the climb (trunk between 0.2 m past the ramp's foot and
+the top). Decentralised runs come in two variants: with the adaptation level's ramp shift
+(`walking.posture` as shipped) and without it (`ramp_shift = 0`), to show what it buys.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from behgraph.experiments.base import (
+    DECENTRALISED,
+    Experiment,
+    Options,
+    Table,
+    by_controller,
+    controller_jobs,
+    fmt,
+    split_label,
+    walk_figures,
+)
+from behgraph.experiments.runs import Job, Outcome
+from behgraph.walking import metrics
+
+ANGLES_DEG = (5.0, 10.0, 15.0)
+QUICK_ANGLES_DEG = (10.0,)
+START_M = 0.4
+LENGTH_M = 2.0
+GOAL_M = 1.0
+POSTURE_IMPL = "walking.posture"
+
+
+def make_jobs(options: Options, graph: str) -> list[Job]:
+    angles, seconds = (QUICK_ANGLES_DEG, 16.0) if options.quick else (ANGLES_DEG, 30.0)
+    variants: list[tuple[str, tuple]] = [("shift", ())]
+    if graph == DECENTRALISED and not options.quick:
+        variants.append(("no_shift", ((POSTURE_IMPL, "ramp_shift", 0.0),)))
+    return [
+        Job(
+            graph=graph,
+            seconds=seconds,
+            terrain="ramp",
+            terrain_params=(("angle_deg", a), ("start", START_M), ("length", LENGTH_M)),
+            params=params,
+            label=f"{a:g}/{variant}",
+        )
+        for a in angles
+        for variant, params in variants
+    ]
+
+
+def jobs(options: Options) -> list[Job]:
+    return controller_jobs(make_jobs, options, ["decentralised"])
+
+
+def climb(outcome: Outcome) -> dict[str, Any]:
+    trace = outcome.trace
+    x = trace.trunk[:, 0]
+    climbing = (x >= START_M + 0.2) & (x <= START_M + LENGTH_M)
+    shift = -trace.feet_local[:, :, 0].mean(axis=1)
+    margins = [
+        metrics.stability_margin(trace.com[k, :2], trace.feet[k, trace.clearance[k] < 0.004, :2])
+        for k in np.flatnonzero(climbing)[::5]
+        if (trace.clearance[k] < 0.004).sum() >= 3
+    ]
+    figures = walk_figures(outcome)
+    figures.update(
+        {
+            "angle_deg": dict(outcome.job.terrain_params)["angle_deg"],
+            "success": (not figures["fell"]) and bool((x >= START_M + GOAL_M).any()),
+            "body_shift_m": float(shift[climbing].mean()) if climbing.any() else None,
+            "body_shift_flat_m": float(shift[: max(1, round(2.0 / trace.dt))].mean()),
+            "body_shift_vs_flat_m": (
+                float(shift[climbing].mean() - shift[: max(1, round(2.0 / trace.dt))].mean())
+                if climbing.any()
+                else None
+            ),
+            "min_margin_climbing_m": float(np.nanmin(margins)) if margins else None,
+        }
+    )
+    return figures
+
+
+def figures(outcomes: Sequence[Outcome]) -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for outcome in outcomes:
+        _, rest = split_label(outcome.job.label)
+        angle, variant = rest.split("/")
+        out.setdefault(variant, {})[angle] = climb(outcome)
+    return out
+
+
+def analyse(outcomes: Sequence[Outcome], options: Options) -> dict[str, Any]:
+    return {
+        "start_m": START_M,
+        "length_m": LENGTH_M,
+        "goal_m": GOAL_M,
+        "variants": figures(by_controller(outcomes)["decentralised"]),
+    }
+
+
+def table(result: dict[str, Any]) -> Table:
+    rows = [
+        [
+            f"{float(angle):g}°",
+            variant,
+            fmt(e["success"]),
+            fmt(e["body_shift_m"], "{:.3f}"),
+            fmt(e["body_shift_vs_flat_m"], "{:+.3f}"),
+            fmt(e["min_margin_climbing_m"], "{:.3f}"),
+            fmt(e["mean_speed_mps"], "{:.3f}"),
+        ]
+        for variant, angles in result["variants"].items()
+        for angle, e in angles.items()
+    ]
+    columns = [
+        "ramp",
+        "adaptation",
+        "climbed",
+        "body shift m",
+        "vs flat m",
+        "min margin m",
+        "speed m/s",
+    ]
+    return Table(f"ramp: climbing {result['goal_m']} m up a slope", columns, rows)
+
+
+def plot(outcomes: Sequence[Outcome], result: dict[str, Any], out_dir: Path) -> list[str]:
+    from behgraph.experiments.plotting import plt
+
+    fig, ax = plt.subplots(figsize=(7, 4))
+    for outcome in outcomes:
+        shift = -outcome.trace.feet_local[:, :, 0].mean(axis=1)
+        ax.plot(outcome.trace.trunk[:, 0], shift * 100, lw=0.8, label=outcome.job.label)
+    ax.axvline(START_M, color="k", ls=":", lw=1)
+    ax.set_xlabel("trunk x (m)")
+    ax.set_ylabel("body ahead of the feet (cm)")
+    ax.set_title("body shift while climbing")
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    name = "ramp.png"
+    fig.savefig(out_dir / name, dpi=110)
+    plt.close(fig)
+    return [name]
+
+
+EXPERIMENT = Experiment(
+    "ramp", "climbing a slope: success and body shift", jobs, analyse, table, plot
+)
