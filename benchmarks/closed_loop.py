@@ -68,7 +68,7 @@ def timed_run(terrain: str, seconds: float, seed: int, instrument: bool) -> dict
             setattr(cls, name, original)
     cycles = round(seconds * schedule.base_rate_hz)
     trace = metrics.Trace(cycles, 1.0 / schedule.base_rate_hz)
-    sampler = GroundTruthSampler(plant.sim, trace, cycles, None)
+    sampler = GroundTruthSampler(plant.sim, trace, cycles, None, snapshots=False)
     hook = timer.wrap("ground truth", sampler)
     start = time.perf_counter()
     run(executor, plant, cycles, on_cycle=hook)

@@ -107,6 +107,7 @@ def run(
         coordinated=False if uncoordinated else None,
         initial_offset=offset,
         robot=robot,
+        snapshots=not no_animation and out_dir is not None,
     )
     try:
         result = _run_with_progress(options, console)

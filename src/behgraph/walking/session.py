@@ -54,6 +54,7 @@ class RunOptions:
     record: Path | None = None  # write the port log here
     coordinated: bool | None = None
     initial_offset: tuple[float, ...] | None = None  # body pose (x, y, z, roll, pitch, yaw)
+    snapshots: bool = True  # keep ground-truth snapshots for the animation
     robot: Path | None = None  # robot TOML overrides
     terrain_params: dict[str, float] = field(default_factory=dict)
 
@@ -149,41 +150,73 @@ def make_plant(options: RunOptions) -> Any:
 
 
 class GroundTruthSampler:
-    """The runner's per-cycle hook: one ground-truth sample into the trace, and progress."""
+    """The runner's per-cycle hook: one ground-truth sample into the trace, and progress.
 
-    def __init__(self, sim: Any, trace: metrics.Trace, cycles: int, progress: Progress | None):
+    The sample is read straight from the simulation (trunk transform, joint positions through
+    the same kinematics the model is built from, centre of mass, and the trunk contact flag of
+    this cycle's contact update), which costs a fraction of a full `Simulation.ground_truth()`;
+    full snapshots are kept every SNAPSHOT_EVERY cycles for the animation when asked for.
+    """
+
+    def __init__(
+        self,
+        sim: Any,
+        trace: metrics.Trace,
+        cycles: int,
+        progress: Progress | None,
+        snapshots: bool = True,
+    ) -> None:
         self.sim = sim
         self.trace = trace
         self.cycles = cycles
         self.progress = progress
+        self.keep_snapshots = snapshots
         self.radius = sim.robot.leg.foot_radius
         self.report_every = max(1, cycles // 200)
         self.snapshots: list[Any] = []
+        self._rest = sim.terrain.foot_rest_height
+        self._clearance = np.zeros(metrics.LEGS)
+        self._rest_cache: list[tuple[float, float, float]] = [(math.inf, math.inf, 0.0)] * 6
+
+    def _rest_height(self, leg: int, x: float, y: float) -> float:
+        """The terrain's rest height under a foot, recomputed only when it moved 0.5 mm."""
+        cached_x, cached_y, height = self._rest_cache[leg]
+        if abs(x - cached_x) < 5e-4 and abs(y - cached_y) < 5e-4:
+            return height
+        height = self._rest(x, y, self.radius, self.sim.seed)
+        self._rest_cache[leg] = (x, y, height)
+        return height
 
     def __call__(self, executor: Executor) -> bool:
-        truth = self.sim.ground_truth()
-        if self.trace.count % SNAPSHOT_EVERY == 0:
-            self.snapshots.append(truth)
-        feet = truth.foot_positions
-        rest = self.sim.terrain.foot_rest_height
-        seed, radius = self.sim.seed, self.radius
-        clearance = feet[:, 2] - np.array([rest(x, y, radius, seed) for x, y, _ in feet])
-        local = (feet - truth.trunk_position) @ truth.trunk_rotation
+        sim = self.sim
+        if self.keep_snapshots and self.trace.count % SNAPSHOT_EVERY == 0:
+            self.snapshots.append(sim.ground_truth())
+        model = sim.model
+        transform = model.trunk.getWorldTransform()
+        rotation, position = transform.rotation(), transform.translation()
+        joints = model.skeleton.getPositions()[model.leg_dofs].reshape(metrics.LEGS, 3)
+        local = sim.kinematics.foot_positions(joints)
+        feet = local @ rotation.T + position
+        for leg in range(metrics.LEGS):
+            x, y, z = feet[leg]
+            self._clearance[leg] = z - self._rest_height(leg, x, y)
+        roll = math.atan2(rotation[2, 1], rotation[2, 2])
+        pitch = -math.asin(max(-1.0, min(1.0, rotation[2, 0])))
+        yaw = math.atan2(rotation[1, 0], rotation[0, 0])
         self.trace.add(
-            truth.time,
-            truth.trunk_position,
-            truth.trunk_rpy,
+            sim.time,
+            position,
+            np.array((roll, pitch, yaw)),
             feet,
-            clearance,
-            truth.com,
-            bool(truth.trunk_contact),
+            self._clearance,
+            model.skeleton.getCOM(),
+            bool(sim.sensors.contacts.trunk_touch),
             local,
         )
         done = self.trace.count
         if self.progress is not None and (done % self.report_every == 0 or done == self.cycles):
             self.progress(done * self.trace.dt, self.cycles * self.trace.dt)
-        finite = math.isfinite(truth.trunk_position[2])
-        return not finite  # a broken state ends the run (it counts as a fall)
+        return not math.isfinite(position[2])  # a broken state ends the run (a fall)
 
 
 def run_session(options: RunOptions, progress: Progress | None = None) -> RunResult:
@@ -194,7 +227,7 @@ def run_session(options: RunOptions, progress: Progress | None = None) -> RunRes
     dt = executor.clock.dt
     cycles = max(1, round(options.seconds / dt))
     trace = metrics.Trace(cycles, dt)
-    sampler = GroundTruthSampler(plant.sim, trace, cycles, progress)
+    sampler = GroundTruthSampler(plant.sim, trace, cycles, progress, options.snapshots)
     recorder = None
     if options.record is not None:
         from behgraph.runtime.recorder import Recorder
