@@ -20,6 +20,7 @@ SHIPPED = sorted(
 )
 CORPUS_VALID = sorted(ROOT.glob("tests/**/valid/**/*.beh"))
 ALL_FILES = SHIPPED + CORPUS_VALID
+BAD_FILES = sorted(ROOT.glob("tests/bad/**/*.beh"))
 
 
 def _ids(paths: list[Path]) -> list[str]:
@@ -51,6 +52,29 @@ def test_formatting_is_idempotent_and_keeps_program_and_comments(path: Path) -> 
     assert format_text(formatted) == formatted
     assert _ast(formatted) == _ast(original)
     assert comments_of(formatted) == comments_of(original)
+
+
+@pytest.mark.parametrize("path", BAD_FILES, ids=_ids(BAD_FILES))
+def test_files_with_errors_are_refused_only_for_syntax_errors(path: Path) -> None:
+    """A file the compiler's parser accepts is formatted whatever its other errors; one it
+    rejects (syntax, nesting, encoding, unreadable) is left untouched with its diagnostics."""
+    from behgraph.compiler.loader import read_source
+
+    text, problem = read_source(str(path))
+    module, _ = parse_text(text, str(path)) if text is not None else (None, [problem])
+    if module is not None:
+        assert text is not None
+        formatted = format_text(text)
+        assert format_text(formatted) == formatted
+        assert _ast(formatted) == _ast(text)
+        return
+    before = path.read_bytes() if text is not None else None
+    result = CliRunner().invoke(main, ["fmt", str(path)])
+    assert result.exit_code == 1
+    assert re.search(r"error\[E\d{3}\]", result.stderr), result.stderr
+    assert "Traceback" not in result.output
+    if before is not None:
+        assert path.read_bytes() == before
 
 
 @pytest.mark.parametrize("path", SHIPPED, ids=_ids(SHIPPED))
@@ -226,7 +250,7 @@ def test_cli_leaves_a_file_with_syntax_errors_untouched_and_reports_it(tmp_path:
 def test_cli_reports_a_missing_file_without_traceback(tmp_path: Path) -> None:
     result = CliRunner().invoke(main, ["fmt", str(tmp_path / "missing.beh")])
     assert result.exit_code == 1
-    assert "cannot read" in result.stderr
+    assert "E108" in result.stderr and "no such file" in result.stderr
 
 
 def test_cli_formats_stdin_to_stdout() -> None:

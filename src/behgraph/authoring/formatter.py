@@ -1,10 +1,11 @@
 """`beh fmt`: one canonical layout for .beh source.
 
-The formatter parses with the project's own grammar (src/behgraph/grammar/beh.lark, loaded, never
-copied) keeping every token, collects the comments the grammar ignores through lark's
-`lexer_callbacks`, and prints the tokens again with canonical whitespace. Only whitespace
-changes: the printed text is re-lexed and must give the very same tokens and comments, otherwise
-the formatter refuses (FormatterBug) instead of writing a changed program.
+The formatter refuses what the compiler's parser refuses, then parses with the project's own
+grammar (src/behgraph/grammar/beh.lark, loaded, never copied) keeping every token, collects the
+comments the grammar ignores through lark's `lexer_callbacks`, and prints the tokens again with
+canonical whitespace. Only whitespace changes: the printed text is parsed again and must give the
+very same tokens and comments, otherwise the formatter refuses (FormatterBug) instead of writing
+a changed program.
 
 The layout:
 - one statement per line; the members of `behaviour`, `plant` and `group` indented 4 spaces;
@@ -22,10 +23,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
 from functools import lru_cache
-from importlib import resources
 
 from lark import Lark, Token, Tree
 from lark.exceptions import LarkError
+
+from behgraph.compiler.diagnostics import Diagnostic
+from behgraph.compiler.parse import grammar_text, parse_text
 
 INDENT = "    "
 LINE_WIDTH = 100
@@ -38,12 +41,16 @@ _NO_SPACE_AFTER = frozenset({"(", "[", "."})
 
 
 class FormatError(ValueError):
-    """The text does not parse; it is left as it is. `line`/`column` are 1-based."""
+    """The text does not parse; it is left as it is. `line`/`column` are 1-based;
+    `diagnostics` are the compiler's (E0xx) for it."""
 
-    def __init__(self, message: str, line: int, column: int) -> None:
+    def __init__(
+        self, message: str, line: int, column: int, diagnostics: list[Diagnostic] | None = None
+    ) -> None:
         super().__init__(message)
         self.line = line
         self.column = column
+        self.diagnostics = diagnostics or []
 
 
 class FormatterBug(RuntimeError):
@@ -117,8 +124,10 @@ class _Printer:
         return _strip_line_ends("\n".join(rendered) + "\n") if rendered else ""
 
 
-def format_text(text: str) -> str:
-    """The canonical layout of `text`. Raises FormatError if it does not parse."""
+def format_text(text: str, path: str = "<string>") -> str:
+    """The canonical layout of `text`. Raises FormatError if the compiler's parser rejects it
+    (syntax errors, nesting too deep, too large): such a file is left as it is."""
+    _refuse_what_the_compiler_refuses(text, path)
     tree, comments = _parse(text)
     formatted = _Layout().run(_pieces(tree), comments)
     _check_same_program(tree, comments, formatted)
@@ -135,9 +144,17 @@ def comments_of(text: str) -> list[str]:
     return _comment_texts(comments)
 
 
-@lru_cache(maxsize=1)
-def _grammar() -> str:
-    return resources.files("behgraph.grammar").joinpath("beh.lark").read_text(encoding="utf-8")
+def _refuse_what_the_compiler_refuses(text: str, path: str) -> None:
+    module, diagnostics = parse_text(text, path)
+    if module is None:
+        first = diagnostics[0] if diagnostics else None
+        span = first.span if first is not None else None
+        raise FormatError(
+            first.message if first is not None else "syntax error",
+            span.line if span else 0,
+            span.col if span else 0,
+            diagnostics,
+        )
 
 
 class _CommentCollector:
@@ -155,7 +172,7 @@ class _CommentCollector:
 def _parser() -> tuple[Lark, _CommentCollector]:
     collector = _CommentCollector()
     parser = Lark(
-        _grammar(),
+        grammar_text(),
         parser="lalr",
         lexer="contextual",
         keep_all_tokens=True,

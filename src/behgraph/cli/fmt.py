@@ -69,19 +69,16 @@ def _expand(paths: tuple[Path, ...]) -> list[Path]:
 
 
 def _format_file(path: Path) -> _Outcome:
+    from behgraph.compiler.loader import read_source
+
     outcome = _Outcome(path=str(path))
-    try:
-        data = path.read_bytes()
-    except OSError as error:
-        outcome.problem = f"{path}: error: cannot read: {error.strerror or error}"
-        return outcome
-    text, problem = _decode(data, str(path))
+    text, unreadable = read_source(str(path))
     if text is None:
-        outcome.problem = problem
+        outcome.problem = _render([unreadable] if unreadable else [], {})
         return outcome
     outcome.original = text
     try:
-        outcome.formatted = format_text(text)
+        outcome.formatted = format_text(text, str(path))
     except FormatError as error:
         outcome.problem = _syntax_diagnostics(text, str(path), error)
     except FormatterBug as bug:
@@ -89,23 +86,11 @@ def _format_file(path: Path) -> _Outcome:
     return outcome
 
 
-def _decode(data: bytes, path: str) -> tuple[str | None, str | None]:
-    from behgraph.compiler.parse import decode_source
-
-    text, diagnostic = decode_source(data, path)
-    if diagnostic is not None:
-        return None, _render([diagnostic], {})
-    return text, None
-
-
 def _syntax_diagnostics(text: str, path: str, error: FormatError) -> str:
     """The compiler's own diagnostics for the text, rendered with their source lines."""
-    from behgraph.compiler.parse import parse_text
-
-    _, diagnostics = parse_text(text, path)
-    if not diagnostics:
+    if not error.diagnostics:
         return f"{path}:{error.line}:{error.column}: error: {error}"
-    return _render(diagnostics, {path: text})
+    return _render(error.diagnostics, {path: text})
 
 
 def _render(diagnostics: list[Diagnostic], sources: dict[str, str]) -> str:
