@@ -13,7 +13,11 @@ behaviours before it — measure the time of one cycle of:
 The candidates run interleaved, briefly, `--repeats` times each; reported are the median times
 and the medians of the per-repeat ratios a/b (goal <= 1.5) and c/a (goal >= 10).
 
-    .venv/bin/python benchmarks/tick_overhead.py [--repeats 41] [--sizes 10 60 600]
+    .venv/bin/python benchmarks/tick_overhead.py [--repeats 41] [--sizes 10 60 600] [--lauron]
+
+With --lauron it also times the shipped LAURON graph (graphs/lauron.beh): a 1 s DART run is
+recorded, then the executor's cycles are timed fed from that recording (no physics), with and
+without message checks, and the recorder's cost per cycle.
 """
 
 from __future__ import annotations
@@ -41,6 +45,7 @@ from behgraph.compiler.schedule import (
 from behgraph.runtime.behaviour import Behaviour, Clock
 from behgraph.runtime.behaviour import Port as RuntimePort
 from behgraph.runtime.executor import Executor
+from behgraph.runtime.recorder import Recorder
 from behgraph.runtime.registry import Registry
 
 FLOAT = PortType(base="float")
@@ -222,10 +227,69 @@ def measure(n: int, repeats: int) -> tuple[dict[str, float], dict[str, float]]:
     return medians, {name: statistics.median(values) for name, values in ratios.items()}
 
 
+def lauron_figures(repeats: int) -> None:
+    import tempfile
+    from pathlib import Path
+
+    from behgraph.compiler.pipeline import compile_file
+    from behgraph.runtime.recorder import load_recording
+    from behgraph.runtime.replay import LogPlant
+    from behgraph.runtime.runner import run
+    from behgraph.sim.plant import LauronPlant
+
+    graph = Path(__file__).resolve().parents[1] / "graphs" / "lauron.beh"
+    schedule = compile_file(str(graph)).schedule
+    assert schedule is not None, f"{graph} does not compile"
+    timings: dict[str, list[float]] = {"checks on": [], "checks off": [], "record()": []}
+    with tempfile.TemporaryDirectory() as tmp:
+        log = Path(tmp) / "ports.npz"
+        plant = LauronPlant()
+        executor = Executor(schedule, plant)
+        with Recorder(log, executor) as recorder:
+            run(executor, plant, int(schedule.base_rate_hz), recorder=recorder)
+        recording = load_recording(log)
+        gc.collect()
+        for _ in range(repeats):
+            for validate, name in ((True, "checks on"), (False, "checks off")):
+                replayed = Executor(schedule, LogPlant(recording), validate=validate)
+                timings[name].append(seconds_per_replayed_cycle(replayed, recording.cycles))
+            replayed = Executor(schedule, LogPlant(recording))
+            with Recorder(Path(tmp) / "again.npz", replayed) as again:
+                spent = seconds_per_recorded_cycle(replayed, again, recording.cycles)
+                timings["record()"].append(spent)
+    print(
+        f"\nLAURON graph: {len(schedule.instances)} instances, {len(schedule.arbiters)} "
+        f"arbiters, {len(schedule.ports)} ports, {len(schedule.steps)} steps; executor fed "
+        f"from a recording (no physics), median of {repeats}:"
+    )
+    for name, values in timings.items():
+        print(f"  {name:<11} {statistics.median(values) * 1e6:7.1f} µs per cycle")
+
+
+def seconds_per_replayed_cycle(executor: Executor, cycles: int) -> float:
+    start = time.perf_counter()
+    for _ in range(cycles):
+        executor.cycle()
+        executor.clock.advance()
+    return (time.perf_counter() - start) / cycles
+
+
+def seconds_per_recorded_cycle(executor: Executor, recorder: Recorder, cycles: int) -> float:
+    spent = 0.0
+    for _ in range(cycles):
+        executor.cycle()
+        start = time.perf_counter()
+        recorder.record()
+        spent += time.perf_counter() - start
+        executor.clock.advance()
+    return spent / cycles
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=41)
     parser.add_argument("--sizes", type=int, nargs="+", default=[10, 60, 600])
+    parser.add_argument("--lauron", action="store_true", help="also time the LAURON graph")
     args = parser.parse_args()
     print(
         f"median per-cycle time over {args.repeats} interleaved repeats (µs), per behaviour "
@@ -243,6 +307,8 @@ def main() -> None:
             f"{r['a/b']:6.2f} {r['a_nv/b']:7.2f} {r['c/a']:6.1f} "
             f"{(m['a'] - m['b']) * 1e9 / n:7.0f}ns"
         )
+    if args.lauron:
+        lauron_figures(15)
 
 
 if __name__ == "__main__":
