@@ -283,3 +283,12 @@ def test_cli_reports_a_graph_that_does_not_compile(tmp_path: Path) -> None:
     assert result.exit_code == 2
     assert "does not compile" in result.output and "Wyre" in result.output
     assert "Traceback" not in result.output
+
+
+def test_tolerance_accepts_small_float_differences_only(tmp_path: Path) -> None:
+    record(tmp_path / "run.npz", relay_graph(offset=0.5))
+    recording = load_recording(tmp_path / "run.npz")
+    close = relay_graph(offset=0.5 + 1e-7)
+    assert not replay(recording, close).identical
+    assert replay(recording, close, tolerance=1e-6).identical
+    assert not replay(recording, relay_graph(offset=0.6), tolerance=1e-6).identical
