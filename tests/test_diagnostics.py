@@ -50,7 +50,8 @@ def test_every_error_has_a_hint() -> None:
     missing = []
     for name, code, _ in corpus():
         result = compile_file(str(BAD / name), known_impls=KNOWN_IMPLS)
-        missing += [f"{name}: {d.code}" for d in result.diagnostics if d.code == code and not d.hint]
+        missing += [f"{name}: {d.code}" for d in result.diagnostics
+                    if d.code == code and not d.hint]
     assert missing == []
 
 
