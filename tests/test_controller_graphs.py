@@ -7,6 +7,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from behgraph.catalogs import implementation_names
@@ -59,3 +60,13 @@ def test_lauron_walks_forward_in_a_tripod_gait() -> None:
     assert summary["distance_m"] > 0.3
     assert abs(summary["mean_speed_mps"]) > 0.05
     assert summary["max_stance_slip_m"] < 0.02
+
+
+def test_runs_are_deterministic() -> None:
+    options = RunOptions(
+        graph=GRAPHS / "lauron.beh", seconds=2.0, terrain="rough", seed=3, snapshots=False
+    )
+    first, second = run_session(options), run_session(options)
+    np.testing.assert_array_equal(first.trace.trunk, second.trace.trunk)
+    np.testing.assert_array_equal(first.trace.feet, second.trace.feet)
+    assert first.summary["max_stance_slip_m"] == second.summary["max_stance_slip_m"]
