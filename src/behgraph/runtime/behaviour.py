@@ -15,6 +15,8 @@ bottom-up sense pass and `control()` in the top-down control pass.
 - `self.params.<name>` holds the instance's parameters (defaults applied, constants resolved).
 - `self.clock` gives simulated time (`t`, seconds), the cycle number and the period `dt`.
   Behaviours never read wall time.
+- `self.path` is the instance path (`"leg[3].gc"`), `self.index` its position in its instance
+  array (None outside one).
 - `setup()` runs once after binding; keep per-cycle work allocation-free where it matters.
 
 Implementations are registered by name in a catalog (see behgraph.runtime.registry); a .beh file
@@ -56,6 +58,7 @@ class Behaviour:
     """Base class for behaviour implementations. Override `sense`, `control`, `setup`."""
 
     path: str
+    index: int | None
     params: SimpleNamespace
     clock: Clock
     i: SimpleNamespace
