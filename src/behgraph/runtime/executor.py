@@ -258,7 +258,7 @@ class Executor:
             spec = self.schedule.ports[pid]
             (inputs if spec.port_class.is_input else outputs)[name] = pid
         obj.path = inst.path
-        obj.index = inst.index  # type: ignore[attr-defined]
+        obj.index = inst.index
         obj.params = SimpleNamespace(**copy.deepcopy(inst.params))
         obj.clock = self.clock
         obj.i = self._namespace(inst.path, inputs)
