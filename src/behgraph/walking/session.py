@@ -54,6 +54,7 @@ class RunOptions:
     record: Path | None = None  # write the port log here
     coordinated: bool | None = None
     initial_offset: tuple[float, ...] | None = None  # body pose (x, y, z, roll, pitch, yaw)
+    initial_feet: tuple[tuple[float, float, float], ...] | None = None  # trunk frame; z: ground
     snapshots: bool = True  # keep ground-truth snapshots for the animation
     robot: Path | None = None  # robot TOML overrides
     terrain_params: dict[str, float] = field(default_factory=dict)
@@ -145,6 +146,8 @@ def make_plant(options: RunOptions) -> Any:
     robot = RobotConfig.from_toml(options.robot) if options.robot else RobotConfig()
     terrain = make_terrain(options.terrain, **options.terrain_params)
     feet = initial_feet(options.initial_offset, str(options.robot or ""))
+    if options.initial_feet is not None:
+        feet = np.array(options.initial_feet, dtype=float)
     sim = Simulation.create(terrain=terrain, robot=robot, seed=options.seed, initial_feet=feet)
     return LauronPlant(sim)
 
