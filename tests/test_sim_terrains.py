@@ -82,3 +82,10 @@ def test_terrains_are_chosen_by_name_and_validated() -> None:
         RampTerrain(angle_deg=80.0)
     parsed = TypeAdapter(Terrain).validate_python({"kind": "rough", "cell_size": 0.2})
     assert parsed == RoughTerrain(cell_size=0.2)
+
+
+def test_feet_on_rough_ground_all_carry_load() -> None:
+    # Exact contacts at the blocks' edges (the reason rough ground uses DART's detector).
+    sim = Simulation.create(terrain=RoughTerrain(), seed=1)
+    forces = sim.read_sensors().foot_force[:, 2]
+    assert forces.min() > 10.0

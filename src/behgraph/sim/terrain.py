@@ -134,7 +134,9 @@ class RoughTerrain(_Terrain):
 
     @property
     def preferred_detector(self) -> str:
-        return "bullet"
+        # Bullet is ~30 % faster here but its contacts sit up to ~0.7 mm off the block tops
+        # near edges, enough to unload most feet of a stiff robot (docs/robot.md).
+        return "dart"
 
 
 class RampTerrain(_Terrain):

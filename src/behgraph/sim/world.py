@@ -22,7 +22,7 @@ import dartpy as dart
 import numpy as np
 from numpy.typing import NDArray
 
-from behgraph.robot.config import JOINTS_PER_LEG, LEG_COUNT, RobotConfig
+from behgraph.robot.config import JOINTS_PER_LEG, LEG_COUNT, LEG_NAMES, RobotConfig
 from behgraph.robot.kinematics import HexapodKinematics
 from behgraph.sim.actuators import ServoBank
 from behgraph.sim.model import HexapodModel, build_hexapod
@@ -128,34 +128,35 @@ class Simulation:
     # ------------------------------------------------------------------ placement
 
     def place(self, joint_angles: FloatArray | None = None, feet: FloatArray | None = None) -> None:
-        """Put the trunk at the origin, level, with the given pose, lowest foot 1 mm up."""
-        stance_height = self.robot.stance.height
-        ground_z = self.terrain.height_at(0.0, 0.0, self.seed)
+        """Put the trunk at the origin, level, in the given pose, the lowest foot 1 mm up.
+
+        With foot positions (default: the reference stance), the trunk stands at the stance
+        height above the mean ground under the feet, and each foot is put on its ground.
+        """
+        radius = self.robot.leg.foot_radius
         if joint_angles is None:
-            feet = self.kinematics.reference_feet() if feet is None else np.array(feet, float)
-            feet = self._feet_on_ground(feet, ground_z + stance_height)
+            feet = self.kinematics.reference_feet() if feet is None else _pose_array(feet, "feet")
+            rest = np.array([self._rest_height(x, y) for x, y, _ in feet])
+            trunk_z = float(rest.mean()) - radius + self.robot.stance.height
+            feet = feet.copy()
+            feet[:, 2] = rest - trunk_z
             joint_angles, reachable = self.kinematics.joint_angles_all(feet)
             if not reachable.all():
-                legs = [int(i) for i in np.flatnonzero(~reachable)]
+                legs = ", ".join(LEG_NAMES[i] for i in np.flatnonzero(~reachable))
                 raise ValueError(f"initial foot positions unreachable for legs {legs}")
-        joint_angles = np.asarray(joint_angles, dtype=float).reshape(LEG_COUNT, JOINTS_PER_LEG)
+        joint_angles = _pose_array(joint_angles, "joint angles")
         feet_trunk = self.kinematics.foot_positions(joint_angles)
-        radius = self.robot.leg.foot_radius
-        clearance = [self.terrain.height_at(x, y, self.seed) + radius - z for x, y, z in feet_trunk]
-        trunk_z = max(clearance) + DROP_HEIGHT
+        clearance = [self._rest_height(x, y) - z for x, y, z in feet_trunk]
         positions = np.zeros(self.model.skeleton.getNumDofs())
-        positions[5] = trunk_z
+        positions[5] = max(clearance) + DROP_HEIGHT
         positions[self.model.leg_dofs] = joint_angles.ravel()
         self.model.skeleton.setPositions(positions)
         self.model.skeleton.setVelocities(np.zeros_like(positions))
         self.servos.hold(joint_angles)
 
-    def _feet_on_ground(self, feet: FloatArray, trunk_z: float) -> FloatArray:
-        radius = self.robot.leg.foot_radius
-        placed = feet.copy()
-        for leg, (x, y, _) in enumerate(feet):
-            placed[leg, 2] = self.terrain.foot_rest_height(x, y, radius, self.seed) - trunk_z
-        return placed
+    def _rest_height(self, x: float, y: float) -> float:
+        """Height of a foot centre resting on the ground at (x, y), world frame."""
+        return self.terrain.foot_rest_height(x, y, self.robot.leg.foot_radius, self.seed)
 
     def settle(self, seconds: float) -> None:
         """Step with the servos holding their targets, then restart the clock at zero."""
@@ -238,6 +239,13 @@ class Simulation:
         """Positions and velocities of the robot, one vector (for determinism checks)."""
         skeleton = self.model.skeleton
         return np.concatenate((skeleton.getPositions(), skeleton.getVelocities()))
+
+
+def _pose_array(values: FloatArray, what: str) -> FloatArray:
+    array = np.asarray(values, dtype=float)
+    if array.shape != (LEG_COUNT, JOINTS_PER_LEG) or not np.isfinite(array).all():
+        raise ValueError(f"initial {what}: expected a finite (6, 3) array, got shape {array.shape}")
+    return array
 
 
 def _make_world(time_step: float, detector: str) -> dart.simulation.World:
