@@ -196,7 +196,8 @@ def _side_cell(node: NodeView, side: list[PortView], row: int, align: str) -> st
 
 
 def _priority_table(node: NodeView) -> str:
-    """Fig. 4: numbered input slots (1 = highest priority) and one output."""
+    """Fig. 4: numbered input slots (1 = highest priority) and one output. Slots face where
+    their messages come from: above for commands, below for sensor data."""
     slots = "".join(
         f'<TD PORT="in{slot}" BGCOLOR="white">{_small(f"{slot} {name}")}</TD>'
         for slot, name in enumerate(node.slots, start=1)
@@ -207,9 +208,12 @@ def _priority_table(node: NodeView) -> str:
     title = f'<TR><TD COLSPAN="{span}" BGCOLOR="{fill}">{caption}</TD></TR>'
     out = f'<TR><TD COLSPAN="{span}" PORT="out"><FONT POINT-SIZE="8">out</FONT></TD></TR>'
     border = CONTEXT_COLOUR if node.context else "black"
+    rows = [f"<TR>{slots}</TR>", title, out]
+    if node.arbitrates == "sensor":
+        rows.reverse()
     return (
         f'<TABLE BORDER="1" CELLBORDER="1" CELLSPACING="0" CELLPADDING="2" COLOR="{border}">'
-        f"<TR>{slots}</TR>{title}{out}</TABLE>"
+        f"{''.join(rows)}</TABLE>"
     )
 
 

@@ -176,7 +176,6 @@ def _parser() -> tuple[Lark, _CommentCollector]:
         parser="lalr",
         lexer="contextual",
         keep_all_tokens=True,
-        propagate_positions=True,
         lexer_callbacks={"COMMENT": collector},
     )
     return parser, collector
