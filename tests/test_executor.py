@@ -2,9 +2,15 @@
 
 from __future__ import annotations
 
-import pytest
+from types import SimpleNamespace
 
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from behgraph.compiler.schedule import ArbitrateStep, CopyStep, Schedule
 from behgraph.runtime.behaviour import Clock
+from behgraph.runtime.behaviour import Port as RuntimePort
 from behgraph.runtime.executor import BindError, Executor
 from behgraph.runtime.runner import run
 from runtime_fixtures import CI, CO, FLOAT, SI, SO, ScheduleBuilder, ScriptedPlant, make_registry
@@ -207,3 +213,132 @@ def test_a_malformed_arbiter_is_a_bind_error() -> None:
     b.arbiter("sup", "suppress", "control", 3)
     with pytest.raises(BindError, match="arbiter sup: suppress arbiter sup needs exactly 2"):
         Executor(b.build(), registry=make_registry())
+
+
+# ---- property: the executor equals a literal reading of the Schedule's cycle ---------------
+
+
+class LiteralInterpreter:
+    """Runs a schedule exactly as compiler/schedule.py's docstring says, with one Port object
+    per port, every copy executed, the arbiter rules of docs/language.md written out, and a
+    divisor test on every step: the reference the executor's shortcuts must match."""
+
+    def __init__(self, schedule: Schedule) -> None:
+        self.schedule = schedule
+        self.ports = [RuntimePort(p.path) for p in schedule.ports]
+        self.clock = Clock(1.0 / schedule.base_rate_hz)
+        self.holds = [0] * len(schedule.arbiters)
+        self.objects = []
+        registry = make_registry()
+        for inst in schedule.instances:
+            obj = registry.resolve(inst.impl)()
+            obj.path, obj.index, obj.clock = inst.path, inst.index, self.clock
+            obj.params = SimpleNamespace(**inst.params)
+            spec = {name: schedule.ports[pid] for name, pid in inst.ports.items()}
+            obj.i = SimpleNamespace(
+                **{n: self.ports[s.id] for n, s in spec.items() if s.port_class.is_input}
+            )
+            obj.o = SimpleNamespace(
+                **{n: self.ports[s.id] for n, s in spec.items() if not s.port_class.is_input}
+            )
+            obj.setup()
+            self.objects.append(obj)
+
+    def cycle(self) -> None:
+        c = self.clock.cycle
+        steps = self.schedule.steps
+        delayed = [s for s in steps if isinstance(s, CopyStep) and s.delayed]
+        carried = {s.dst: self.ports[s.src].value if c % s.divisor == 0 else None for s in delayed}
+        for port in self.ports:
+            port.value = None
+        for dst, value in carried.items():
+            self.ports[dst].value = value
+        for step in steps:
+            if c % step.divisor != 0 or (isinstance(step, CopyStep) and step.delayed):
+                continue
+            if isinstance(step, CopyStep):
+                self.ports[step.dst].value = self.ports[step.src].value
+            elif isinstance(step, ArbitrateStep):
+                self.arbitrate(step.arbiter)
+            elif step.kind in ("sense", "plant_read"):
+                self.objects[step.instance].sense()
+            else:
+                self.objects[step.instance].control()
+
+    def arbitrate(self, index: int) -> None:
+        arbiter = self.schedule.arbiters[index]
+        inputs = [self.ports[i].value for i in arbiter.inputs]
+        out = self.ports[arbiter.output]
+        if arbiter.kind == "priority":
+            out.value = next((v for v in inputs if v is not None), None)
+            return
+        timeout = int(arbiter.timeout.value) if arbiter.timeout else 0
+        if inputs[0] is not None:
+            out.value = inputs[0] if arbiter.kind == "suppress" else None
+            self.holds[index] = timeout
+        elif self.holds[index] > 0:
+            self.holds[index] -= 1
+        else:
+            out.value = inputs[1]
+
+
+@st.composite
+def random_graphs(draw: st.DrawFn) -> Schedule:
+    """Sources playing random messages, then nodes (out = inp + 1) on random divisors, each fed
+    by a plain, delayed or arbitrated edge from random outputs."""
+    b = ScheduleBuilder()
+    outputs = []
+    values = st.lists(st.sampled_from([-1.0, 0.0, 1.0, 2.0]), min_size=1, max_size=8)
+    for k in range(draw(st.integers(1, 3))):
+        b.instance(
+            f"s{k}",
+            "test.sequence",
+            {"out": (CO, FLOAT)},
+            level="high",
+            params={"values": draw(values), "pass_": "control"},
+        )
+        b.control(f"s{k}")
+        outputs.append(f"s{k}.out")
+    n_nodes = draw(st.integers(1, 5))
+    for k in range(n_nodes):
+        b.instance(
+            f"n{k}",
+            "test.add_one",
+            {"inp": (CI, FLOAT), "out": (CO, FLOAT)},
+            divisor=draw(st.sampled_from([1, 1, 2, 3])),
+        )
+    for k in range(n_nodes):
+        feed = draw(st.sampled_from(["copy", "delayed", "priority", "suppress", "inhibit"]))
+        if feed == "delayed":
+            every_output = outputs + [f"n{j}.out" for j in range(n_nodes)]
+            b.copy(
+                draw(st.sampled_from(every_output)),
+                f"n{k}.inp",
+                delayed=True,
+                divisor=draw(st.sampled_from([1, 2])),
+            )
+            b.steps.insert(0, b.steps.pop())
+        elif feed == "copy":
+            b.copy(draw(st.sampled_from(outputs)), f"n{k}.inp")
+        else:
+            timeout = draw(st.integers(0, 3)) if feed != "priority" else 0
+            b.arbiter(f"a{k}", feed, "control", 2, timeout=(timeout, "cycles") if timeout else None)
+            for slot in range(2):
+                b.copy(draw(st.sampled_from(outputs)), f"a{k}.in[{slot}]")
+            b.arbitrate(f"a{k}").copy(f"a{k}.out", f"n{k}.inp")
+        b.control(f"n{k}")
+        outputs.append(f"n{k}.out")
+    return b.build()
+
+
+@settings(max_examples=60, deadline=None)
+@given(schedule=random_graphs())
+def test_the_executor_matches_a_literal_interpreter_on_every_port(schedule: Schedule) -> None:
+    executor = Executor(schedule, registry=make_registry())
+    literal = LiteralInterpreter(schedule)
+    for _ in range(9):
+        executor.cycle()
+        literal.cycle()
+        assert executor.values() == [p.value for p in literal.ports]
+        executor.clock.advance()
+        literal.clock.advance()

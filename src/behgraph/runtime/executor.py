@@ -182,39 +182,21 @@ class Executor:
         return ports
 
     def _aliasable_copies(self) -> list[CopyStep]:
-        """Non-delayed copies whose destination can share the source's Port object."""
+        """Copies whose destination can share the source's Port object: not delayed, running
+        every cycle, the destination's only writer. Then the destination holds exactly what a
+        copy would have put there, every cycle, and recordings cannot tell the difference."""
         writers: dict[int, int] = {}
         for step in self.schedule.steps:
             if isinstance(step, CopyStep):
                 writers[step.dst] = writers.get(step.dst, 0) + 1
-        reader_divisor = self._reader_divisors()
         return [
             step
             for step in self.schedule.steps
             if isinstance(step, CopyStep)
             and not step.delayed
+            and step.divisor == 1
             and writers[step.dst] == 1
-            and all(d % step.divisor == 0 for d in reader_divisor.get(step.dst, (1,)))
         ]
-
-    def _reader_divisors(self) -> dict[int, list[int]]:
-        """Port id -> divisors of the steps that read it (instances' inputs, arbiters' inputs)."""
-        readers: dict[int, list[int]] = {}
-        for step in self.schedule.steps:
-            if isinstance(step, SenseStep | ControlStep | PlantWrite | PlantRead):
-                inst = self.schedule.instances[step.instance]
-                port_ids = [
-                    pid
-                    for pid in inst.ports.values()
-                    if self.schedule.ports[pid].port_class.is_input
-                ]
-            elif isinstance(step, ArbitrateStep):
-                port_ids = list(self.schedule.arbiters[step.arbiter].inputs)
-            else:
-                continue
-            for pid in port_ids:
-                readers.setdefault(pid, []).append(step.divisor)
-        return readers
 
     def _bind_instances(self) -> dict[str, Behaviour]:
         behaviours: dict[str, Behaviour] = {}
