@@ -7,7 +7,13 @@ from pathlib import Path
 import pytest
 from pydantic import ValidationError
 
-from behgraph.robot.config import ActuatorConfig, JointLimitConfig, RobotConfig, RobotConfigError
+from behgraph.robot.config import (
+    ActuatorConfig,
+    JointLimitConfig,
+    RobotConfig,
+    RobotConfigError,
+    preset,
+)
 
 
 def test_defaults_are_the_placeholder_lauron_figures() -> None:
@@ -66,3 +72,19 @@ def test_with_overrides_merges_nested_sections() -> None:
     config = RobotConfig().with_overrides({"sensors": {"ir_noise": 0.01}})
     assert config.sensors.ir_noise == 0.01
     assert config.sensors.contact_threshold == 2.0
+
+
+def test_presets_and_a_file_starting_from_one(tmp_path: Path) -> None:
+    assert preset("weak").actuators.force_limit == (8.0, 8.0, 8.0)
+    uneven = preset("uneven").actuators
+    assert uneven.gain_spread == 0.5 and not uneven.velocity_feedforward
+    assert preset("stuck").actuators.dead_band_deg > 0
+    path = tmp_path / "mine.toml"
+    path.write_text('preset = "uneven"\n[actuators]\nseed = 5\n')
+    config = RobotConfig.from_toml(path)
+    assert config.actuators.gain_spread == 0.5 and config.actuators.seed == 5
+    with pytest.raises(ValueError, match="unknown robot preset 'lazy'"):
+        preset("lazy")
+    path.write_text('preset = "lazy"\n')
+    with pytest.raises(RobotConfigError, match=r"mine\.toml: preset: unknown preset 'lazy'"):
+        RobotConfig.from_toml(path)

@@ -19,7 +19,8 @@ A TOML file overrides any subset of the fields, by section:
     height = 0.18
 
 Load it with `RobotConfig.from_toml(path)`; bad keys or values raise `RobotConfigError`, whose
-message names the file and the offending field.
+message names the file and the offending field. A file may start from a named preset
+(`preset = "uneven"`, see `PRESETS`) and override fields of it.
 """
 
 from __future__ import annotations
@@ -210,10 +211,35 @@ class RobotConfig(_Section):
             raise RobotConfigError(f"{path}: cannot read: {error.strerror}") from None
         except tomllib.TOMLDecodeError as error:
             raise RobotConfigError(f"{path}: invalid TOML: {error}") from None
+        name = overrides.pop("preset", None)
+        if name is not None:
+            if not isinstance(name, str) or name not in PRESETS:
+                known = ", ".join(PRESETS)
+                raise RobotConfigError(f"{path}: preset: unknown preset {name!r}; choose {known}")
+            base = preset(name)
         try:
             return (base or cls()).with_overrides(overrides)
         except ValidationError as error:
             raise RobotConfigError(_describe(path, error)) from None
+
+
+# Actuator settings of the experiments (notes/walking-prototype.md): overrides of the defaults.
+PRESETS: dict[str, dict[str, Any]] = {
+    "default": {},
+    "strong": {"actuators": {"force_limit": (40.0, 40.0, 40.0), "gain": 30.0}},
+    "weak": {"actuators": {"force_limit": (8.0, 8.0, 8.0), "gain": 10.0}},
+    # Unevenly lagging joints: the paper's section 4 rotation effect appears only with these.
+    "uneven": {"actuators": {"gain": 10.0, "gain_spread": 0.5, "velocity_feedforward": False}},
+    # A dead band in the low-level servo: the paper's "gets stuck" problem.
+    "stuck": {"actuators": {"gain": 10.0, "dead_band_deg": 0.75, "velocity_feedforward": False}},
+}
+
+
+def preset(name: str) -> RobotConfig:
+    """A named preset (`PRESETS`); ValueError naming the known ones if unknown."""
+    if name not in PRESETS:
+        raise ValueError(f"unknown robot preset {name!r}; choose one of {', '.join(PRESETS)}")
+    return RobotConfig().with_overrides(PRESETS[name])
 
 
 class RobotConfigError(ValueError):

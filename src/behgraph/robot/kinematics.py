@@ -17,8 +17,9 @@ with r the horizontal distance outwards from the alpha axis and z the height abo
     z =        femur·sin(beta) − tibia·cos(beta + gamma)
 
 Inverse kinematics picks the knee-up solution with the foot outward of the alpha axis (a foot
-tucked in beyond the alpha axis, under the trunk, is reported unreachable). The DART model (behgraph.sim.model) is built from
-the same numbers and axes; tests/test_sim_kinematics.py checks that both agree.
+tucked in beyond the alpha axis, under the trunk, is reported unreachable). The DART model
+(behgraph.sim.model) is built from the same numbers and axes; tests/test_sim_kinematics.py
+checks that both agree.
 """
 
 from __future__ import annotations
