@@ -19,9 +19,11 @@ CONTROLLERS = ["lauron.beh", "balance_only.beh", "balance_compliance.beh", "four
 
 
 @pytest.mark.parametrize("name", CONTROLLERS)
-def test_controller_graph_compiles_without_errors(name: str) -> None:
+def test_controller_graph_compiles_without_errors_or_warnings(name: str) -> None:
     result = compile_file(str(GRAPHS / name), known_impls=implementation_names())
-    assert result.ok, [f"{d.code} {d.message}" for d in result.diagnostics]
+    assert result.ok and not result.diagnostics, [
+        f"{d.code} {d.message}" for d in result.diagnostics
+    ]
 
 
 def test_fig5_arbitration_is_a_priority_module_per_leg() -> None:

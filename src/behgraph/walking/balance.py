@@ -115,7 +115,7 @@ class BalanceLegs(Behaviour):
     sensor in  foot_position[6], foot_command[6]: vec3; lag[6]: float; loaded[6]: bool
     control in dof[6]: float (the six BalanceDof steps); phase[6]: int (optional)
     control out foot_target[6]: vec3
-    sensor out waiting: bool (a supporting leg lags; the others wait for it)
+    sensor out waiting: bool (optional to declare: a supporting leg lags, the others wait)
     params     coordinated: bool, wait_threshold: float (m)
     """
 
@@ -127,7 +127,9 @@ class BalanceLegs(Behaviour):
         self.waiting = False
 
     def sense(self) -> None:
-        self.o.waiting.value = self.waiting
+        waiting = getattr(self.o, "waiting", None)  # optional: declare it to record the waits
+        if waiting is not None:
+            waiting.value = self.waiting
 
     def control(self) -> None:
         source = self.i.foot_command if self.coordinated else self.i.foot_position

@@ -82,34 +82,13 @@ def compile_schedule(graph: Path) -> Schedule:
     """Compile a .beh graph, or raise GraphError with every diagnostic rendered."""
     from behgraph.catalogs import implementation_names
     from behgraph.compiler import compile_file
+    from behgraph.compiler.render import render_plain
 
     result = compile_file(str(graph), known_impls=implementation_names())
     if not result.ok or result.schedule is None:
-        report = "\n".join(render_diagnostic(d, result.sources) for d in result.diagnostics)
+        report = "".join(render_plain(d, result.sources) for d in result.diagnostics)
         raise GraphError(report, max(1, len(result.errors)))
     return result.schedule
-
-
-def render_diagnostic(diagnostic: Any, sources: dict[str, str]) -> str:
-    """`path:line:col: severity[CODE]: message`, the source line with a caret, and the hint."""
-    try:
-        from behgraph.compiler.render import render  # the compiler's own renderer, if present
-
-        return str(render(diagnostic, sources))
-    except ImportError:
-        pass
-    span = diagnostic.span
-    where = f"{span.file}:{span.line}:{span.col}: " if span else ""
-    lines = [f"{where}{diagnostic.severity.value}[{diagnostic.code}]: {diagnostic.message}"]
-    text = sources.get(span.file) if span else None
-    if span and text is not None:
-        source_lines = text.splitlines()
-        if 0 < span.line <= len(source_lines):
-            lines.append(f"  | {source_lines[span.line - 1]}")
-            lines.append("  | " + " " * (span.col - 1) + "^")
-    if diagnostic.hint:
-        lines.append(f"  = hint: {diagnostic.hint}")
-    return "\n".join(lines)
 
 
 def apply_options(schedule: Schedule, options: RunOptions) -> Schedule:
