@@ -90,16 +90,17 @@ class Drawing:
     nodes: list[NodeView]
     edges: list[EdgeView]
     base_rate_hz: float = 0.0
-    _positions: dict[str, int] = field(default_factory=dict, repr=False, compare=False)
+    _positions: dict[str, int] = field(init=False, repr=False, compare=False)
 
     def node(self, key: str) -> NodeView:
         return self.nodes[self.position(key)]
 
     def position(self, key: str) -> int:
         """The index of a node in `nodes` (its SVG id is `n<index>`)."""
-        if len(self._positions) != len(self.nodes):
-            self._positions = {node.key: index for index, node in enumerate(self.nodes)}
         return self._positions[key]
+
+    def __post_init__(self) -> None:
+        self._positions = {node.key: index for index, node in enumerate(self.nodes)}
 
     def nodes_in(self, level: str) -> list[NodeView]:
         return [n for n in self.nodes if n.level == level]
