@@ -346,3 +346,9 @@ def test_the_projects_graphs_have_no_errors(graph: str) -> None:
         pytest.skip(f"{graph} not in this checkout")
     result = compile_file(str(path), known_impls=implementation_names())
     assert result.ok, [f"{d.span}: {d.code} {d.message}" for d in result.errors]
+
+
+def test_an_unconnected_priority_slot_is_an_unconnected_input() -> None:
+    body = ("x = OC() at high;\nd = OC() at low;\npriority p: control float (m) = a > b;\n"
+            "x.o -> p.a;\np.out -> d.i;\n")
+    assert ("E305", 3) in diagnostics(body)

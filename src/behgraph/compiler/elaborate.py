@@ -991,7 +991,7 @@ class Elaborator:
         out_class = PortClass(f"{port_class}_out")
         inputs = [
             self._arbiter_port(
-                path, name, in_class, port_type, index, span, required=(kind != "priority")
+                path, name, in_class, port_type, index, span, required=True
             )
             for name in input_names
         ]
