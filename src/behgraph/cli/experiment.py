@@ -69,9 +69,10 @@ def experiment_command(
     if name == "all" and out_dir is None:
         out_dir = Path("results") / ("experiments-quick" if quick else "experiments")
     results = []
+    cache: dict = {}  # identical jobs of several experiments run once
     try:
         for each in names:
-            result = _run_with_progress(each, options, out_dir, workers, console)
+            result = _run_with_progress(each, options, out_dir, workers, console, cache)
             _print_table(result.table)
             results.append(result)
     except Exception as error:  # a graph that does not compile, a run that fails: no traceback
@@ -87,7 +88,7 @@ def experiment_command(
 
 
 def _run_with_progress(
-    name: str, options: Any, out_dir: Path | None, workers: int | None, console: Any
+    name: str, options: Any, out_dir: Path | None, workers: int | None, console: Any, cache: dict
 ) -> Any:
     from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
 
@@ -105,7 +106,7 @@ def _run_with_progress(
         def progress(done: float, total: float) -> None:
             bar.update(task, completed=done, total=total)
 
-        return run_experiment(name, options, out_dir, workers, progress)
+        return run_experiment(name, options, out_dir, workers, progress, cache)
 
 
 def _print_table(spec: Any) -> None:

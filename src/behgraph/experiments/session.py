@@ -18,6 +18,7 @@ from typing import Any
 from behgraph.experiments.base import Options, Table
 from behgraph.experiments.parallel import Progress, run_jobs
 from behgraph.experiments.registry import experiment
+from behgraph.experiments.runs import Job, Outcome
 
 
 @dataclass
@@ -34,10 +35,17 @@ def run_experiment(
     out_dir: Path | None = None,
     workers: int | None = None,
     progress: Progress | None = None,
+    cache: dict[Job, Outcome] | None = None,
 ) -> ExperimentResult:
+    """Run experiment `name`. Jobs found in `cache` (outcomes of identical jobs run before, e.g.
+    by another experiment of `beh experiment all`) are not run again; new ones are added."""
     spec = experiment(name)
     jobs = spec.jobs(options)
-    outcomes = run_jobs(jobs, workers, progress)
+    cache = {} if cache is None else cache
+    missing = list(dict.fromkeys(job for job in jobs if job not in cache))
+    for job, outcome in zip(missing, run_jobs(missing, workers, progress), strict=True):
+        cache[job] = outcome
+    outcomes = [cache[job] for job in jobs]
     figures = spec.analyse(outcomes, options)
     figures["options"] = _options_record(options)
     figures["runs"] = len(jobs)

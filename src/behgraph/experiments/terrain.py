@@ -78,7 +78,7 @@ def figures(outcomes: Sequence[Outcome], goal: float) -> dict[str, Any]:
 
 
 def analyse(outcomes: Sequence[Outcome], options: Options) -> dict[str, Any]:
-    heights, seeds, seconds, goal = settings(options)
+    _, seeds, seconds, goal = settings(options)
     return {
         "goal_m": goal,
         "seconds": seconds,
