@@ -13,7 +13,6 @@ import numpy as np
 from numpy.typing import NDArray
 
 from behgraph.robot.config import LEG_COUNT, LEG_NAMES
-from behgraph.sim.model import HexapodModel
 
 FloatArray = NDArray[np.float64]
 
@@ -26,9 +25,12 @@ RobotContact = tuple[int, FloatArray, FloatArray]
 
 
 class ContactReader:
-    """Reads DART's last collision result into per-foot forces and robot-contact flags."""
+    """Reads DART's last collision result into per-foot forces and robot-contact flags.
 
-    def __init__(self, world: dart.simulation.World, model: HexapodModel) -> None:
+    Robot shapes are recognised by the names behgraph.sim.model gives them (`L1_foot`, ...).
+    """
+
+    def __init__(self, world: dart.simulation.World) -> None:
         self._world = world
         self._part_of_name: dict[str, int] = {"trunk_box": TRUNK}
         for leg in range(LEG_COUNT):
@@ -70,7 +72,7 @@ class ContactReader:
                 elif part == TRUNK:
                     self.trunk_touch = True
                 else:
-                    self.leg_touch[(part - TRUNK - 1) % LEG_COUNT] = True
+                    self.leg_touch[part_leg(part)[0]] = True
                 if robot_contacts is not None:
                     robot_contacts.append((part, contact.point, on_part))
 
@@ -85,3 +87,12 @@ def tibia_part(leg: int) -> int:
 
 def femur_part(leg: int) -> int:
     return TRUNK + 1 + LEG_COUNT + leg
+
+
+def part_leg(part: int) -> tuple[int, int]:
+    """The leg of a foot, tibia or femur part, and how many of its joints (from alpha) it loads."""
+    if part < LEG_COUNT:
+        return part, 3
+    if part < femur_part(0):
+        return part - tibia_part(0), 3
+    return part - femur_part(0), 2

@@ -27,7 +27,7 @@ from numpy.typing import NDArray
 
 from behgraph.robot.config import JOINTS_PER_LEG, LEG_COUNT, SensorConfig
 from behgraph.robot.kinematics import HexapodKinematics
-from behgraph.sim.contacts import TRUNK, ContactReader, RobotContact
+from behgraph.sim.contacts import TRUNK, ContactReader, RobotContact, part_leg
 from behgraph.sim.model import HexapodModel
 
 FloatArray = NDArray[np.float64]
@@ -99,7 +99,7 @@ class SensorSuite:
         self._kinematics = kinematics
         self._skeleton = model.skeleton
         self._config = config
-        self.contacts = ContactReader(world, model)
+        self.contacts = ContactReader(world)
         self.ir_forward = InfraredSensor(
             environment, config.ir_forward_origin, (1.0, 0.0, 0.0), config.ir_forward_range
         )
@@ -196,15 +196,6 @@ class SensorSuite:
             readings.ir_down = _clip_range(
                 readings.ir_down + rng.normal(0.0, config.ir_noise), self.ir_down.max_range
             )
-
-
-def part_leg(part: int) -> tuple[int, int]:
-    """The leg a contact part belongs to, and how many of its joints (from alpha) it loads."""
-    if part < LEG_COUNT:
-        return part, 3
-    if part < TRUNK + 1 + LEG_COUNT:
-        return part - TRUNK - 1, 3
-    return part - TRUNK - 1 - LEG_COUNT, 2
 
 
 def _to_trunk(rotation: list[list[float]], v: list[float]) -> tuple[float, float, float]:
