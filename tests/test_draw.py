@@ -93,6 +93,16 @@ def test_suppression_and_inhibition_are_circled_s_and_i_with_their_timeouts() ->
     assert 'arrowtail="none"' in dot
 
 
+def test_priority_slots_face_where_their_messages_come_from() -> None:
+    dot = to_dot(build_drawing(_schedule("tests/golden/sensor_priority.beh")))
+    label = next(line for line in dot.splitlines() if line.strip().startswith('"position"'))
+    assert label.index('PORT="out"') < label.index('PORT="in1"') < label.index('PORT="in2"')
+    assert "1 gps" in label and "2 odometry" in label
+    lauron = to_dot(build_drawing(_schedule("graphs/lauron.beh")))
+    control = next(line for line in lauron.splitlines() if "1 step" in line)
+    assert control.index('PORT="in1"') < control.index('PORT="out"')
+
+
 def test_level_selects_one_level_and_the_nodes_wired_to_it() -> None:
     drawing = build_drawing(_schedule("graphs/lauron.beh"), level="compliance")
     inside = {node.key for node in drawing.nodes if not node.context}
