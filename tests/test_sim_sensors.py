@@ -130,3 +130,31 @@ def test_noise_is_seeded_and_of_the_configured_size() -> None:
     deviation = a.joint_angles - c.joint_angles
     assert 0.003 < deviation.std() < 0.03
     assert not np.allclose(a.foot_force, c.foot_force)
+
+
+def test_ground_truth_reports_leg_and_trunk_contacts() -> None:
+    # L1 lifted, tibia tucked in, swung forward: its knee runs into a wall, not its foot.
+    wall = ObstacleTerrain(distance=0.3, height=0.4, depth=0.1, width=1.0)
+    sim = Simulation.create(terrain=wall)
+    q = sim.kinematics.reference_joint_angles()
+    q[0, 1] += 0.6
+    q[0, 2] -= 0.9
+    sim.set_joint_targets(q)
+    sim.advance(0.3)
+    q[0, 0] = -0.65
+    sim.set_joint_targets(q)
+    sim.advance(0.5)
+    truth = sim.ground_truth()
+    assert truth.leg_contact.tolist() == [True, False, False, False, False, False]
+    assert truth.joint_angles[0, 0] > -0.6  # held up by the wall
+    assert not truth.trunk_contact
+
+    # All feet pulled up to the trunk: it sits down on the ground.
+    flat = Simulation.create()
+    feet = flat.kinematics.reference_feet()
+    feet[:, 2] += 0.17
+    flat.set_joint_targets(flat.kinematics.joint_angles_all(feet)[0])
+    flat.advance(1.0)
+    sitting = flat.ground_truth()
+    assert sitting.trunk_contact
+    assert sitting.trunk_position[2] == pytest.approx(flat.robot.trunk.height / 2, abs=1e-3)
