@@ -270,9 +270,7 @@ def _tooltip(node: NodeView) -> str:
         lines.append(f"timeout {node.timeout}")
     lines += [f"{p.port_class.value} {p.label}: {p.type}" for p in node.ports]
     lines += [f"{name} = {_param_text(values)}" for name, values in node.params.items()]
-    if node.source:
-        lines.append(node.source)
-    return "\n".join(lines)
+    return "\n".join(lines)  # no source position: the DOT changes only when the graph does
 
 
 def _param_text(values: list[object]) -> str:
