@@ -228,6 +228,13 @@ def test_cli_check_lists_files_that_would_change_and_exits_1(tmp_path: Path) -> 
     assert CliRunner().invoke(main, ["fmt", "--check", str(tidy)]).exit_code == 0
 
 
+def test_cli_skips_hidden_directories(tmp_path: Path) -> None:
+    (tmp_path / ".venv").mkdir()
+    hidden = _write(tmp_path / ".venv", "x.beh", "rate 1  Hz;\n")
+    result = CliRunner().invoke(main, ["fmt", "--check", str(tmp_path)])
+    assert result.exit_code == 0 and str(hidden) not in result.stdout
+
+
 def test_cli_diff_prints_changes_and_writes_nothing(tmp_path: Path) -> None:
     path = _write(tmp_path, "a.beh", "rate 1  Hz;\n")
     result = CliRunner().invoke(main, ["fmt", "--diff", str(path)])

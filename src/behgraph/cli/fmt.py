@@ -32,7 +32,8 @@ class _Outcome:
 @click.option("--check", is_flag=True, help="Write nothing; list files that would change, exit 1.")
 @click.option("--diff", "show_diff", is_flag=True, help="Write nothing; print the changes.")
 def fmt(paths: tuple[Path, ...], check: bool, show_diff: bool) -> None:
-    """Format .beh files (directories: every .beh file below them; `-`: stdin to stdout).
+    """Format .beh files (directories: every .beh file below them, hidden directories skipped;
+    `-`: stdin to stdout).
 
     The layout is canonical and idempotent, comments stay where they were and the program is
     unchanged. A file with syntax errors is left untouched and its diagnostics are printed.
@@ -62,10 +63,17 @@ def _expand(paths: tuple[Path, ...]) -> list[Path]:
     files: list[Path] = []
     for path in paths:
         if path.is_dir():
-            files += sorted(p for p in path.rglob("*.beh") if p.is_file())
+            files += sorted(
+                p for p in path.rglob("*.beh") if p.is_file() and not _hidden(p.relative_to(path))
+            )
         else:
             files.append(path)
     return files
+
+
+def _hidden(relative: Path) -> bool:
+    """Below a directory, skip hidden ones (`.git`, `.venv`, ...)."""
+    return any(part.startswith(".") for part in relative.parts)
 
 
 def _format_file(path: Path) -> _Outcome:
