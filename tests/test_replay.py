@@ -292,3 +292,32 @@ def test_tolerance_accepts_small_float_differences_only(tmp_path: Path) -> None:
     assert not replay(recording, close).identical
     assert replay(recording, close, tolerance=1e-6).identical
     assert not replay(recording, relay_graph(offset=0.6), tolerance=1e-6).identical
+
+
+def test_without_a_graph_the_recorded_schedule_is_replayed(tmp_path: Path) -> None:
+    record(tmp_path / "run.npz", relay_graph(offset=0.5))
+    recording = load_recording(tmp_path / "run.npz")
+    assert recording.schedule() == relay_graph(offset=0.5)
+    report = replay(recording)
+    assert report.identical and report.cycles == 20 and report.graph_changes == []
+    result = CliRunner().invoke(main, ["replay", str(tmp_path / "run.npz")])
+    assert result.exit_code == 0 and "replayed through the recorded schedule" in result.output
+
+
+def test_the_report_says_how_the_graph_differs_from_the_recorded_one(tmp_path: Path) -> None:
+    record(tmp_path / "run.npz", relay_graph(offset=0.5))
+    report = replay(load_recording(tmp_path / "run.npz"), relay_graph(offset=0.75))
+    assert report.graph_changes == ["hold: value = 0.5 -> 0.75"]
+    report = replay(load_recording(tmp_path / "run.npz"), relay_graph())
+    assert report.graph_changes == ["instance hold removed", "arbiter cmd removed"]
+
+
+def test_cli_rate_runs_the_graph_at_the_rate_the_log_was_recorded_at(tmp_path: Path) -> None:
+    record(tmp_path / "run.npz", relay_graph(rate=50.0))
+    graph = write_graph(tmp_path / "graph.json", relay_graph())  # compiled at 100 Hz
+    refused = CliRunner().invoke(main, ["replay", str(tmp_path / "run.npz"), str(graph)])
+    assert refused.exit_code == 2 and "replay with --rate 50.0" in refused.output
+    result = CliRunner().invoke(
+        main, ["replay", "--rate", "50", str(tmp_path / "run.npz"), str(graph)]
+    )
+    assert result.exit_code == 0, result.output

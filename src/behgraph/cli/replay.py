@@ -1,4 +1,4 @@
-"""`beh replay LOG GRAPH`: feed a recording's plant outputs through a graph and compare.
+"""`beh replay LOG [GRAPH]`: feed a recording's plant outputs through a graph and compare.
 
 Exit status: 0 when the replayed messages equal the recorded ones, 1 at the first difference
 (or when the replay itself faults), 2 for a bad log or graph.
@@ -28,7 +28,7 @@ class GraphError(Exception):
 
 @click.command("replay")
 @click.argument("log", type=click.Path(path_type=Path))
-@click.argument("graph", type=click.Path(path_type=Path))
+@click.argument("graph", type=click.Path(path_type=Path), required=False)
 @click.option(
     "--all",
     "all_ports",
@@ -43,6 +43,12 @@ class GraphError(Exception):
     help="Largest absolute difference of float data that still counts as equal.",
 )
 @click.option(
+    "--rate",
+    type=click.FloatRange(min=0, min_open=True),
+    default=None,
+    help="Run GRAPH at this base rate (Hz), as `beh run --rate` did for the log.",
+)
+@click.option(
     "--format",
     "output_format",
     type=click.Choice(["text", "json"]),
@@ -50,17 +56,27 @@ class GraphError(Exception):
     show_default=True,
 )
 def replay_command(
-    log: Path, graph: Path, all_ports: bool, tolerance: float, output_format: str
+    log: Path,
+    graph: Path | None,
+    all_ports: bool,
+    tolerance: float,
+    rate: float | None,
+    output_format: str,
 ) -> None:
     """Replay LOG (a recording of `beh run --record`) through GRAPH (.beh or compiled .json).
 
     The recorded plant outputs are fed to the graph cycle by cycle; the graph's commands to the
     plant (with --all: every port) are compared with the recording. Reports the first cycle and
-    the ports that differ.
+    the ports that differ, and how GRAPH differs from the schedule that was recorded. Without
+    GRAPH, the recorded schedule itself is replayed (a determinism check).
     """
     try:
         recording = load_recording(log)
-        schedule = load_schedule(graph)
+        schedule = load_schedule(graph) if graph is not None else recording.schedule()
+        if schedule is None:
+            raise GraphError(f"{log}: the recording holds no schedule; give GRAPH")
+        if rate is not None:
+            schedule.base_rate_hz = rate
         report = replay(
             recording, schedule, scope="all" if all_ports else "commands", tolerance=tolerance
         )
@@ -71,7 +87,8 @@ def replay_command(
         click.echo(f"error: {fault}", err=True)
         sys.exit(EXIT_BAD_INPUT)
     if output_format == "json":
-        click.echo(json.dumps({"log": str(log), "graph": str(graph), **asdict(report)}, indent=2))
+        shown = str(graph) if graph is not None else None
+        click.echo(json.dumps({"log": str(log), "graph": shown, **asdict(report)}, indent=2))
     else:
         click.echo(render_report(log, graph, report))
     sys.exit(EXIT_IDENTICAL if report.identical else EXIT_DIFFERENT)
@@ -102,9 +119,13 @@ def _first_line(exc: Exception) -> str:
     return str(exc).splitlines()[0] if str(exc) else type(exc).__name__
 
 
-def render_report(log: Path, graph: Path, report: ReplayReport) -> str:
+def render_report(log: Path, graph: Path | None, report: ReplayReport) -> str:
     compared = f"{len(report.compared)} port(s)"
+    where = graph if graph is not None else "the recorded schedule"
     lines = []
+    if report.graph_changes:
+        lines.append(f"note: {graph} differs from the recorded schedule:")
+        lines += [f"  {change}" for change in report.graph_changes]
     if report.recording_fault is not None:
         lines.append(
             f"note: the recorded run stopped on a fault: {report.recording_fault['message']}"
@@ -116,12 +137,12 @@ def render_report(log: Path, graph: Path, report: ReplayReport) -> str:
         )
     if report.fault is not None:
         lines.append(
-            f"{log}: the replay through {graph} faulted at cycle {report.first_cycle}: "
+            f"{log}: the replay through {where} faulted at cycle {report.first_cycle}: "
             f"{report.fault}"
         )
     elif report.identical:
         lines.append(
-            f"{log}: identical — {report.cycles} cycle(s) replayed through {graph}, "
+            f"{log}: identical — {report.cycles} cycle(s) replayed through {where}, "
             f"{compared} compared each cycle"
         )
     else:

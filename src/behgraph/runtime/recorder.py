@@ -7,6 +7,7 @@ The file is a zip of `.npy` arrays that `numpy.load` opens without behgraph:
     data["cycle"], data["t"]                          # (n,) cycle numbers, simulated times
     data["value/leg[0].gc.foot_target"]               # (n, 3): the message, zeros where none
     data["present/leg[0].gc.foot_target"]             # (n,) bool: was there a message
+    Schedule.from_json(str(data["schedule"]))         # the schedule that ran, as bound
 
 While a run is going the file holds the header and the cycles so far in chunks
 (`chunk/00000/value/<port>` ...), appended every `chunk_cycles` cycles, so a killed run still
@@ -160,8 +161,10 @@ class Recorder:
         self._last_cycle = -1
         self._closed = False
         self.path.parent.mkdir(parents=True, exist_ok=True)
+        self._schedule_json = executor.schedule.to_json()
         with zipfile.ZipFile(self.path, "w") as archive:
             _write_array(archive, "header", np.array(self._header_json(layout="chunks")))
+            _write_array(archive, "schedule", np.array(self._schedule_json), zipfile.ZIP_DEFLATED)
 
     # ---- recording ----------------------------------------------------------------------------
 
@@ -214,7 +217,7 @@ class Recorder:
         recording = load_recording(self.path)
         header = json.loads(self._header_json(layout="columns", fault=fault))
         header["cycles"] = recording.cycles
-        _write_columns(self.path, header, recording)
+        _write_columns(self.path, header, self._schedule_json, recording)
 
     def __enter__(self) -> Recorder:
         return self
@@ -265,12 +268,15 @@ def _write_array(
         npy_format.write_array(stream, np.asanyarray(array), allow_pickle=False)
 
 
-def _write_columns(path: Path, header: dict[str, Any], recording: Recording) -> None:
+def _write_columns(
+    path: Path, header: dict[str, Any], schedule_json: str, recording: Recording
+) -> None:
     temporary = path.with_name(path.name + ".tmp")
     with zipfile.ZipFile(temporary, "w") as archive:
         _write_array(archive, "header", np.array(json.dumps(header, indent=1, sort_keys=True)))
         _write_array(archive, "cycle", recording.cycle)
         _write_array(archive, "t", recording.t)
+        _write_array(archive, "schedule", np.array(schedule_json), zipfile.ZIP_DEFLATED)
         for entry in header["ports"]:
             port = entry["path"]
             _write_array(archive, f"value/{port}", recording.values(port), zipfile.ZIP_DEFLATED)
@@ -298,6 +304,16 @@ class Recording:
         self._present = present
         self.ports: list[dict[str, Any]] = header["ports"]
         self.port_types = {p["path"]: _port_type(p) for p in self.ports}
+        self.schedule_json: str | None = None  # the schedule that ran (None in foreign files)
+
+    def schedule(self) -> Schedule | None:
+        """The schedule the recorded run executed, as it was bound (rate overrides included)."""
+        if self.schedule_json is None:
+            return None
+        try:
+            return Schedule.from_json(self.schedule_json)
+        except ValueError as exc:
+            raise RecordingError(f"{self.path}: the recorded schedule is unreadable") from exc
 
     @property
     def cycles(self) -> int:
@@ -336,8 +352,12 @@ def load_recording(path: str | os.PathLike[str]) -> Recording:
             members = {name.removesuffix(".npy"): name for name in archive.namelist()}
             header = _read_header(path, archive, members)
             if header["layout"] == "columns":
-                return _read_columns(path, archive, members, header)
-            return _read_chunks(path, archive, members, header)
+                recording = _read_columns(path, archive, members, header)
+            else:
+                recording = _read_chunks(path, archive, members, header)
+            if "schedule" in members:
+                recording.schedule_json = str(_read_array(archive, members["schedule"]))
+            return recording
     except FileNotFoundError as exc:
         raise RecordingError(f"{path}: no such file") from exc
     except (zipfile.BadZipFile, OSError, EOFError) as exc:

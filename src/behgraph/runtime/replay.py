@@ -9,8 +9,11 @@ compares, after every cycle, the replayed messages with the recorded ones:
   sensor outputs (they are fed, not compared).
 
 It stops at the first cycle where a compared port differs and reports that cycle and every
-differing port in it, in schedule (port id) order. Equal means: both empty, or both present
-and equal (NaN equals NaN), within `tolerance` for float data.
+differing port in it, in schedule (port id) order. Without a schedule, the one the recording
+holds (the schedule that ran) is replayed; with one, the report also lists how it differs from
+the recorded schedule (rate, instances, implementations, parameters, divisors, arbiters).
+Equal means: both empty, or both present and equal (NaN equals NaN), within `tolerance` for
+float data.
 """
 
 from __future__ import annotations
@@ -80,6 +83,7 @@ class ReplayReport:
     differences: list[PortDifference] = field(default_factory=list)
     fault: str | None = None  # the replay itself stopped on a BehaviourFault
     recording_fault: dict[str, Any] | None = None  # the recorded run ended with this fault
+    graph_changes: list[str] = field(default_factory=list)  # vs the recorded schedule
 
     @property
     def identical(self) -> bool:
@@ -88,12 +92,18 @@ class ReplayReport:
 
 def replay(
     recording: Recording,
-    schedule: Schedule,
+    schedule: Schedule | None = None,
     *,
     registry: Registry | None = None,
     scope: Scope = "commands",
     tolerance: float = 0.0,
 ) -> ReplayReport:
+    ran = recording.schedule()
+    if schedule is None:
+        if ran is None:
+            raise ReplayError(f"{recording.path}: the recording holds no schedule; give a graph")
+        schedule = ran
+    changes = schedule_differences(ran, schedule) if ran is not None else []
     _check_compatible(recording, schedule)
     plant = LogPlant(recording)
     executor = Executor(schedule, plant, registry=registry)
@@ -127,10 +137,14 @@ def replay(
             t=fault.t,
             fault=str(fault),
             recording_fault=recording.fault,
+            graph_changes=changes,
         )
     if not found:
         return ReplayReport(
-            cycles=cycles, compared=[p for _, p in compared], recording_fault=recording.fault
+            cycles=cycles,
+            compared=[p for _, p in compared],
+            recording_fault=recording.fault,
+            graph_changes=changes,
         )
     cycle = executor.clock.cycle - 1
     return ReplayReport(
@@ -140,7 +154,43 @@ def replay(
         t=cycle * executor.clock.dt,
         differences=found,
         recording_fault=recording.fault,
+        graph_changes=changes,
     )
+
+
+def schedule_differences(recorded: Schedule, graph: Schedule, limit: int = 12) -> list[str]:
+    """What changed from the recorded schedule to `graph`, one readable line each."""
+    changes: list[str] = []
+    if recorded.base_rate_hz != graph.base_rate_hz:
+        changes.append(f"base rate {recorded.base_rate_hz:g} Hz -> {graph.base_rate_hz:g} Hz")
+    before = {inst.path: inst for inst in recorded.instances}
+    after = {inst.path: inst for inst in graph.instances}
+    changes += [f"instance {path} removed" for path in before if path not in after]
+    changes += [f"instance {path} added" for path in after if path not in before]
+    for path, old in before.items():
+        new = after.get(path)
+        if new is None:
+            continue
+        if old.impl != new.impl:
+            changes.append(f"{path}: implementation {old.impl} -> {new.impl}")
+        if old.divisor != new.divisor:
+            changes.append(f"{path}: every {old.divisor} -> every {new.divisor}")
+        for name in sorted(set(old.params) | set(new.params)):
+            if old.params.get(name) != new.params.get(name):
+                changes.append(
+                    f"{path}: {name} = {old.params.get(name)!r} -> {new.params.get(name)!r}"
+                )
+    old_arbiters = {a.path: a for a in recorded.arbiters}
+    for arbiter in graph.arbiters:
+        old_arbiter = old_arbiters.pop(arbiter.path, None)
+        if old_arbiter is None:
+            changes.append(f"arbiter {arbiter.path} added")
+        elif (old_arbiter.kind, old_arbiter.timeout) != (arbiter.kind, arbiter.timeout):
+            changes.append(f"arbiter {arbiter.path} changed")
+    changes += [f"arbiter {path} removed" for path in old_arbiters]
+    if len(changes) > limit:
+        changes = [*changes[:limit], f"... and {len(changes) - limit} more"]
+    return changes
 
 
 def _check_compatible(recording: Recording, schedule: Schedule) -> None:
@@ -148,7 +198,7 @@ def _check_compatible(recording: Recording, schedule: Schedule) -> None:
     if rate != schedule.base_rate_hz:
         raise ReplayError(
             f"{recording.path}: recorded at {rate} Hz, but the graph runs at "
-            f"{schedule.base_rate_hz} Hz"
+            f"{schedule.base_rate_hz} Hz (if the run overrode the rate, replay with --rate {rate})"
         )
     plants = [inst.path for inst in schedule.instances if inst.is_plant]
     recorded_plant = recording.header.get("plant")
