@@ -18,8 +18,9 @@ ROOT = Path(__file__).resolve().parents[1]
 SHIPPED = sorted(
     p for pattern in ("graphs/**/*.beh", "examples/**/*.beh") for p in ROOT.glob(pattern)
 )
+FIXTURES = sorted(ROOT.glob("tests/golden/*.beh"))
 CORPUS_VALID = sorted(ROOT.glob("tests/**/valid/**/*.beh"))
-ALL_FILES = SHIPPED + CORPUS_VALID
+ALL_FILES = SHIPPED + FIXTURES + CORPUS_VALID
 BAD_FILES = sorted(ROOT.glob("tests/bad/**/*.beh"))
 
 
@@ -77,7 +78,7 @@ def test_files_with_errors_are_refused_only_for_syntax_errors(path: Path) -> Non
         assert path.read_bytes() == before
 
 
-@pytest.mark.parametrize("path", SHIPPED, ids=_ids(SHIPPED))
+@pytest.mark.parametrize("path", SHIPPED + FIXTURES, ids=_ids(SHIPPED + FIXTURES))
 def test_shipped_file_is_formatted(path: Path) -> None:
     text = path.read_text(encoding="utf-8")
     assert format_text(text) == text, f"run `beh fmt {path.relative_to(ROOT)}`"
