@@ -134,10 +134,6 @@ def format_text(text: str, path: str = "<string>") -> str:
     return formatted
 
 
-def is_formatted(text: str) -> bool:
-    return format_text(text) == text
-
-
 def comments_of(text: str) -> list[str]:
     """The comments of `text` in order, trailing whitespace of their lines removed."""
     _, comments = _parse(text)
@@ -278,7 +274,7 @@ def _space_between(previous: _Piece, piece: _Piece) -> bool:
     if previous.rule == "neg":  # unary minus
         return False
     if value == "(":
-        return piece.rule not in ("instance_stmt",)  # `Cart(` but `float (N)` and `* (a + b)`
+        return piece.rule != "instance_stmt"  # `Cart(` but `float (N)` and `* (a + b)`
     if value == "[":
         return piece.rule == "list"  # `leg[6]`, `SIDES[$i]`, but `= [1, 2]`
     return True
