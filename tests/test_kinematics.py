@@ -124,3 +124,11 @@ def test_unreachable_legs_are_flagged_in_the_vectorised_call() -> None:
     _, reachable = KIN.joint_angles_all(feet)
     assert reachable.tolist() == [True, True, True, True, False, True]
     assert math.isfinite(KIN.joint_angles_all(feet)[0].sum())
+
+
+def test_vectorised_foot_velocities_are_jacobian_times_joint_speeds() -> None:
+    rng = np.random.default_rng(3)
+    q = rng.uniform(KIN.limits[:, 0], KIN.limits[:, 1], size=(6, 3))
+    dq = rng.normal(size=(6, 3))
+    expected = np.array([KIN.jacobian(leg, q[leg]) @ dq[leg] for leg in range(6)])
+    assert KIN.foot_velocities(q, dq) == pytest.approx(expected, abs=1e-12)

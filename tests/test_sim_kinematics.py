@@ -8,6 +8,7 @@ import pytest
 from behgraph.robot.config import RobotConfig
 from behgraph.robot.kinematics import HexapodKinematics
 from behgraph.sim.model import build_hexapod
+from behgraph.sim.world import Simulation
 
 
 @pytest.mark.parametrize(
@@ -71,3 +72,18 @@ def test_leg_collisions_can_be_switched_off() -> None:
         "trunk_box",
         *(f"{leg}_foot" for leg in ("L1", "L2", "L3", "R1", "R2", "R3")),
     }
+
+
+def test_ground_truth_foot_velocities_match_dart() -> None:
+    sim = Simulation.create(settle_time=0.1)
+    q = sim.kinematics.reference_joint_angles()
+    q[:3, 0] += 0.3  # left legs swing: the trunk turns and moves
+    q[0, 1] += 0.3
+    sim.set_joint_targets(q)
+    sim.advance(0.03)
+    truth = sim.ground_truth()
+    dart_velocities = np.array(
+        [leg.tibia.getLinearVelocity(sim.model.foot_offset) for leg in sim.model.legs]
+    )
+    assert np.abs(dart_velocities).max() > 0.05  # really moving
+    assert truth.foot_velocities == pytest.approx(dart_velocities, abs=1e-9)

@@ -125,30 +125,41 @@ class HexapodKinematics:
     def joint_points_all(self, q: FloatArray) -> FloatArray:
         """(6, 4, 3) `joint_points` of all six legs for (6, 3) joint angles."""
         q = np.asarray(q, dtype=float)
-        alpha, beta, gamma = q[:, 0], q[:, 1], q[:, 2]
-        heading = self.base_heading + alpha
-        outward = np.stack((np.cos(heading), np.sin(heading), np.zeros(LEG_COUNT)), axis=1)
-        radial = np.stack(
-            (
-                np.zeros(LEG_COUNT),
-                np.full(LEG_COUNT, self.coxa),
-                self.coxa + self.femur * np.cos(beta),
-                self.coxa + self.femur * np.cos(beta) + self.tibia * np.sin(beta + gamma),
-            ),
-            axis=1,
-        )
-        up = np.stack(
-            (
-                np.zeros(LEG_COUNT),
-                np.zeros(LEG_COUNT),
-                self.femur * np.sin(beta),
-                self.femur * np.sin(beta) - self.tibia * np.cos(beta + gamma),
-            ),
-            axis=1,
-        )
-        points = self.mounts[:, None, :] + radial[:, :, None] * outward[:, None, :]
-        points[:, :, 2] += up
+        heading = self.base_heading + q[:, 0]
+        knee_r = self.coxa + self.femur * np.cos(q[:, 1])
+        knee_z = self.femur * np.sin(q[:, 1])
+        radial = np.empty((LEG_COUNT, 4))
+        radial[:, 0] = 0.0
+        radial[:, 1] = self.coxa
+        radial[:, 2] = knee_r
+        radial[:, 3] = knee_r + self.tibia * np.sin(q[:, 1] + q[:, 2])
+        points = np.empty((LEG_COUNT, 4, 3))
+        points[:, :, 0] = radial * np.cos(heading)[:, None]
+        points[:, :, 1] = radial * np.sin(heading)[:, None]
+        points[:, :2, 2] = 0.0
+        points[:, 2, 2] = knee_z
+        points[:, 3, 2] = knee_z - self.tibia * np.cos(q[:, 1] + q[:, 2])
+        points += self.mounts[:, None, :]
         return points
+
+    def foot_velocities(self, q: FloatArray, dq: FloatArray) -> FloatArray:
+        """(6, 3) foot velocities in the trunk frame (trunk at rest) for (6, 3) q and q̇."""
+        q, dq = np.asarray(q, dtype=float), np.asarray(dq, dtype=float)
+        heading = self.base_heading + q[:, 0]
+        c, s = np.cos(heading), np.sin(heading)
+        beta, knee = q[:, 1], q[:, 1] + q[:, 2]
+        r = self.coxa + self.femur * np.cos(beta) + self.tibia * np.sin(knee)
+        dr = -self.femur * np.sin(beta) * dq[:, 1] + self.tibia * np.cos(knee) * (
+            dq[:, 1] + dq[:, 2]
+        )
+        dz = self.femur * np.cos(beta) * dq[:, 1] + self.tibia * np.sin(knee) * (
+            dq[:, 1] + dq[:, 2]
+        )
+        velocity = np.empty((LEG_COUNT, 3))
+        velocity[:, 0] = dr * c - r * s * dq[:, 0]
+        velocity[:, 1] = dr * s + r * c * dq[:, 0]
+        velocity[:, 2] = dz
+        return velocity
 
     def jacobian(self, leg: int, q: FloatArray) -> FloatArray:
         """d foot_position / d q, a (3, 3) matrix (columns alpha, beta, gamma)."""

@@ -210,8 +210,15 @@ class Simulation:
         contacts.update()
         joint_angles = skeleton.getPositions()[model.leg_dofs].reshape(LEG_COUNT, JOINTS_PER_LEG)
         joint_points = self.kinematics.joint_points_all(joint_angles) @ rotation.T + translation
-        foot_velocities = np.array(
-            [bodies.tibia.getLinearVelocity(model.foot_offset) for bodies in model.legs]
+        joint_speeds = skeleton.getVelocities()[model.leg_dofs].reshape(LEG_COUNT, JOINTS_PER_LEG)
+        trunk_velocity = np.asarray(model.trunk.getLinearVelocity())
+        trunk_spin = np.asarray(model.trunk.getAngularVelocity())
+        # v_foot = v_trunk + ω × (p_foot − p_trunk) + R·(J_leg·q̇)
+        lever = joint_points[:, 3, :] - translation
+        foot_velocities = (
+            trunk_velocity
+            + _spin_cross(trunk_spin, lever)
+            + self.kinematics.foot_velocities(joint_angles, joint_speeds) @ rotation.T
         )
         roll, pitch = roll_pitch(rotation)
         yaw = float(np.arctan2(rotation[1, 0], rotation[0, 0]))
@@ -220,8 +227,8 @@ class Simulation:
             trunk_position=np.array(translation),
             trunk_rotation=np.array(rotation),
             trunk_rpy=np.array((roll, pitch, yaw)),
-            trunk_linear_velocity=np.array(model.trunk.getLinearVelocity()),
-            trunk_angular_velocity=np.array(model.trunk.getAngularVelocity()),
+            trunk_linear_velocity=trunk_velocity,
+            trunk_angular_velocity=trunk_spin,
             com=np.array(skeleton.getCOM()),
             foot_positions=joint_points[:, 3, :].copy(),
             foot_velocities=foot_velocities,
@@ -239,6 +246,16 @@ class Simulation:
         """Positions and velocities of the robot, one vector (for determinism checks)."""
         skeleton = self.model.skeleton
         return np.concatenate((skeleton.getPositions(), skeleton.getVelocities()))
+
+
+def _spin_cross(spin: FloatArray, levers: FloatArray) -> FloatArray:
+    """ω × r for each row r of `levers` (np.cross costs ~40 µs on a (6, 3) array)."""
+    wx, wy, wz = spin
+    out = np.empty_like(levers)
+    out[:, 0] = wy * levers[:, 2] - wz * levers[:, 1]
+    out[:, 1] = wz * levers[:, 0] - wx * levers[:, 2]
+    out[:, 2] = wx * levers[:, 1] - wy * levers[:, 0]
+    return out
 
 
 def _pose_array(values: FloatArray, what: str) -> FloatArray:
