@@ -65,6 +65,9 @@ def test_numpy_alone_reads_every_port_every_cycle(tmp_path: Path) -> None:
     assert data["t"] == pytest.approx(np.arange(10) * 0.01)
     assert data["value/plant.position"].tolist() == [0.5 * c for c in range(10)]
     assert data["present/src.out"].tolist() == [c % 2 == 0 for c in range(10)]
+    # add.inp is fed by an aliased edge: recorded under its own name, same messages
+    assert data["present/add.inp"].tolist() == data["present/src.out"].tolist()
+    assert data["value/add.inp"].tolist() == data["value/src.out"].tolist()
     assert data["value/plant.command"][data["present/plant.command"]].tolist() == [1, 3, 5, 7, 9]
 
 

@@ -66,25 +66,23 @@ def _port_type(entry: dict[str, Any]) -> PortType:
 
 
 class _ScalarColumn:
-    """A bool/int/float port: values kept as Python objects, converted when a chunk is written."""
+    """A bool/int/float port: messages kept as Python objects, converted when a chunk is written."""
 
-    __slots__ = ("dtype", "port", "spec", "values", "zero")
+    __slots__ = ("dtype", "port", "type", "values", "zero")
 
-    def __init__(self, port: Port, spec: PortSpec) -> None:
+    def __init__(self, port: Port, port_type: PortType) -> None:
         self.port = port
-        self.spec = spec
+        self.type = port_type
         self.values: list[object] = []
-        self.dtype = value_dtype(spec.type)
-        self.zero = zero_value(spec.type)
+        self.dtype = value_dtype(port_type)
+        self.zero = zero_value(port_type)
 
-    def take(self, strict: bool) -> None:
+    def take_lenient(self) -> None:
         value = self.port.value
-        if not strict and value is not None and not conforms(value, self.spec.type):
-            value = None
-        self.values.append(value)
+        self.values.append(value if value is None or conforms(value, self.type) else None)
 
-    def arrays(self) -> tuple[np.ndarray, np.ndarray]:
-        present = np.fromiter((v is not None for v in self.values), bool, len(self.values))
+    def arrays(self, n: int) -> tuple[np.ndarray, np.ndarray]:
+        present = np.fromiter((v is not None for v in self.values), bool, n)
         zero = self.zero
         data = np.array([zero if v is None else v for v in self.values], dtype=self.dtype)
         self.values = []
@@ -94,36 +92,26 @@ class _ScalarColumn:
 class _ArrayColumn:
     """A vector/array port: each message is copied into a preallocated chunk buffer."""
 
-    __slots__ = ("chunk", "data", "fill", "port", "present", "shape", "spec")
+    __slots__ = ("chunk", "data", "port", "present", "shape", "type")
 
-    def __init__(self, port: Port, spec: PortSpec, chunk: int) -> None:
+    def __init__(self, port: Port, port_type: PortType, chunk: int) -> None:
         self.port = port
-        self.spec = spec
+        self.type = port_type
         self.chunk = chunk
-        self.shape = value_shape(spec.type)
+        self.shape = value_shape(port_type)
         self._reset()
 
     def _reset(self) -> None:
-        self.data = np.zeros((self.chunk, *self.shape), dtype=value_dtype(self.spec.type))
+        self.data = np.zeros((self.chunk, *self.shape), dtype=value_dtype(self.type))
         self.present = np.zeros(self.chunk, dtype=bool)
-        self.fill = 0
 
-    def take(self, strict: bool) -> None:
+    def take_lenient(self, k: int) -> None:
         value = self.port.value
-        k = self.fill
-        self.fill = k + 1
-        if value is None or (not strict and not conforms(value, self.spec.type)):
-            return
-        try:
+        if value is not None and conforms(value, self.type):
             self.data[k] = value
-        except (ValueError, TypeError) as exc:
-            raise RecordingError(
-                f"cannot record {self.spec.path} ({self.spec.type}): {exc}"
-            ) from exc
-        self.present[k] = True
+            self.present[k] = True
 
-    def arrays(self) -> tuple[np.ndarray, np.ndarray]:
-        n = self.fill
+    def arrays(self, n: int) -> tuple[np.ndarray, np.ndarray]:
         data, present = self.data[:n].copy(), self.present[:n].copy()
         self._reset()
         return data, present
@@ -147,13 +135,8 @@ class Recorder:
         self._schedule = executor.schedule
         self._chunk = chunk_cycles
         self._meta = dict(meta or {})
-        specs = self._schedule.ports
-        self._columns: list[_ScalarColumn | _ArrayColumn] = [
-            _ScalarColumn(executor.ports[s.id], s)
-            if value_shape(s.type) == ()
-            else _ArrayColumn(executor.ports[s.id], s, chunk_cycles)
-            for s in specs
-        ]
+        self._columns, self._column_of = self._make_columns(executor, chunk_cycles)
+        self._bind_hot_loops()
         self._cycle: list[int] = []
         self._t: list[float] = []
         self._chunks_written = 0
@@ -168,16 +151,67 @@ class Recorder:
 
     # ---- recording ----------------------------------------------------------------------------
 
+    @staticmethod
+    def _make_columns(
+        executor: Executor, chunk: int
+    ) -> tuple[list[_ScalarColumn | _ArrayColumn], list[int]]:
+        """One column per distinct Port object (an aliased edge shares its source's column);
+        `column_of[port id]` is the column a schedule port is written from."""
+        columns: list[_ScalarColumn | _ArrayColumn] = []
+        by_object: dict[int, int] = {}
+        column_of: list[int] = []
+        for spec in executor.schedule.ports:
+            port = executor.ports[spec.id]
+            if id(port) not in by_object:
+                by_object[id(port)] = len(columns)
+                scalar = value_shape(spec.type) == ()
+                columns.append(
+                    _ScalarColumn(port, spec.type)
+                    if scalar
+                    else _ArrayColumn(port, spec.type, chunk)
+                )
+            column_of.append(by_object[id(port)])
+        return columns, column_of
+
+    def _bind_hot_loops(self) -> None:
+        """The (port, buffer) tuples `record()` walks; rebuilt when a chunk starts."""
+        self._scalar_hot = tuple(
+            (c.port, c.values) for c in self._columns if isinstance(c, _ScalarColumn)
+        )
+        self._array_hot = tuple(
+            (c.port, c.data, c.present) for c in self._columns if isinstance(c, _ArrayColumn)
+        )
+
     def record(self) -> None:
         """Store every port's current message as the current clock cycle."""
-        self._take(strict=True)
-
-    def _take(self, strict: bool) -> None:
         if self._closed:
             raise RecordingError(f"{self.path}: the recorder is closed")
-        clock = self._executor.clock
+        for port, values in self._scalar_hot:
+            values.append(port.value)
+        k = len(self._cycle)
+        port = None
+        try:
+            for port, data, present in self._array_hot:  # after a raise, `port` names it
+                value = port.value
+                if value is not None:
+                    data[k] = value
+                    present[k] = True
+        except (ValueError, TypeError) as exc:
+            raise RecordingError(f"cannot record {port.name if port else '?'}: {exc}") from exc
+        self._end_cycle()
+
+    def _record_lenient(self) -> None:
+        """The faulty cycle: messages that are not valid are recorded as absent."""
+        k = len(self._cycle)
         for column in self._columns:
-            column.take(strict)
+            if isinstance(column, _ScalarColumn):
+                column.take_lenient()
+            else:
+                column.take_lenient(k)
+        self._end_cycle()
+
+    def _end_cycle(self) -> None:
+        clock = self._executor.clock
         self._cycle.append(clock.cycle)
         self._t.append(clock.t)
         self._last_cycle = clock.cycle
@@ -196,13 +230,16 @@ class Recorder:
         self._chunks_written += 1
 
     def _chunk_arrays(self) -> Iterator[tuple[str, np.ndarray]]:
+        n = len(self._cycle)
         yield "cycle", np.array(self._cycle, dtype=np.int64)
         yield "t", np.array(self._t, dtype=np.float64)
         self._cycle, self._t = [], []
-        for column in self._columns:
-            data, present = column.arrays()
-            yield f"value/{column.spec.path}", data
-            yield f"present/{column.spec.path}", present
+        arrays = [column.arrays(n) for column in self._columns]
+        self._bind_hot_loops()
+        for spec, column in zip(self._schedule.ports, self._column_of, strict=True):
+            data, present = arrays[column]
+            yield f"value/{spec.path}", data
+            yield f"present/{spec.path}", present
 
     def close(self, fault: BaseException | None = None) -> None:
         """Flush, then rewrite the file in the column layout. With a fault: record the faulty
@@ -211,7 +248,7 @@ class Recorder:
         if self._closed:
             return
         if fault is not None and self._last_cycle != self._executor.clock.cycle:
-            self._take(strict=False)
+            self._record_lenient()
         self.flush()
         self._closed = True
         recording = load_recording(self.path)
