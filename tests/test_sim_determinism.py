@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import subprocess
+import sys
+
 import numpy as np
 
 from behgraph.robot.config import RobotConfig
@@ -40,3 +43,26 @@ def test_another_terrain_seed_gives_another_run() -> None:
     state_a, _ = run(7)
     state_c, _ = run(8)
     assert not np.array_equal(state_a, state_c)
+
+
+SCRIPT = """
+import hashlib, numpy as np
+from behgraph.sim.terrain import RoughTerrain
+from behgraph.sim.world import Simulation
+sim = Simulation.create(terrain=RoughTerrain(height_range=0.04), seed=7, settle_time=0.2)
+q = sim.kinematics.reference_joint_angles()
+q[:, 0] += 0.1
+sim.set_joint_targets(q)
+sim.advance(0.2)
+print(hashlib.sha256(sim.state().tobytes()).hexdigest())
+"""
+
+
+def test_runs_in_separate_processes_are_identical() -> None:
+    digests = {
+        subprocess.run(
+            [sys.executable, "-c", SCRIPT], capture_output=True, text=True, check=True
+        ).stdout.strip()
+        for _ in range(2)
+    }
+    assert len(digests) == 1 and len(digests.pop()) == 64
