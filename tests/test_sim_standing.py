@@ -63,3 +63,12 @@ def test_starts_from_given_joint_angles() -> None:
     q[1, 0] = 0.3  # L2 swung back
     sim = Simulation.create(initial_joint_angles=q, settle_time=0.3)
     assert sim.ground_truth().joint_angles[1, 0] == pytest.approx(0.3, abs=0.01)
+
+
+def test_advance_keeps_time_at_periods_that_are_not_whole_steps() -> None:
+    sim = Simulation.create(settle_time=0.0)
+    for _ in range(30):
+        sim.advance(1 / 30)  # 33.3 physics steps per call
+    assert sim.time == pytest.approx(1.0, abs=1e-3)
+    sim.advance(0.01)
+    assert sim.time == pytest.approx(1.01, abs=1e-3)

@@ -16,6 +16,7 @@ holding that pose; `time` counts from the end of settling.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import dartpy as dart
@@ -86,6 +87,7 @@ class Simulation:
         self.sensors = SensorSuite(world, model, environment, self.kinematics, robot.sensors)
         self.time_step = world.getTimeStep()
         self._time_origin = 0.0
+        self._owed = 0.0  # simulated seconds asked for but not yet stepped
 
     @classmethod
     def create(
@@ -175,8 +177,15 @@ class Simulation:
         self.world.step()
 
     def advance(self, seconds: float) -> None:
-        """Step physics for `seconds` (rounded to whole steps), servo command every step."""
-        for _ in range(round(seconds / self.time_step)):
+        """Step physics for `seconds`, servo command every step.
+
+        Whole steps only; the remainder carries over to the next call, so a controller period
+        that is not a multiple of the physics step (30 Hz on 1 kHz) keeps time on average.
+        """
+        self._owed += seconds
+        steps = math.floor(self._owed / self.time_step + 1e-6)
+        self._owed -= steps * self.time_step
+        for _ in range(steps):
             self.servos.apply()
             self.world.step()
 
