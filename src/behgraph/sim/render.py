@@ -21,6 +21,7 @@ import numpy as np
 from matplotlib.animation import PillowWriter
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
+from matplotlib.ticker import MaxNLocator
 from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 from numpy.typing import NDArray
 
@@ -102,6 +103,8 @@ class _Scene:
         self.axes.set_xlabel("x (m)")
         self.axes.set_ylabel("y (m)")
         self.axes.set_zlabel("z (m)")
+        for axis in (self.axes.xaxis, self.axes.yaxis, self.axes.zaxis):
+            axis.set_major_locator(MaxNLocator(3))  # tick labels are half the drawing time
         self.legs = [
             self.axes.plot([], [], [], "-o", color=colour, markersize=2, linewidth=2, zorder=3)[0]
             for colour in LEG_COLOURS
