@@ -69,6 +69,29 @@ def timed_run(terrain_name: str, seconds: float, detector: str) -> tuple[float, 
     return physics, sensing
 
 
+def per_call_costs(repeats: int) -> dict[str, float]:
+    """Median CPU µs of single calls on flat ground, robot standing (after 0.5 s settling)."""
+    sim = Simulation.create()
+    plant = bound_plant(sim)
+    calls = {
+        "world.step": sim.world.step,
+        "servo command": sim.servos.apply,
+        "read_sensors": sim.read_sensors,
+        "plant.sense (sensors + ports)": plant.sense,
+        "ground_truth": sim.ground_truth,
+    }
+    costs = {}
+    for name, call in calls.items():
+        samples = []
+        for _ in range(repeats):
+            start = time.process_time()
+            for _ in range(500):
+                call()
+            samples.append((time.process_time() - start) / 500 * 1e6)
+        costs[name] = statistics.median(samples)
+    return costs
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seconds", type=float, default=2.0, help="simulated seconds per run")
@@ -99,6 +122,9 @@ def main() -> None:
             f"{name:9} {detector:8} {p / steps * 1e6:15.1f} {args.seconds / p:6.1f} "
             f"{s / steps * 1e6:16.1f} {args.seconds / s:6.1f} {s / p:6.3f}"
         )
+    print("\nper call, flat ground, standing (median CPU µs):")
+    for name, cost in per_call_costs(args.repeats).items():
+        print(f"  {name:30} {cost:7.1f}")
 
 
 if __name__ == "__main__":
