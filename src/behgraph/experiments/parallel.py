@@ -44,7 +44,8 @@ class _Tally:
         self.progress = progress
 
     def update(self, index: int, seconds: float) -> None:
-        self.done[index] = seconds
+        # A worker's report may be read after its job finished: progress never goes back.
+        self.done[index] = max(self.done[index], seconds)
         if self.progress is not None:
             self.progress(sum(self.done), self.total)
 

@@ -1,0 +1,126 @@
+"""`beh experiment`: the direction of every result in its --quick form, and the machinery.
+
+Each test runs the quick variant of one experiment (a few simulated runs) and asserts what the
+paper's result says should happen — not the exact figures, which the full runs report
+(docs/experiments.md).
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from behgraph.cli import main
+from behgraph.experiments.base import DECENTRALISED, Options
+from behgraph.experiments.parallel import run_jobs
+from behgraph.experiments.runs import Job
+from behgraph.experiments.session import ExperimentResult, run_experiment
+
+QUICK = Options(seeds=1, quick=True)
+
+
+@pytest.fixture(scope="module")
+def rotation(tmp_path_factory: pytest.TempPathFactory) -> tuple[ExperimentResult, Path]:
+    out = tmp_path_factory.mktemp("rotation")
+    return run_experiment("rotation", QUICK, out_dir=out, workers=1), out
+
+
+def test_rotation_coordination_keeps_slip_small_and_far_below_uncoordinated(rotation) -> None:
+    figures = rotation[0].figures
+    coordinated = figures["coordinated"]["max_foot_slip_m"]
+    uncoordinated = figures["uncoordinated"]["max_foot_slip_m"]
+    assert coordinated < 0.01
+    assert uncoordinated > 3 * coordinated
+    assert figures["coordinated"]["completed"]  # the body really turned −15° → +15°
+    low, high = figures["coordinated"]["per_seed"][0]["yaw_range_deg"]
+    assert low < -14.0 and high > 14.0
+
+
+def test_rotation_json_names_the_actuator_setting_and_every_foot(rotation) -> None:
+    _, out = rotation
+    data = json.loads((out / "rotation.json").read_text())
+    assert data["actuators"]["setting"] == "uneven"
+    assert data["actuators"]["overrides"]["velocity_feedforward"] is False
+    assert set(data["coordinated"]["foot_slip_m"]) == {"L1", "L2", "L3", "R1", "R2", "R3"}
+    assert (out / "rotation.png").is_file()
+
+
+def test_tripod_emerges_within_a_few_cycles_from_random_legs() -> None:
+    figures = run_experiment("tripod", Options(seeds=2, quick=True), workers=1).figures
+    assert figures["converged"] == 2
+    assert figures["cycles_to_tripod"]["median"] <= 5
+    assert figures["tripod_fraction"] >= 0.9
+
+
+def test_rough_terrain_is_crossed_at_four_centimetre_blocks() -> None:
+    figures = run_experiment("terrain", QUICK, workers=1).figures
+    entry = figures["heights"]["0.04"]
+    assert entry["success_rate"] == 1.0
+    assert entry["mean_speed_mps"] > 0.0
+
+
+def test_turning_centre_on_the_left_turns_left_at_about_its_radius() -> None:
+    (turn,) = run_experiment("turn", QUICK, workers=1).figures["turns"]
+    assert turn["heading_change_deg"] > 30.0
+    assert turn["fitted_radius_m"] == pytest.approx(turn["commanded_radius_m"], rel=0.3)
+
+
+def test_obstacle_is_crossed_with_the_feet_lifted_over_it() -> None:
+    (entry,) = run_experiment("obstacle", QUICK, workers=1).figures["heights"].values()
+    assert entry["success"]
+    assert entry["max_foot_lift_over_box_m"] > 0.01
+
+
+def test_climbing_shifts_the_body_forward_of_its_feet() -> None:
+    entry = run_experiment("ramp", QUICK, workers=1).figures["variants"]["shift"]["10"]
+    assert entry["success"]
+    assert entry["body_shift_vs_flat_m"] > 0.0
+
+
+def test_parallel_outcomes_are_identical_to_serial() -> None:
+    jobs = [
+        Job(graph=DECENTRALISED, seconds=1.0, label="a"),
+        Job(graph=DECENTRALISED, seconds=1.0, terrain="rough", seed=4, label="b"),
+    ]
+    seen: list[float] = []
+    serial = run_jobs(jobs, workers=1)
+    parallel = run_jobs(jobs, workers=2, progress=lambda done, total: seen.append(done / total))
+    for one, other in zip(serial, parallel, strict=True):
+        assert one.job == other.job
+        assert one.summary == other.summary
+        assert np.array_equal(one.trace.feet, other.trace.feet)
+        assert np.array_equal(one.trace.trunk, other.trace.trunk)
+    assert seen and seen[-1] == pytest.approx(1.0)
+
+
+def test_cli_writes_json_plot_and_table(tmp_path: Path) -> None:
+    result = CliRunner().invoke(
+        main, ["experiment", "turn", "--quick", "--jobs", "1", "--out", str(tmp_path)]
+    )
+    assert result.exit_code == 0, result.output
+    assert "commanded vs walked radius" in result.output
+    data = json.loads((tmp_path / "turn.json").read_text())
+    assert data["options"]["quick"] is True
+    assert (tmp_path / "turn.png").is_file()
+
+
+def test_cli_rejects_an_unknown_experiment_without_a_traceback() -> None:
+    result = CliRunner().invoke(main, ["experiment", "walkabout"])
+    assert result.exit_code != 0
+    assert "walkabout" in result.output
+    assert "Traceback" not in result.output
+
+
+def test_report_holds_the_tables_plots_and_the_papers_figures(rotation) -> None:
+    from behgraph.experiments.report import write_report
+
+    result, out = rotation
+    text = write_report([result], QUICK, out).read_text()
+    assert "3 to 4 cm in FZI's implementation" in text
+    assert "| coordinated |" in text
+    assert "![rotation](rotation.png)" in text
+    assert "✅ rotation" in text
