@@ -14,6 +14,7 @@ instances check in under 1 s.
 from __future__ import annotations
 
 import argparse
+import gc
 import statistics
 import time
 
@@ -68,13 +69,18 @@ def generate(n: int) -> str:
     return "".join(lines)
 
 
-def median_seconds(action, repeat: int) -> float:
-    times = []
+def side_by_side(first, second, repeat: int) -> tuple[float, float]:
+    """Median CPU seconds of two actions, run alternately so that load on the shared machine
+    affects both alike. CPU time of this process, not wall time: other processes' work on
+    the same cores does not count."""
+    a: list[float] = []
+    b: list[float] = []
     for _ in range(repeat):
-        start = time.perf_counter()
-        action()
-        times.append(time.perf_counter() - start)
-    return statistics.median(times)
+        for action, times in ((first, a), (second, b)):
+            start = time.process_time()
+            action()
+            times.append(time.process_time() - start)
+    return statistics.median(a), statistics.median(b)
 
 
 def main() -> None:
@@ -93,8 +99,9 @@ def main() -> None:
         assert result.ok, [d.message for d in result.diagnostics[:5]]
         edges = text.count("->")
         repeat = max(1, args.repeat if n <= 1000 else min(args.repeat, 3))
-        parse = median_seconds(lambda t=text: lark_parser.parse(t), repeat)
-        pipeline = median_seconds(lambda t=text, n=n: compile_text(t, f"<bench-{n}>"), repeat)
+        gc.collect()
+        parse, pipeline = side_by_side(lambda t=text: lark_parser.parse(t),
+                                       lambda t=text, n=n: compile_text(t, f"<bench-{n}>"), repeat)
         growth = f"{pipeline / previous:6.1f}x" if previous else "      -"
         print(f"{n:>9} {edges:>7} {len(text):>9} {parse:>12.3f} {pipeline:>11.3f} "
               f"{pipeline / parse:>6.2f} {growth:>7}")

@@ -778,6 +778,16 @@ class Elaborator:
             return None
         if member.kind == "error":
             return None
+        if (
+            not allow_port_array
+            and member.kind == "behaviour"
+            and not member.is_array
+            and ep.instance_index is None
+            and ep.port_index is None
+        ):
+            simple = self._scalar_port(member, ep)
+            if simple is not None:
+                return simple
         elements = self._pick(member, ep.instance_index, ep, ep.instance)
         if elements is None:
             return None
@@ -817,6 +827,14 @@ class Elaborator:
         if allow_port_array:
             return PortSel(first.port_class, first.type, entries, False)
         return Resolved(entries, star_instance or star_port, first.port_class, first.type)
+
+    def _scalar_port(self, member: Member, ep: ast.Endpoint) -> Resolved | None:
+        """The common case `name.port` (no arrays), resolved without building selections."""
+        instance = self.graph.instances[member.elements[0]]  # type: ignore[index]
+        info = (self.port_infos.get(instance.type_name) or {}).get(ep.port)
+        if info is None or info.size is not None:
+            return None  # the general path reports it
+        return Resolved([[instance.ports[ep.port]]], False, info.port_class, info.type)
 
     def _pick(
         self, member: Member, bracket: ast.Bracket | None, ep: ast.Endpoint, name: str
@@ -990,9 +1008,7 @@ class Elaborator:
         in_class = PortClass(f"{port_class}_in")
         out_class = PortClass(f"{port_class}_out")
         inputs = [
-            self._arbiter_port(
-                path, name, in_class, port_type, index, span, required=True
-            )
+            self._arbiter_port(path, name, in_class, port_type, index, span, required=True)
             for name in input_names
         ]
         output = self._arbiter_port(path, "out", out_class, port_type, index, span, False)

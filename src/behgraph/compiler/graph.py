@@ -13,6 +13,8 @@ from behgraph.compiler.schedule import ParamValue, PortClass, PortType, Timeout
 from behgraph.compiler.span import Span
 
 PLANT_LEVEL = -1
+INPUT_CLASSES = frozenset({PortClass.SENSOR_IN, PortClass.CONTROL_IN})
+SENSOR_CLASSES = frozenset({PortClass.SENSOR_IN, PortClass.SENSOR_OUT})
 
 
 @dataclass(slots=True)
@@ -26,6 +28,12 @@ class FlatPort:
     owner_kind: Literal["i", "a"]  # owned by an instance or an arbiter
     owner_index: int  # index into Graph.instances or Graph.arbiters
     span: Span  # the port's declaration
+    is_input: bool = False  # port_class.is_input, kept as a field: read in every inner loop
+    is_sensor: bool = False
+
+    def __post_init__(self) -> None:
+        self.is_input = self.port_class in INPUT_CLASSES
+        self.is_sensor = self.port_class in SENSOR_CLASSES
 
     @property
     def path(self) -> str:

@@ -18,12 +18,12 @@ def check_connections(graph: Graph, diags: Diagnostics) -> None:
         if port.owner_kind == "i":
             instance = graph.instances[port.owner_index]
             key = (instance.span, port.name.split("[")[0])
-            if port.port_class.is_input:
+            if port.is_input:
                 if port.required and port.id not in written:
                     missing.setdefault(key, []).append(port.path)
             elif port.id not in read and not instance.is_plant:
                 dangling.setdefault(key, []).append(port.path)
-        elif port.port_class.is_input:
+        elif port.is_input:
             if port.required and port.id not in written:
                 missing.setdefault((port.span, port.name), []).append(port.path)
         elif port.id not in read:

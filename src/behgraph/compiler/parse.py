@@ -18,6 +18,7 @@ from behgraph.compiler import ast
 from behgraph.compiler.diagnostics import Diagnostic, error
 from behgraph.compiler.schedule import PortClass
 from behgraph.compiler.span import Span
+from behgraph.compiler.trusted import trusted
 
 MAX_FILE_BYTES = 8 * 1024 * 1024
 MAX_EXPRESSION_DEPTH = 100
@@ -64,18 +65,30 @@ class AstBuilder(Transformer):
 
     # -- spans --------------------------------------------------------------------------
     def _span(self, first: Any, last: Any) -> Span:
-        a = first.span if not isinstance(first, Token) else None
-        b = last.span if not isinstance(last, Token) else None
-        return Span(
-            file=self.file,
-            line=first.line if a is None else a.line,
-            col=first.column if a is None else a.col,
-            end_line=last.end_line if b is None else b.end_line,
-            end_col=last.end_column if b is None else b.end_col,
+        if isinstance(first, Token):
+            line, col = first.line, first.column
+        else:
+            line, col = first.span.line, first.span.col
+        if isinstance(last, Token):
+            end_line, end_col = last.end_line, last.end_column
+        else:
+            end_line, end_col = last.span.end_line, last.span.end_col
+        return trusted(
+            Span,
+            {"file": self.file, "line": line, "col": col, "end_line": end_line, "end_col": end_col},
         )
 
     def _token_span(self, token: Token) -> Span:
-        return self._span(token, token)
+        return trusted(
+            Span,
+            {
+                "file": self.file,
+                "line": token.line,
+                "col": token.column,
+                "end_line": token.end_line,
+                "end_col": token.end_column,
+            },
+        )
 
     # -- expressions --------------------------------------------------------------------
     def _nest(self, node: Any, *children: Any) -> Any:
@@ -88,7 +101,9 @@ class AstBuilder(Transformer):
     def number(self, c: list[Any]) -> ast.Number:
         tok = c[0]
         value: int | float = int(tok) if tok.type == "INT" else float(tok)
-        return ast.Number(value=value, span=self._token_span(tok))
+        return trusted(
+            ast.Number, {"kind": "number", "value": value, "span": self._token_span(tok)}
+        )
 
     def string(self, c: list[Any]) -> ast.String:
         tok = c[0]
@@ -101,10 +116,10 @@ class AstBuilder(Transformer):
         return ast.Bool(value=False, span=self._token_span(c[0]))
 
     def ref(self, c: list[Any]) -> ast.Ref:
-        return ast.Ref(name=str(c[0]), span=self._token_span(c[0]))
+        return trusted(ast.Ref, {"kind": "ref", "name": str(c[0]), "span": self._token_span(c[0])})
 
     def index_var(self, c: list[Any]) -> ast.IndexVar:
-        return ast.IndexVar(span=self._token_span(c[0]))
+        return trusted(ast.IndexVar, {"kind": "index_var", "span": self._token_span(c[0])})
 
     def list(self, c: list[Any]) -> ast.ListExpr:
         items = [x for x in c if not isinstance(x, Token)]
@@ -131,7 +146,7 @@ class AstBuilder(Transformer):
     def bracket(self, c: list[Any]) -> ast.Bracket:
         tok = c[1]
         value: int | str = int(tok) if tok.type == "INT" else str(tok)
-        return ast.Bracket(value=value, span=self._span(c[0], c[2]))
+        return trusted(ast.Bracket, {"value": value, "span": self._span(c[0], c[2])})
 
     def unit(self, c: list[Any]) -> _Unit:
         return _Unit(str(c[1]), c[2])
@@ -236,7 +251,7 @@ class AstBuilder(Transformer):
 
     # -- instances, edges, arbiters -------------------------------------------------------
     def arg(self, c: list[Any]) -> ast.Arg:
-        return ast.Arg(name=str(c[0]), value=c[2], span=self._span(c[0], c[2]))
+        return trusted(ast.Arg, {"name": str(c[0]), "value": c[2], "span": self._span(c[0], c[2])})
 
     def placement(self, c: list[Any]) -> tuple[Token, ast.RateSpec | None]:
         return (c[1], c[2] if len(c) > 2 else None)
@@ -245,18 +260,27 @@ class AstBuilder(Transformer):
         name = c[0]
         size = c[1] if isinstance(c[1], ast.Bracket) else None
         type_tok = c[3] if size is not None else c[2]
-        placement = next((x for x in c if isinstance(x, tuple)), None)
+        args = []
+        placement = None
+        for x in c[4:-1]:
+            if isinstance(x, ast.Arg):
+                args.append(x)
+            elif isinstance(x, tuple):
+                placement = x
         level_tok, rate = placement if placement else (None, None)
-        return ast.InstanceStmt(
-            name=str(name),
-            size=size,
-            type_name=str(type_tok),
-            type_span=self._token_span(type_tok),
-            args=[x for x in c if isinstance(x, ast.Arg)],
-            level=str(level_tok) if level_tok is not None else None,
-            level_span=self._token_span(level_tok) if level_tok is not None else None,
-            rate=rate,
-            span=self._span(name, c[-1]),
+        return trusted(
+            ast.InstanceStmt,
+            {
+                "name": str(name),
+                "size": size,
+                "type_name": str(type_tok),
+                "type_span": self._token_span(type_tok),
+                "args": args,
+                "level": str(level_tok) if level_tok is not None else None,
+                "level_span": self._token_span(level_tok) if level_tok is not None else None,
+                "rate": rate,
+                "span": self._span(name, c[-1]),
+            },
         )
 
     def endpoint(self, c: list[Any]) -> ast.Endpoint:
@@ -268,12 +292,15 @@ class AstBuilder(Transformer):
             i += 1
         port = c[i + 1]
         port_index = c[i + 2] if len(c) > i + 2 else None
-        return ast.Endpoint(
-            instance=str(instance),
-            instance_index=instance_index,
-            port=str(port),
-            port_index=port_index,
-            span=self._span(instance, c[-1]),
+        return trusted(
+            ast.Endpoint,
+            {
+                "instance": str(instance),
+                "instance_index": instance_index,
+                "port": str(port),
+                "port_index": port_index,
+                "span": self._span(instance, c[-1]),
+            },
         )
 
     def delayed(self, c: list[Any]) -> Token:
@@ -288,14 +315,23 @@ class AstBuilder(Transformer):
         return ast.Arbitration(kind=kind, by=c[2], timeout=timeout, span=self._span(c[0], c[-1]))
 
     def edge_stmt(self, c: list[Any]) -> ast.EdgeStmt:
-        delayed = next((x for x in c[3:] if isinstance(x, Token) and x == "delayed"), None)
-        return ast.EdgeStmt(
-            src=c[0],
-            dst=c[2],
-            delayed=delayed is not None,
-            delayed_span=self._token_span(delayed) if delayed is not None else None,
-            arbitrations=[x for x in c if isinstance(x, ast.Arbitration)],
-            span=self._span(c[0], c[-1]),
+        delayed = None
+        arbitrations = []
+        for x in c[3:-1]:
+            if isinstance(x, Token):
+                delayed = x
+            else:
+                arbitrations.append(x)
+        return trusted(
+            ast.EdgeStmt,
+            {
+                "src": c[0],
+                "dst": c[2],
+                "delayed": delayed is not None,
+                "delayed_span": self._token_span(delayed) if delayed is not None else None,
+                "arbitrations": arbitrations,
+                "span": self._span(c[0], c[-1]),
+            },
         )
 
     def priority_decl(self, c: list[Any]) -> ast.PriorityDecl:

@@ -60,7 +60,7 @@ def dependencies(graph: Graph) -> list[Dependency]:
         dst = ports[copy.dst]
         if dst.owner_kind != "i":
             continue
-        pass_ = SENSE if dst.port_class.is_sensor else CONTROL
+        pass_ = SENSE if dst.is_sensor else CONTROL
         src = ports[copy.src]
         if src.owner_kind == "i":
             deps.append(Dependency(src.owner_index, dst.owner_index, pass_, (copy,)))

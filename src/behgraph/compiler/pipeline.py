@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+import gc
+from collections.abc import Iterable, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 
 from behgraph.compiler import ast
@@ -42,7 +44,8 @@ def compile_text(
     loader = Loader(diags)
     impls = frozenset(known_impls) if known_impls is not None else None
     try:
-        return _compile(text, path, impls, diags, loader)
+        with _no_garbage_collection():
+            return _compile(text, path, impls, diags, loader)
     except RecursionError:
         diags.error("E005", "input nested too deeply", _start(path))
     except Exception as exc:  # the last line of defence: report, never a traceback
@@ -90,6 +93,19 @@ def _compile(
     if not diags.has_errors and elaborator.is_graph:
         schedule = build_schedule(graph, deps)
     return CompileResult(schedule, _finish(diags), loader.sources, root, graph)
+
+
+@contextmanager
+def _no_garbage_collection() -> Iterator[None]:
+    """The compiler builds many small objects that all stay alive until it returns; the cyclic
+    collector would only rescan them again and again (it doubled the time of large graphs)."""
+    was_enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was_enabled:
+            gc.enable()
 
 
 def _is_empty(module: ast.Module) -> bool:

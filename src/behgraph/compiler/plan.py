@@ -7,9 +7,14 @@ that feed it. Ties are broken by declaration order, never by object identity.
 
 from __future__ import annotations
 
+from typing import Any, TypeVar
+
 from behgraph.compiler import schedule as s
 from behgraph.compiler.graph import Copy, Graph
 from behgraph.compiler.passes import CONTROL, SENSE, Dependency, pass_order
+from behgraph.compiler.trusted import trusted
+
+_S = TypeVar("_S", bound=s.CopyStep | s.SenseStep | s.ControlStep)
 
 
 class _Planner:
@@ -24,7 +29,7 @@ class _Planner:
     def _inputs_of_instances(self) -> list[list[int]]:
         inputs: list[list[int]] = [[] for _ in self.graph.instances]
         for port in self.graph.ports:
-            if port.owner_kind == "i" and port.port_class.is_input:
+            if port.owner_kind == "i" and port.is_input:
                 inputs[port.owner_index].append(port.id)
         return inputs
 
@@ -47,22 +52,26 @@ class _Planner:
                 level=graph.level_name(graph.instances[k].level),
             )
             self.steps.append(
-                s.SenseStep(
-                    pass_=SENSE,
-                    level=self._level(k),
+                _step(
+                    s.SenseStep,
+                    "sense",
+                    SENSE,
+                    self._level(k),
+                    graph.instances[k].divisor,
                     instance=k,
-                    divisor=graph.instances[k].divisor,
                 )
             )
         self._leftover_arbiters("sensor", SENSE)
         for k in pass_order(graph, self.deps, CONTROL):
             self._feed(self.inputs_of[k], sensor=False, pass_=CONTROL, level=self._level(k))
             self.steps.append(
-                s.ControlStep(
-                    pass_=CONTROL,
-                    level=self._level(k),
+                _step(
+                    s.ControlStep,
+                    "control",
+                    CONTROL,
+                    self._level(k),
+                    graph.instances[k].divisor,
                     instance=k,
-                    divisor=graph.instances[k].divisor,
                 )
             )
         if plant is not None:
@@ -88,7 +97,7 @@ class _Planner:
         """Emit the copies (and the arbiters behind them) that fill `inputs`."""
         for port_id in inputs:
             port = self.graph.ports[port_id]
-            if port.port_class.is_sensor != sensor:
+            if port.is_sensor != sensor:
                 continue
             copy = self.writer.get(port_id)
             if copy is None or copy.delayed:
@@ -96,7 +105,11 @@ class _Planner:
             src = self.graph.ports[copy.src]
             if src.owner_kind == "a":
                 self._arbiter(src.owner_index, sensor, pass_, level)
-            self.steps.append(s.CopyStep(pass_=pass_, level=level, src=copy.src, dst=copy.dst))
+            self.steps.append(
+                _step(
+                    s.CopyStep, "copy", pass_, level, 1, src=copy.src, dst=copy.dst, delayed=False
+                )
+            )
 
     def _arbiter(self, index: int, sensor: bool, pass_: str, level: str) -> None:
         if index in self.arbiter_level:
@@ -115,17 +128,26 @@ class _Planner:
                 self._arbiter(index, port_class == "sensor", pass_, level)
 
 
+def _step(cls: type[_S], kind: str, pass_: str, level: str, divisor: int, **fields: Any) -> _S:
+    return trusted(
+        cls, {"pass_": pass_, "level": level, "divisor": divisor, "kind": kind, **fields}
+    )
+
+
 def build_schedule(graph: Graph, deps: list[Dependency]) -> s.Schedule:
     steps = _Planner(graph, deps).plan()
     planner_levels = _arbiter_levels(graph, steps)
     ports = [
-        s.Port(
-            id=p.id,
-            owner=p.owner,
-            name=p.name,
-            port_class=p.port_class,
-            type=p.type,
-            required=p.required,
+        trusted(
+            s.Port,
+            {
+                "id": p.id,
+                "owner": p.owner,
+                "name": p.name,
+                "port_class": p.port_class,
+                "type": p.type,
+                "required": p.required,
+            },
         )
         for p in graph.ports
     ]
