@@ -75,7 +75,7 @@ def per_call_costs(repeats: int) -> dict[str, float]:
     plant = bound_plant(sim)
     calls = {
         "world.step": sim.world.step,
-        "servo command": sim.servos.apply,
+        "servo command": lambda: sim.servos.apply(sim.time),
         "read_sensors": sim.read_sensors,
         "plant.sense (sensors + ports)": plant.sense,
         "ground_truth": sim.ground_truth,

@@ -119,8 +119,6 @@ def track_ramp(robot: RobotConfig, command_every: int) -> float:
         if cycle % command_every == 0:
             q[0, 0] = 0.01 * cycle
             sim.set_leg_target(0, q[0])
-        else:
-            sim.keep_leg_target(0)
         sim.advance(0.01)
         truth = sim.ground_truth()
         if cycle > 10:
@@ -133,3 +131,16 @@ def test_velocity_feedforward_cuts_the_tracking_lag_also_at_a_lower_command_rate
         with_ff = track_ramp(actuators(velocity_feedforward=True), every)
         without = track_ramp(actuators(velocity_feedforward=False), every)
         assert with_ff < 0.5 * without, every
+
+
+def test_a_single_command_is_reached_exactly() -> None:
+    # The feed-forward of a one-off jump must end by itself, or the joint settles off target.
+    sim = Simulation.create()
+    q = sim.kinematics.reference_joint_angles()
+    q[0, 1] += 0.4
+    sim.set_joint_targets(q)
+    sim.advance(0.3)
+    q[0, 0] = 0.5
+    sim.set_joint_targets(q)
+    sim.advance(1.0)
+    assert sim.ground_truth().joint_angles[0, 0] == pytest.approx(0.5, abs=1e-3)

@@ -17,6 +17,8 @@ from behgraph.sim.model import HexapodModel
 
 FloatArray = NDArray[np.float64]
 JOINT_COUNT = LEG_COUNT * JOINTS_PER_LEG
+# Targets further apart than this are steps, not a stream to extrapolate: no feed-forward.
+FEEDFORWARD_MAX_INTERVAL = 0.05  # s (command streams of 20 Hz and faster)
 
 
 def actuator_spread(config: ActuatorConfig) -> tuple[FloatArray, FloatArray]:
@@ -44,7 +46,8 @@ class ServoBank:
         self.targets: FloatArray = np.zeros(JOINT_COUNT)
         self.target_velocities: FloatArray = np.zeros(JOINT_COUNT)
         self._last_set_time = np.full(LEG_COUNT, -np.inf)
-        self._feedforward_until = np.full(LEG_COUNT, -np.inf)
+        self._feedforward_until = np.full(LEG_COUNT, np.inf)
+        self._next_expiry = np.inf
         self._commands: FloatArray = np.zeros(model.skeleton.getNumDofs())
         self._error: FloatArray = np.zeros(JOINT_COUNT)
         self._configure_joints(model, config)
@@ -66,26 +69,37 @@ class ServoBank:
         """Set all targets to `q` (6, 3) with no feed-forward (e.g. to hold a pose)."""
         self.targets[:] = np.asarray(q, dtype=float).ravel()
         self.target_velocities[:] = 0.0
+        self._feedforward_until[:] = np.inf
+        self._next_expiry = np.inf
 
     def set_leg_target(self, leg: int, q: FloatArray, time: float) -> None:
-        """A new target for one leg at simulated `time`; updates its feed-forward velocity."""
+        """A new target for one leg at simulated `time`; updates its feed-forward velocity.
+
+        The feed-forward lasts one command interval (the time since the leg's previous target):
+        if no new target comes by then, the target is standing still and it stops. Targets more
+        than FEEDFORWARD_MAX_INTERVAL apart get none: a lone jump is a step, not a ramp.
+        """
         block = slice(JOINTS_PER_LEG * leg, JOINTS_PER_LEG * (leg + 1))
         elapsed = time - self._last_set_time[leg]
-        if self.feedforward and 0.0 < elapsed < np.inf:
+        if self.feedforward and 0.0 < elapsed <= FEEDFORWARD_MAX_INTERVAL + 1e-9:
             self.target_velocities[block] = (np.asarray(q) - self.targets[block]) / elapsed
-            # Valid until the next command is due at the same command rate.
             self._feedforward_until[leg] = time + elapsed
+            self._next_expiry = min(self._next_expiry, time + elapsed)
+        else:
+            self.target_velocities[block] = 0.0
         self.targets[block] = q
         self._last_set_time[leg] = time
 
-    def keep_leg_target(self, leg: int, time: float) -> None:
-        """No new command for this leg: keep its target; once the next command at the rate of
-        the last two is overdue, stop the feed-forward (the target is standing still)."""
-        if time >= self._feedforward_until[leg] - 1e-9:
-            self.target_velocities[JOINTS_PER_LEG * leg : JOINTS_PER_LEG * (leg + 1)] = 0.0
+    def _expire_feedforward(self, time: float) -> None:
+        expired = self._feedforward_until <= time + 1e-9
+        self.target_velocities.reshape(LEG_COUNT, JOINTS_PER_LEG)[expired] = 0.0
+        self._feedforward_until[expired] = np.inf
+        self._next_expiry = float(self._feedforward_until.min())
 
-    def apply(self) -> None:
-        """Compute and set the velocity commands for the coming physics step."""
+    def apply(self, time: float) -> None:
+        """Compute and set the velocity commands for the physics step starting at `time`."""
+        if time >= self._next_expiry - 1e-9:
+            self._expire_feedforward(time)
         error = self._error
         np.subtract(self.targets, self._skeleton.getPositions()[self._dofs], out=error)
         if self.dead_band > 0.0:

@@ -12,8 +12,8 @@
 Ports (graphs/plant.beh, docs/architecture.md): sensor outs `joint_angles[6]`,
 `joint_torques[6]`, `foot_force[6]`, `ground_contact[6]`, `inclination`, `ir_forward`,
 `ir_down`; control in `joint_targets[6]`. A port the graph's plant declaration leaves out is
-simply not written. A `joint_targets[k]` without a message keeps leg k's last target (and stops
-its velocity feed-forward).
+simply not written. A `joint_targets[k]` without a message keeps leg k's last target (its
+velocity feed-forward ends one command interval after the last command).
 """
 
 from __future__ import annotations
@@ -71,8 +71,7 @@ class LauronPlant(Plant):
         for leg, port in enumerate(self._targets):
             target = port.value
             if target is None:
-                self.sim.keep_leg_target(leg)
-                continue
+                continue  # the servos keep the last target
             q = np.asarray(target, dtype=float)
             if q.shape != (3,) or not np.isfinite(q).all():
                 raise PlantCommandError(

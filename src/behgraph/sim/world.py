@@ -173,7 +173,7 @@ class Simulation:
         return self.world.getTime() - self._time_origin
 
     def step(self) -> None:
-        self.servos.apply()
+        self.servos.apply(self.time)
         self.world.step()
 
     def advance(self, seconds: float) -> None:
@@ -185,20 +185,16 @@ class Simulation:
         self._owed += seconds
         steps = math.floor(self._owed / self.time_step + 1e-6)
         self._owed -= steps * self.time_step
+        servos, world, origin = self.servos, self.world, self._time_origin
         for _ in range(steps):
-            self.servos.apply()
-            self.world.step()
+            servos.apply(world.getTime() - origin)
+            world.step()
 
     # ------------------------------------------------------------------ commands
 
     def set_leg_target(self, leg: int, q: FloatArray) -> None:
         """New joint targets (alpha, beta, gamma) rad for one leg, from now on."""
         self.servos.set_leg_target(leg, q, self.time)
-
-    def keep_leg_target(self, leg: int) -> None:
-        """No new command for this leg this cycle: hold the last target (feed-forward stops
-        once the next command is overdue at the previous command rate)."""
-        self.servos.keep_leg_target(leg, self.time)
 
     def set_joint_targets(self, q: FloatArray) -> None:
         """New targets for all legs, (6, 3) rad."""
