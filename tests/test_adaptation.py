@@ -58,3 +58,11 @@ def test_an_obstacle_below_raises_the_body() -> None:
     inputs.ir_down.value = 0.10  # 5 cm high obstacle: raise (at most 4 cm)
     posture.control()
     assert outputs.offset.value[2] == pytest.approx(0.04)
+
+
+def test_descending_does_not_shift_the_body_back() -> None:
+    posture, inputs, outputs = _posture()
+    inputs.ir_down.value = 0.15
+    inputs.inclination.value = np.array([0.0, 0.1])  # nose down
+    posture.control()
+    assert outputs.offset.value[0] == 0.0

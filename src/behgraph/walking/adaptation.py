@@ -45,8 +45,10 @@ class Posture(Behaviour):
             self.offset[4] = clamp(self.offset[4] - self.level_rate * pitch, self.max_tilt)
             # The ground's slope is the trunk's pitch minus the pitch the leveller added to the
             # target. Nose-up is negative about +y: climbing, shift the body forward (uphill).
+            # Forward only: shifting the body back on a descent would bring every foot nearer
+            # its AEP than a step's minimum, and no leg would step again.
             slope = pitch - self.offset[4]
-            self.offset[0] = clamp(-self.ramp_shift * slope, self.max_shift)
+            self.offset[0] = min(self.max_shift, max(0.0, -self.ramp_shift * slope))
         ir_down = self.i.ir_down.value
         if ir_down is not None:
             obstacle = self.ir_nominal - float(ir_down)
