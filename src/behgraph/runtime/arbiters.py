@@ -57,6 +57,20 @@ class PriorityArbiter:
                 return
 
 
+class PriorityOfTwo(PriorityArbiter):
+    """The same rule for the common two-slot module, without the loop."""
+
+    __slots__ = ("first", "second")
+
+    def __init__(self, path: str, inputs: Sequence[Port], output: Port) -> None:
+        super().__init__(path, inputs, output)
+        self.first, self.second = self.inputs
+
+    def evaluate(self) -> None:
+        value = self.first.value
+        self.output.value = value if value is not None else self.second.value
+
+
 class Suppressor:
     """The suppressor's message replaces the subsumed one and blocks it for T more cycles."""
 
@@ -107,7 +121,7 @@ class Inhibitor:
             self.output.value = self.subsumed.value
 
 
-BoundArbiter = PriorityArbiter | Suppressor | Inhibitor
+BoundArbiter = PriorityArbiter | PriorityOfTwo | Suppressor | Inhibitor
 
 
 def bind_arbiter(arbiter: Arbiter, ports: Sequence[Port], base_rate_hz: float) -> BoundArbiter:
@@ -115,7 +129,8 @@ def bind_arbiter(arbiter: Arbiter, ports: Sequence[Port], base_rate_hz: float) -
     inputs = [ports[i] for i in arbiter.inputs]
     output = ports[arbiter.output]
     if arbiter.kind == "priority":
-        return PriorityArbiter(arbiter.path, inputs, output)
+        cls = PriorityOfTwo if len(inputs) == 2 else PriorityArbiter
+        return cls(arbiter.path, inputs, output)
     if len(inputs) != 2:
         raise ValueError(
             f"{arbiter.kind} arbiter {arbiter.path} needs exactly 2 inputs "
