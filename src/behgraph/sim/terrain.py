@@ -26,6 +26,7 @@ FloatArray = NDArray[np.float64]
 BASE_SIZE = 20.0  # m, the flat floor under every terrain
 BASE_THICKNESS = 0.1
 BLOCK_DEPTH = 0.1  # m, how far blocks reach below z = 0
+RAMP_PLATEAU = 2.0  # m, the flat top after a ramp
 
 
 @dataclass(frozen=True)
@@ -156,7 +157,7 @@ class RampTerrain(_Terrain):
         normal = np.array((-math.sin(theta), 0.0, math.cos(theta)))
         center = top_mid - thickness / 2 * normal
         rise = self.length * math.tan(theta)
-        plateau = 2.0
+        plateau = RAMP_PLATEAU
         return GroundGeometry(
             [
                 _base_box(),
@@ -173,7 +174,7 @@ class RampTerrain(_Terrain):
             return 0.0
         rise = self.length * math.tan(math.radians(self.angle_deg))
         if x >= self.start + self.length:
-            return rise if x <= self.start + self.length + 2.0 else 0.0
+            return rise if x <= self.start + self.length + RAMP_PLATEAU else 0.0
         return (x - self.start) * math.tan(math.radians(self.angle_deg))
 
 
