@@ -105,3 +105,10 @@ def test_codes_are_documented() -> None:
     doc = (Path(__file__).parent.parent / "docs" / "language.md").read_text()
     undocumented = [code for code in CODES if f"`{code}`" not in doc and f"| {code} |" not in doc]
     assert undocumented == []
+
+
+def test_diagnostics_come_in_reading_order_root_file_first(tmp_path: Path) -> None:
+    (tmp_path / "a_lib.beh").write_text('behaviour X { impl "t"; optional sensor in s: flaot; }\n')
+    (tmp_path / "main.beh").write_text('import "a_lib.beh";\nconst C = nope;\n')
+    files = [d.span.file for d in compile_file(str(tmp_path / "main.beh")).diagnostics]
+    assert files[0].endswith("main.beh") and files[-1].endswith("a_lib.beh")

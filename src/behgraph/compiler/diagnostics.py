@@ -97,11 +97,6 @@ class Diagnostic(BaseModel):
     def is_error(self) -> bool:
         return self.severity is Severity.ERROR
 
-    def sort_key(self) -> tuple[str, int, int, str]:
-        if self.span is None:
-            return ("", 0, 0, self.code)
-        return (self.span.file, self.span.line, self.span.col, self.code)
-
     def to_record(self) -> dict[str, object]:
         """The flat form of `beh lint --format json`."""
         span = self.span
@@ -153,5 +148,3 @@ class Diagnostics:
     def has_errors(self) -> bool:
         return any(d.is_error for d in self.items)
 
-    def sorted(self) -> list[Diagnostic]:
-        return sorted(self.items, key=Diagnostic.sort_key)

@@ -25,6 +25,13 @@ _EVAL_HINTS = {
 }
 
 
+class Poisoned(EvalError):
+    """A use of a constant whose own definition failed (and was reported there)."""
+
+    def __init__(self, span: Span) -> None:
+        super().__init__("E107", "constant could not be evaluated", span)
+
+
 @dataclass
 class PortInfo:
     """A port of a behaviour type, its type resolved."""
@@ -117,6 +124,7 @@ class Elaborator:
     # ---- entry point --------------------------------------------------------------------
     def run(self) -> Graph:
         self._declare()
+        self._evaluate_constants()
         self._check_imported_modules()
         self._rate_and_levels()
         self._check_types()
@@ -389,32 +397,40 @@ class Elaborator:
                 hint=did_you_mean(name, self.consts) or f"declare it with `const {name} = ...;`",
             )
         self.used_names.add(name)
+        value = self._const(name, span)
+        if value is None:
+            raise Poisoned(span)  # its own error is already reported
+        return value
+
+    def _evaluate_constants(self) -> None:
+        """Every constant, used or not, so that a bad one is reported where it is declared."""
+        for name in self.consts:
+            self._const(name)
+
+    def _const(self, name: str, reference: Span | None = None) -> Value | None:
         if name in self.const_values:
-            value = self.const_values[name]
-            if value is None:
-                raise EvalError("E107", f"constant `{name}` could not be evaluated", span)
-            return value
+            return self.const_values[name]
+        decl = self.consts[name]
         if name in self.evaluating:
             chain = " -> ".join([*self.evaluating[self.evaluating.index(name) :], name])
-            raise EvalError(
+            self.diags.error(
                 "E107",
                 f"constant `{name}` is defined in terms of itself ({chain})",
-                span,
+                reference or decl.span,
                 hint="break the circle with a literal value",
             )
+            self.const_values[name] = None
+            return None
         self.evaluating.append(name)
         try:
-            value = evaluate(self.consts[name].value, self.root_env)
+            value: Value | None = evaluate(decl.value, self.root_env)
         except EvalError as exc:
-            self.const_values[name] = None
-            if exc.code == "E107" and "in terms of itself" in exc.message:
-                raise
             self._report(exc)
-            raise EvalError("E107", f"constant `{name}` could not be evaluated", span) from exc
+            value = None
         finally:
             self.evaluating.pop()
-        self.const_values[name] = value
-        return value
+        self.const_values.setdefault(name, value)
+        return self.const_values[name]
 
     def _scope_env(self, scope: Scope) -> Env:
         if scope.group is None:
@@ -437,6 +453,8 @@ class Elaborator:
         return Env(lookup, lambda: [*scope.params, *self.consts])
 
     def _report(self, exc: EvalError) -> None:
+        if isinstance(exc, Poisoned):
+            return
         self.diags.error(
             exc.code, exc.message, exc.span, hint=exc.hint or _EVAL_HINTS.get(exc.code)
         )

@@ -55,7 +55,7 @@ def compile_text(
             _start(path),
             hint="this is a bug in behgraph; please report it with the file that caused it",
         )
-    return CompileResult(None, _finish(diags), loader.sources)
+    return CompileResult(None, _finish(diags, loader.sources), loader.sources)
 
 
 def compile_file(path: str, *, known_impls: Iterable[str] | None = None) -> CompileResult:
@@ -71,9 +71,9 @@ def _compile(
 ) -> CompileResult:
     root = loader.load_root(text, path)
     if root is None:
-        return CompileResult(None, _finish(diags), loader.sources)
+        return CompileResult(None, _finish(diags, loader.sources), loader.sources)
     if diags.has_errors and not loader.imported:
-        return CompileResult(None, _finish(diags), loader.sources, root)
+        return CompileResult(None, _finish(diags, loader.sources), loader.sources, root)
     if _is_empty(root):
         diags.warning(
             "W001",
@@ -92,7 +92,7 @@ def _compile(
     schedule = None
     if not diags.has_errors and elaborator.is_graph:
         schedule = build_schedule(graph, deps)
-    return CompileResult(schedule, _finish(diags), loader.sources, root, graph)
+    return CompileResult(schedule, _finish(diags, loader.sources), loader.sources, root, graph)
 
 
 @contextmanager
@@ -123,9 +123,18 @@ def _is_empty(module: ast.Module) -> bool:
     return not any(parts)
 
 
-def _finish(diags: Diagnostics) -> list[Diagnostic]:
+def _finish(diags: Diagnostics, sources: dict[str, str]) -> list[Diagnostic]:
+    """Deduplicated, in reading order: the root file first, then its imports as loaded."""
+    rank = {file: k for k, file in enumerate(sources)}
+
+    def key(diag: Diagnostic) -> tuple[int, str, int, int, str]:
+        span = diag.span
+        if span is None:
+            return (-1, "", 0, 0, diag.code)
+        return (rank.get(span.file, len(rank)), span.file, span.line, span.col, diag.code)
+
     unique: dict[tuple[str, object, str], Diagnostic] = {}
-    for diag in diags.sorted():
+    for diag in sorted(diags.items, key=key):
         unique.setdefault((diag.code, diag.span, diag.message), diag)
     return list(unique.values())
 
