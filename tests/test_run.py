@@ -89,3 +89,13 @@ def test_missing_graph_and_bad_options_exit_2(tmp_path: Path) -> None:
     assert result.exit_code == 2
     result = CliRunner().invoke(main, ["run", str(GRAPHS / "lauron.beh"), "--turn-centre", "x"])
     assert result.exit_code == 2 and "Traceback" not in result.output
+
+
+def test_terrain_parameters_are_validated_before_running() -> None:
+    graph = str(GRAPHS / "lauron.beh")
+    for bad in ("bogus=1", "height_range=x", "height_range=5"):
+        result = CliRunner().invoke(
+            main, ["run", graph, "--terrain", "rough", "--terrain-param", bad]
+        )
+        assert result.exit_code == 2, bad
+        assert "Traceback" not in result.output

@@ -14,6 +14,7 @@ EXAMPLE = """
 Example:
   beh run graphs/lauron.beh --terrain flat --seconds 20 --out results/walk
   beh run graphs/lauron.beh --turn-centre 0,1 --seconds 30 --out results/turn
+  beh run graphs/lauron.beh --terrain rough --terrain-param height_range=0.06 --seed 3
   beh run graphs/balance_only.beh --initial-offset 0.03,-0.02,0,0,0,0.1 --seconds 5
 """
 
@@ -43,6 +44,32 @@ def _parse_floats(text: str | None, count: int | None, what: str) -> tuple[float
     return values
 
 
+def _parse_terrain_params(items: tuple[str, ...]) -> dict[str, float]:
+    params: dict[str, float] = {}
+    for item in items:
+        name, sep, value = item.partition("=")
+        try:
+            params[name.strip()] = float(value)
+        except ValueError:
+            sep = ""
+        if not sep or not name.strip():
+            raise click.BadParameter(f"--terrain-param: expected NAME=NUMBER, got {item!r}")
+    return params
+
+
+def _check_terrain(kind: str, params: dict[str, float]) -> None:
+    from pydantic import ValidationError
+
+    from behgraph.sim.terrain import make_terrain
+
+    try:
+        make_terrain(kind, **params)
+    except (ValidationError, ValueError, TypeError) as error:
+        problems = error.errors() if isinstance(error, ValidationError) else None
+        detail = "; ".join(f"{'.'.join(map(str, e['loc']))}: {e['msg']}" for e in problems or [])
+        raise click.BadParameter(detail or str(error), param_hint="--terrain-param") from None
+
+
 @click.command(epilog=EXAMPLE)
 @click.argument("graph", type=click.Path(dir_okay=False, path_type=Path))
 @click.option(
@@ -52,6 +79,13 @@ def _parse_floats(text: str | None, count: int | None, what: str) -> tuple[float
     show_default=True,
 )
 @click.option("--seed", type=int, default=0, show_default=True, help="terrain seed")
+@click.option(
+    "--terrain-param",
+    "terrain_params",
+    multiple=True,
+    metavar="NAME=VALUE",
+    help="terrain parameter, e.g. height_range=0.06 (rough) or angle_deg=15 (ramp); repeatable",
+)
 @click.option("--seconds", type=click.FloatRange(min=0.01), default=20.0, show_default=True)
 @click.option("--turn-centre", "turn_centre", metavar="X,Y", help="turning centre (m, body frame)")
 @click.option("--rate", "rate_hz", type=click.FloatRange(min=1.0), help="controller rate (Hz)")
@@ -67,6 +101,7 @@ def run(
     graph: Path,
     terrain: str,
     seed: int,
+    terrain_params: tuple[str, ...],
     seconds: float,
     turn_centre: str | None,
     rate_hz: float | None,
@@ -94,6 +129,7 @@ def run(
     offset = _parse_floats(initial_offset, None, "--initial-offset")
     if offset is not None and len(offset) > 6:
         raise click.BadParameter("--initial-offset: at most 6 numbers (x, y, z, roll, pitch, yaw)")
+    _check_terrain(terrain, _parse_terrain_params(terrain_params))
     if record and out_dir is None:
         out_dir = Path("results") / graph.stem
     options = RunOptions(
@@ -108,6 +144,7 @@ def run(
         initial_offset=offset,
         robot=robot,
         snapshots=not no_animation and out_dir is not None,
+        terrain_params=_parse_terrain_params(terrain_params),
     )
     try:
         result = _run_with_progress(options, console)
