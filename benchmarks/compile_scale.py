@@ -83,6 +83,16 @@ def side_by_side(first, second, repeat: int) -> tuple[float, float]:
     return statistics.median(a), statistics.median(b)
 
 
+def _without_gc(action, argument):
+    """The bare parse with the cyclic garbage collector off, as compile_text runs: the
+    strictest baseline (lark's own parse of a large text is slowed by the collector)."""
+    gc.disable()
+    try:
+        return action(argument)
+    finally:
+        gc.enable()
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--sizes", type=int, nargs="+", default=[100, 1000, 10000])
@@ -91,20 +101,23 @@ def main() -> None:
     lark_parser = tree_parser()
     compile_text(generate(10), "<warm-up>")
     print(f"{'instances':>9} {'edges':>7} {'bytes':>9} {'lark parse s':>12} "
-          f"{'pipeline s':>11} {'ratio':>6} {'growth':>7}")
+          f"{'no-GC parse':>11} {'pipeline s':>11} {'ratio':>6} {'no-GC ratio':>11} "
+          f"{'growth':>7}")
     previous: float | None = None
     for n in args.sizes:
         text = generate(n)
         result = compile_text(text, f"<bench-{n}>")
         assert result.ok, [d.message for d in result.diagnostics[:5]]
         edges = text.count("->")
-        repeat = max(1, args.repeat if n <= 1000 else min(args.repeat, 3))
+        repeat = args.repeat * 4 if n <= 100 else args.repeat if n <= 1000 else min(args.repeat, 3)
         gc.collect()
         parse, pipeline = side_by_side(lambda t=text: lark_parser.parse(t),
                                        lambda t=text, n=n: compile_text(t, f"<bench-{n}>"), repeat)
+        bare, _ = side_by_side(lambda t=text: _without_gc(lark_parser.parse, t), lambda: None,
+                               repeat)
         growth = f"{pipeline / previous:6.1f}x" if previous else "      -"
-        print(f"{n:>9} {edges:>7} {len(text):>9} {parse:>12.3f} {pipeline:>11.3f} "
-              f"{pipeline / parse:>6.2f} {growth:>7}")
+        print(f"{n:>9} {edges:>7} {len(text):>9} {parse:>12.3f} {bare:>11.3f} "
+              f"{pipeline:>11.3f} {pipeline / parse:>6.2f} {pipeline / bare:>11.2f} {growth:>7}")
         previous = pipeline
 
 

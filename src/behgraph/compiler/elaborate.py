@@ -19,6 +19,9 @@ from behgraph.compiler.span import Span
 from behgraph.compiler.types import PARAM_BASES, PORT_BASES, conform, resolve_type, same_type
 
 DEFAULT_RATE_HZ = 100.0
+MIN_RATE_HZ = 1e-3
+MAX_RATE_HZ = 1e6
+MAX_COUNT = 10**9  # the largest divisor or timeout, in cycles
 _EVAL_HINTS = {
     "E207": "expressions combine numbers with + - * / and index lists with an integer",
     "E208": "a size is a positive integer or the name of an integer constant",
@@ -201,10 +204,10 @@ class Elaborator:
             )
         if root.rates:
             rate = root.rates[0]
-            if rate.hz <= 0:
+            if not MIN_RATE_HZ <= rate.hz <= MAX_RATE_HZ:
                 self.diags.error(
                     "E307",
-                    "the base rate must be positive",
+                    f"the base rate must be between {MIN_RATE_HZ:g} Hz and {MAX_RATE_HZ:g} Hz",
                     rate.span,
                     hint="for example `rate 100 Hz;`",
                 )
@@ -253,7 +256,7 @@ class Elaborator:
     def _divisor(self, spec: ast.RateSpec) -> int:
         if spec.kind == "every":
             k = spec.value
-            if isinstance(k, int) and k >= 1:
+            if isinstance(k, int) and 1 <= k <= MAX_COUNT:
                 return k
             self.diags.error(
                 "E306",
@@ -1233,6 +1236,14 @@ class Elaborator:
 
     def _timeout(self, spec: ast.TimeoutSpec | None) -> Timeout | None:
         if spec is None:
+            return None
+        if spec.value * (1 if spec.unit == "cycles" else self.rate) > MAX_COUNT:
+            self.diags.error(
+                "E313",
+                f"timeout `{_num(spec.value)} {spec.unit}` is too long",
+                spec.span,
+                hint=f"at most {MAX_COUNT:g} cycles",
+            )
             return None
         if spec.unit == "cycles":
             if not isinstance(spec.value, int):
