@@ -89,6 +89,8 @@ def test_missing_graph_and_bad_options_exit_2(tmp_path: Path) -> None:
     assert result.exit_code == 2
     result = CliRunner().invoke(main, ["run", str(GRAPHS / "lauron.beh"), "--turn-centre", "x"])
     assert result.exit_code == 2 and "Traceback" not in result.output
+    result = CliRunner().invoke(main, ["run", str(GRAPHS / "lauron.beh"), "--rate", "7"])
+    assert result.exit_code == 2 and "divide" in result.output
 
 
 def test_terrain_parameters_are_validated_before_running() -> None:

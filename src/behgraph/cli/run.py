@@ -18,6 +18,7 @@ Example:
   beh run graphs/balance_only.beh --initial-offset 0.03,-0.02,0,0,0,0.1 --seconds 5
 """
 
+PHYSICS_HZ = 1000.0  # the simulation's 1 ms step
 SUMMARY_KEYS = (
     ("distance_m", "distance", "{:.3f} m"),
     ("mean_speed_mps", "mean speed", "{:.3f} m/s"),
@@ -88,7 +89,9 @@ def _check_terrain(kind: str, params: dict[str, float]) -> None:
 )
 @click.option("--seconds", type=click.FloatRange(min=0.01), default=20.0, show_default=True)
 @click.option("--turn-centre", "turn_centre", metavar="X,Y", help="turning centre (m, body frame)")
-@click.option("--rate", "rate_hz", type=click.FloatRange(min=1.0), help="controller rate (Hz)")
+@click.option(
+    "--rate", "rate_hz", type=click.FloatRange(min=1.0), help="controller rate (Hz, divides 1000)"
+)
 @click.option("--record", is_flag=True, help="write the port log (replay with `beh replay`)")
 @click.option("--out", "out_dir", type=click.Path(file_okay=False, path_type=Path), help="output")
 @click.option("--uncoordinated", is_flag=True, help="balance from measured feet, no waiting")
@@ -130,6 +133,12 @@ def run(
     if offset is not None and len(offset) > 6:
         raise click.BadParameter("--initial-offset: at most 6 numbers (x, y, z, roll, pitch, yaw)")
     _check_terrain(terrain, _parse_terrain_params(terrain_params))
+    if rate_hz is not None and abs(PHYSICS_HZ / rate_hz - round(PHYSICS_HZ / rate_hz)) > 1e-9:
+        raise click.BadParameter(
+            f"{rate_hz:g} Hz does not divide the physics rate ({PHYSICS_HZ:g} Hz): "
+            "use e.g. 50, 100, 200",
+            param_hint="--rate",
+        )
     if record and out_dir is None:
         out_dir = Path("results") / graph.stem
     options = RunOptions(
