@@ -147,4 +147,3 @@ class Diagnostics:
     @property
     def has_errors(self) -> bool:
         return any(d.is_error for d in self.items)
-

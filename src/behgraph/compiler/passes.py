@@ -102,14 +102,21 @@ def check_directions(graph: Graph, deps: list[Dependency], diags: Diagnostics) -
         )
 
 
-def check_cycles(graph: Graph, deps: list[Dependency], diags: Diagnostics) -> None:
+def check_cycles(graph: Graph, deps: list[Dependency], diags: Diagnostics) -> dict[str, list[int]]:
+    """Reports every cycle; returns each pass's step order (complete only if it has none)."""
+    orders: dict[str, list[int]] = {}
+    steps = sum(not instance.is_plant for instance in graph.instances)
     for pass_ in (SENSE, CONTROL):
+        orders[pass_] = pass_order(graph, deps, pass_)
+        if len(orders[pass_]) == steps:
+            continue  # the topological order is complete: no cycle to look for
         adjacency: dict[int, list[Dependency]] = {}
         for dep in deps:
             if dep.pass_ == pass_:
                 adjacency.setdefault(dep.src, []).append(dep)
         for component in _cycles(adjacency):
             _report_cycle(graph, pass_, component, diags)
+    return orders
 
 
 def _cycles(adjacency: dict[int, list[Dependency]]) -> list[list[Dependency]]:

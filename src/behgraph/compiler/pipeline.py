@@ -88,10 +88,10 @@ def _compile(
     check_unused(root, elaborator.used_names, diags, elaborator.is_graph)
     deps = dependencies(graph)
     check_directions(graph, deps, diags)
-    check_cycles(graph, deps, diags)
+    orders = check_cycles(graph, deps, diags)
     schedule = None
     if not diags.has_errors and elaborator.is_graph:
-        schedule = build_schedule(graph, deps)
+        schedule = build_schedule(graph, orders)
     return CompileResult(schedule, _finish(diags, loader.sources), loader.sources, root, graph)
 
 

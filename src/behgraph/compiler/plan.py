@@ -11,16 +11,16 @@ from typing import Any, TypeVar
 
 from behgraph.compiler import schedule as s
 from behgraph.compiler.graph import Copy, Graph
-from behgraph.compiler.passes import CONTROL, SENSE, Dependency, pass_order
+from behgraph.compiler.passes import CONTROL, SENSE
 from behgraph.compiler.trusted import trusted
 
 _S = TypeVar("_S", bound=s.CopyStep | s.SenseStep | s.ControlStep)
 
 
 class _Planner:
-    def __init__(self, graph: Graph, deps: list[Dependency]) -> None:
+    def __init__(self, graph: Graph, orders: dict[str, list[int]]) -> None:
         self.graph = graph
-        self.deps = deps
+        self.orders = orders
         self.steps: list[s.Step] = []
         self.writer: dict[int, Copy] = {c.dst: c for c in graph.copies}
         self.arbiter_level: dict[int, str] = {}
@@ -44,7 +44,7 @@ class _Planner:
         plant = next((k for k, inst in enumerate(graph.instances) if inst.is_plant), None)
         if plant is not None:
             self.steps.append(s.PlantRead(pass_=SENSE, level="plant", instance=plant))
-        for k in pass_order(graph, self.deps, SENSE):
+        for k in self.orders[SENSE]:
             self._feed(
                 self.inputs_of[k],
                 sensor=True,
@@ -62,7 +62,7 @@ class _Planner:
                 )
             )
         self._leftover_arbiters("sensor", SENSE)
-        for k in pass_order(graph, self.deps, CONTROL):
+        for k in self.orders[CONTROL]:
             self._feed(self.inputs_of[k], sensor=False, pass_=CONTROL, level=self._level(k))
             self.steps.append(
                 _step(
@@ -134,8 +134,9 @@ def _step(cls: type[_S], kind: str, pass_: str, level: str, divisor: int, **fiel
     )
 
 
-def build_schedule(graph: Graph, deps: list[Dependency]) -> s.Schedule:
-    steps = _Planner(graph, deps).plan()
+def build_schedule(graph: Graph, orders: dict[str, list[int]]) -> s.Schedule:
+    """`orders`: the instances of each pass in execution order (passes.check_cycles)."""
+    steps = _Planner(graph, orders).plan()
     planner_levels = _arbiter_levels(graph, steps)
     ports = [
         trusted(
