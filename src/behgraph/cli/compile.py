@@ -40,7 +40,7 @@ def compile_command(file: str, output: str | None) -> None:
     if unreadable(result):
         sys.exit(EXIT_USAGE)
     if not result.ok or result.schedule is None:
-        if result.ok:
+        if not result.errors:
             click.echo(f"{file}: a library file (no graph) has no schedule", err=True)
         sys.exit(EXIT_ERRORS)
     text = result.schedule.to_json()

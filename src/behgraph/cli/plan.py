@@ -62,7 +62,7 @@ def plan(file: str) -> None:
     if unreadable(result):
         sys.exit(EXIT_USAGE)
     if not result.ok or result.schedule is None:
-        if result.ok:
+        if not result.errors:
             click.echo(f"{file}: a library file (no graph) has no schedule", err=True)
         sys.exit(EXIT_ERRORS)
     click.echo(plan_text(result.schedule), nl=False)
