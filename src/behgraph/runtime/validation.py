@@ -126,15 +126,7 @@ class PassCheck:
         self._warned: set[str] = set()
 
     def __call__(self) -> None:
-        self._check_floats()
-        if self._arrays:
-            self._check_float_arrays()
-        for port, check in self._others:
-            value = port.value
-            if value is not None and check(value):
-                self.raise_first_bad()
-
-    def _check_floats(self) -> None:
+        # the float loop is inlined here: this runs twice a cycle for every graph
         if self._finite:
             total = 0.0
             for port in self._floats:
@@ -150,6 +142,16 @@ class PassCheck:
                 value = port.value
                 if value is not None and type(value) is not float:
                     self.raise_first_bad()
+        if self._arrays:
+            self._check_float_arrays()
+        if self._others:
+            self._check_others()
+
+    def _check_others(self) -> None:
+        for port, check in self._others:
+            value = port.value
+            if value is not None and check(value):
+                self.raise_first_bad()
 
     def _check_float_arrays(self) -> None:
         ndarray = np.ndarray
