@@ -342,3 +342,29 @@ def test_the_executor_matches_a_literal_interpreter_on_every_port(schedule: Sche
         assert executor.values() == [p.value for p in literal.ports]
         executor.clock.advance()
         literal.clock.advance()
+
+
+def test_without_phase_tables_divisors_give_the_same_messages(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    with_tables, _ = run_chain(chain(divisor=3), 7)
+    monkeypatch.setattr("behgraph.runtime.executor._MAX_PHASE_TABLE", 0)
+    guarded, _ = run_chain(chain(divisor=3), 7)
+    assert guarded._period == 1  # the fallback: one list, each step tests its divisor
+    assert guarded.behaviours["probe"].seen == with_tables.behaviours["probe"].seen
+    assert guarded.behaviours["probe"].seen == [1.0, None, None, 4.0, None, None, 7.0]
+
+
+def test_without_phase_tables_delayed_edges_on_a_divisor_stay_exact(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    def delayed_every_2() -> ScheduleBuilder:
+        b = chain()
+        b.steps = [s for s in b.steps if not (s.kind == "copy" and s.dst == b.pid("add.inp"))]
+        b.copy("src.out", "add.inp", delayed=True, divisor=2)
+        b.steps.insert(0, b.steps.pop())
+        return b
+
+    monkeypatch.setattr("behgraph.runtime.executor._MAX_PHASE_TABLE", 0)
+    executor, _ = run_chain(delayed_every_2(), 5)
+    assert executor.behaviours["probe"].seen == [None, None, 2.0, None, 4.0]

@@ -308,8 +308,7 @@ class Executor:
             runs = phase is None or phase % step.divisor == 0
             if isinstance(step, CopyStep) and step.delayed:
                 delayed_dsts.add(id(self.ports[step.dst]))
-                op = self._copy(step) if runs else self._clear_op(step.dst)
-                delayed.append(self._guard(op, step.divisor, phase))
+                delayed.append(self._delayed_op(step, phase))
                 continue
             if step.pass_ == "control" and "sense" in pending_checks:
                 ops.append(pending_checks.pop("sense"))
@@ -331,6 +330,24 @@ class Executor:
             method = type(obj).sense if sense else type(obj).control
             return method is (Behaviour.sense if sense else Behaviour.control)
         return False
+
+    def _delayed_op(self, step: CopyStep, phase: int | None) -> Op:
+        """A delayed copy carries the message on its cycles and empties its input otherwise."""
+        if phase is not None:
+            return self._copy(step) if phase % step.divisor == 0 else self._clear_op(step.dst)
+        if step.divisor == 1:
+            return self._copy(step)
+        src, dst, divisor, clock = (
+            self.ports[step.src],
+            self.ports[step.dst],
+            step.divisor,
+            self.clock,
+        )
+
+        def copy_on_its_cycles() -> None:
+            dst.value = src.value if clock.cycle % divisor == 0 else None
+
+        return copy_on_its_cycles
 
     def _guard(self, op: Op, divisor: int, phase: int | None) -> Op:
         if phase is not None or divisor == 1:
