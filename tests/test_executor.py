@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from types import SimpleNamespace
+from unittest.mock import patch
 
 import pytest
 from hypothesis import given, settings
@@ -288,7 +289,7 @@ def random_graphs(draw: st.DrawFn) -> Schedule:
     by a plain, delayed or arbitrated edge from random outputs."""
     b = ScheduleBuilder()
     outputs = []
-    values = st.lists(st.sampled_from([-1.0, 0.0, 1.0, 2.0]), min_size=1, max_size=8)
+    values = st.lists(st.sampled_from([-1.0, 0.0, 1.0, 2.0]), min_size=3, max_size=9)
     for k in range(draw(st.integers(1, 3))):
         b.instance(
             f"s{k}",
@@ -331,10 +332,14 @@ def random_graphs(draw: st.DrawFn) -> Schedule:
     return b.build()
 
 
-@settings(max_examples=60, deadline=None)
-@given(schedule=random_graphs())
-def test_the_executor_matches_a_literal_interpreter_on_every_port(schedule: Schedule) -> None:
-    executor = Executor(schedule, registry=make_registry())
+@settings(max_examples=150, deadline=None)
+@given(schedule=random_graphs(), phase_tables=st.booleans())
+def test_the_executor_matches_a_literal_interpreter_on_every_port(
+    schedule: Schedule, phase_tables: bool
+) -> None:
+    limit = 200_000 if phase_tables else 0  # 0: the fallback, steps test their own divisor
+    with patch("behgraph.runtime.executor._MAX_PHASE_TABLE", limit):
+        executor = Executor(schedule, registry=make_registry())
     literal = LiteralInterpreter(schedule)
     for _ in range(9):
         executor.cycle()
