@@ -26,7 +26,17 @@ class GraphError(Exception):
     """The graph could not be compiled or read; the message is ready to print."""
 
 
-@click.command("replay")
+@click.command(
+    "replay",
+    epilog="""\b
+Exit status: 0 identical, 1 a difference (or the replay faulted), 2 a bad log or graph.
+\b
+Examples:
+  beh run graphs/lauron.beh --seconds 5 --record --out results/walk
+  beh replay results/walk/ports.npz                     # the recorded schedule again
+  beh replay results/walk/ports.npz graphs/lauron.beh   # the graph as it is now
+  beh replay --all --format json results/walk/ports.npz graphs/lauron.beh""",
+)
 @click.argument("log", type=click.Path(path_type=Path))
 @click.argument("graph", type=click.Path(path_type=Path), required=False)
 @click.option(
