@@ -1,0 +1,554 @@
+"""Wiring: endpoints resolved to ports, edges to copies, priority modules and suppression /
+inhibition clauses to arbiters. Part of elaboration (the Elaborator mixes it in)."""
+
+from __future__ import annotations
+
+import math
+
+from behgraph.compiler import ast
+from behgraph.compiler.diagnostics import Diagnostics, Label
+from behgraph.compiler.expressions import EvalError, Value, did_you_mean
+from behgraph.compiler.graph import Copy, FlatArbiter, FlatPort, Graph
+from behgraph.compiler.schedule import PortClass, PortType, Timeout
+from behgraph.compiler.scope import MAX_COUNT, Member, PortInfo, PortSel, Resolved, Scope
+from behgraph.compiler.span import Span
+from behgraph.compiler.types import PORT_BASES, resolve_type, same_type
+from behgraph.compiler.wording import class_text, class_word, listing, number_text, type_word
+
+
+class Wiring:
+    """Endpoint, edge and arbiter elaboration; the state it uses belongs to the Elaborator."""
+
+    diags: Diagnostics
+    graph: Graph
+    port_infos: dict[str, dict[str, PortInfo] | None]
+    writers: dict[int, list[Span]]
+    rate: float
+
+    def _lookup_global(self, name: str, span: Span) -> Value:
+        raise NotImplementedError
+
+    def _report(self, exc: EvalError) -> None:
+        raise NotImplementedError
+
+    def _size(self, bracket: ast.Bracket) -> int:
+        raise NotImplementedError
+
+    def _array_size(self, size: ast.Bracket | None) -> int | None:
+        raise NotImplementedError
+
+    def _declare_member(self, scope: Scope, name: str, member: Member) -> bool:
+        raise NotImplementedError
+
+    # ---- endpoints --------------------------------------------------------------------------
+    def _port_selection(self, ep: ast.Endpoint, scope: Scope) -> PortSel | None:
+        """The port that `ep` names, with the instance part indexed (for exports)."""
+        resolved = self._resolve(ep, scope, allow_port_array=True)
+        if resolved is None:
+            return None
+        return resolved  # type: ignore[return-value]
+
+    def _resolve(
+        self, ep: ast.Endpoint, scope: Scope, allow_port_array: bool = False
+    ) -> Resolved | PortSel | None:
+        member = scope.members.get(ep.instance)
+        if member is None:
+            self.diags.error(
+                "E102",
+                f"unknown instance `{ep.instance}`",
+                ep.span,
+                hint=did_you_mean(ep.instance, scope.members)
+                or (
+                    "names inside a group refer to the group's own instances"
+                    if scope.group is not None
+                    else None
+                ),
+            )
+            return None
+        if member.kind == "error":
+            return None
+        if (
+            not allow_port_array
+            and member.kind == "behaviour"
+            and not member.is_array
+            and ep.instance_index is None
+            and ep.port_index is None
+        ):
+            simple = self._scalar_port(member, ep)
+            if simple is not None:
+                return simple
+        elements = self._pick(member, ep.instance_index, ep, ep.instance)
+        if elements is None:
+            return None
+        selections = [self._member_ports(member, element, ep) for element in elements]
+        if any(sel is None for sel in selections):
+            return None
+        first = selections[0]
+        assert first is not None
+        if first.is_array and ep.port_index is None:
+            if allow_port_array and len(elements) == 1:
+                return first
+            self.diags.error(
+                "E205",
+                f"`{ep.port}` is a port array of {len(first.elements)}; index it",
+                ep.span,
+                hint=f"`{ep.instance}.{ep.port}[0]`, or `[*]` for every element",
+            )
+            return None
+        port_picks = self._pick_port(first, ep)
+        if port_picks is None:
+            return None
+        star_instance = ep.instance_index is not None and ep.instance_index.is_star
+        star_port = ep.port_index is not None and ep.port_index.is_star
+        if star_instance and star_port:
+            self.diags.error(
+                "E316",
+                "more than one `*` in an endpoint",
+                ep.span,
+                hint="pair one index at a time; write separate edges for the rest",
+            )
+            return None
+        entries: list[list[int]] = []
+        for sel in selections:
+            assert sel is not None
+            for k in port_picks:
+                entries.append(sel.elements[k])
+        if allow_port_array:
+            return PortSel(first.port_class, first.type, entries, False)
+        return Resolved(entries, star_instance or star_port, first.port_class, first.type)
+
+    def _scalar_port(self, member: Member, ep: ast.Endpoint) -> Resolved | None:
+        """The common case `name.port` (no arrays), resolved without building selections."""
+        instance = self.graph.instances[member.elements[0]]  # type: ignore[index]
+        info = (self.port_infos.get(instance.type_name) or {}).get(ep.port)
+        if info is None or info.size is not None:
+            return None  # the general path reports it
+        return Resolved([[instance.ports[ep.port]]], False, info.port_class, info.type)
+
+    def _pick(
+        self, member: Member, bracket: ast.Bracket | None, ep: ast.Endpoint, name: str
+    ) -> list[object] | None:
+        if not member.is_array:
+            if bracket is not None:
+                self.diags.error(
+                    "E205",
+                    f"`{name}` is not an array",
+                    bracket.span,
+                    hint=f"write `{name}.{ep.port}`",
+                )
+                return None
+            return member.elements
+        if bracket is None:
+            self.diags.error(
+                "E205",
+                f"`{name}` is an array of {len(member.elements)}; index it",
+                ep.span,
+                hint=f"`{name}[0].{ep.port}`, or `{name}[*].{ep.port}` for all",
+            )
+            return None
+        picks = self._index(bracket, len(member.elements), name)
+        return None if picks is None else [member.elements[k] for k in picks]
+
+    def _pick_port(self, sel: PortSel, ep: ast.Endpoint) -> list[int] | None:
+        if not sel.is_array:
+            if ep.port_index is not None:
+                self.diags.error(
+                    "E205",
+                    f"port `{ep.port}` is not a port array",
+                    ep.port_index.span,
+                    hint="remove the index",
+                )
+                return None
+            return [0]
+        assert ep.port_index is not None
+        return self._index(ep.port_index, len(sel.elements), ep.port)
+
+    def _index(self, bracket: ast.Bracket, size: int, name: str) -> list[int] | None:
+        if bracket.is_star:
+            return list(range(size))
+        value: Value = bracket.value
+        if isinstance(value, str):
+            try:
+                value = self._lookup_global(value, bracket.span)
+            except EvalError as exc:
+                self._report(exc)
+                return None
+        if isinstance(value, bool) or not isinstance(value, int):
+            self.diags.error("E207", f"an index must be an integer, found {value!r}", bracket.span)
+            return None
+        if not 0 <= value < size:
+            self.diags.error(
+                "E204",
+                f"index {value} out of range for `{name}` of {size}",
+                bracket.span,
+                hint=f"valid indices are 0 to {size - 1}",
+            )
+            return None
+        return [value]
+
+    def _member_ports(self, member: Member, element: object, ep: ast.Endpoint) -> PortSel | None:
+        if member.kind == "behaviour":
+            instance = self.graph.instances[element]  # type: ignore[index]
+            infos = self.port_infos.get(instance.type_name) or {}
+            info = infos.get(ep.port)
+            if info is None:
+                self.diags.error(
+                    "E103",
+                    f"`{instance.type_name}` has no port `{ep.port}`",
+                    ep.span,
+                    hint=did_you_mean(ep.port, infos) or listing("its ports are", infos),
+                )
+                return None
+            if info.size is None:
+                ids = [[instance.ports[ep.port]]]
+            else:
+                ids = [[instance.ports[f"{ep.port}[{k}]"]] for k in range(info.size)]
+            return PortSel(info.decl.port_class, info.type, ids, info.size is not None)
+        if member.kind == "priority":
+            arbiter = self.graph.arbiters[element]  # type: ignore[index]
+            names = self._arbiter_port_names(arbiter)
+            if ep.port not in names:
+                self.diags.error(
+                    "E103",
+                    f"priority module `{ep.instance}` has no port `{ep.port}`",
+                    ep.span,
+                    hint=did_you_mean(ep.port, names) or listing("its ports are", names),
+                )
+                return None
+            port = self.graph.ports[names[ep.port]]
+            return PortSel(port.port_class, port.type, [[port.id]], False)
+        exports: dict[str, PortSel] = element  # type: ignore[assignment]
+        sel = exports.get(ep.port)
+        if sel is None:
+            self.diags.error(
+                "E103",
+                f"group instance `{ep.instance}` exports no port `{ep.port}`",
+                ep.span,
+                hint=did_you_mean(ep.port, exports) or listing("it exports", exports),
+            )
+            return None
+        return sel
+
+    def _arbiter_port_names(self, arbiter: FlatArbiter) -> dict[str, int]:
+        names = {self.graph.ports[i].name: i for i in arbiter.inputs}
+        names["out"] = arbiter.output
+        return names
+
+    # ---- priority modules and arbiters ----------------------------------------------------
+    def _priority(self, decl: ast.PriorityDecl, scope: Scope) -> None:
+        count = self._array_size(decl.size)
+        if decl.size is not None and count is None:
+            return
+        member = Member("priority", decl.span, count is not None, [])
+        if not self._declare_member(scope, decl.name, member):
+            return
+        try:
+            port_type = resolve_type(decl.type, PORT_BASES, self._size)
+        except EvalError as exc:
+            self._report(exc)
+            return
+        assert isinstance(port_type, PortType)
+        seen: dict[str, Span] = {}
+        slots: list[ast.Slot] = []
+        for slot in decl.slots:
+            if slot.name in seen:
+                self.diags.error(
+                    "E308",
+                    f"slot `{slot.name}` appears twice: equal priorities",
+                    slot.span,
+                    labels=[Label(span=seen[slot.name], message="first here")],
+                    hint="each slot has its own priority; name them differently",
+                )
+            elif slot.name == "out":
+                self.diags.error(
+                    "E106",
+                    "a slot cannot be called `out`",
+                    slot.span,
+                    hint="`out` is the priority module's output port",
+                )
+            else:
+                seen[slot.name] = slot.span
+                slots.append(slot)
+        indices: list[int | None] = list(range(count)) if count is not None else [None]
+        for index in indices:
+            path = scope.prefix + decl.name + ("" if index is None else f"[{index}]")
+            arbiter = self._new_arbiter(
+                path,
+                "priority",
+                decl.port_class,
+                port_type,
+                [s.name for s in slots],
+                None,
+                decl.span,
+            )
+            member.elements.append(arbiter)
+
+    def _new_arbiter(
+        self,
+        path: str,
+        kind: str,
+        port_class: str,
+        port_type: PortType,
+        input_names: list[str],
+        timeout: Timeout | None,
+        span: Span,
+    ) -> int:
+        index = len(self.graph.arbiters)
+        in_class = PortClass(f"{port_class}_in")
+        out_class = PortClass(f"{port_class}_out")
+        inputs = [
+            self._arbiter_port(path, name, in_class, port_type, index, span, required=True)
+            for name in input_names
+        ]
+        output = self._arbiter_port(path, "out", out_class, port_type, index, span, False)
+        self.graph.arbiters.append(
+            FlatArbiter(
+                path=path,
+                kind=kind,
+                port_class=port_class,
+                inputs=inputs,
+                output=output,
+                timeout=timeout,
+                span=span,
+            )
+        )  # type: ignore[arg-type]
+        return index
+
+    def _arbiter_port(
+        self,
+        owner: str,
+        name: str,
+        port_class: PortClass,
+        port_type: PortType,
+        index: int,
+        span: Span,
+        required: bool,
+    ) -> int:
+        port_id = len(self.graph.ports)
+        self.graph.ports.append(
+            FlatPort(
+                id=port_id,
+                owner=owner,
+                name=name,
+                port_class=port_class,
+                type=port_type,
+                required=required,
+                owner_kind="a",
+                owner_index=index,
+                span=span,
+            )
+        )
+        return port_id
+
+    # ---- edges ----------------------------------------------------------------------------
+    def _edge(self, edge: ast.EdgeStmt, scope: Scope) -> None:
+        src = self._resolve(edge.src, scope)
+        dst = self._resolve(edge.dst, scope)
+        if not isinstance(src, Resolved) or not isinstance(dst, Resolved):
+            return
+        if not self._compatible(src, dst, edge.src, edge.dst):
+            return
+        pairs = self._pairs(src, dst, edge)
+        if pairs is None:
+            return
+        if edge.delayed and edge.arbitrations:
+            self.diags.error(
+                "E313",
+                "a delayed edge cannot be suppressed or inhibited",
+                edge.arbitrations[0].span,
+                hint="delay the suppressing edge instead, or drop `delayed`",
+            )
+            return
+        sources = [src_ids[0] for src_ids, _ in pairs]
+        for j, clause in enumerate(edge.arbitrations, start=1):
+            sources = self._arbitrate(clause, j, sources, pairs, src, scope, edge)
+            if sources is None:
+                return
+        for source, (_, dst_ids) in zip(sources, pairs, strict=True):
+            for dst_id in dst_ids:
+                self._copy(source, dst_id, edge.delayed, edge.span)
+
+    def _compatible(
+        self, src: Resolved, dst: Resolved, src_ep: ast.Endpoint, dst_ep: ast.Endpoint
+    ) -> bool:
+        if src.port_class.is_input:
+            self.diags.error(
+                "E301",
+                f"`{src_ep}` is an input; an edge starts at an output",
+                src_ep.span,
+                hint=f"did you mean `{dst_ep} -> {src_ep}`?"
+                if not dst.port_class.is_input
+                else None,
+            )
+            return False
+        if not dst.port_class.is_input:
+            self.diags.error(
+                "E301",
+                f"`{dst_ep}` is an output; an edge ends at an input",
+                dst_ep.span,
+                hint="edges go from an output to an input",
+            )
+            return False
+        if src.port_class.is_sensor != dst.port_class.is_sensor:
+            self.diags.error(
+                "E301",
+                f"`{class_text(src.port_class)}` cannot feed `{class_text(dst.port_class)}`",
+                dst_ep.span,
+                labels=[Label(span=src_ep.span, message=class_text(src.port_class))],
+                hint="sensor outputs feed sensor inputs, control outputs feed control inputs",
+            )
+            return False
+        return self._same_type(src.type, dst.type, src_ep, dst_ep)
+
+    def _same_type(self, a: PortType, b: PortType, a_ep: ast.Endpoint, b_ep: ast.Endpoint) -> bool:
+        if not same_type(a, b):
+            self.diags.error(
+                "E201",
+                f"type mismatch: `{a_ep}` is {type_word(a)}, `{b_ep}` is {type_word(b)}",
+                b_ep.span,
+                labels=[Label(span=a_ep.span, message=f"this is {type_word(a)}")],
+                hint="both ends of an edge carry the same type and shape",
+            )
+            return False
+        if a.unit and b.unit and a.unit != b.unit:
+            self.diags.error(
+                "E202",
+                f"unit mismatch: `{a_ep}` is in {a.unit}, `{b_ep}` in {b.unit}",
+                b_ep.span,
+                labels=[Label(span=a_ep.span, message=f"in {a.unit}")],
+                hint="convert in a behaviour, or fix the declared unit",
+            )
+            return False
+        return True
+
+    def _pairs(
+        self, src: Resolved, dst: Resolved, edge: ast.EdgeStmt
+    ) -> list[tuple[list[int], list[int]]] | None:
+        if src.star and dst.star:
+            if len(src.entries) != len(dst.entries):
+                self.diags.error(
+                    "E206",
+                    f"`*` stands for {len(src.entries)} on the left but "
+                    f"{len(dst.entries)} on the right",
+                    edge.span,
+                    hint="pair arrays of the same size",
+                )
+                return None
+            return list(zip(src.entries, dst.entries, strict=True))
+        if src.star:
+            self.diags.error(
+                "E304",
+                f"`{edge.src}` gives `{edge.dst}` {len(src.entries)} writers",
+                edge.span,
+                hint="an input has one writer; combine them with a priority module",
+            )
+            return None
+        return [(src.entries[0], entry) for entry in dst.entries]
+
+    def _arbitrate(
+        self,
+        clause: ast.Arbitration,
+        j: int,
+        sources: list[int],
+        pairs: list[tuple[list[int], list[int]]],
+        src: Resolved,
+        scope: Scope,
+        edge: ast.EdgeStmt,
+    ) -> list[int] | None:
+        by = self._resolve(clause.by, scope)
+        if not isinstance(by, Resolved):
+            return None
+        if by.port_class.is_input or by.port_class.is_sensor != src.port_class.is_sensor:
+            self.diags.error(
+                "E301",
+                f"`{clause.by}` must be a {class_word(src.port_class)} output",
+                clause.by.span,
+                hint="the suppressing (inhibiting) message comes from an output of "
+                "the same class as the wire",
+            )
+            return None
+        if clause.kind == "suppress" and not self._same_type(
+            src.type, by.type, edge.src, clause.by
+        ):
+            return None
+        if by.star and len(by.entries) != len(pairs):
+            self.diags.error(
+                "E206",
+                f"`*` stands for {len(by.entries)} in `{clause.by}` but the "
+                f"edge has {len(pairs)} wires",
+                clause.by.span,
+            )
+            return None
+        timeout = self._timeout(clause.timeout)
+        port_class = "sensor" if src.port_class.is_sensor else "control"
+        controller = "suppressor" if clause.kind == "suppress" else "inhibitor"
+        outputs: list[int] = []
+        for k, (source, (_, dst_ids)) in enumerate(zip(sources, pairs, strict=True)):
+            by_id = by.entries[k if by.star else 0][0]
+            target = self.graph.ports[dst_ids[0]]
+            path = f"{target.path}:{clause.kind}{j}"
+            index = self._new_arbiter(
+                path,
+                clause.kind,
+                port_class,
+                src.type,
+                [controller, "subsumed"],
+                timeout,
+                clause.span,
+            )
+            arbiter = self.graph.arbiters[index]
+            self._copy(by_id, arbiter.inputs[0], False, edge.span)
+            self._copy(source, arbiter.inputs[1], False, edge.span)
+            outputs.append(arbiter.output)
+        return outputs
+
+    def _timeout(self, spec: ast.TimeoutSpec | None) -> Timeout | None:
+        if spec is None:
+            return None
+        if spec.value * (1 if spec.unit == "cycles" else self.rate) > MAX_COUNT:
+            self.diags.error(
+                "E313",
+                f"timeout `{number_text(spec.value)} {spec.unit}` is too long",
+                spec.span,
+                hint=f"at most {MAX_COUNT:g} cycles",
+            )
+            return None
+        if spec.unit == "cycles":
+            if not isinstance(spec.value, int):
+                self.diags.error(
+                    "E313",
+                    f"`{number_text(spec.value)} cycles`: a timeout in cycles is a whole number",
+                    spec.span,
+                    hint="write whole cycles, or a time in seconds: `for 0.05 s`",
+                )
+                return None
+            cycles = spec.value
+        else:
+            cycles = math.ceil(spec.value * self.rate - 1e-9)
+        if spec.value * (1 if spec.unit == "cycles" else self.rate) < 1 - 1e-9:
+            self.diags.warning(
+                "W302",
+                f"timeout `{number_text(spec.value)} {spec.unit}` is shorter "
+                f"than one cycle ({number_text(1 / self.rate)} s)",
+                spec.span,
+                hint="it has no effect; drop it or make it at least one cycle",
+            )
+        return Timeout(value=spec.value, unit=spec.unit, cycles=max(cycles, 0))
+
+    def _copy(self, src: int, dst: int, delayed: bool, span: Span) -> None:
+        previous = self.writers.get(dst)
+        if previous is not None:
+            port = self.graph.ports[dst]
+            self.diags.error(
+                "E304",
+                f"`{port.path}` has two writers",
+                span,
+                label="second writer",
+                labels=[Label(span=previous[0], message="first writer")],
+                hint="an input has one writer: combine them with a priority module "
+                "or a suppression (`... suppressed by ...`)",
+            )
+            previous.append(span)
+            return
+        self.writers[dst] = [span]
+        self.graph.copies.append(Copy(src=src, dst=dst, delayed=delayed, span=span))
