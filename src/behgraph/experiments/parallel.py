@@ -6,7 +6,8 @@ Outcomes come back in job order whatever order the workers finish in. Every run 
 deterministic in its Job, and nothing in a worker depends on which worker runs it or what ran
 before (each run builds its own world; the compiled schedule cache holds only pure data), so a
 parallel run gives exactly the outcomes of a serial one (tests/test_experiments.py checks it).
-Workers are started with `spawn`, so no state of the parent (a DART world, open files) leaks in.
+Workers are started with `spawn`, so no state of the parent (a DART world, open files) leaks in;
+each graph is compiled once, in the parent, and its Schedule handed to every worker.
 
 Progress is counted in simulated seconds over all jobs (a run that stops early is counted as
 finished).
@@ -21,7 +22,7 @@ from collections.abc import Callable, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from typing import Any
 
-from behgraph.experiments.runs import Job, Outcome, run_job
+from behgraph.experiments.runs import Job, Outcome, compiled, install_schedules, run_job
 
 Progress = Callable[[float, float], None]  # (simulated seconds done, in total)
 
@@ -71,7 +72,9 @@ def run_jobs(
 def _run_pool(jobs: Sequence[Job], workers: int, tally: _Tally) -> list[Outcome]:
     context = multiprocessing.get_context("spawn")
     results: list[Outcome | None] = [None] * len(jobs)
-    with context.Manager() as manager, ProcessPoolExecutor(workers, mp_context=context) as pool:
+    schedules = {graph: compiled(graph) for graph in dict.fromkeys(job.graph for job in jobs)}
+    pool_args = {"mp_context": context, "initializer": install_schedules, "initargs": (schedules,)}
+    with context.Manager() as manager, ProcessPoolExecutor(workers, **pool_args) as pool:
         updates = manager.Queue()
         pending: dict[Future, int] = {
             pool.submit(_run_in_worker, index, job, updates): index

@@ -20,7 +20,6 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from functools import cache
 from pathlib import Path
 from typing import Any
 
@@ -92,16 +91,26 @@ class GraphCompileError(ValueError):
     """An experiment's graph did not compile; the message holds every error, rendered."""
 
 
-@cache
-def _compiled(graph: str) -> Any:
-    from behgraph.compiler import compile_file
-    from behgraph.compiler.render import render_plain
+_SCHEDULES: dict[str, Any] = {}  # graph path -> compiled Schedule, once per process
 
-    result = compile_file(graph)
-    if not result.ok:
-        report = "\n".join(render_plain(d, result.sources) for d in result.errors)
-        raise GraphCompileError(f"{graph}: {len(result.errors)} error(s)\n{report}")
-    return result.schedule
+
+def compiled(graph: str) -> Any:
+    """The graph's Schedule, compiled on first use (GraphCompileError if it does not compile)."""
+    if graph not in _SCHEDULES:
+        from behgraph.compiler import compile_file
+        from behgraph.compiler.render import render_plain
+
+        result = compile_file(graph)
+        if not result.ok:
+            report = "\n".join(render_plain(d, result.sources) for d in result.errors)
+            raise GraphCompileError(f"{graph}: {len(result.errors)} error(s)\n{report}")
+        _SCHEDULES[graph] = result.schedule
+    return _SCHEDULES[graph]
+
+
+def install_schedules(schedules: dict[str, Any]) -> None:
+    """Use these compiled schedules (a parallel worker gets its parent's, compiled once)."""
+    _SCHEDULES.update(schedules)
 
 
 def schedule_for(job: Job) -> Any:
@@ -111,7 +120,7 @@ def schedule_for(job: Job) -> Any:
     options = RunOptions(
         graph=Path(job.graph), turn_centre=job.turn_centre, coordinated=job.coordinated
     )
-    schedule = apply_options(_compiled(job.graph), options)
+    schedule = apply_options(compiled(job.graph), options)
     known = {instance.impl for instance in schedule.instances}
     for impl, name, value in job.params:
         if impl not in known:
