@@ -103,3 +103,42 @@ def test_collision_in_transfer_raises_the_foot_then_retries_higher() -> None:
     sh.control()
     sh.sense()
     assert outputs.conflict.value is False
+
+
+def _obstacle_run(force_threshold: float) -> dict[str, float]:
+    """9 s of real physics towards a 6 cm block 0.5 m ahead (3 cm steps would run into it)."""
+    from pathlib import Path
+
+    from behgraph.runtime.executor import Executor
+    from behgraph.runtime.runner import run
+    from behgraph.walking.session import RunOptions, apply_options, compile_schedule, make_plant
+
+    graph = Path(__file__).resolve().parent.parent / "graphs" / "lauron.beh"
+    options = RunOptions(graph=graph, terrain="obstacle", seconds=9.0)
+    plant = make_plant(options)
+    schedule = apply_options(compile_schedule(graph), options)
+    for instance in schedule.instances:
+        if instance.impl == "walking.step_higher":
+            instance.params["force_threshold"] = force_threshold
+    executor = Executor(schedule, plant)
+    conflicts = [executor.port(f"higher[{leg}].conflict") for leg in range(6)]
+    seen = {"conflict": 0.0, "foot_on_top": 0.0, "trunk_contact": 0.0, "x": 0.0}
+
+    def watch(_executor: Executor) -> None:
+        seen["conflict"] += sum(bool(port.value) for port in conflicts)
+        truth = plant.sim.ground_truth()
+        on_top = (truth.foot_positions[:, 2] > 0.06 + 0.02) & (truth.foot_forces[:, 2] > 2.0)
+        seen["foot_on_top"] += float(on_top.sum())
+        seen["trunk_contact"] += float(truth.trunk_contact)
+        seen["x"] = float(truth.trunk_position[0])
+
+    run(executor, plant, 900, on_cycle=watch)
+    return seen
+
+
+def test_on_an_obstacle_stepping_higher_gets_the_robot_further() -> None:
+    with_reflex = _obstacle_run(force_threshold=8.0)
+    without = _obstacle_run(force_threshold=1e9)  # collisions never detected
+    assert with_reflex["conflict"] > 0 and without["conflict"] == 0
+    assert with_reflex["foot_on_top"] > 0 and with_reflex["trunk_contact"] == 0
+    assert with_reflex["x"] > without["x"] + 0.05
