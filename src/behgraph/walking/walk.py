@@ -4,7 +4,8 @@
 A step only raises the leg and carries it to its target (the AEP, from the drive level); the
 descent is left to the compliance level and the body's advance to the balance level.
 
-The decision to lift is local: a leg lifts when it is more than `min_step` away from its AEP
+The decision to lift is local: a leg lifts when it is more than `min_step` (or half its own
+AEP's distance from its reference, if less: inner legs of a tight turn) away from its AEP
 (a leg that waited to be *behind* its reference would never start: the start-up deadlock),
 both (all) its neighbours are down, loaded and not resolving a conflict, and it is further along
 its support phase than each of them (ties, within `tie_margin`, go to the lower leg number).
@@ -74,6 +75,7 @@ class Step(Behaviour):
         self.tolerance = float(p.reach_tolerance)
         self.timeout_ticks = max(1, round(float(p.timeout) / self.clock.dt))
         reference = kinematics(getattr(p, "robot", "")).reference_feet()[self.leg]
+        self.reference = reference
         self.default_aep = reference + np.array((float(p.stride) / 2.0, 0.0, 0.0))
         self.phase = phases.SUPPORT
         self.progress = 0.0
@@ -117,12 +119,16 @@ class Step(Behaviour):
         neighbours = [self.i.neighbour[k].value for k in self.slots]
         if self.previous_published < 0.0 or self.i.conflict.value:
             return
+        # Near a tight turning centre a leg's AEP is close to its reference: its minimum step
+        # shrinks with it, or that leg would never step.
+        half_step = math.hypot(aep[0] - self.reference[0], aep[1] - self.reference[1]) / 2.0
+        min_step = min(self.min_step, half_step)
         if may_lift(
             self.previous_published,
             neighbours,
             self.neighbour_legs,
             self.leg,
-            self.min_step,
+            min_step,
             self.tie_margin,
         ):
             self.point[:] = command
