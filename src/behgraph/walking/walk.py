@@ -53,8 +53,8 @@ class Step(Behaviour):
     """sensor in  loaded, conflict: bool; foot_position, foot_command: vec3;
                neighbour[3]: float (support_progress of the neighbours, delayed one cycle)
     sensor out support_progress: float
-    control in aep: vec3 (optional: without a drive level, the reference moved forward by
-               stride / 2)
+    control in aep: vec3 (optional; the last one received holds; before any, and without a
+               drive level, the reference moved forward by stride / 2)
     control out target: vec3 (while lifting and transferring); phase: int (every cycle)
     params     leg, neighbours (leg number in each neighbour slot, -1: none), lift (m),
                lift_speed, swing_speed (m/s), min_step, tie_margin, reach_tolerance (m),
@@ -76,7 +76,7 @@ class Step(Behaviour):
         self.timeout_ticks = max(1, round(float(p.timeout) / self.clock.dt))
         reference = kinematics(getattr(p, "robot", "")).reference_feet()[self.leg]
         self.reference = reference
-        self.default_aep = reference + np.array((float(p.stride) / 2.0, 0.0, 0.0))
+        self.aep = reference + np.array((float(p.stride) / 2.0, 0.0, 0.0))  # until told
         self.phase = phases.SUPPORT
         self.progress = 0.0
         self.published = NOT_FREE
@@ -98,7 +98,9 @@ class Step(Behaviour):
         if position is None or command is None:
             return
         aep_port = getattr(self.i, "aep", None)
-        aep = self.default_aep if aep_port is None or aep_port.value is None else aep_port.value
+        if aep_port is not None and aep_port.value is not None:
+            self.aep = aep_port.value  # held: the drive level may run at a lower rate
+        aep = self.aep
         self.progress = math.hypot(position[0] - aep[0], position[1] - aep[1])
         self.ticks_in_phase += 1
         if self.phase == phases.SUPPORT:
