@@ -171,3 +171,33 @@ def test_fit_and_dofs_bring_a_displaced_body_back_in_small_steps() -> None:
             feet = new
     np.testing.assert_allclose(feet, REFERENCES, atol=2e-4)
     assert largest_step < 0.0025  # small movements every cycle (1.5 mm + rotation)
+
+
+def _sum_of_distances(feet: np.ndarray, correction: np.ndarray) -> float:
+    return float(np.linalg.norm(feet_after_body_step(feet, correction) - REFERENCES, axis=1).sum())
+
+
+def test_the_distances_criterion_minimises_the_papers_sum_of_distances() -> None:
+    feet = feet_after_body_step(REFERENCES, np.array([0.02, -0.01, 0.0, 0.0, 0.0, 0.05]))
+    feet[0] += (0.08, 0.02, 0.0)  # one foot far from the rigid pattern (an AEP, an odd foothold)
+    squares = body_correction(feet, REFERENCES, np.ones(6))
+    distances = body_correction(feet, REFERENCES, np.ones(6), distances=True)
+    assert _sum_of_distances(feet, distances) < _sum_of_distances(feet, squares) - 1e-3
+    # an exact rigid displacement is recovered by both
+    exact = feet_after_body_step(REFERENCES, np.array([0.01, 0.0, 0.0, 0.0, 0.0, -0.03]))
+    np.testing.assert_allclose(
+        body_correction(exact, REFERENCES, np.ones(6), distances=True),
+        body_correction(exact, REFERENCES, np.ones(6)),
+        atol=1e-6,
+    )
+
+
+def test_an_unknown_criterion_is_refused_at_setup() -> None:
+    inputs = ports(foot_position=6, foot_command=6, loaded=6)
+    with pytest.raises(ValueError, match="criterion"):
+        bind(
+            balance.BalanceFit(),
+            {"coordinated": True, "criterion": "median"},
+            inputs,
+            ports(correction=None),
+        )

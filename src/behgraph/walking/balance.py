@@ -55,12 +55,17 @@ class BalanceFit(Behaviour):
     sensor in  foot_position[6], foot_command[6]: vec3; loaded[6]: bool
     control in phase[6]: int (optional, from walk); offset: pose (optional, from adaptation)
     control out correction: pose (body step that would centre the body exactly)
-    params     coordinated: bool (fit the commanded, not the measured, feet), robot: str
+    params     coordinated: bool (fit the commanded, not the measured, feet), robot: str,
+               criterion: "squares" (sum of squared distances) or "distances" (sum of distances)
     """
 
     def setup(self) -> None:
         self.references = kinematics(getattr(self.params, "robot", "")).reference_feet()
         self.coordinated = bool(self.params.coordinated)
+        criterion = getattr(self.params, "criterion", "squares")
+        if criterion not in ("squares", "distances"):
+            raise ValueError(f"criterion must be 'squares' or 'distances', not {criterion!r}")
+        self.distances = criterion == "distances"
         self.feet = np.zeros((LEGS, 3))
 
     def control(self) -> None:
@@ -76,7 +81,7 @@ class BalanceFit(Behaviour):
         targets = self.references
         if offset is not None and offset.value is not None:
             targets = offset_targets(self.references, offset.value)
-        self.o.correction.value = body_correction(self.feet, targets, weights)
+        self.o.correction.value = body_correction(self.feet, targets, weights, self.distances)
 
 
 def _phases(ports: object) -> list[int | None]:

@@ -4,9 +4,11 @@ Frames: every point is in the trunk frame. A *body step* is a pose (dx, dy, dz, 
 new trunk frame's origin and rotation vector expressed in the old trunk frame. A foot fixed on the
 ground at p (old frame) is at R_bᵀ (p − t_b) in the new frame.
 
-The balance target (paper, section 2) minimises the distance of the supporting feet to their
-reference positions. We use the sum of *squared* distances (a weighted Kabsch fit): it has a
-closed form, is exact for six DOF at once, and each per-DOF behaviour takes one component.
+The balance target (paper, section 2) minimises the sum of distances of the supporting feet to
+their reference positions. By default we minimise the sum of *squared* distances (a weighted
+Kabsch fit): it has a closed form, is exact for six DOF at once, and each per-DOF behaviour takes
+one component. `body_correction(..., distances=True)` minimises the paper's sum of distances
+itself, by iteratively reweighted least squares.
 """
 
 from __future__ import annotations
@@ -81,9 +83,36 @@ def rigid_fit(
     return rotation, centre_q - rotation @ centre_p
 
 
-def body_correction(points: FloatArray, targets: FloatArray, weights: FloatArray) -> FloatArray:
-    """The body step (x, y, z, rx, ry, rz) after which the feet best match their targets."""
+def rigid_fit_distances(
+    points: FloatArray,
+    targets: FloatArray,
+    weights: FloatArray,
+    iterations: int = 6,
+    floor: float = 1e-4,
+) -> tuple[FloatArray, FloatArray]:
+    """R, t (approximately) minimising Σ wᵢ |R pᵢ + t − qᵢ| — the paper's sum of distances.
+
+    Iteratively reweighted least squares: each Kabsch fit weighs a foot by 1 / its distance from
+    the previous fit (at least `floor`, so a foot already at its target does not dominate).
+    """
     rotation, translation = rigid_fit(points, targets, weights)
+    for _ in range(iterations):
+        residual = points @ rotation.T + translation - targets
+        distance = np.maximum(np.sqrt((residual * residual).sum(axis=1)), floor)
+        rotation, translation = rigid_fit(points, targets, weights / distance)
+    return rotation, translation
+
+
+def body_correction(
+    points: FloatArray, targets: FloatArray, weights: FloatArray, distances: bool = False
+) -> FloatArray:
+    """The body step (x, y, z, rx, ry, rz) after which the feet best match their targets.
+
+    `distances`: minimise the sum of distances (the paper's criterion) instead of the sum of
+    squared distances (closed form, the default).
+    """
+    fit = rigid_fit_distances if distances else rigid_fit
+    rotation, translation = fit(points, targets, weights)
     body_rotation = rotation.T
     correction = np.empty(6)
     correction[:3] = -(body_rotation @ translation)
