@@ -9,7 +9,9 @@ options that change the graph are applied to the compiled Schedule, never to the
 
 - `rate_hz` replaces the schedule's base rate (the physics keeps its 1 ms step);
 - `turn_centre` sets `turning`, `turn_x`, `turn_y` of every `walking.drive` instance;
-- `coordinated` (if given) sets `coordinated` of every balance instance.
+- `coordinated` (if given) sets `coordinated` of every balance instance;
+- `robot` (a TOML file) sets `robot` of every behaviour that has that parameter, so that the
+  controller's kinematics come from the same configuration as the simulated robot.
 
 Metrics come from the simulator's ground truth, sampled once per cycle, never from the
 controller's sensors (behgraph.walking.metrics defines every figure).
