@@ -12,6 +12,8 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from behgraph.experiments.base import (
     Experiment,
     Options,
@@ -49,7 +51,8 @@ def figures(outcomes: Sequence[Outcome]) -> list[dict[str, Any]]:
         start = min(trace.count - 1, round(SETTLE_S / trace.dt))
         fitted = fitted_turn_radius(trace.trunk[start:, :2])
         commanded = math.hypot(*centre)
-        heading = math.degrees(trace.tilt[-1, 2] - trace.tilt[0, 2])
+        yaw = np.unwrap(trace.tilt[:, 2])
+        heading = math.degrees(yaw[-1] - yaw[0])
         out.append(
             {
                 "centre_m": list(centre),
