@@ -16,6 +16,8 @@ from behgraph.compiler.scope import (
     DEFAULT_RATE_HZ,
     EVAL_HINTS,
     MAX_COUNT,
+    MAX_INSTANCES,
+    MAX_PORTS,
     MAX_RATE_HZ,
     MIN_RATE_HZ,
     Member,
@@ -58,6 +60,8 @@ class Elaborator(Wiring):
         self.graph = Graph(source=root.file, base_rate_hz=self.rate, levels=[])
         self.root_env = Env(self._lookup_global, self._global_names)
         self.plant_instances: list[FlatInstance] = []
+        self.too_large = False
+        self.group_instances = 0  # group instances expanded so far (they count to the budget)
         self.is_graph = bool(
             root.instances or root.edges or root.priorities or root.rates or root.levels
         )
@@ -432,7 +436,7 @@ class Elaborator(Wiring):
 
     def _instance_stmt(self, stmt: ast.InstanceStmt, scope: Scope, env: Env) -> None:
         count = self._array_size(stmt.size)
-        if stmt.size is not None and count is None:
+        if (stmt.size is not None and count is None) or self.too_large:
             return
         decl = self.types.get(stmt.type_name)
         group = self.groups.get(stmt.type_name)
@@ -449,8 +453,13 @@ class Elaborator(Wiring):
             )
             return
         self.used_names.add(stmt.type_name)
+        if count is not None and not self._within_budget(stmt, count, {}):
+            return
         indices: list[int | None] = list(range(count)) if count is not None else [None]
         if group is not None:
+            self.group_instances += len(indices)
+            if not self._within_budget(stmt, 0, {}):
+                return
             member = Member("group", stmt.span, count is not None, [])
             if self._declare_member(scope, stmt.name, member):
                 self._group_instances(stmt, group, indices, scope, env, member)
@@ -462,6 +471,8 @@ class Elaborator(Wiring):
         level, divisor = self._placement(stmt, decl)
         self._check_arg_names(stmt, decl.params)
         ports = self._ports_of(decl) or {}
+        if not self._within_budget(stmt, len(indices), ports):
+            return
         impl = decl.impls[0].name if decl.impls else ""
         for index in indices:
             path = scope.prefix + stmt.name + ("" if index is None else f"[{index}]")
@@ -484,6 +495,28 @@ class Elaborator(Wiring):
             self.graph.instances.append(instance)
             if decl.is_plant:
                 self.plant_instances.append(instance)
+
+    def _within_budget(
+        self, stmt: ast.InstanceStmt, count: int, ports: dict[str, PortInfo]
+    ) -> bool:
+        """Arrays inside arrays of groups multiply: refuse a graph too large to build."""
+        if self.too_large:
+            return False
+        port_count = count * sum(len(info.names) for info in ports.values())
+        if (
+            len(self.graph.instances) + self.group_instances + count <= MAX_INSTANCES
+            and len(self.graph.ports) + port_count <= MAX_PORTS
+        ):
+            return True
+        self.too_large = True
+        self.diags.error(
+            "E208",
+            f"the graph would have more than {MAX_INSTANCES} instances or {MAX_PORTS} ports",
+            stmt.span,
+            hint="check the sizes of nested instance arrays (an array of groups multiplies the "
+            "arrays inside the group)",
+        )
+        return False
 
     def _placement(self, stmt: ast.InstanceStmt, decl: ast.BehaviourDecl) -> tuple[int, int]:
         if decl.is_plant:
