@@ -98,13 +98,21 @@ def _compile(
 @contextmanager
 def _no_garbage_collection() -> Iterator[None]:
     """The compiler builds many small objects that all stay alive until it returns; the cyclic
-    collector would only rescan them again and again (it doubled the time of large graphs)."""
+    collector would only rescan them again and again (it doubled the time of large graphs).
+
+    On the way out they are handed to the oldest generation (freeze, then unfreeze) instead of
+    being traversed all at once by the first young collection: the compiler makes no reference
+    cycles, so what it drops is freed by reference counting anyway. Skipped if the program has
+    frozen objects of its own (unfreezing would release them too)."""
     was_enabled = gc.isenabled()
     gc.disable()
     try:
         yield
     finally:
         if was_enabled:
+            if gc.get_freeze_count() == 0:
+                gc.freeze()
+                gc.unfreeze()
             gc.enable()
 
 
