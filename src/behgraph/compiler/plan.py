@@ -153,17 +153,20 @@ def build_schedule(graph: Graph, orders: dict[str, list[int]]) -> s.Schedule:
         for p in graph.ports
     ]
     instances = [
-        s.Instance(
-            path=i.path,
-            type_name=i.type_name,
-            impl=i.impl,
-            level=graph.level_name(i.level),
-            divisor=i.divisor,
-            index=i.index,
-            params=i.params,
-            ports=i.ports,
-            is_plant=i.is_plant,
-            span=i.span,
+        trusted(
+            s.Instance,
+            {
+                "path": i.path,
+                "type_name": i.type_name,
+                "impl": i.impl,
+                "level": graph.level_name(i.level),
+                "divisor": i.divisor,
+                "index": i.index,
+                "params": i.params,
+                "ports": i.ports,
+                "is_plant": i.is_plant,
+                "span": i.span,
+            },
         )
         for i in graph.instances
     ]
