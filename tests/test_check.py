@@ -352,3 +352,42 @@ def test_an_unconnected_priority_slot_is_an_unconnected_input() -> None:
     body = ("x = OC() at high;\nd = OC() at low;\npriority p: control float (m) = a > b;\n"
             "x.o -> p.a;\np.out -> d.i;\n")
     assert ("E305", 3) in diagnostics(body)
+
+
+def test_suppressor_must_be_an_output_of_the_wires_class_and_type() -> None:
+    body = "a = OC() at high;\nt = OC() at low;\ns = OS() at low;\n"
+    assert ("E301", 4) in diagnostics(body + "a.o -> t.i suppressed by s.o;\nplant.s -> s.i;")
+    assert ("E301", 4) in diagnostics(body + "a.o -> t.i inhibited by t.i;")
+    vec = "behaviour VC { impl \"t\"; control out v: vec3 (N); }\nvc = VC() at high;\n"
+    assert ("E201", 6) in diagnostics(body + vec + "a.o -> t.i suppressed by vc.v;")
+
+
+def test_any_output_of_the_wires_class_may_inhibit() -> None:
+    body = ("behaviour Flag { impl \"t\"; control out stop: bool; }\nstop = Flag() at high;\n"
+            "a = OC() at high;\nt = OC() at low;\na.o -> t.i inhibited by stop.stop;\n"
+            "t.o -> plant.carr[0];".replace("t.o -> plant.carr[0];", ""))
+    assert [c for c, _ in diagnostics(body) if c.startswith("E")] == []
+
+
+def test_suppressor_arrays_pair_with_the_wires_or_fan_out() -> None:
+    body = ("a[3] = OC() at high;\nt[3] = OC() at low;\nz = OC() at high;\nb[2] = OC() at high;\n")
+    assert [c for c, _ in diagnostics(body + "a[*].o -> t[*].i suppressed by z.o;")
+            if c.startswith("E")] == []
+    assert ("E206", 5) in diagnostics(body + "a[*].o -> t[*].i suppressed by b[*].o;")
+
+
+def test_suppression_into_an_exported_input_feeds_every_target() -> None:
+    body = ("group Two { x = OC() at low; y = OC() at low; export cmd = x.i, y.i; }\n"
+            "two = Two();\na = OC() at high;\nb = OC() at high;\n"
+            "a.o -> two.cmd suppressed by b.o;\n")
+    result = compile_text(PRELUDE + FEED + body, "t.beh")
+    assert result.ok
+    (arbiter,) = result.schedule.arbiters
+    readers = {result.schedule.ports[st.dst].path for st in result.schedule.steps
+               if st.kind == "copy" and st.src == arbiter.output}
+    assert readers == {"two.x.i", "two.y.i"}
+
+
+def test_an_arbiter_nobody_reads_warns() -> None:
+    assert ("W303", 1) in diagnostics("priority p: control float (m) = a > b;\n"
+                                      "x = OC() at high;\nx.o -> p.a;\nx.o -> p.b;\n")
