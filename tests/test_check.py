@@ -77,8 +77,7 @@ def test_duplicate_names() -> None:
 
 
 def test_unknown_name_in_expression_and_circular_constant() -> None:
-    assert ("E107", 1) in diagnostics("a = OS() at low;\nb = S(k = NOPE) at low;\n".replace(
-        "a = OS() at low;\n", "") + "\nplant.s -> b.i;")
+    assert ("E107", 1) in diagnostics("b = S(k = NOPE) at low;\nplant.s -> b.i;")
     assert "E107" in codes("const A = B;\nconst B = A;\nx = S(k = A) at low;\nplant.s -> x.i;")
 
 
@@ -181,8 +180,8 @@ def test_divisors_must_be_positive_integers_dividing_the_base_rate() -> None:
 
 def test_instance_divisor_overrides_its_level() -> None:
     result = compile_text(PRELUDE + FEED + "a = OS() at low every 4;\nb = OS() at low at 25 Hz;"
-                          "\nc = OS() at mid;\nplant.s -> a.i;\nplant.s -> b.i;\nplant.s -> c.i;\n"
-                          "a.o -> c.i;".replace("a.o -> c.i;", ""), "t.beh")
+                          "\nc = OS() at mid;\nplant.s -> a.i;\nplant.s -> b.i;\nplant.s -> c.i;\n",
+                          "t.beh")
     divisors = {i.path: i.divisor for i in result.schedule.instances}
     assert divisors["a"] == 4 and divisors["b"] == 4 and divisors["c"] == 1
 
@@ -204,8 +203,7 @@ def test_conflicting_priorities_warn() -> None:
             "priority p2: control float (m) = first > second;\n"
             "x.o -> p1.first;\ny.o -> p1.second;\ny.o -> p2.first;\nx.o -> p2.second;\n"
             "p1.out -> d1.i;\np2.out -> d2.i;\nd1.o -> plant.carr[0];\nd2.o -> plant.carr[1];")
-    found = diagnostics(body.replace("plant.carr[0]", "p_dummy").replace("d1.o -> p_dummy;", ""))
-    assert ("W308", 6) in found
+    assert ("W308", 6) in diagnostics(body)
 
 
 def test_exactly_one_plant() -> None:
@@ -364,8 +362,7 @@ def test_suppressor_must_be_an_output_of_the_wires_class_and_type() -> None:
 
 def test_any_output_of_the_wires_class_may_inhibit() -> None:
     body = ("behaviour Flag { impl \"t\"; control out stop: bool; }\nstop = Flag() at high;\n"
-            "a = OC() at high;\nt = OC() at low;\na.o -> t.i inhibited by stop.stop;\n"
-            "t.o -> plant.carr[0];".replace("t.o -> plant.carr[0];", ""))
+            "a = OC() at high;\nt = OC() at low;\na.o -> t.i inhibited by stop.stop;\n")
     assert [c for c, _ in diagnostics(body) if c.startswith("E")] == []
 
 
