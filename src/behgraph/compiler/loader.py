@@ -7,7 +7,7 @@ import os
 
 from behgraph.compiler import ast
 from behgraph.compiler.diagnostics import Diagnostic, Diagnostics, Label, error
-from behgraph.compiler.parse import decode_source, parse_text
+from behgraph.compiler.parse import MAX_FILE_BYTES, decode_source, parse_text
 from behgraph.compiler.span import Span
 
 
@@ -15,7 +15,7 @@ def read_source(path: str) -> tuple[str | None, Diagnostic | None]:
     """The text of a file, or the diagnostic saying why it cannot be read."""
     try:
         with open(path, "rb") as handle:
-            data = handle.read()
+            data = handle.read(MAX_FILE_BYTES + 1)  # bounded: the path may be a device
     except OSError as exc:
         return None, _unreadable(path, exc, None)
     return decode_source(data, path)
@@ -92,7 +92,7 @@ class Loader:
     def _load_file(self, path: str, imp: ast.Import) -> ast.Module | None:
         try:
             with open(path, "rb") as handle:
-                data = handle.read()
+                data = handle.read(MAX_FILE_BYTES + 1)  # bounded: the path may be a device
         except OSError as exc:
             self.diags.items.append(_unreadable(path, exc, imp.span))
             return None

@@ -420,7 +420,7 @@ def decode_source(data: bytes, path: str) -> tuple[str | None, Diagnostic | None
     if len(data) > MAX_FILE_BYTES:
         return None, error(
             "E006",
-            f"file is too large ({len(data)} bytes)",
+            f"file is too large (more than {MAX_FILE_BYTES} bytes)",
             Span(file=path, line=1, col=1, end_line=1, end_col=1),
             hint=f"a .beh file may hold at most {MAX_FILE_BYTES} bytes",
         )
