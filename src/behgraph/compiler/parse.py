@@ -6,6 +6,7 @@ Bad input of any kind (binary, invalid UTF-8, truncated, deeply nested) becomes 
 
 from __future__ import annotations
 
+import threading
 from functools import cache
 from importlib.resources import files
 from typing import Any, NamedTuple
@@ -21,6 +22,7 @@ from behgraph.compiler.span import Span
 from behgraph.compiler.trusted import trusted
 
 MAX_FILE_BYTES = 8 * 1024 * 1024
+_PARSER_LOCK = threading.Lock()
 MAX_EXPRESSION_DEPTH = 100
 
 _TERMINAL_NAMES = {
@@ -456,6 +458,11 @@ def parse_text(text: str, path: str) -> tuple[ast.Module | None, list[Diagnostic
                 Span(file=path, line=1, col=1, end_line=1, end_col=1),
             )
         ]
+    with _PARSER_LOCK:  # one parser, one transformer holding the file being parsed
+        return _parse_locked(text, path)
+
+
+def _parse_locked(text: str, path: str) -> tuple[ast.Module | None, list[Diagnostic]]:
     parser, builder = _parser()
     builder.file = path
     builder._depth = {}
