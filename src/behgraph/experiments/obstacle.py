@@ -111,16 +111,18 @@ def table(result: dict[str, Any]) -> Table:
 def plot(outcomes: Sequence[Outcome], result: dict[str, Any], out_dir: Path) -> list[str]:
     from behgraph.experiments.plotting import plt
 
-    fig, ax = plt.subplots(figsize=(8, 4))
-    outcome = outcomes[-1]
-    height = dict(outcome.job.terrain_params)["height"]
-    for leg, name in enumerate(("L1", "L2", "L3")):
-        ax.plot(outcome.trace.feet[:, leg, 0], outcome.trace.feet[:, leg, 2], lw=0.8, label=name)
-    ax.fill_between([DISTANCE_M, DISTANCE_M + DEPTH_M], 0, height, color="gray", alpha=0.5)
-    ax.set_xlabel("x (m)")
-    ax.set_ylabel("foot centre z (m)")
-    ax.set_title(f"left feet over a {height * 100:g} cm box")
-    ax.legend(fontsize=8)
+    fig, axes = plt.subplots(1, len(outcomes), figsize=(5 * len(outcomes), 3.6), squeeze=False)
+    for ax, outcome in zip(axes[0], outcomes, strict=True):
+        height = dict(outcome.job.terrain_params)["height"]
+        for leg, name in enumerate(("L1", "L2", "L3")):
+            feet = outcome.trace.feet[:, leg]
+            ax.plot(feet[:, 0], feet[:, 2], lw=0.8, label=name)
+        ax.fill_between([DISTANCE_M, DISTANCE_M + DEPTH_M], 0, height, color="gray", alpha=0.5)
+        crossed = "crossed" if crossing(outcome)["success"] else "not crossed"
+        ax.set_title(f"{outcome.job.label}: {height * 100:g} cm box, {crossed}", fontsize=9)
+        ax.set_xlabel("x (m)")
+        ax.set_ylabel("foot centre z (m)")
+        ax.legend(fontsize=7)
     fig.tight_layout()
     name = "obstacle.png"
     fig.savefig(out_dir / name, dpi=110)

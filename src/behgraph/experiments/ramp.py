@@ -139,10 +139,13 @@ def plot(outcomes: Sequence[Outcome], result: dict[str, Any], out_dir: Path) -> 
     fig, ax = plt.subplots(figsize=(7, 4))
     for outcome in outcomes:
         shift = -outcome.trace.feet_local[:, :, 0].mean(axis=1)
-        ax.plot(outcome.trace.trunk[:, 0], shift * 100, lw=0.8, label=outcome.job.label)
+        window = max(1, round(1.0 / outcome.trace.dt))  # a one-second mean: one step cycle
+        smooth = np.convolve(shift, np.ones(window) / window, mode="valid")
+        x = outcome.trace.trunk[window - 1 :, 0]
+        ax.plot(x, smooth * 100, lw=1.0, label=outcome.job.label)
     ax.axvline(START_M, color="k", ls=":", lw=1)
     ax.set_xlabel("trunk x (m)")
-    ax.set_ylabel("body ahead of the feet (cm)")
+    ax.set_ylabel("body ahead of the feet, 1 s mean (cm)")
     ax.set_title("body shift while climbing")
     ax.legend(fontsize=7)
     fig.tight_layout()

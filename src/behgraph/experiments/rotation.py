@@ -162,7 +162,7 @@ def plot(outcomes: Sequence[Outcome], result: dict[str, Any], out_dir: Path) -> 
     axes[0].set_ylabel("body yaw (deg)")
     axes[0].set_title("body rotation (seed 0)")
     axes[0].legend(fontsize=8)
-    axes[1].axhline(10, color="k", ls="--", lw=1)
+    axes[1].axhline(10, color="k", ls="--", lw=1, label="paper: coordinated < 10 mm")
     axes[1].axhspan(30, 40, color="tab:red", alpha=0.15, label="FZI (paper)")
     axes[1].set_xticks(np.arange(len(LEG_NAMES)) + 0.27, LEG_NAMES)
     axes[1].set_ylabel("foot slip (mm)")
