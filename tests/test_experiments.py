@@ -124,3 +124,13 @@ def test_report_holds_the_tables_plots_and_the_papers_figures(rotation) -> None:
     assert "| coordinated |" in text
     assert "![rotation](rotation.png)" in text
     assert "✅ rotation" in text
+
+
+def test_cli_rebuilds_the_report_from_the_json_files(rotation, tmp_path: Path) -> None:
+    _, out = rotation
+    result = CliRunner().invoke(main, ["experiment", "report", "--out", str(out)])
+    assert result.exit_code == 0, result.output
+    assert "| uncoordinated |" in (out / "report.md").read_text()
+    empty = CliRunner().invoke(main, ["experiment", "report", "--out", str(tmp_path)])
+    assert empty.exit_code == 2
+    assert "no experiment results" in " ".join(empty.output.split())

@@ -8,7 +8,7 @@ from typing import Any
 
 import click
 
-NAMES = ("rotation", "tripod", "terrain", "turn", "obstacle", "ramp", "compare", "all")
+NAMES = ("rotation", "tripod", "terrain", "turn", "obstacle", "ramp", "compare", "all", "report")
 
 EXAMPLE = """
 \b
@@ -17,6 +17,7 @@ Examples:
   beh experiment tripod --seeds 10 --jobs 2
   beh experiment all --quick --out results/quick      (a few minutes)
   beh experiment all --out results/full               (the full report, results/full/report.md)
+  beh experiment report --out results/full            (report.md again from the JSON files)
 """
 
 
@@ -57,7 +58,10 @@ def experiment_command(
     amplitude_deg: float,
     actuators: str,
 ) -> None:
-    """Run experiment NAME (or all of them), print its table, write NAME.json and plots."""
+    """Run experiment NAME (or all of them), print its table, write NAME.json and plots.
+
+    `report` runs nothing: it rebuilds DIR/report.md from the NAME.json files in DIR.
+    """
     from rich.console import Console
 
     from behgraph.experiments.base import Options
@@ -65,6 +69,9 @@ def experiment_command(
 
     console = Console(stderr=True)
     options = Options(seeds=seeds, quick=quick, amplitude_deg=amplitude_deg, actuators=actuators)
+    if name == "report":
+        _rebuild_report(out_dir, options, console)
+        return
     names = list(EXPERIMENTS) if name == "all" else [name]
     if name == "all" and out_dir is None:
         out_dir = Path("results") / ("experiments-quick" if quick else "experiments")
@@ -85,6 +92,21 @@ def experiment_command(
         console.print(f"wrote {path}")
     elif out_dir is not None:
         console.print(f"wrote {out_dir}/{name}.json")
+
+
+def _rebuild_report(out_dir: Path | None, options: Any, console: Any) -> None:
+    from behgraph.experiments.report import load_results, write_report
+
+    if out_dir is None or not out_dir.is_dir():
+        console.print("[red]error:[/] `beh experiment report` needs --out DIR of an earlier run")
+        sys.exit(2)
+    results = load_results(out_dir)
+    if not results:
+        console.print(f"[red]error:[/] {out_dir}: no experiment results (NAME.json) found")
+        sys.exit(2)
+    for result in results:
+        _print_table(result.table)
+    console.print(f"wrote {write_report(results, options, out_dir)}")
 
 
 def _run_with_progress(

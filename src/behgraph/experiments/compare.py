@@ -23,6 +23,7 @@ from behgraph.experiments.base import (
     by_controller,
     controller_jobs,
     fmt,
+    mean,
 )
 from behgraph.experiments.runs import Job, Outcome
 
@@ -93,6 +94,8 @@ def rows(result: dict[str, Any]) -> list[list[str]]:
     add(
         "tripod", "tripod fraction", [fmt(tri[c]["tripod_fraction"], "{:.2f}") for c in CONTROLLERS]
     )
+    flat_slip = [mean([r["max_stance_slip_m"] for r in tri[c]["per_seed"]]) for c in CONTROLLERS]
+    add("tripod", "flat: max stance slip mm", [_mm(v) for v in flat_slip])
     for height in result["terrain"]["decentralised"]:
         cells = [result["terrain"][c].get(height, {}) for c in CONTROLLERS]
         label = f"{float(height) * 100:g} cm blocks"
@@ -142,6 +145,10 @@ def rows(result: dict[str, Any]) -> list[list[str]]:
         [fmt(rot[c]["max_foot_slip_m"] * 1000, "{:.1f}") for c in CONTROLLERS],
     )
     return out
+
+
+def _mm(value: float | None) -> str:
+    return fmt(None if value is None else value * 1000, "{:.1f}")
 
 
 def table(result: dict[str, Any]) -> Table:

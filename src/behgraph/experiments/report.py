@@ -92,6 +92,23 @@ def _num(value: Any) -> str:
     return "–" if value is None else f"{value:.2f}"
 
 
+def load_results(out_dir: Path) -> list[ExperimentResult]:
+    """The results an earlier run wrote to `out_dir` (NAME.json and NAME*.png), in report order."""
+    import json
+
+    from behgraph.experiments.registry import NAMES, experiment
+
+    results = []
+    for name in NAMES:
+        path = out_dir / f"{name}.json"
+        if not path.is_file():
+            continue
+        figures = json.loads(path.read_text(encoding="utf-8"))
+        plots = sorted(p.name for p in out_dir.glob(f"{name}*.png"))
+        results.append(ExperimentResult(name, figures, experiment(name).table(figures), plots))
+    return results
+
+
 def write_report(results: Sequence[ExperimentResult], options: Options, out_dir: Path) -> Path:
     mode = "quick" if options.quick else "full"
     command = "beh experiment all" + (" --quick" if options.quick else "") + f" --out {out_dir}"
