@@ -49,10 +49,6 @@ class UnreachableError(ValueError):
         )
 
 
-def is_left(leg: int) -> bool:
-    return leg < 3
-
-
 def leg_side(leg: int) -> float:
     """+1 for the left legs (0..2), -1 for the right legs (3..5)."""
     return 1.0 if leg < 3 else -1.0

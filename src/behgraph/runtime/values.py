@@ -19,8 +19,13 @@ import numpy as np
 from behgraph.compiler.schedule import PortType
 
 _ELEMENT_SHAPE = {"bool": (), "int": (), "float": (), "vec3": (3,), "pose": (6,)}
-_DTYPE = {"bool": np.bool_, "int": np.int64, "float": np.float64, "vec3": np.float64,
-          "pose": np.float64}
+_DTYPE = {
+    "bool": np.bool_,
+    "int": np.int64,
+    "float": np.float64,
+    "vec3": np.float64,
+    "pose": np.float64,
+}
 _SCALAR = {"bool": (bool, np.bool_), "int": (int, np.integer), "float": (float, int, np.floating)}
 
 
@@ -31,10 +36,6 @@ def value_shape(port_type: PortType) -> tuple[int, ...]:
 
 def value_dtype(port_type: PortType) -> type:
     return _DTYPE[port_type.base]
-
-
-def is_scalar(port_type: PortType) -> bool:
-    return value_shape(port_type) == ()
 
 
 def conforms(value: object, port_type: PortType) -> bool:

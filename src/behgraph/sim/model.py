@@ -278,8 +278,3 @@ def _build_leg(
     return LegBodies(
         coxa=bodies[0], femur=bodies[1], tibia=bodies[2], joints=tuple(joints), foot_shape=foot
     )
-
-
-def leg_dof(leg: int, joint: int) -> int:
-    """Index of a leg joint's DOF in the skeleton."""
-    return LEG_DOF_OFFSET + 3 * leg + joint
