@@ -35,7 +35,8 @@ def test_rotation_coordination_keeps_slip_small_and_far_below_uncoordinated(rota
     uncoordinated = figures["uncoordinated"]["max_foot_slip_m"]
     assert coordinated < 0.01
     assert uncoordinated > 3 * coordinated
-    assert figures["coordinated"]["completed"]  # the body really turned −15° → +15°
+    per_seed = figures["coordinated"]["per_seed"]
+    assert figures["coordinated"]["completed"] == len(per_seed)  # it really turned to +15°
     low, high = figures["coordinated"]["per_seed"][0]["yaw_range_deg"]
     assert low < -14.0 and high > 14.0
 

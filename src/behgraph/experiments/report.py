@@ -53,11 +53,14 @@ def acceptance(results: Sequence[ExperimentResult]) -> list[str]:
         rot = found["rotation"]
         coordinated = rot["coordinated"]["max_foot_slip_m"]
         uncoordinated = rot["uncoordinated"]["max_foot_slip_m"]
+        reached = rot["coordinated"].get("completed")
+        seeds = len(rot["coordinated"].get("per_seed", []))
         lines.append(
             _check(
                 coordinated < 0.01 and uncoordinated >= 3 * coordinated,
                 f"rotation: coordinated {coordinated * 1000:.1f} mm (< 10 mm), uncoordinated "
-                f"{uncoordinated * 1000:.1f} mm (≥ 3×: {uncoordinated / coordinated:.1f}×)",
+                f"{uncoordinated * 1000:.1f} mm (≥ 3×: {uncoordinated / coordinated:.1f}×); "
+                f"the coordinated body reached +A in {int(reached or 0)}/{seeds} seeds",
             )
         )
     if "tripod" in found:

@@ -87,7 +87,8 @@ def foot_slip(outcome: Outcome) -> dict[str, Any]:
         "max_foot_slip_whole_run_m": float(whole_slip.max()),
         "yaw_range_deg": [float(yaw.min()), float(yaw.max())],
         "sweep_seconds": sweep_s,
-        "completed": bool(len(done)) and outcome.trace.count < round(outcome.job.seconds / dt),
+        # The body arrived at +A before the sweep's timeout (else it stopped short of it).
+        "completed": sweep_s is not None and sweep_s < TIMEOUT_S - 2 * dt,
         "waiting_share": float(np.nanmean(outcome.probes["move.waiting"])),
     }
 
@@ -106,7 +107,7 @@ def analyse(outcomes: Sequence[Outcome], options: Options) -> dict[str, Any]:
             "max_foot_slip_m": max(run["max_foot_slip_m"] for run in runs),
             "median_max_foot_slip_m": float(np.median([r["max_foot_slip_m"] for r in runs])),
             "foot_slip_m": per_foot,
-            "completed": all(run["completed"] for run in runs),
+            "completed": sum(run["completed"] for run in runs),
             "per_seed": runs,
         }
     coordinated = result.get("coordinated", {}).get("max_foot_slip_m")
@@ -130,14 +131,21 @@ def table(result: dict[str, Any]) -> Table:
                 fmt(entry["median_max_foot_slip_m"] * 1000, "{:.1f}"),
                 " ".join(f"{v * 1000:.1f}" for v in entry["foot_slip_m"].values()),
                 fmt(float(np.mean(seconds)) if seconds else None, "{:.1f}"),
-                fmt(entry["completed"]),
+                f"{entry['completed']}/{len(entry['per_seed'])}",
             ]
         )
     title = (
         f"rotation ±{result['amplitude_deg']:g}° ({result['actuators']['setting']} actuators, "
         f"{result['seeds']} seed(s)); paper: < 10 mm coordinated, 30–40 mm FZI"
     )
-    columns = ["variant", "max slip mm", "median mm", "per foot mm (L1..R3)", "sweep s", "done"]
+    columns = [
+        "variant",
+        "max slip mm",
+        "median mm",
+        "per foot mm (L1..R3)",
+        "sweep s",
+        "reached +A",
+    ]
     return Table(title, columns, rows)
 
 
