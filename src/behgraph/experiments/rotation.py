@@ -134,6 +134,8 @@ def table(result: dict[str, Any]) -> Table:
                 f"{entry['completed']}/{len(entry['per_seed'])}",
             ]
         )
+    rows.append(["paper: with coordination", "< 10", "", "", "", ""])
+    rows.append(["paper: FZI's implementation", "30 – 40", "", "", "", ""])
     title = (
         f"rotation ±{result['amplitude_deg']:g}° ({result['actuators']['setting']} actuators, "
         f"{result['seeds']} seed(s)); paper: < 10 mm coordinated, 30–40 mm FZI"
