@@ -13,10 +13,10 @@ from behgraph.compiler import compile_text
 from behgraph.robot.config import RobotConfig
 from behgraph.robot.kinematics import HexapodKinematics
 from behgraph.runtime.behaviour import Behaviour, Port
-from behgraph.runtime.executor import Executor
+from behgraph.runtime.executor import BindError, Executor
 from behgraph.runtime.registry import Registry
 from behgraph.runtime.runner import run
-from behgraph.sim.plant import LauronPlant, PlantCommandError
+from behgraph.sim.plant import LEG_PORT_ARRAYS, SCALAR_PORTS, LauronPlant, PlantCommandError
 from behgraph.sim.world import Simulation
 
 GRAPHS = Path(__file__).resolve().parents[1] / "graphs"
@@ -91,8 +91,64 @@ def test_commands_reach_the_servos_and_silence_keeps_the_target(ran: LauronPlant
 def test_a_bad_joint_target_is_a_clear_error() -> None:
     plant = LauronPlant(Simulation.create(settle_time=0.0))
     plant.i = SimpleNamespace(joint_targets=[Port(f"joint_targets[{k}]") for k in range(6)])
-    plant.o = SimpleNamespace()
+    legs = {name: [Port(f"{name}[{k}]") for k in range(6)] for name in LEG_PORT_ARRAYS}
+    plant.o = SimpleNamespace(**legs, **{name: Port(name) for name in SCALAR_PORTS})
     plant.setup()
     plant.i.joint_targets[2].value = np.array((0.0, np.nan, 0.0))
     with pytest.raises(PlantCommandError, match=r"joint_targets\[2\] \(L3\)"):
         plant.control()
+
+
+ODD_PLANT = """
+rate 100 Hz; levels top;
+plant Rig { impl "sim.lauron"; sensor out foo: float; control in bar: float; }
+behaviour K { impl "builtin.constant"; param value: float; control out out: float; }
+plant = Rig();
+k = K(value = 1) at top;
+k.out -> plant.bar;
+"""
+
+PLANT_AS_BEHAVIOUR = """
+import "plant.beh";
+rate 100 Hz; levels top;
+behaviour K { impl "sim.lauron"; param value: float[3]; control out out: float[3] (rad); }
+plant = Lauron();
+k = K(value = [0, 0, 0]) at top;
+k.out -> plant.joint_targets[*];
+"""
+
+BEHAVIOUR_AS_PLANT = """
+rate 100 Hz; levels top;
+plant Rig { impl "builtin.relay"; sensor out inp: float; control in out: float; }
+behaviour K { impl "builtin.constant"; param value: float; control out out: float; }
+plant = Rig();
+k = K(value = 1) at top;
+k.out -> plant.out;
+"""
+
+
+def bind(text: str) -> Executor:
+    result = compile_text(text, str(GRAPHS / "plant_test.beh"))
+    assert result.ok, [d.message for d in result.errors]
+    return Executor(result.schedule, LauronPlant(Simulation.create(settle_time=0.0)))
+
+
+def test_a_plant_declaration_that_does_not_match_sim_lauron_is_refused() -> None:
+    with pytest.raises(BindError) as error:
+        bind(ODD_PLANT)
+    message = str(error.value)
+    assert "plant_test.beh:5:1: plant (sim.lauron)" in message  # the instance's span
+    assert "missing sensor out joint_angles[6]: float[3]" in message
+    assert "missing control in joint_targets[6]: float[3]" in message
+    assert "not declared by the implementation: foo (sensor out foo: float)" in message
+    assert "bar (control in bar: float)" in message
+
+
+def test_sim_lauron_as_a_behaviour_is_refused() -> None:
+    with pytest.raises(BindError, match=r"`sim\.lauron` is a plant, not a behaviour"):
+        bind(PLANT_AS_BEHAVIOUR)
+
+
+def test_a_behaviour_implementation_as_the_plant_is_refused() -> None:
+    with pytest.raises(BindError, match=r"`builtin\.relay` is a behaviour, not a plant"):
+        bind(BEHAVIOUR_AS_PLANT)

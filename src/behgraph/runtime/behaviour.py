@@ -18,6 +18,10 @@ bottom-up sense pass and `control()` in the top-down control pass.
 - `self.path` is the instance path (`"leg[3].gc"`), `self.index` its position in its instance
   array (None outside one).
 - `setup()` runs once after binding; keep per-cycle work allocation-free where it matters.
+- `expected_ports` (optional): the ports the implementation needs, by name. When a class sets
+  it, the executor checks at bind time that the instance declares exactly these ports (class,
+  base type and shape, port array length) and raises a BindError listing every difference.
+  A class that leaves it None is not checked.
 
 Implementations are registered by name in a catalog (see behgraph.runtime.registry); a .beh file
 names the implementation, never Python code.
@@ -25,8 +29,9 @@ names the implementation, never Python code.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from types import SimpleNamespace
-from typing import Any
+from typing import Any, ClassVar
 
 
 class Port:
@@ -54,8 +59,31 @@ class Clock:
         self.t = self.cycle * self.dt
 
 
+@dataclass(frozen=True)
+class ExpectedPort:
+    """One port an implementation needs: `ExpectedPort("sensor_out", "float[3]", count=6)`.
+
+    port_class: "sensor_in", "sensor_out", "control_in" or "control_out".
+    type: base type and shape as a .beh file writes them, without the unit ("vec3", "float[2]").
+    count: the length of a port array (`foot_force[6]`); None for a single port.
+    required: False if the instance may leave the port out.
+    """
+
+    port_class: str
+    type: str
+    count: int | None = None
+    required: bool = True
+
+    def describe(self, name: str) -> str:
+        """As a .beh declaration: "sensor out foot_force[6]: vec3"."""
+        dims = f"[{self.count}]" if self.count is not None else ""
+        return f"{self.port_class.replace('_', ' ')} {name}{dims}: {self.type}"
+
+
 class Behaviour:
     """Base class for behaviour implementations. Override `sense`, `control`, `setup`."""
+
+    expected_ports: ClassVar[dict[str, ExpectedPort] | None] = None
 
     path: str
     index: int | None

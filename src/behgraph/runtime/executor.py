@@ -41,6 +41,7 @@ from behgraph.compiler.schedule import (
 from behgraph.compiler.schedule import Port as PortSpec
 from behgraph.runtime.arbiters import BoundArbiter, bind_arbiter
 from behgraph.runtime.behaviour import Behaviour, Clock, Port
+from behgraph.runtime.bind_checks import BindError, check_expected_ports, check_schedule
 from behgraph.runtime.faults import BehaviourFault, NonFinitePolicy
 from behgraph.runtime.plant import Plant
 from behgraph.runtime.registry import Registry, RegistryError
@@ -51,10 +52,6 @@ Op = Callable[[], None]
 # Phase tables longer than this many op references fall back to a per-step divisor test.
 _MAX_PHASE_TABLE = 200_000
 _ARRAY_PORT = re.compile(r"^(?P<base>[A-Za-z_]\w*)\[(?P<index>\d+)\]$")
-
-
-class BindError(ValueError):
-    """The schedule cannot be bound: unknown implementation, missing plant, malformed ports."""
 
 
 @dataclass(frozen=True)
@@ -94,6 +91,7 @@ class Executor:
     ) -> None:
         self.schedule = schedule
         self.clock = self._checked_clock(schedule, clock)
+        check_schedule(schedule)
         self.plant = plant
         self._registry = registry if registry is not None else Registry()
         self._validate = validate
@@ -167,14 +165,7 @@ class Executor:
         return clock
 
     def _bind_ports(self) -> list[Port]:
-        specs = self.schedule.ports
-        for position, spec in enumerate(specs):
-            if spec.id != position:
-                raise BindError(
-                    f"port {spec.path} has id {spec.id} at position {position}; "
-                    "schedule port ids must be 0..n-1 in order"
-                )
-        ports = [Port(spec.path) for spec in specs]
+        ports = [Port(spec.path) for spec in self.schedule.ports]
         self._aliased_dsts: set[int] = set()
         for copy_step in self._aliasable_copies():
             ports[copy_step.dst] = ports[copy_step.src]
@@ -210,6 +201,8 @@ class Executor:
             )
         if not plants and self.plant is not None:
             raise BindError("a plant was given but the schedule declares no plant instance")
+        if plants:
+            self._check_plant_impl(plants[0])
         for inst in self.schedule.instances:
             obj = self.plant if inst.is_plant else self._construct(inst)
             assert obj is not None
@@ -217,11 +210,29 @@ class Executor:
             behaviours[inst.path] = obj
         return behaviours
 
+    def _check_plant_impl(self, inst: Instance) -> None:
+        """The caller supplies the plant object; its `impl` may name any plant, or nothing the
+        registry knows, but not a behaviour."""
+        try:
+            cls = self._registry.resolve(inst.impl)
+        except RegistryError:
+            return
+        if not issubclass(cls, Plant):
+            raise BindError(
+                f"{_where(inst)}{inst.path}: `{inst.impl}` is a behaviour, not a plant "
+                f"({cls.__qualname__} does not derive from Plant)"
+            )
+
     def _construct(self, inst: Instance) -> Behaviour:
         try:
             cls = self._registry.resolve(inst.impl)
         except RegistryError as exc:
             raise BindError(f"{inst.path}: {exc}") from exc
+        if issubclass(cls, Plant):
+            raise BindError(
+                f"{_where(inst)}{inst.path}: `{inst.impl}` is a plant, not a behaviour: "
+                "declare it with `plant` and bind it as the graph's plant"
+            )
         try:
             return cls()
         except Exception as exc:
@@ -234,6 +245,7 @@ class Executor:
             ) from exc
 
     def _attach(self, obj: Behaviour, inst: Instance) -> None:
+        check_expected_ports(inst, self.schedule, type(obj).expected_ports)
         inputs: dict[str, int] = {}
         outputs: dict[str, int] = {}
         for name, pid in inst.ports.items():
@@ -467,3 +479,8 @@ class Executor:
                 port=earlier.port,
             )
         return BehaviourFault(info.path, info.pass_, self.clock.cycle, self.clock.t, raised)
+
+
+def _where(inst: Instance) -> str:
+    """The instance's "file:line:col: " prefix, or nothing if the schedule has no span."""
+    return f"{inst.span}: " if inst.span is not None else ""

@@ -11,17 +11,20 @@
 
 Ports (graphs/plant.beh, docs/architecture.md): sensor outs `joint_angles[6]`,
 `joint_torques[6]`, `foot_force[6]`, `ground_contact[6]`, `inclination`, `ir_forward`,
-`ir_down`; control in `joint_targets[6]`. A port the graph's plant declaration leaves out is
-simply not written. A `joint_targets[k]` without a message keeps leg k's last target (its
+`ir_down`; control in `joint_targets[6]`. `expected_ports` lists them: the executor refuses
+(BindError) a plant declaration with a port missing, extra, or of another class, type or
+array length. A `joint_targets[k]` without a message keeps leg k's last target (its
 velocity feed-forward ends one command interval after the last command).
 """
 
 from __future__ import annotations
 
+from typing import ClassVar
+
 import numpy as np
 
 from behgraph.robot.config import LEG_COUNT, LEG_NAMES
-from behgraph.runtime.behaviour import Port
+from behgraph.runtime.behaviour import ExpectedPort, Port
 from behgraph.runtime.plant import Plant
 from behgraph.sim.world import Simulation
 
@@ -36,6 +39,17 @@ class PlantCommandError(ValueError):
 class LauronPlant(Plant):
     """The simulated LAURON III. Without a Simulation, one on flat ground is created."""
 
+    expected_ports: ClassVar[dict[str, ExpectedPort]] = {
+        "joint_angles": ExpectedPort("sensor_out", "float[3]", count=LEG_COUNT),
+        "joint_torques": ExpectedPort("sensor_out", "float[3]", count=LEG_COUNT),
+        "foot_force": ExpectedPort("sensor_out", "vec3", count=LEG_COUNT),
+        "ground_contact": ExpectedPort("sensor_out", "bool", count=LEG_COUNT),
+        "inclination": ExpectedPort("sensor_out", "float[2]"),
+        "ir_forward": ExpectedPort("sensor_out", "float"),
+        "ir_down": ExpectedPort("sensor_out", "float"),
+        "joint_targets": ExpectedPort("control_in", "float[3]", count=LEG_COUNT),
+    }
+
     def __init__(self, sim: Simulation | None = None) -> None:
         self.sim = sim if sim is not None else Simulation.create()
         self._leg_outputs: dict[str, list[Port]] = {}
@@ -43,15 +57,9 @@ class LauronPlant(Plant):
         self._targets: list[Port] = []
 
     def setup(self) -> None:
-        outputs = getattr(self, "o", None)
-        inputs = getattr(self, "i", None)
-        self._leg_outputs = {
-            name: getattr(outputs, name) for name in LEG_PORT_ARRAYS if hasattr(outputs, name)
-        }
-        self._scalar_outputs = {
-            name: getattr(outputs, name) for name in SCALAR_PORTS if hasattr(outputs, name)
-        }
-        self._targets = list(getattr(inputs, "joint_targets", []))
+        self._leg_outputs = {name: getattr(self.o, name) for name in LEG_PORT_ARRAYS}
+        self._scalar_outputs = {name: getattr(self.o, name) for name in SCALAR_PORTS}
+        self._targets = list(self.i.joint_targets)
 
     def sense(self) -> None:
         readings = self.sim.read_sensors()
@@ -60,12 +68,9 @@ class LauronPlant(Plant):
             for leg in range(LEG_COUNT):
                 ports[leg].value = values[leg]
         scalars = self._scalar_outputs
-        if "inclination" in scalars:
-            scalars["inclination"].value = readings.inclination
-        if "ir_forward" in scalars:
-            scalars["ir_forward"].value = float(readings.ir_forward)
-        if "ir_down" in scalars:
-            scalars["ir_down"].value = float(readings.ir_down)
+        scalars["inclination"].value = readings.inclination
+        scalars["ir_forward"].value = float(readings.ir_forward)
+        scalars["ir_down"].value = float(readings.ir_down)
 
     def control(self) -> None:
         for leg, port in enumerate(self._targets):
