@@ -18,7 +18,7 @@ float data.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any, Literal
 
 import numpy as np
@@ -98,26 +98,71 @@ def replay(
     scope: Scope = "commands",
     tolerance: float = 0.0,
 ) -> ReplayReport:
+    schedule, changes = _schedule_to_replay(recording, schedule)
+    _check_compatible(recording, schedule)
+    plant = LogPlant(recording)
+    executor = Executor(schedule, plant, registry=registry)
+    compared = _compared_ports(recording, schedule, scope)
+    comparison = _Comparison(executor, recording, compared, tolerance)
+    identical = ReplayReport(
+        cycles=_complete_cycles(recording),
+        compared=[path for _, path in compared],
+        recording_fault=recording.fault,
+        graph_changes=changes,
+    )
+    try:
+        run(executor, plant, identical.cycles, on_cycle=comparison.differs)
+    except BehaviourFault as fault:
+        return replace(
+            identical, cycles=fault.cycle, first_cycle=fault.cycle, t=fault.t, fault=str(fault)
+        )
+    if not comparison.found:
+        return identical
+    cycle = executor.clock.cycle - 1  # the runner advanced the clock past the differing cycle
+    return replace(
+        identical,
+        cycles=cycle + 1,
+        first_cycle=cycle,
+        t=cycle * executor.clock.dt,
+        differences=comparison.found,
+    )
+
+
+def _schedule_to_replay(
+    recording: Recording, schedule: Schedule | None
+) -> tuple[Schedule, list[str]]:
+    """The schedule to run (the recorded one if none is given) and how it differs from it."""
     ran = recording.schedule()
     if schedule is None:
         if ran is None:
             raise ReplayError(f"{recording.path}: the recording holds no schedule; give a graph")
         schedule = ran
-    changes = schedule_differences(ran, schedule) if ran is not None else []
-    _check_compatible(recording, schedule)
-    plant = LogPlant(recording)
-    executor = Executor(schedule, plant, registry=registry)
-    compared = _compared_ports(recording, schedule, scope)
-    columns = [(executor.ports[pid], path, recording.messages(path)) for pid, path in compared]
-    cycles = _complete_cycles(recording)
-    found: list[PortDifference] = []
+    return schedule, schedule_differences(ran, schedule) if ran is not None else []
 
-    def compare(ex: Executor) -> bool:
-        cycle = ex.clock.cycle
-        for port, path, messages in columns:
+
+class _Comparison:
+    """After each cycle: the compared ports against the recording (differences in `found`)."""
+
+    def __init__(
+        self,
+        executor: Executor,
+        recording: Recording,
+        compared: list[tuple[int, str]],
+        tolerance: float,
+    ) -> None:
+        self._columns = [
+            (executor.ports[pid], path, recording.messages(path)) for pid, path in compared
+        ]
+        self._tolerance = tolerance
+        self.found: list[PortDifference] = []
+
+    def differs(self, executor: Executor) -> bool:
+        """The runner's on_cycle hook: True (stop) once a compared port differs."""
+        cycle = executor.clock.cycle
+        for port, path, messages in self._columns:
             recorded = messages[cycle]
-            if not _equal(recorded, port.value, tolerance):
-                found.append(
+            if not _equal(recorded, port.value, self._tolerance):
+                self.found.append(
                     PortDifference(
                         path,
                         _describe(recorded),
@@ -125,37 +170,7 @@ def replay(
                         _largest_difference(recorded, port.value),
                     )
                 )
-        return bool(found)
-
-    try:
-        run(executor, plant, cycles, on_cycle=compare)
-    except BehaviourFault as fault:
-        return ReplayReport(
-            cycles=fault.cycle,
-            compared=[p for _, p in compared],
-            first_cycle=fault.cycle,
-            t=fault.t,
-            fault=str(fault),
-            recording_fault=recording.fault,
-            graph_changes=changes,
-        )
-    if not found:
-        return ReplayReport(
-            cycles=cycles,
-            compared=[p for _, p in compared],
-            recording_fault=recording.fault,
-            graph_changes=changes,
-        )
-    cycle = executor.clock.cycle - 1
-    return ReplayReport(
-        cycles=cycle + 1,
-        compared=[p for _, p in compared],
-        first_cycle=cycle,
-        t=cycle * executor.clock.dt,
-        differences=found,
-        recording_fault=recording.fault,
-        graph_changes=changes,
-    )
+        return bool(self.found)
 
 
 def schedule_differences(recorded: Schedule, graph: Schedule, limit: int = 12) -> list[str]:

@@ -216,6 +216,61 @@ def _build_segment(
     return joint, body
 
 
+def _leg_segments(
+    config: RobotConfig, kinematics: HexapodKinematics, leg: int
+) -> tuple[_Segment, _Segment, _Segment]:
+    """Coxa, femur and tibia of one leg, each placed on the previous one's end."""
+    geometry = config.leg
+    limits = config.limits.radians()
+    prefix = LEG_NAMES[leg]
+    coxa = _Segment(
+        f"{prefix}_coxa",
+        _rotation_z(kinematics.base_heading[leg], kinematics.mounts[leg]),
+        np.array((0.0, 0.0, 1.0)),
+        limits[0],
+        geometry.coxa_length,
+        geometry.coxa_mass,
+        along_z=False,
+        collides=False,  # hidden next to the trunk
+    )
+    femur = _Segment(
+        f"{prefix}_femur",
+        _translation(geometry.coxa_length, 0.0, 0.0),
+        BETA_GAMMA_AXIS,
+        limits[1],
+        geometry.femur_length,
+        geometry.femur_mass,
+        along_z=False,
+        collides=config.contact.leg_collisions,
+    )
+    tibia = _Segment(
+        f"{prefix}_tibia",
+        _translation(geometry.femur_length, 0.0, 0.0),
+        BETA_GAMMA_AXIS,
+        limits[2],
+        geometry.tibia_length,
+        geometry.tibia_mass,
+        along_z=True,
+        collides=config.contact.leg_collisions,
+    )
+    return coxa, femur, tibia
+
+
+def _add_foot(
+    tibia: dart.dynamics.BodyNode, config: RobotConfig, leg: int
+) -> dart.dynamics.ShapeNode:
+    """The foot sphere at the tibia's end: the leg's contact with the ground."""
+    return _add_shape(
+        tibia,
+        dart.dynamics.SphereShape(config.leg.foot_radius),
+        _translation(0.0, 0.0, -config.leg.tibia_length),
+        collides=True,
+        name=f"{LEG_NAMES[leg]}_foot",
+        friction=config.contact.friction,
+        restitution=config.contact.restitution,
+    )
+
+
 def _build_leg(
     skeleton: dart.dynamics.Skeleton,
     trunk: dart.dynamics.BodyNode,
@@ -223,58 +278,15 @@ def _build_leg(
     kinematics: HexapodKinematics,
     leg: int,
 ) -> LegBodies:
-    geometry = config.leg
-    limits = config.limits.radians()
-    prefix = LEG_NAMES[leg]
-    segments = (
-        _Segment(
-            f"{prefix}_coxa",
-            _rotation_z(kinematics.base_heading[leg], kinematics.mounts[leg]),
-            np.array((0.0, 0.0, 1.0)),
-            limits[0],
-            geometry.coxa_length,
-            geometry.coxa_mass,
-            along_z=False,
-            collides=False,  # hidden next to the trunk
-        ),
-        _Segment(
-            f"{prefix}_femur",
-            _translation(geometry.coxa_length, 0.0, 0.0),
-            BETA_GAMMA_AXIS,
-            limits[1],
-            geometry.femur_length,
-            geometry.femur_mass,
-            along_z=False,
-            collides=config.contact.leg_collisions,
-        ),
-        _Segment(
-            f"{prefix}_tibia",
-            _translation(geometry.femur_length, 0.0, 0.0),
-            BETA_GAMMA_AXIS,
-            limits[2],
-            geometry.tibia_length,
-            geometry.tibia_mass,
-            along_z=True,
-            collides=config.contact.leg_collisions,
-        ),
-    )
     parent = trunk
     joints, bodies = [], []
-    for segment in segments:
+    for segment in _leg_segments(config, kinematics, leg):
         joint, parent = _build_segment(skeleton, parent, segment, config)
         joints.append(joint)
         bodies.append(parent)
-    foot = _add_shape(
-        bodies[2],
-        dart.dynamics.SphereShape(geometry.foot_radius),
-        _translation(0.0, 0.0, -geometry.tibia_length),
-        collides=True,
-        name=f"{prefix}_foot",
-        friction=config.contact.friction,
-        restitution=config.contact.restitution,
-    )
+    foot = _add_foot(bodies[2], config, leg)
     for joint, joint_name in zip(joints, JOINT_NAMES, strict=True):
-        joint.setDofName(0, f"{prefix}_{joint_name}", False)
+        joint.setDofName(0, f"{LEG_NAMES[leg]}_{joint_name}", False)
     return LegBodies(
         coxa=bodies[0], femur=bodies[1], tibia=bodies[2], joints=tuple(joints), foot_shape=foot
     )
