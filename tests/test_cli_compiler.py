@@ -26,8 +26,9 @@ def beh(*args: str) -> tuple[int, str, str]:
     return result.exit_code, result.stdout, result.stderr
 
 
-def test_lint_clean_file_exits_0_silently() -> None:
-    assert beh("lint", HELLO) == (0, "", "")
+def test_lint_clean_file_exits_0_with_a_summary_line_unless_quiet() -> None:
+    assert beh("lint", HELLO) == (0, "", "checked 1 file: 0 errors, 0 warnings\n")
+    assert beh("lint", "--quiet", HELLO) == (0, "", "")
 
 
 def test_check_is_the_same_verb() -> None:
@@ -70,7 +71,7 @@ def test_lint_json_format() -> None:
 
 def test_lint_many_files_summarises() -> None:
     code, _, err = beh("lint", HELLO, str(BAD / "two_writers.beh"))
-    assert code == 1 and err.splitlines()[-1].endswith("in 2 files")
+    assert code == 1 and err.splitlines()[-1].startswith("checked 2 files: ")
 
 
 @pytest.mark.parametrize("name", sorted(p.name for p in BAD.glob("*.beh")))

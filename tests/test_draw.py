@@ -193,6 +193,6 @@ def test_cli_says_a_library_file_has_nothing_to_draw() -> None:
 
 def test_cli_rejects_an_unknown_suffix_and_level(tmp_path: Path) -> None:
     result = _graph("tests/golden/groups.beh", "-o", str(tmp_path / "x.jpg"))
-    assert result.exit_code == 1 and ".svg" in result.stderr
+    assert result.exit_code == 2 and ".svg" in result.stderr  # usage errors exit 2
     result = _graph("tests/golden/groups.beh", "--level", "nowhere")
-    assert result.exit_code == 1 and "plant, low, high" in result.stderr
+    assert result.exit_code == 2 and "plant, low, high" in result.stderr

@@ -71,7 +71,8 @@ def test_files_with_errors_are_refused_only_for_syntax_errors(path: Path) -> Non
         return
     before = path.read_bytes() if text is not None else None
     result = CliRunner().invoke(main, ["fmt", str(path)])
-    assert result.exit_code == 1
+    unreadable = problem is not None and problem.code in ("E108", "E109")
+    assert result.exit_code == (2 if unreadable else 1)  # 2: the file cannot be read at all
     assert re.search(r"error\[E\d{3}\]", result.stderr), result.stderr
     assert "Traceback" not in result.output
     if before is not None:
@@ -257,7 +258,7 @@ def test_cli_leaves_a_file_with_syntax_errors_untouched_and_reports_it(tmp_path:
 
 def test_cli_reports_a_missing_file_without_traceback(tmp_path: Path) -> None:
     result = CliRunner().invoke(main, ["fmt", str(tmp_path / "missing.beh")])
-    assert result.exit_code == 1
+    assert result.exit_code == 2  # unreadable: a usage error, as for every verb
     assert "E108" in result.stderr and "no such file" in result.stderr
 
 

@@ -2,54 +2,36 @@
 
 from __future__ import annotations
 
-import sys
-
 import click
 
-from behgraph.cli.lint import (
-    EXIT_ERRORS,
-    EXIT_USAGE,
-    known_implementations,
-    print_diagnostics,
-    unreadable,
-)
-from behgraph.compiler.pipeline import compile_file
+from behgraph.cli.common import EXIT_USAGE, compile_or_exit, fail, output_file
 
 
 @click.command(
     "compile",
     epilog="""\b
-Example:
-  beh compile graphs/lauron.beh -o lauron.schedule.json""",
+Examples:
+  beh compile graphs/lauron.beh -o lauron.schedule.json
+  beh compile - < draft.beh             (stdin, shown as <stdin>)""",
 )
-@click.argument("file", type=click.Path(dir_okay=False))
+@click.argument("file", type=click.Path(dir_okay=False, allow_dash=True))
 @click.option(
     "-o",
     "--output",
-    type=click.Path(dir_okay=False, writable=True),
-    help="Where to write the schedule (default: stdout).",
+    help="Where to write the schedule (a file; default: stdout).",
 )
 def compile_command(file: str, output: str | None) -> None:
-    """Compile FILE into a flat, deterministic schedule (docs/schedule.md).
+    """Compile FILE (`-`: stdin) into a flat, deterministic schedule (docs/schedule.md).
 
-    The same source always gives byte-identical JSON. Diagnostics go to stderr; with any
-    error nothing is written and the exit status is 1.
+    The same source always gives byte-identical JSON. Diagnostics go to stderr. Exit status:
+    0 written, 1 errors (nothing written), 2 usage error or unreadable/unwritable file.
     """
-    result = compile_file(file, known_impls=known_implementations())
-    print_diagnostics(result)
-    if unreadable(result):
-        sys.exit(EXIT_USAGE)
-    if not result.ok or result.schedule is None:
-        if not result.errors:
-            click.echo(f"{file}: a library file (no graph) has no schedule", err=True)
-        sys.exit(EXIT_ERRORS)
-    text = result.schedule.to_json()
-    if output is None:
+    target = output_file(output) if output is not None else None
+    text = compile_or_exit(file).schedule.to_json()  # type: ignore[union-attr]
+    if target is None:
         click.echo(text, nl=False)
         return
     try:
-        with open(output, "w", encoding="utf-8") as handle:
-            handle.write(text)
+        target.write_text(text, encoding="utf-8")
     except OSError as exc:
-        click.echo(f"cannot write {output}: {exc.strerror}", err=True)
-        sys.exit(EXIT_USAGE)
+        fail(f"error: cannot write {target}: {exc.strerror or exc}", EXIT_USAGE)

@@ -12,6 +12,7 @@ from pathlib import Path
 import click
 
 from behgraph.authoring.formatter import FormatError, FormatterBug, format_text
+from behgraph.cli.common import EXIT_ERRORS, EXIT_OK, EXIT_USAGE, STDIN_NAME, read_stdin
 from behgraph.compiler.diagnostics import Diagnostic
 
 
@@ -21,15 +22,26 @@ class _Outcome:
     original: str | None = None
     formatted: str | None = None
     problem: str | None = None  # diagnostics text when the file could not be formatted
+    unreadable: bool = False  # the file itself could not be read (exit 2)
 
     @property
     def changed(self) -> bool:
         return self.formatted is not None and self.formatted != self.original
 
 
-@click.command("fmt")
+@click.command(
+    "fmt",
+    epilog="""\b
+Examples:
+  beh fmt graphs examples               (rewrite every .beh file below them)
+  beh fmt --check graphs                (write nothing; exit 1 if any file would change)
+  beh fmt --diff graphs/lauron.beh
+  beh fmt - < in.beh > out.beh          (stdin to stdout)""",
+)
 @click.argument("paths", nargs=-1, required=True, type=click.Path(path_type=Path))
-@click.option("--check", is_flag=True, help="Write nothing; list files that would change, exit 1.")
+@click.option(
+    "--check", is_flag=True, help="Write nothing; list the files that would change; exit 1 if any."
+)
 @click.option("--diff", "show_diff", is_flag=True, help="Write nothing; print the changes.")
 def fmt(paths: tuple[Path, ...], check: bool, show_diff: bool) -> None:
     """Format .beh files (directories: every .beh file below them, hidden directories skipped;
@@ -37,6 +49,9 @@ def fmt(paths: tuple[Path, ...], check: bool, show_diff: bool) -> None:
 
     The layout is canonical and idempotent, comments stay where they were and the program is
     unchanged. A file with syntax errors is left untouched and its diagnostics are printed.
+
+    Exit status: 0 done (with --check: nothing would change), 1 a file has syntax errors or
+    (with --check) would change, 2 usage error or unreadable file.
     """
     if paths == (Path("-"),):
         sys.exit(_format_stdin(check))
@@ -55,8 +70,10 @@ def fmt(paths: tuple[Path, ...], check: bool, show_diff: bool) -> None:
             _write(Path(outcome.path), outcome.formatted or "")
             click.echo(f"reformatted {outcome.path}", err=True)
     click.echo(_summary(len(outcomes), len(changed), len(failed), check or show_diff), err=True)
+    if any(o.unreadable for o in failed):
+        sys.exit(EXIT_USAGE)
     if failed or (check and changed):
-        sys.exit(1)
+        sys.exit(EXIT_ERRORS)
 
 
 def _expand(paths: tuple[Path, ...]) -> list[Path]:
@@ -83,6 +100,7 @@ def _format_file(path: Path) -> _Outcome:
     text, unreadable = read_source(str(path))
     if text is None:
         outcome.problem = _render([unreadable] if unreadable else [], {})
+        outcome.unreadable = unreadable is not None and unreadable.code in ("E108", "E109")
         return outcome
     outcome.original = text
     try:
@@ -148,16 +166,19 @@ def _summary(total: int, changed: int, failed: int, dry_run: bool) -> str:
 
 
 def _format_stdin(check: bool) -> int:
-    text = sys.stdin.read()
+    text, problem = read_stdin()
+    if text is None:
+        click.echo(_render([problem] if problem else [], {}), err=True)
+        return EXIT_ERRORS
     try:
-        formatted = format_text(text)
+        formatted = format_text(text, STDIN_NAME)
     except FormatError as error:
-        click.echo(_syntax_diagnostics(text, "<stdin>", error), err=True)
-        return 1
+        click.echo(_syntax_diagnostics(text, STDIN_NAME, error), err=True)
+        return EXIT_ERRORS
     except FormatterBug as bug:
-        click.echo(f"<stdin>: error: not formatted, the formatter failed: {bug}", err=True)
-        return 1
+        click.echo(f"{STDIN_NAME}: error: not formatted, the formatter failed: {bug}", err=True)
+        return EXIT_ERRORS
     if check:
         return int(formatted != text)
     click.echo(formatted, nl=False)
-    return 0
+    return EXIT_OK

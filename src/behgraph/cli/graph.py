@@ -4,23 +4,30 @@ from __future__ import annotations
 
 import sys
 from pathlib import Path
-from typing import NoReturn
 
 import click
 
 from behgraph.authoring.draw_dot import to_dot
 from behgraph.authoring.drawing import Drawing, UnknownLevel, build_drawing
 from behgraph.authoring.graphviz import GraphvizFailed, GraphvizMissing, render
+from behgraph.cli.common import EXIT_ERRORS, EXIT_USAGE, compile_or_exit, fail, output_file
 
 FORMATS = ("dot", "svg", "png", "html")
 
 
-@click.command("graph")
-@click.argument("file", type=click.Path(dir_okay=False, path_type=Path))
+@click.command(
+    "graph",
+    epilog="""\b
+Examples:
+  beh graph graphs/lauron.beh -o lauron.svg
+  beh graph graphs/lauron.beh --level balance --expand -o balance.html
+  beh graph examples/hello.beh | dot -Tpng > hello.png""",
+)
+@click.argument("file", type=click.Path(dir_okay=False, allow_dash=True))
 @click.option(
     "-o",
     "--output",
-    type=click.Path(dir_okay=False, path_type=Path),
+    "output_name",
     help="Write here; the suffix (.dot .svg .png .html) picks the format. Default: DOT on stdout.",
 )
 @click.option("--format", "output_format", type=click.Choice(FORMATS), help="Overrides the suffix.")
@@ -32,8 +39,8 @@ FORMATS = ("dot", "svg", "png", "html")
 )
 @click.option("--expand", is_flag=True, help="Draw every element of instance and port arrays.")
 def graph(
-    file: Path,
-    output: Path | None,
+    file: str,
+    output_name: str | None,
     output_format: str | None,
     level: str | None,
     depth: int | None,
@@ -43,21 +50,24 @@ def graph(
     sensor ports left and control ports right, priority modules with numbered slots,
     suppression and inhibition as circled S and I with their timeouts, arrays folded as `leg[6]`.
 
-    DOT needs nothing else; SVG, PNG and HTML need Graphviz's `dot` program.
+    DOT needs nothing else; SVG, PNG and HTML need Graphviz's `dot` program. FILE `-` reads
+    stdin. Exit status: 0 drawn, 1 errors in FILE (or Graphviz failed), 2 usage error or
+    unreadable/unwritable file.
     """
+    output = output_file(output_name) if output_name is not None else None
     chosen = output_format or _format_from_suffix(output)
     drawing = _drawing(file, level=level, depth=depth, expand=expand)
     try:
         content = _render(drawing, chosen)
     except (GraphvizMissing, GraphvizFailed) as problem:
-        _fail(f"error: {problem}")
+        fail(f"error: {problem}", EXIT_ERRORS)
     if output is None:
         _write_stdout(content)
         return
     try:
         output.write_bytes(content)
     except OSError as problem:
-        _fail(f"{output}: error: cannot write: {problem.strerror or problem}")
+        fail(f"{output}: error: cannot write: {problem.strerror or problem}", EXIT_USAGE)
     click.echo(f"wrote {output} ({chosen})", err=True)
 
 
@@ -68,31 +78,23 @@ def _format_from_suffix(output: Path | None) -> str:
     if suffix == "gv":
         return "dot"
     if suffix not in FORMATS:
-        _fail(
+        fail(
             f"error: cannot tell the format from {output.name!r}; "
             "use a .dot, .svg, .png or .html name, or --format"
         )
     return suffix
 
 
-def _drawing(file: Path, *, level: str | None, depth: int | None, expand: bool) -> Drawing:
-    from behgraph.cli.lint import print_diagnostics
-    from behgraph.compiler.pipeline import compile_file
-
-    result = compile_file(str(file))
-    schedule = result.schedule
-    if result.errors:
-        print_diagnostics(result)
-        _fail(f"{file}: not drawn: the graph has errors")
-    if schedule is None:
-        _fail(
-            f"{file}: nothing to draw: a library file (declarations only, no `rate`, `levels` or "
-            "instances); draw a graph that imports it"
-        )
+def _drawing(file: str, *, level: str | None, depth: int | None, expand: bool) -> Drawing:
+    # Implementation names are not checked: a graph can be drawn before its behaviours exist.
+    schedule = compile_or_exit(
+        file, check_impls=False, library_hint="; nothing to draw: draw a graph that imports it"
+    ).schedule
+    assert schedule is not None
     try:
         return build_drawing(schedule, expand=expand, level=level, depth=depth)
     except UnknownLevel as problem:
-        _fail(f"error: {problem}")
+        fail(f"error: --level: {problem}", EXIT_USAGE)
 
 
 def _render(drawing: Drawing, output_format: str) -> bytes:
@@ -109,8 +111,3 @@ def _render(drawing: Drawing, output_format: str) -> bytes:
 def _write_stdout(content: bytes) -> None:
     sys.stdout.buffer.write(content)
     sys.stdout.buffer.flush()
-
-
-def _fail(message: str) -> NoReturn:
-    click.echo(message, err=True)
-    sys.exit(1)

@@ -1,4 +1,4 @@
-"""`beh lint FILE...` (also `beh check`): check .beh files and print their diagnostics."""
+"""`beh lint PATH...` (also `beh check`): check .beh files and print their diagnostics."""
 
 from __future__ import annotations
 
@@ -7,54 +7,27 @@ import sys
 
 import click
 
+from behgraph.cli.common import (
+    EXIT_ERRORS,
+    EXIT_OK,
+    EXIT_USAGE,
+    compile_path,
+    counts,
+    expand_paths,
+    fail,
+    known_implementations,
+    print_diagnostics,
+    unreadable,
+)
 from behgraph.compiler.diagnostics import Diagnostic
-from behgraph.compiler.pipeline import CompileResult, compile_file
+from behgraph.compiler.pipeline import CompileResult
 
-EXIT_OK, EXIT_ERRORS, EXIT_USAGE = 0, 1, 2
-
-
-def known_implementations() -> frozenset[str] | None:
-    """The catalog names the checker validates `impl` against (None if discovery fails)."""
-    try:
-        from behgraph.catalogs import implementation_names
-
-        return implementation_names()
-    except Exception:  # a broken third-party catalog must not break linting
-        return None
-
-
-def print_diagnostics(result: CompileResult, color: bool | None = None) -> None:
-    """Diagnostics to stderr, rustc-style; colour only on a terminal."""
-    from rich.console import Console
-
-    from behgraph.compiler.render import render
-
-    console = Console(
-        stderr=True, highlight=False, soft_wrap=True, force_terminal=color, no_color=color is False
-    )
-    for diag in result.diagnostics:
-        console.print(render(diag, result.sources), end="")
-
-
-def unreadable(result: CompileResult) -> bool:
-    """True if the root file itself could not be read (a usage error, exit 2)."""
-    return any(
-        d.code in ("E108", "E109")
-        and d.span is not None
-        and d.span.line == 1
-        and d.span.col == 1
-        and d.span.end_col == 1
-        for d in result.diagnostics
-    )
+__all__ = ["EXIT_ERRORS", "EXIT_OK", "EXIT_USAGE", "lint", "summary"]
 
 
 def summary(diagnostics: list[Diagnostic], files: int) -> str:
-    errors = sum(d.is_error for d in diagnostics)
-    warnings = len(diagnostics) - errors
-    return (
-        f"{errors} error{'s' * (errors != 1)}, {warnings} warning{'s' * (warnings != 1)} "
-        f"in {files} file{'s' * (files != 1)}"
-    )
+    """`checked 3 files: 0 errors, 2 warnings`"""
+    return f"checked {files} file{'s' * (files != 1)}: {counts(diagnostics)}"
 
 
 @click.command(
@@ -62,9 +35,11 @@ def summary(diagnostics: list[Diagnostic], files: int) -> str:
     epilog="""\b
 Examples:
   beh lint examples/hello.beh
-  beh lint --strict --format json graphs/*.beh""",
+  beh lint graphs                       (every .beh file below graphs/)
+  beh lint --strict --format json graphs/*.beh
+  beh lint - < draft.beh                (stdin, shown as <stdin>)""",
 )
-@click.argument("files", nargs=-1, required=True, type=click.Path(dir_okay=False))
+@click.argument("paths", nargs=-1, required=True, type=click.Path())
 @click.option("--strict", is_flag=True, help="Treat warnings as errors.")
 @click.option(
     "--format",
@@ -77,29 +52,41 @@ Examples:
 @click.option(
     "--color/--no-color", default=None, help="Colour the text output (default: only on a terminal)."
 )
-def lint(files: tuple[str, ...], strict: bool, fmt: str, color: bool | None) -> None:
-    """Check .beh FILES: syntax, names, types, pass rules and lints, all in one pass.
+@click.option("-q", "--quiet", is_flag=True, help="No summary line.")
+def lint(paths: tuple[str, ...], strict: bool, fmt: str, color: bool | None, quiet: bool) -> None:
+    """Check .beh files: syntax, names, types, pass rules and lints, all in one pass.
+
+    PATHS are files, directories (every .beh file below them, hidden directories skipped) or
+    `-` for stdin. A summary line goes to stderr unless --quiet or --format json.
 
     Exit status: 0 no errors (warnings allowed), 1 errors (or warnings with --strict),
     2 usage error or unreadable file.
     """
+    files = expand_paths(paths)
+    if not files:
+        fail(f"error: no .beh files in {', '.join(paths)}", EXIT_USAGE)
     impls = known_implementations()
     records: list[dict[str, object]] = []
     everything: list[Diagnostic] = []
     status = EXIT_OK
     for path in files:
-        result = compile_file(path, known_impls=impls)
+        result = compile_path(path, impls)
         everything.extend(result.diagnostics)
         if fmt == "json":
             records.extend(d.to_record() for d in result.diagnostics)
         else:
             print_diagnostics(result, color)
-        if unreadable(result):
-            status = EXIT_USAGE
-        elif status == EXIT_OK and any(d.is_error or strict for d in result.diagnostics):
-            status = EXIT_ERRORS
+        status = max(status, _status(result, strict))
     if fmt == "json":
         click.echo(json.dumps(records, indent=2))
-    elif everything or len(files) > 1:
+    elif not quiet:
         click.echo(summary(everything, len(files)), err=True)
     sys.exit(status)
+
+
+def _status(result: CompileResult, strict: bool) -> int:
+    if unreadable(result):
+        return EXIT_USAGE
+    if any(d.is_error or strict for d in result.diagnostics):
+        return EXIT_ERRORS
+    return EXIT_OK

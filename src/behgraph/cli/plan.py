@@ -2,19 +2,10 @@
 
 from __future__ import annotations
 
-import sys
-
 import click
 
-from behgraph.cli.lint import (
-    EXIT_ERRORS,
-    EXIT_USAGE,
-    known_implementations,
-    print_diagnostics,
-    unreadable,
-)
+from behgraph.cli.common import compile_or_exit
 from behgraph.compiler import schedule as s
-from behgraph.compiler.pipeline import compile_file
 
 
 def step_line(schedule: s.Schedule, number: int, step: s.Step) -> str:
@@ -51,18 +42,16 @@ def plan_text(schedule: s.Schedule) -> str:
 @click.command(
     "plan",
     epilog="""\b
-Example:
-  beh plan examples/hello.beh""",
+Examples:
+  beh plan examples/hello.beh
+  beh plan - < draft.beh                (stdin, shown as <stdin>)""",
 )
-@click.argument("file", type=click.Path(dir_okay=False))
+@click.argument("file", type=click.Path(dir_okay=False, allow_dash=True))
 def plan(file: str) -> None:
-    """Print the schedule of FILE: one step a line with its pass, level and instance path."""
-    result = compile_file(file, known_impls=known_implementations())
-    print_diagnostics(result)
-    if unreadable(result):
-        sys.exit(EXIT_USAGE)
-    if not result.ok or result.schedule is None:
-        if not result.errors:
-            click.echo(f"{file}: a library file (no graph) has no schedule", err=True)
-        sys.exit(EXIT_ERRORS)
-    click.echo(plan_text(result.schedule), nl=False)
+    """Print the schedule of FILE (`-`: stdin): one step a line with its pass, level and path.
+
+    Exit status: 0 printed, 1 errors, 2 usage error or unreadable file.
+    """
+    schedule = compile_or_exit(file).schedule
+    assert schedule is not None
+    click.echo(plan_text(schedule), nl=False)

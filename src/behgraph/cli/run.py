@@ -3,22 +3,40 @@
 from __future__ import annotations
 
 import json
+import math
 import sys
 from pathlib import Path
 from typing import Any
 
 import click
 
+from behgraph.cli.common import (
+    EXIT_ERRORS,
+    EXIT_USAGE,
+    Number,
+    compile_or_exit,
+    debugging,
+    fail,
+    parse_numbers,
+    prepare_output_dir,
+)
+
 EXAMPLE = """
 \b
-Example:
+Examples:
   beh run graphs/lauron.beh --terrain flat --seconds 20 --out results/walk
   beh run graphs/lauron.beh --turn-centre 0,1 --seconds 30 --out results/turn
   beh run graphs/lauron.beh --terrain rough --terrain-param height_range=0.06 --seed 3
   beh run graphs/balance_only.beh --initial-offset 0.03,-0.02,0,0,0,0.1 --seconds 5
+\b
+Exit status: 0 the run finished (a fall is a result, not an error), 1 GRAPH has errors or
+the run failed (a behaviour fault), 2 a usage error or a file that cannot be read or written.
+Unexpected errors print a one-line message; --debug (or BEH_DEBUG=1) shows the traceback.
 """
 
-PHYSICS_HZ = 1000.0  # the simulation's 1 ms step
+PHYSICS_HZ = 1000.0  # the simulation's 1 ms step: a controller rate must divide it
+MAX_SECONDS = 3600.0  # the trace is kept in memory: one hour of simulated time at most
+MIN_TURN_RADIUS_M = 1e-6  # the drive cannot turn about the trunk's centre
 SUMMARY_KEYS = (
     ("distance_m", "distance", "{:.3f} m"),
     ("mean_speed_mps", "mean speed", "{:.3f} m/s"),
@@ -31,20 +49,6 @@ SUMMARY_KEYS = (
 )
 
 
-def _parse_floats(text: str | None, count: int | None, what: str) -> tuple[float, ...] | None:
-    if text is None:
-        return None
-    try:
-        values = tuple(float(part) for part in text.split(","))
-    except ValueError:
-        raise click.BadParameter(
-            f"{what}: expected comma-separated numbers, got {text!r}"
-        ) from None
-    if count is not None and len(values) != count:
-        raise click.BadParameter(f"{what}: expected {count} numbers, got {len(values)}")
-    return values
-
-
 def _parse_terrain_params(items: tuple[str, ...]) -> dict[str, float]:
     params: dict[str, float] = {}
     for item in items:
@@ -53,8 +57,11 @@ def _parse_terrain_params(items: tuple[str, ...]) -> dict[str, float]:
             params[name.strip()] = float(value)
         except ValueError:
             sep = ""
-        if not sep or not name.strip():
-            raise click.BadParameter(f"--terrain-param: expected NAME=NUMBER, got {item!r}")
+        if not sep or not name.strip() or not math.isfinite(params.get(name.strip(), 0.0)):
+            raise click.BadParameter(
+                f"expected NAME=NUMBER (a finite number), got {item!r}",
+                param_hint="--terrain-param",
+            )
     return params
 
 
@@ -69,6 +76,62 @@ def _check_terrain(kind: str, params: dict[str, float]) -> None:
         problems = error.errors() if isinstance(error, ValidationError) else None
         detail = "; ".join(f"{'.'.join(map(str, e['loc']))}: {e['msg']}" for e in problems or [])
         raise click.BadParameter(detail or str(error), param_hint="--terrain-param") from None
+
+
+def _turn_centre(text: str | None) -> tuple[float, float] | None:
+    if text is None:
+        return None
+    x, y = parse_numbers(text, "--turn-centre", range(2, 3))
+    if math.hypot(x, y) < MIN_TURN_RADIUS_M:
+        raise click.BadParameter(
+            "the turning centre cannot be the trunk's centre (0,0): the robot cannot turn on "
+            "the spot; give a centre off the body, e.g. 0,1 (1 m to the left)",
+            param_hint="--turn-centre",
+        )
+    return x, y
+
+
+def _initial_offset(text: str | None) -> tuple[float, ...] | None:
+    return None if text is None else parse_numbers(text, "--initial-offset", range(1, 7))
+
+
+def _check_rate(rate_hz: float | None) -> None:
+    if rate_hz is None:
+        return
+    divisor = PHYSICS_HZ / rate_hz
+    if rate_hz > PHYSICS_HZ or abs(divisor - round(divisor)) > 1e-9:
+        raise click.BadParameter(
+            f"{rate_hz:g} Hz does not divide the physics rate ({PHYSICS_HZ:g} Hz): "
+            "use e.g. 50, 100, 200",
+            param_hint="--rate",
+        )
+
+
+def _load_robot(robot: Path | None) -> dict[str, Any] | None:
+    """The robot TOML's overrides, checked now (a bad file is a usage error, exit 2)."""
+    if robot is None:
+        return None
+    import tomllib
+
+    from behgraph.robot.config import RobotConfig, RobotConfigError
+
+    try:
+        RobotConfig.from_toml(robot)
+    except RobotConfigError as error:
+        fail(f"error: --robot: {error}", EXIT_USAGE)
+    return tomllib.loads(robot.read_text(encoding="utf-8"))
+
+
+def _check_graph(graph: Path) -> None:
+    """Compile GRAPH as `beh compile` does: its diagnostics, and exit unless it can run."""
+    if graph.suffix == ".json":
+        fail(
+            f"error: {graph}: `beh run` takes a .beh graph, not a compiled schedule; "
+            "run the .beh file (a compiled schedule can be replayed: `beh replay LOG "
+            f"{graph}`)",
+            EXIT_USAGE,
+        )
+    compile_or_exit(str(graph), library_hint="; nothing to run")
 
 
 @click.command(epilog=EXAMPLE)
@@ -87,19 +150,51 @@ def _check_terrain(kind: str, params: dict[str, float]) -> None:
     metavar="NAME=VALUE",
     help="terrain parameter, e.g. height_range=0.06 (rough) or angle_deg=15 (ramp); repeatable",
 )
-@click.option("--seconds", type=click.FloatRange(min=0.01), default=20.0, show_default=True)
-@click.option("--turn-centre", "turn_centre", metavar="X,Y", help="turning centre (m, body frame)")
 @click.option(
-    "--rate", "rate_hz", type=click.FloatRange(min=1.0), help="controller rate (Hz, divides 1000)"
+    "--seconds",
+    type=Number(0.0, MAX_SECONDS, min_open=True),
+    default=20.0,
+    show_default=True,
+    help=f"simulated time (s), at most {MAX_SECONDS:g}",
 )
-@click.option("--record", is_flag=True, help="write the port log (replay with `beh replay`)")
-@click.option("--out", "out_dir", type=click.Path(file_okay=False, path_type=Path), help="output")
+@click.option(
+    "--turn-centre",
+    "turn_centre",
+    metavar="X,Y",
+    help="turn about this point (m, body frame; +y left), not (0,0)",
+)
+@click.option(
+    "--rate",
+    "rate_hz",
+    type=Number(0.0, PHYSICS_HZ, min_open=True),
+    help=f"controller rate (Hz); must divide the physics rate ({PHYSICS_HZ:g} Hz)",
+)
+@click.option(
+    "--record",
+    is_flag=True,
+    help="write the port log DIR/ports.npz (replay with `beh replay`); "
+    "without --out, DIR is ./results/<graph name>",
+)
+@click.option(
+    "--out",
+    "out_dir",
+    type=click.Path(file_okay=False, path_type=Path),
+    metavar="DIR",
+    help="write summary.json, plots and the animation here (created if needed)",
+)
 @click.option("--uncoordinated", is_flag=True, help="balance from measured feet, no waiting")
 @click.option(
-    "--initial-offset", metavar="X,Y,Z,R,P,Y", help="start with the body displaced (m, rad)"
+    "--initial-offset",
+    metavar="X,Y,Z,R,P,Y",
+    help="start with the body displaced: 1 to 6 numbers (m, rad), the rest 0",
 )
-@click.option("--robot", type=click.Path(dir_okay=False, path_type=Path), help="robot TOML")
+@click.option(
+    "--robot",
+    type=click.Path(dir_okay=False, path_type=Path),
+    help="robot TOML (a preset and overrides)",
+)
 @click.option("--no-animation", is_flag=True, help="skip the animation (faster)")
+@click.option("--debug", is_flag=True, help="show the traceback of an unexpected error")
 def run(
     graph: Path,
     terrain: str,
@@ -114,59 +209,94 @@ def run(
     initial_offset: str | None,
     robot: Path | None,
     no_animation: bool,
+    debug: bool,
 ) -> None:
-    """Compile GRAPH and run it on the simulated LAURON III; print and save a summary.
+    """Compile GRAPH and run it on the simulated LAURON III; print a summary table to stdout.
 
-    With --out DIR, DIR gets summary.json, gait.png, trajectory.png, an animation (walk.gif)
-    and, with --record, the port log (ports.npz).
+    Nothing is saved unless --out DIR (or --record) is given: DIR gets summary.json (the
+    figures and every option, enough to repeat the run), gait.png, trajectory.png, an
+    animation (walk.gif) and, with --record, the port log (ports.npz).
     """
-    from rich.console import Console
+    from behgraph.walking.session import RunOptions
 
-    from behgraph.walking.session import GraphError, RunOptions
-
-    console = Console(stderr=True)
-    if not graph.is_file():
-        console.print(f"[red]error:[/] {graph}: no such file")
-        sys.exit(2)
-    centre = _parse_floats(turn_centre, 2, "--turn-centre")
-    offset = _parse_floats(initial_offset, None, "--initial-offset")
-    if offset is not None and len(offset) > 6:
-        raise click.BadParameter("--initial-offset: at most 6 numbers (x, y, z, roll, pitch, yaw)")
-    _check_terrain(terrain, _parse_terrain_params(terrain_params))
-    if rate_hz is not None and abs(PHYSICS_HZ / rate_hz - round(PHYSICS_HZ / rate_hz)) > 1e-9:
-        raise click.BadParameter(
-            f"{rate_hz:g} Hz does not divide the physics rate ({PHYSICS_HZ:g} Hz): "
-            "use e.g. 50, 100, 200",
-            param_hint="--rate",
-        )
+    params = _parse_terrain_params(terrain_params)
+    _check_terrain(terrain, params)
+    _check_rate(rate_hz)
+    centre, offset = _turn_centre(turn_centre), _initial_offset(initial_offset)
+    robot_overrides = _load_robot(robot)
+    _check_graph(graph)
     if record and out_dir is None:
         out_dir = Path("results") / graph.stem
+    if out_dir is not None:
+        prepare_output_dir(out_dir)
     options = RunOptions(
         graph=graph,
         terrain=terrain,
         seed=seed,
         seconds=seconds,
-        turn_centre=centre,  # type: ignore[arg-type]
+        turn_centre=centre,
         rate_hz=rate_hz,
-        record=(out_dir / "ports.npz") if record and out_dir else None,
+        record=out_dir / "ports.npz" if record and out_dir is not None else None,
         coordinated=False if uncoordinated else None,
         initial_offset=offset,
         robot=robot,
         snapshots=not no_animation and out_dir is not None,
-        terrain_params=_parse_terrain_params(terrain_params),
+        terrain_params=params,
     )
-    try:
-        result = _run_with_progress(options, console)
-    except GraphError as error:
-        sys.stderr.write(error.report.rstrip() + "\n")
-        console.print(f"[red]{graph}: {error.count} error(s); nothing was run[/]")
-        sys.exit(1)
-    except Exception as error:  # a behaviour fault, a plant error: a message, not a traceback
-        console.print(f"[red]run failed:[/] {type(error).__name__}: {error}")
-        sys.exit(1)
-    _print_summary(result.summary, console)
+    result = _run_or_exit(options, debugging(debug))
+    result.summary.update(_reproduction(options, result.schedule.base_rate_hz, robot_overrides))
+    _print_summary(result.summary)
     if out_dir is not None:
-        _write_outputs(result, out_dir, not no_animation, console)
+        _write_outputs(result, out_dir, not no_animation)
+
+
+def _reproduction(
+    options: Any, rate_hz: float, robot_overrides: dict[str, Any] | None
+) -> dict[str, Any]:
+    """The options of the run beside its figures, so that it can be repeated from them."""
+    return {
+        "seconds": options.seconds,
+        "rate_hz": rate_hz,  # the rate the graph ran at (its own, or --rate)
+        "terrain_params": dict(options.terrain_params),
+        "robot": None if options.robot is None else str(options.robot),
+        "robot_overrides": robot_overrides,
+        "uncoordinated": options.coordinated is False,
+        "initial_offset": None if options.initial_offset is None else list(options.initial_offset),
+    }
+
+
+def _run_or_exit(options: Any, debug: bool) -> Any:
+    """Run the session; a failure is a message and exit 1 (with `debug`, the traceback)."""
+    from rich.console import Console
+
+    from behgraph.runtime.faults import BehaviourFault
+    from behgraph.walking.session import GraphError
+
+    console = Console(stderr=True, highlight=False)
+    try:
+        return _run_with_progress(options, console)
+    except GraphError as error:  # checked before; only if the file changed meanwhile
+        sys.stderr.write(error.report.rstrip() + "\n")
+        fail(f"{options.graph}: {error.count} error(s); nothing was run", EXIT_ERRORS)
+    except (BehaviourFault, ValueError, OSError) as error:
+        if debug:
+            raise
+        fail(f"error: the run failed: {_message(error)}", EXIT_ERRORS)
+    except Exception as error:  # a bug: still a message, not a traceback, unless debugging
+        if debug:
+            raise
+        fail(
+            f"error: the run failed unexpectedly: {_message(error)} (this is a bug in behgraph; "
+            "--debug or BEH_DEBUG=1 shows the traceback)",
+            EXIT_ERRORS,
+        )
+
+
+def _message(error: BaseException) -> str:
+    if isinstance(error, OSError) and error.strerror:
+        where = f"{error.filename}: " if error.filename else ""
+        return f"{where}{error.strerror}"
+    return str(error) or "no message"
 
 
 def _run_with_progress(options: Any, console: Any) -> Any:
@@ -189,30 +319,47 @@ def _run_with_progress(options: Any, console: Any) -> Any:
         return run_session(options, progress)
 
 
-def _print_summary(summary: dict[str, Any], console: Any) -> None:
+def format_figure(value: Any, template: str) -> str:
+    """A summary figure as shown: `–` when missing, and never `-0.000`."""
+    if value is None:
+        return "–"
+    text = template.format(value)
+    if text.startswith("-") and not any(c in "123456789" for c in text):
+        text = text[1:]
+    return text
+
+
+def _print_summary(summary: dict[str, Any]) -> None:
+    from rich.console import Console
     from rich.table import Table
 
-    table = Table(title=f"{summary['graph']} on {summary['terrain']} (seed {summary['seed']})")
+    console = Console(highlight=False)
+    console.print(
+        f"{summary['graph']} on {summary['terrain']} (seed {summary['seed']})", soft_wrap=True
+    )
+    table = Table()
     table.add_column("figure")
     table.add_column("value", justify="right")
-    for key, label, fmt in SUMMARY_KEYS:
-        value = summary.get(key)
-        table.add_row(label, "–" if value is None else fmt.format(value))
+    for key, label, template in SUMMARY_KEYS:
+        table.add_row(label, format_figure(summary.get(key), template))
+    console.print(table)
+
+
+def _write_outputs(result: Any, out_dir: Path, animation: bool) -> None:
     from rich.console import Console
 
-    Console().print(table)
-
-
-def _write_outputs(result: Any, out_dir: Path, animation: bool, console: Any) -> None:
     from behgraph.walking import plots
 
-    out_dir.mkdir(parents=True, exist_ok=True)
-    (out_dir / "summary.json").write_text(json.dumps(result.summary, indent=2) + "\n")
-    plots.gait_diagram(result.trace, out_dir / "gait.png")
-    plots.trajectory_plot(result.trace, out_dir / "trajectory.png")
+    console = Console(stderr=True, highlight=False)
+    try:
+        (out_dir / "summary.json").write_text(json.dumps(result.summary, indent=2) + "\n")
+        plots.gait_diagram(result.trace, out_dir / "gait.png")
+        plots.trajectory_plot(result.trace, out_dir / "trajectory.png")
+    except OSError as error:
+        fail(f"error: --out {out_dir}: cannot write: {_message(error)}", EXIT_USAGE)
     if animation:
         try:
             plots.animation(result, out_dir / "walk.gif")
         except Exception as error:  # the figures are written; the animation is a bonus
-            console.print(f"[yellow]animation skipped:[/] {error}")
+            console.print(f"[yellow]animation skipped:[/] {_message(error)}")
     console.print(f"wrote {out_dir}/")

@@ -1,0 +1,222 @@
+"""What every `beh` verb shares: exit statuses, reading and compiling a file, option types.
+
+Exit status of every verb (docs/language.md): 0 ok, 1 errors in the input, 2 a usage error
+or a file that cannot be read or written.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import sys
+from collections.abc import Iterable
+from pathlib import Path
+from typing import TYPE_CHECKING, Any, NoReturn
+
+import click
+
+if TYPE_CHECKING:
+    from behgraph.compiler.diagnostics import Diagnostic
+    from behgraph.compiler.pipeline import CompileResult
+
+EXIT_OK, EXIT_ERRORS, EXIT_USAGE = 0, 1, 2
+STDIN = "-"
+STDIN_NAME = "<stdin>"
+DEBUG_ENV = "BEH_DEBUG"
+
+
+def fail(message: str, status: int = EXIT_USAGE) -> NoReturn:
+    """Print `message` to stderr and exit with `status`."""
+    click.echo(message, err=True)
+    sys.exit(status)
+
+
+def debugging(flag: bool = False) -> bool:
+    """True with `--debug` or BEH_DEBUG=1: unexpected errors are re-raised with a traceback."""
+    return flag or os.environ.get(DEBUG_ENV, "") not in ("", "0")
+
+
+def known_implementations() -> frozenset[str] | None:
+    """The catalog names `impl` is checked against; None (with a warning) if they cannot load."""
+    try:
+        from behgraph.catalogs import implementation_names
+
+        return implementation_names()
+    except Exception as error:  # a broken third-party catalog must not break checking
+        reason = str(error) or type(error).__name__
+        click.echo(
+            f"warning: the implementation catalogs could not be loaded ({reason}); "
+            "implementation names are not checked (E110)",
+            err=True,
+        )
+        return None
+
+
+def read_stdin(name: str = STDIN_NAME) -> tuple[str | None, Diagnostic | None]:
+    """Standard input as text, or the diagnostic (E004 invalid UTF-8 or NUL, E006 too large)."""
+    from behgraph.compiler.parse import MAX_FILE_BYTES, decode_source
+
+    return decode_source(sys.stdin.buffer.read(MAX_FILE_BYTES + 1), name)
+
+
+def compile_path(path: str, known_impls: Iterable[str] | None) -> CompileResult:
+    """Compile a file, or standard input for `-` (shown as `<stdin>`; imports from the cwd)."""
+    from behgraph.compiler.pipeline import CompileResult, compile_file, compile_text
+
+    if path != STDIN:
+        return compile_file(path, known_impls=known_impls)
+    text, problem = read_stdin()
+    if text is None:
+        return CompileResult(None, [problem] if problem else [])
+    return compile_text(text, STDIN_NAME, known_impls=known_impls)
+
+
+def print_diagnostics(result: CompileResult, color: bool | None = None) -> None:
+    """Diagnostics to stderr, rustc-style; colour only on a terminal."""
+    from rich.console import Console
+
+    from behgraph.compiler.render import render
+
+    console = Console(
+        stderr=True, highlight=False, soft_wrap=True, force_terminal=color, no_color=color is False
+    )
+    for diag in result.diagnostics:
+        console.print(render(diag, result.sources), end="")
+
+
+def unreadable(result: CompileResult) -> bool:
+    """True if the root file itself could not be read (a usage error, exit 2)."""
+    return any(
+        d.code in ("E108", "E109")
+        and d.span is not None
+        and d.span.line == 1
+        and d.span.col == 1
+        and d.span.end_col == 1
+        for d in result.diagnostics
+    )
+
+
+def counts(diagnostics: Iterable[Diagnostic]) -> str:
+    """`1 error, 2 warnings`"""
+    found = list(diagnostics)
+    errors = sum(d.is_error for d in found)
+    warnings = len(found) - errors
+    return f"{errors} error{'s' * (errors != 1)}, {warnings} warning{'s' * (warnings != 1)}"
+
+
+def compile_or_exit(
+    path: str, *, check_impls: bool = True, color: bool | None = None, library_hint: str = ""
+) -> CompileResult:
+    """Compile `path` and print its diagnostics; exit unless it gives a schedule.
+
+    Exit 2 if the file cannot be read, 1 on errors or for a library file (no graph). With
+    warnings only, a count line follows them and the result is returned. `library_hint`
+    ends the message for a library file (what to do instead).
+    """
+    impls = known_implementations() if check_impls else None
+    result = compile_path(path, impls)
+    print_diagnostics(result, color)
+    shown = STDIN_NAME if path == STDIN else path
+    if unreadable(result):
+        sys.exit(EXIT_USAGE)
+    if result.errors:
+        fail(f"{shown}: {counts(result.diagnostics)}", EXIT_ERRORS)
+    if result.schedule is None:
+        fail(f"{shown}: a library file (no graph) has no schedule{library_hint}", EXIT_ERRORS)
+    if result.diagnostics:
+        click.echo(f"{shown}: {counts(result.diagnostics)}", err=True)
+    return result
+
+
+def expand_paths(paths: Iterable[str]) -> list[str]:
+    """Directories become the .beh files below them (sorted; hidden directories skipped)."""
+    files: list[str] = []
+    for path in paths:
+        root = Path(path)
+        if path != STDIN and root.is_dir():
+            files += sorted(
+                str(p)
+                for p in root.rglob("*.beh")
+                if p.is_file() and not _hidden(p.relative_to(root))
+            )
+        else:
+            files.append(path)
+    return files
+
+
+def _hidden(relative: Path) -> bool:
+    return any(part.startswith(".") for part in relative.parts)
+
+
+def output_file(path: str, option: str = "-o") -> Path:
+    """An output file name, refused (exit 2) if it names a directory."""
+    if path.endswith(("/", os.sep)) or Path(path).is_dir():
+        fail(f"error: {option} {path}: is a directory; give a file name")
+    return Path(path)
+
+
+def prepare_output_dir(path: Path, option: str = "--out") -> None:
+    """Create the output directory (and parents) now, before any work; exit 2 if impossible."""
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except FileExistsError:
+        fail(f"error: {option} {path}: exists and is not a directory")
+    except OSError as error:
+        fail(f"error: {option} {path}: cannot create the directory: {_reason(error)}")
+    if not os.access(path, os.W_OK | os.X_OK):
+        fail(f"error: {option} {path}: the directory is not writable")
+
+
+def _reason(error: OSError) -> str:
+    return error.strerror or str(error)
+
+
+class Number(click.ParamType):
+    """A finite float within bounds (`nan`, `inf` and out-of-range values are usage errors)."""
+
+    name = "number"
+
+    def __init__(
+        self,
+        minimum: float | None = None,
+        maximum: float | None = None,
+        *,
+        min_open: bool = False,
+    ) -> None:
+        self.minimum, self.maximum, self.min_open = minimum, maximum, min_open
+
+    def convert(
+        self, value: Any, param: click.Parameter | None, ctx: click.Context | None
+    ) -> float:
+        try:
+            number = float(value)
+        except (TypeError, ValueError):
+            self.fail(f"{value!r} is not a number", param, ctx)
+        if not math.isfinite(number):
+            self.fail(f"{value!r} is not a finite number", param, ctx)
+        low = self.minimum
+        if low is not None and (number <= low if self.min_open else number < low):
+            self.fail(f"{value} must be {'>' if self.min_open else '>='} {low:g}", param, ctx)
+        if self.maximum is not None and number > self.maximum:
+            self.fail(f"{value} must be <= {self.maximum:g}", param, ctx)
+        return number
+
+
+def parse_numbers(text: str, what: str, counts_allowed: range) -> tuple[float, ...]:
+    """`1,2.5,-3` -> (1.0, 2.5, -3.0): finite numbers, as many as `counts_allowed` says."""
+    try:
+        values = tuple(float(part) for part in text.split(","))
+    except ValueError:
+        raise click.BadParameter(
+            f"expected comma-separated numbers, got {text!r}", param_hint=what
+        ) from None
+    if not all(math.isfinite(v) for v in values):
+        raise click.BadParameter(f"numbers must be finite, got {text!r}", param_hint=what)
+    if len(values) not in counts_allowed:
+        wanted = (
+            f"{counts_allowed.start}"
+            if len(counts_allowed) == 1
+            else f"{counts_allowed.start} to {counts_allowed.stop - 1}"
+        )
+        raise click.BadParameter(f"expected {wanted} numbers, got {len(values)}", param_hint=what)
+    return values
