@@ -118,6 +118,23 @@ class ScheduleBuilder:
         )
         return self
 
+    def scripted_plant(self, path: str = "plant") -> ScheduleBuilder:
+        """The instance a ScriptedPlant binds to: sensor out `position`, control in `command`."""
+        return self.instance(path, "test.plant", plant_ports(), level="plant", is_plant=True)
+
+    def script(
+        self, path: str, script: str, *, pass_: str = "control", level: str = "high"
+    ) -> ScheduleBuilder:
+        """A test.script instance writing SCRIPTS[script] to its float output `out`."""
+        out_class = CO if pass_ == "control" else SO
+        return self.instance(
+            path,
+            "test.script",
+            {"out": (out_class, FLOAT)},
+            params={"script": script, "pass_": pass_},
+            level=level,
+        )
+
     def pid(self, port_path: str) -> int:
         return self._port_index[port_path]
 
@@ -136,29 +153,18 @@ class ScheduleBuilder:
         )
         return self
 
-    def sense(self, path: str) -> ScheduleBuilder:
-        inst = self.instances[self._instance_index[path]]
-        self.steps.append(
-            SenseStep(
-                pass_="sense",
-                level=inst.level,
-                divisor=inst.divisor,
-                instance=self._instance_index[path],
-            )
-        )
+    def _behaviour_step(self, step: type[SenseStep | ControlStep], path: str) -> ScheduleBuilder:
+        index = self._instance_index[path]
+        inst = self.instances[index]
+        pass_ = "sense" if step is SenseStep else "control"
+        self.steps.append(step(pass_=pass_, level=inst.level, divisor=inst.divisor, instance=index))
         return self
 
+    def sense(self, path: str) -> ScheduleBuilder:
+        return self._behaviour_step(SenseStep, path)
+
     def control(self, path: str) -> ScheduleBuilder:
-        inst = self.instances[self._instance_index[path]]
-        self.steps.append(
-            ControlStep(
-                pass_="control",
-                level=inst.level,
-                divisor=inst.divisor,
-                instance=self._instance_index[path],
-            )
-        )
-        return self
+        return self._behaviour_step(ControlStep, path)
 
     def copy(
         self, src: str, dst: str, *, delayed: bool = False, divisor: int = 1
@@ -197,14 +203,11 @@ class ScheduleBuilder:
 # ---- trivial behaviours -------------------------------------------------------------------
 
 
-class Script(Behaviour):
-    """Writes `SCRIPTS[params.script](cycle)` to its output `out` (None = stay silent).
-
-    Runs in the pass given by params.pass_ ("sense" or "control").
-    """
+class _EmitsInItsPass(Behaviour):
+    """Calls `_emit()` in the pass given by params.pass_ ("sense" or "control")."""
 
     def _emit(self) -> None:
-        self.o.out.value = SCRIPTS[self.params.script](self.clock.cycle)
+        raise NotImplementedError
 
     def sense(self) -> None:
         if self.params.pass_ == "sense":
@@ -215,21 +218,20 @@ class Script(Behaviour):
             self._emit()
 
 
-class Sequence(Behaviour):
-    """Plays params.values, one per cycle (a negative entry = stay silent), in params.pass_."""
+class Script(_EmitsInItsPass):
+    """Writes `SCRIPTS[params.script](cycle)` to its output `out` (None = stay silent)."""
+
+    def _emit(self) -> None:
+        self.o.out.value = SCRIPTS[self.params.script](self.clock.cycle)
+
+
+class Sequence(_EmitsInItsPass):
+    """Plays params.values, one per cycle (a negative entry = stay silent)."""
 
     def _emit(self) -> None:
         values = self.params.values
         value = values[self.clock.cycle] if self.clock.cycle < len(values) else -1.0
         self.o.out.value = None if value < 0 else float(value)
-
-    def sense(self) -> None:
-        if self.params.pass_ == "sense":
-            self._emit()
-
-    def control(self) -> None:
-        if self.params.pass_ == "control":
-            self._emit()
 
 
 class Probe(Behaviour):

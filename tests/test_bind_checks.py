@@ -28,11 +28,9 @@ from runtime_fixtures import (
 def every_kind_of_step() -> dict[str, Any]:
     """A valid schedule with plant, sense, control, copy, delayed copy and arbitrate steps."""
     b = ScheduleBuilder()
-    b.instance("plant", "test.plant", {"position": (SO, FLOAT), "command": (CI, FLOAT)},
-               level="plant", is_plant=True)  # fmt: skip
+    b.scripted_plant()
     b.instance("up", "test.sense_add_one", {"inp": (SI, FLOAT), "out": (SO, FLOAT)})
-    b.instance("a", "test.script", {"out": (CO, FLOAT)},
-               params={"script": "cycle", "pass_": "control"}, level="high")  # fmt: skip
+    b.script("a", "cycle")
     b.instance("b", "test.add_one", {"inp": (CI, FLOAT), "out": (CO, FLOAT)}, divisor=2)
     b.arbiter("prio", "priority", "control", 2)
     b.plant_read().copy("plant.position", "up.inp").sense("up")

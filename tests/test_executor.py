@@ -20,20 +20,8 @@ from runtime_fixtures import CI, CO, FLOAT, SI, SO, ScheduleBuilder, ScriptedPla
 def chain(*, divisor: int = 1, delayed: bool = False) -> ScheduleBuilder:
     """plant.position -> src (script) ; src.out -> add.inp -> add.out -> probe.inp."""
     b = ScheduleBuilder()
-    b.instance(
-        "plant",
-        "test.plant",
-        {"position": (SO, FLOAT), "command": (CI, FLOAT)},
-        level="plant",
-        is_plant=True,
-    )
-    b.instance(
-        "src",
-        "test.script",
-        {"out": (CO, FLOAT)},
-        params={"script": "cycle", "pass_": "control"},
-        level="high",
-    )
+    b.scripted_plant()
+    b.script("src", "cycle")
     b.instance("add", "test.add_one", {"inp": (CI, FLOAT), "out": (CO, FLOAT)}, divisor=divisor)
     b.instance("probe", "test.probe", {"inp": (CI, FLOAT)}, params={"pass_": "control"})
     b.plant_read()
@@ -155,13 +143,7 @@ def test_a_plant_instance_needs_a_plant_object() -> None:
 
 def test_sensor_data_rises_in_the_sense_pass_before_the_control_pass() -> None:
     b = ScheduleBuilder()
-    b.instance(
-        "plant",
-        "test.plant",
-        {"position": (SO, FLOAT), "command": (CI, FLOAT)},
-        level="plant",
-        is_plant=True,
-    )
+    b.scripted_plant()
     b.instance("filter", "test.sense_add_one", {"inp": (SI, FLOAT), "out": (SO, FLOAT)})
     b.instance(
         "probe", "test.probe", {"inp": (SI, FLOAT)}, params={"pass_": "control"}, level="high"

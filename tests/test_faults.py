@@ -15,18 +15,12 @@ from behgraph.runtime.faults import BehaviourFault, NonFiniteWarning
 from behgraph.runtime.recorder import Recorder, load_recording
 from behgraph.runtime.registry import Registry
 from behgraph.runtime.runner import run
-from runtime_fixtures import CI, CO, FLOAT, SO, VEC3, ScheduleBuilder, ScriptedPlant, make_registry
+from runtime_fixtures import CI, CO, FLOAT, VEC3, ScheduleBuilder, ScriptedPlant, make_registry
 
 
 def faulty_graph(how: str, at: int = 3, out_type: PortType = FLOAT) -> Schedule:
     b = ScheduleBuilder()
-    b.instance(
-        "plant",
-        "test.plant",
-        {"position": (SO, FLOAT), "command": (CI, FLOAT)},
-        level="plant",
-        is_plant=True,
-    )
+    b.scripted_plant()
     b.instance(
         "leg[2].gc", "test.faulty", {"out": (CO, out_type)}, params={"how": how, "at": at}, index=2
     )
@@ -124,13 +118,7 @@ def test_non_finite_checks_can_be_switched_off() -> None:
 
 def test_the_plant_is_checked_like_a_behaviour() -> None:
     b = ScheduleBuilder()
-    b.instance(
-        "plant",
-        "test.plant",
-        {"position": (SO, FLOAT), "command": (CI, FLOAT)},
-        level="plant",
-        is_plant=True,
-    )
+    b.scripted_plant()
     b.plant_read().plant_write()
     plant = ScriptedPlant(lambda c: np.zeros(3) if c == 1 else 0.0)
     executor = Executor(b.build(), plant, registry=make_registry())
@@ -179,13 +167,7 @@ def test_validation_can_be_switched_off() -> None:
 def consumer_graph(how: str) -> Schedule:
     """leg.gc writes (maybe bad) -> user.add adds one -> plant.command."""
     b = ScheduleBuilder()
-    b.instance(
-        "plant",
-        "test.plant",
-        {"position": (SO, FLOAT), "command": (CI, FLOAT)},
-        level="plant",
-        is_plant=True,
-    )
+    b.scripted_plant()
     b.instance(
         "gc", "test.faulty", {"out": (CO, FLOAT)}, params={"how": how, "at": 2}, level="high"
     )

@@ -13,25 +13,13 @@ from behgraph.compiler.schedule import Schedule
 from behgraph.runtime.executor import Executor
 from behgraph.runtime.recorder import Recorder, RecordingError, load_recording
 from behgraph.runtime.runner import run
-from runtime_fixtures import CI, CO, FLOAT, SO, VEC3, ScheduleBuilder, ScriptedPlant, make_registry
+from runtime_fixtures import CI, CO, FLOAT, VEC3, ScheduleBuilder, ScriptedPlant, make_registry
 
 
 def recorded_graph() -> Schedule:
     b = ScheduleBuilder()
-    b.instance(
-        "plant",
-        "test.plant",
-        {"position": (SO, FLOAT), "command": (CI, FLOAT)},
-        level="plant",
-        is_plant=True,
-    )
-    b.instance(
-        "src",
-        "test.script",
-        {"out": (CO, FLOAT)},
-        params={"script": "even", "pass_": "control"},
-        level="high",
-    )
+    b.scripted_plant()
+    b.script("src", "even")
     b.instance("add", "test.add_one", {"inp": (CI, FLOAT), "out": (CO, FLOAT)})
     b.instance("vec", "test.reused_vector", {"out": (CO, VEC3)})
     b.plant_read().control("src").copy("src.out", "add.inp").control("add").control("vec")

@@ -16,7 +16,7 @@ from behgraph.runtime.recorder import Recorder, load_recording
 from behgraph.runtime.registry import Registry
 from behgraph.runtime.replay import ReplayError, replay
 from behgraph.runtime.runner import run
-from runtime_fixtures import CI, CO, FLOAT, SI, SO, ScheduleBuilder, ScriptedPlant, make_registry
+from runtime_fixtures import CO, FLOAT, SI, ScheduleBuilder, ScriptedPlant, make_registry
 
 
 def relay_graph(*, rate: float = 100.0, offset: float | None = None) -> Schedule:
@@ -25,13 +25,7 @@ def relay_graph(*, rate: float = 100.0, offset: float | None = None) -> Schedule
     With an offset, a builtin.constant suppresses the relayed command on the plant's input.
     """
     b = ScheduleBuilder(base_rate_hz=rate)
-    b.instance(
-        "plant",
-        "test.plant",
-        {"position": (SO, FLOAT), "command": (CI, FLOAT)},
-        level="plant",
-        is_plant=True,
-    )
+    b.scripted_plant()
     b.instance("wire", "builtin.relay", {"inp": (SI, FLOAT), "out": (CO, FLOAT)})
     b.plant_read().copy("plant.position", "wire.inp").sense("wire").control("wire")
     if offset is None:
@@ -105,13 +99,7 @@ def test_a_graph_at_another_rate_is_refused(tmp_path: Path) -> None:
 
 def test_a_recording_without_a_plant_output_the_graph_reads_is_refused(tmp_path: Path) -> None:
     b = ScheduleBuilder()
-    b.instance(
-        "plant",
-        "test.plant",
-        {"position": (SO, FLOAT), "command": (CI, FLOAT)},
-        level="plant",
-        is_plant=True,
-    )
+    b.scripted_plant()
     b.plant_read().plant_write()
     record(tmp_path / "run.npz", b.build())
     graph = relay_graph()
@@ -123,13 +111,7 @@ def test_a_recording_without_a_plant_output_the_graph_reads_is_refused(tmp_path:
 
 def faulty_graph() -> Schedule:
     b = ScheduleBuilder()
-    b.instance(
-        "plant",
-        "test.plant",
-        {"position": (SO, FLOAT), "command": (CI, FLOAT)},
-        level="plant",
-        is_plant=True,
-    )
+    b.scripted_plant()
     b.instance("gc", "test.faulty", {"out": (CO, FLOAT)}, params={"how": "raise", "at": 5})
     b.plant_read().control("gc").copy("gc.out", "plant.command").plant_write()
     return b.build()
@@ -145,13 +127,7 @@ def test_a_recording_that_ended_on_a_fault_replays_its_complete_cycles(tmp_path:
 
 def test_a_replay_that_faults_is_a_difference(tmp_path: Path) -> None:
     b = ScheduleBuilder()
-    b.instance(
-        "plant",
-        "test.plant",
-        {"position": (SO, FLOAT), "command": (CI, FLOAT)},
-        level="plant",
-        is_plant=True,
-    )
+    b.scripted_plant()
     b.instance("gc", "test.faulty", {"out": (CO, FLOAT)}, params={"how": "raise", "at": 50})
     b.plant_read().control("gc").copy("gc.out", "plant.command").plant_write()
     record(tmp_path / "run.npz", b.build(), registry=make_registry())

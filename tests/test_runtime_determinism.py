@@ -10,33 +10,15 @@ from behgraph.compiler.schedule import Schedule
 from behgraph.runtime.executor import Executor
 from behgraph.runtime.recorder import Recorder
 from behgraph.runtime.runner import run
-from runtime_fixtures import CI, CO, FLOAT, SO, VEC3, ScheduleBuilder, ScriptedPlant, make_registry
+from runtime_fixtures import CI, CO, FLOAT, VEC3, ScheduleBuilder, ScriptedPlant, make_registry
 
 
 def busy_graph() -> Schedule:
     """Arbiters with timeouts, a delayed edge, a divisor, array messages."""
     b = ScheduleBuilder()
-    b.instance(
-        "plant",
-        "test.plant",
-        {"position": (SO, FLOAT), "command": (CI, FLOAT)},
-        level="plant",
-        is_plant=True,
-    )
-    b.instance(
-        "a",
-        "test.script",
-        {"out": (CO, FLOAT)},
-        params={"script": "at2and8", "pass_": "control"},
-        level="high",
-    )
-    b.instance(
-        "b",
-        "test.script",
-        {"out": (CO, FLOAT)},
-        params={"script": "even", "pass_": "control"},
-        level="high",
-    )
+    b.scripted_plant()
+    b.script("a", "at2and8")
+    b.script("b", "even")
     b.instance("slow", "test.add_one", {"inp": (CI, FLOAT), "out": (CO, FLOAT)}, divisor=3)
     b.instance("vec", "test.reused_vector", {"out": (CO, VEC3)})
     b.arbiter("sup", "suppress", "control", 2, timeout=(0.02, "s"))

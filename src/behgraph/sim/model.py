@@ -218,42 +218,38 @@ def _build_segment(
 
 def _leg_segments(
     config: RobotConfig, kinematics: HexapodKinematics, leg: int
-) -> tuple[_Segment, _Segment, _Segment]:
+) -> tuple[_Segment, ...]:
     """Coxa, femur and tibia of one leg, each placed on the previous one's end."""
     geometry = config.leg
-    limits = config.limits.radians()
-    prefix = LEG_NAMES[leg]
-    coxa = _Segment(
-        f"{prefix}_coxa",
+    placements = (
         _rotation_z(kinematics.base_heading[leg], kinematics.mounts[leg]),
-        np.array((0.0, 0.0, 1.0)),
-        limits[0],
-        geometry.coxa_length,
-        geometry.coxa_mass,
-        along_z=False,
-        collides=False,  # hidden next to the trunk
-    )
-    femur = _Segment(
-        f"{prefix}_femur",
         _translation(geometry.coxa_length, 0.0, 0.0),
-        BETA_GAMMA_AXIS,
-        limits[1],
-        geometry.femur_length,
-        geometry.femur_mass,
-        along_z=False,
-        collides=config.contact.leg_collisions,
-    )
-    tibia = _Segment(
-        f"{prefix}_tibia",
         _translation(geometry.femur_length, 0.0, 0.0),
-        BETA_GAMMA_AXIS,
-        limits[2],
-        geometry.tibia_length,
-        geometry.tibia_mass,
-        along_z=True,
-        collides=config.contact.leg_collisions,
     )
-    return coxa, femur, tibia
+    axes = (np.array((0.0, 0.0, 1.0)), BETA_GAMMA_AXIS, BETA_GAMMA_AXIS)
+    lengths = (geometry.coxa_length, geometry.femur_length, geometry.tibia_length)
+    masses = (geometry.coxa_mass, geometry.femur_mass, geometry.tibia_mass)
+    return tuple(
+        _Segment(
+            f"{LEG_NAMES[leg]}_{name}",
+            placement,
+            axis,
+            limits,
+            length,
+            mass,
+            along_z=name == "tibia",
+            collides=name != "coxa" and config.contact.leg_collisions,  # coxa: by the trunk
+        )
+        for name, placement, axis, limits, length, mass in zip(
+            ("coxa", "femur", "tibia"),
+            placements,
+            axes,
+            config.limits.radians(),
+            lengths,
+            masses,
+            strict=True,
+        )
+    )
 
 
 def _add_foot(
