@@ -55,9 +55,10 @@ def test_unknown_type_suggests_the_close_name() -> None:
 
 
 def test_unknown_instance_and_port() -> None:
-    assert diagnostics("a = OS() at low;\nnope.o -> a.i;\n") == [("W301", 1), ("E102", 2)]
+    # errors first; `b.i` is named by the rejected edge, so it is not reported unconnected
+    assert diagnostics("a = OS() at low;\nnope.o -> a.i;\n") == [("E102", 2), ("W301", 1)]
     assert diagnostics("a = OS() at low;\nb = OS() at low;\na.oo -> b.i;\n") == [
-        ("W301", 1), ("W301", 2), ("E103", 3)]
+        ("E103", 3), ("W301", 1), ("W301", 2)]
 
 
 def test_unknown_level_and_missing_level() -> None:
@@ -67,6 +68,8 @@ def test_unknown_level_and_missing_level() -> None:
 
 def test_unknown_and_missing_parameters() -> None:
     body = "behaviour R { impl \"t.r\"; param need: int; }\nr = R(nede = 1) at low;\n"
+    assert diagnostics(body) == [("E105", 2)]  # `nede` is taken for `need`: no E111
+    body = "behaviour R { impl \"t.r\"; param need: int; }\nr = R(zzz = 1) at low;\n"
     found = diagnostics(body)
     assert ("E105", 2) in found and ("E111", 2) in found
 

@@ -7,17 +7,25 @@ edges, arbiters) is in wiring.py.
 
 from __future__ import annotations
 
+import contextlib
+
 from behgraph.compiler import ast
+from behgraph.compiler.budget import MAX_INSTANCES, MAX_PORTS, SizeCounter
 from behgraph.compiler.diagnostics import Diagnostics, Label
-from behgraph.compiler.expressions import Env, EvalError, Value, did_you_mean, evaluate
+from behgraph.compiler.expressions import (
+    Env,
+    EvalError,
+    Value,
+    close_match,
+    did_you_mean,
+    evaluate,
+)
 from behgraph.compiler.graph import PLANT_LEVEL, FlatInstance, FlatPort, Graph
 from behgraph.compiler.schedule import PortClass, PortType
 from behgraph.compiler.scope import (
     DEFAULT_RATE_HZ,
     EVAL_HINTS,
     MAX_COUNT,
-    MAX_INSTANCES,
-    MAX_PORTS,
     MAX_RATE_HZ,
     MIN_RATE_HZ,
     Member,
@@ -60,8 +68,7 @@ class Elaborator(Wiring):
         self.graph = Graph(source=root.file, base_rate_hz=self.rate, levels=[])
         self.root_env = Env(self._lookup_global, self._global_names)
         self.plant_instances: list[FlatInstance] = []
-        self.too_large = False
-        self.group_instances = 0  # group instances expanded so far (they count to the budget)
+        self.too_large = False  # beyond the limits of budget.py: not built (E321)
         self.is_graph = bool(
             root.instances or root.edges or root.priorities or root.rates or root.levels
         )
@@ -73,6 +80,8 @@ class Elaborator(Wiring):
         self._check_imported_modules()
         self._rate_and_levels()
         self._check_types()
+        if self._refuse_if_too_large():
+            return self.graph
         scope = Scope(prefix="", params={}, group=None)
         self._body(self.root, scope, self.root_env)
         self._plant_count()
@@ -200,6 +209,9 @@ class Elaborator(Wiring):
             k = spec.value
             if isinstance(k, int) and 1 <= k <= MAX_COUNT:
                 return k
+            if isinstance(k, int) and k > MAX_COUNT:
+                self._divisor_too_large(f"`every {k}`", spec)
+                return 1
             self.diags.error(
                 "E306",
                 f"`every {k}`: a divisor must be a positive integer",
@@ -211,7 +223,10 @@ class Elaborator(Wiring):
         ratio = self.rate / hz if hz > 0 else 0.0
         k = round(ratio)
         if hz > 0 and k >= 1 and abs(ratio - k) < 1e-9 * max(1.0, ratio):
-            return k
+            if k <= MAX_COUNT:
+                return k
+            self._divisor_too_large(f"{number_text(hz)} Hz", spec)
+            return 1
         self.diags.error(
             "E306",
             f"{number_text(hz)} Hz does not divide the base rate {number_text(self.rate)} Hz",
@@ -219,6 +234,47 @@ class Elaborator(Wiring):
             hint="a level or instance runs at the base rate divided by a positive integer",
         )
         return 1
+
+    def _divisor_too_large(self, what: str, spec: ast.RateSpec) -> None:
+        self.diags.error(
+            "E306",
+            f"{what}: a divisor must be at most 10^9 base cycles",
+            spec.span,
+            hint=f"at {number_text(self.rate)} Hz the slowest rate is "
+            f"{number_text(self.rate / MAX_COUNT)} Hz (`every {MAX_COUNT}`)",
+        )
+
+    def _refuse_if_too_large(self) -> bool:
+        counter = SizeCounter(self.groups, self._port_count, self._count_quietly)
+        size, culprit = counter.overflow(self.root)
+        if not size.too_large:
+            return False
+        self.too_large = True
+        self.diags.error(
+            "E321",
+            f"the expanded graph would have {size.instances} instances and {size.ports} ports "
+            f"or more; the limit is {MAX_INSTANCES} instances and {MAX_PORTS} ports",
+            culprit.span if culprit is not None else file_start(self.root.file),
+            label="this statement takes it past the limit",
+            hint="check the sizes of nested instance arrays (an array of groups multiplies "
+            "the arrays inside the group)",
+        )
+        return True
+
+    def _port_count(self, type_name: str) -> int | None:
+        if type_name not in self.types:
+            return None
+        infos = self.port_infos.get(type_name) or {}
+        return sum(len(info.names) for info in infos.values())
+
+    def _count_quietly(self, size: ast.Bracket | None) -> int:
+        """An array's size for counting; a bad size counts 1 (it is reported later)."""
+        if size is None:
+            return 1
+        try:
+            return self._size(size)
+        except EvalError:
+            return 1
 
     # ---- types ----------------------------------------------------------------------------
     def _check_types(self) -> None:
@@ -436,30 +492,16 @@ class Elaborator(Wiring):
 
     def _instance_stmt(self, stmt: ast.InstanceStmt, scope: Scope, env: Env) -> None:
         count = self._array_size(stmt.size)
-        if (stmt.size is not None and count is None) or self.too_large:
+        if stmt.size is not None and count is None:
             return
         decl = self.types.get(stmt.type_name)
         group = self.groups.get(stmt.type_name)
         if decl is None and group is None:
-            # a poisoned name: edges to it stay silent instead of repeating the error
-            scope.members.setdefault(stmt.name, Member("error", stmt.span, True, []))
-            self.diags.error(
-                "E101",
-                f"unknown behaviour type or group `{stmt.type_name}`",
-                stmt.type_span,
-                label="not declared",
-                hint=did_you_mean(stmt.type_name, [*self.types, *self.groups])
-                or "declare it with `behaviour`, `plant` or `group`, or import the file that does",
-            )
+            self._unknown_type(stmt, scope, env)
             return
         self.used_names.add(stmt.type_name)
-        if count is not None and not self._within_budget(stmt, count, {}):
-            return
         indices: list[int | None] = list(range(count)) if count is not None else [None]
         if group is not None:
-            self.group_instances += len(indices)
-            if not self._within_budget(stmt, 0, {}):
-                return
             member = Member("group", stmt.span, count is not None, [])
             if self._declare_member(scope, stmt.name, member):
                 self._group_instances(stmt, group, indices, scope, env, member)
@@ -469,10 +511,8 @@ class Elaborator(Wiring):
         if not self._declare_member(scope, stmt.name, member):
             return
         level, divisor = self._placement(stmt, decl)
-        self._check_arg_names(stmt, decl.params)
+        self._check_arg_names(stmt, decl.params, env)
         ports = self._ports_of(decl) or {}
-        if not self._within_budget(stmt, len(indices), ports):
-            return
         impl = decl.impls[0].name if decl.impls else ""
         for index in indices:
             path = scope.prefix + stmt.name + ("" if index is None else f"[{index}]")
@@ -496,27 +536,30 @@ class Elaborator(Wiring):
             if decl.is_plant:
                 self.plant_instances.append(instance)
 
-    def _within_budget(
-        self, stmt: ast.InstanceStmt, count: int, ports: dict[str, PortInfo]
-    ) -> bool:
-        """Arrays inside arrays of groups multiply: refuse a graph too large to build."""
-        if self.too_large:
-            return False
-        port_count = count * sum(len(info.names) for info in ports.values())
-        if (
-            len(self.graph.instances) + self.group_instances + count <= MAX_INSTANCES
-            and len(self.graph.ports) + port_count <= MAX_PORTS
-        ):
-            return True
-        self.too_large = True
+    def _unknown_type(self, stmt: ast.InstanceStmt, scope: Scope, env: Env) -> None:
+        """E101, and nothing that follows from it: edges to the instance stay silent (a
+        poisoned member), the type it was probably meant to be and the names its arguments
+        use count as used."""
+        scope.members.setdefault(stmt.name, Member("error", stmt.span, True, []))
+        meant = close_match(stmt.type_name, [*self.types, *self.groups])
+        if meant is not None:
+            self.used_names.add(meant)
+        for arg in stmt.args:
+            self._touch_names(arg.value, env)
         self.diags.error(
-            "E208",
-            f"the graph would have more than {MAX_INSTANCES} instances or {MAX_PORTS} ports",
-            stmt.span,
-            hint="check the sizes of nested instance arrays (an array of groups multiplies the "
-            "arrays inside the group)",
+            "E101",
+            f"unknown behaviour type or group `{stmt.type_name}`",
+            stmt.type_span,
+            label="not declared",
+            hint=f"did you mean `{meant}`?"
+            if meant
+            else "declare it with `behaviour`, `plant` or `group`, or import the file that does",
         )
-        return False
+
+    def _touch_names(self, expr: ast.Expr, env: Env) -> None:
+        """Mark the names a rejected expression uses as used; its errors are not reported."""
+        with contextlib.suppress(EvalError):
+            evaluate(expr, env.with_index(0))
 
     def _placement(self, stmt: ast.InstanceStmt, decl: ast.BehaviourDecl) -> tuple[int, int]:
         if decl.is_plant:
@@ -549,11 +592,16 @@ class Elaborator(Wiring):
         divisor = self._divisor(stmt.rate) if stmt.rate else self.level_divisors[level]
         return level, divisor
 
-    def _check_arg_names(self, stmt: ast.InstanceStmt, params: list[ast.ParamDecl]) -> None:
+    def _check_arg_names(
+        self, stmt: ast.InstanceStmt, params: list[ast.ParamDecl], env: Env
+    ) -> None:
         names = {p.name for p in params}
         given: set[str] = set()
+        misspelt: set[str | None] = set()  # parameters an unknown argument probably means
         for arg in stmt.args:
             if arg.name not in names:
+                self._touch_names(arg.value, env)
+                misspelt.add(close_match(arg.name, names))
                 self.diags.error(
                     "E105",
                     f"`{stmt.type_name}` has no parameter `{arg.name}`",
@@ -569,7 +617,7 @@ class Elaborator(Wiring):
                 self.diags.error("E106", f"parameter `{arg.name}` is given twice", arg.span)
             given.add(arg.name)
         for param in params:
-            if param.default is None and param.name not in given:
+            if param.default is None and param.name not in given | misspelt:
                 self.diags.error(
                     "E111",
                     f"missing parameter `{param.name}` of `{stmt.type_name}`",
@@ -658,7 +706,7 @@ class Elaborator(Wiring):
                 hint="a group cannot instantiate itself, directly or through other groups",
             )
             return
-        self._check_arg_names(stmt, group.params)
+        self._check_arg_names(stmt, group.params, env)
         self.group_stack.append(group.name)
         try:
             for index in indices:

@@ -24,9 +24,15 @@ class EvalError(Exception):
         self.hint = hint
 
 
-def did_you_mean(name: str, candidates: object) -> str | None:
+def close_match(name: str, candidates: object) -> str | None:
+    """The candidate `name` is most likely a misspelling of, if any."""
     matches = get_close_matches(name, sorted(candidates), n=1, cutoff=0.6)  # type: ignore[arg-type]
-    return f"did you mean `{matches[0]}`?" if matches else None
+    return matches[0] if matches else None
+
+
+def did_you_mean(name: str, candidates: object) -> str | None:
+    match = close_match(name, candidates)
+    return f"did you mean `{match}`?" if match else None
 
 
 class Env:

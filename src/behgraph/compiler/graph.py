@@ -83,6 +83,7 @@ class Graph:
     instances: list[FlatInstance] = field(default_factory=list)
     arbiters: list[FlatArbiter] = field(default_factory=list)
     copies: list[Copy] = field(default_factory=list)
+    excused: set[int] = field(default_factory=set)  # ports named by a rejected edge: not linted
 
     def level_name(self, level: int) -> str:
         return "plant" if level == PLANT_LEVEL else self.levels[level]

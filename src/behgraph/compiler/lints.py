@@ -15,6 +15,8 @@ def check_connections(graph: Graph, diags: Diagnostics) -> None:
     missing: dict[tuple[Span, str], list[str]] = {}
     dangling: dict[tuple[Span, str], list[str]] = {}
     for port in graph.ports:
+        if port.id in graph.excused:
+            continue
         if port.owner_kind == "i":
             instance = graph.instances[port.owner_index]
             key = (instance.span, port.name.split("[")[0])

@@ -31,10 +31,18 @@ def _unreadable(path: str, exc: OSError, span: Span | None) -> Diagnostic:
             hint="the link points (through other links) back at itself",
         )
     if isinstance(exc, FileNotFoundError):
+        if span is None:  # the file asked for by name, not an import
+            return error(
+                "E108",
+                f"no such file `{path}`",
+                where,
+                hint=_missing_file_hint(path),
+            )
         return error(
             "E108",
             f"no such file `{path}`",
             where,
+            label="imported here",
             hint="an import is relative to the file that contains it",
         )
     if isinstance(exc, IsADirectoryError):
@@ -50,6 +58,7 @@ class Loader:
         self.diags = diags
         self.sources: dict[str, str] = {}
         self.imported: list[ast.Module] = []
+        self.imported_from: dict[str, Span] = {}  # an imported file -> the import that read it
         self._loaded: set[str] = set()
 
     def load_root(self, text: str, path: str) -> ast.Module | None:
@@ -103,7 +112,21 @@ class Loader:
             return None
         assert text is not None
         self.sources[path] = text
+        self.imported_from[path] = imp.span
         return self._parse(text, path)
+
+
+def _missing_file_hint(path: str) -> str:
+    folder = os.path.dirname(path) or "."
+    if not os.path.isdir(folder):
+        return f"the folder `{folder}` does not exist either; check the path"
+    if os.path.isabs(path):
+        return "check the file name"
+    try:
+        cwd = os.getcwd()
+    except OSError:
+        cwd = "?"
+    return f"check the path: it is relative to the current directory (`{cwd}`)"
 
 
 def _real(path: str) -> str:

@@ -6,6 +6,7 @@ Bad input of any kind (binary, invalid UTF-8, truncated, deeply nested) becomes 
 
 from __future__ import annotations
 
+import re
 import threading
 from functools import cache
 from importlib.resources import files
@@ -554,8 +555,35 @@ def _bad_character(text: str, pos: int, path: str, line: int, col: int) -> Diagn
         f"unexpected character `{shown}`",
         span,
         label="not part of the language",
-        hint="names are letters, digits and `_`; statements end with `;`",
+        hint=_character_hint(char, text[max(0, pos - 40) : pos]),
     )
+
+
+_POSITIVE_AFTER = {
+    "rate": "a base rate is a positive number: `rate 100 Hz;`",
+    "at": "a rate is a positive number: `at 50 Hz` or `at every 2`",
+    "every": "a divisor is a positive integer: `every 2`",
+    "for": "a timeout is a positive number: `for 3 cycles` or `for 0.05 s`",
+}
+
+
+def _character_hint(char: str, before: str) -> str:
+    """What the writer most likely meant, judged from the character and what precedes it."""
+    if char == "-":
+        words = re.findall(r"[A-Za-z_]+", before)
+        if words and words[-1] in _POSITIVE_AFTER and before.rstrip().endswith(words[-1]):
+            return _POSITIVE_AFTER[words[-1]]
+    inner = re.search(r"([A-Za-z_]\w*)(?:\[[^\]]*\])?\.([A-Za-z_]\w*)$", before)
+    if char == "." and inner:
+        group, member = inner.groups()
+        return (
+            f"an endpoint is `instance.port`; to reach a port of `{member}` inside the group "
+            f"instance `{group}`, export it from the group (`export NAME = {member}.PORT;`) "
+            f"and connect `{group}.NAME`"
+        )
+    if char.isalpha() or char.isdigit():
+        return "names are ASCII letters (a-z, A-Z), digits and `_`"
+    return "names are letters, digits and `_`; statements end with `;`"
 
 
 def _token_hint(tok: Token, expected: set[str]) -> str:

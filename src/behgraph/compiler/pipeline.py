@@ -13,6 +13,7 @@ from behgraph.compiler.elaborate import Elaborator
 from behgraph.compiler.graph import Graph
 from behgraph.compiler.lints import check_connections, check_priorities, check_unused
 from behgraph.compiler.loader import Loader, read_source
+from behgraph.compiler.parse import decode_source
 from behgraph.compiler.passes import check_cycles, check_directions, dependencies
 from behgraph.compiler.plan import build_schedule
 from behgraph.compiler.schedule import Schedule
@@ -55,7 +56,7 @@ def compile_text(
             _start(path),
             hint="this is a bug in behgraph; please report it with the file that caused it",
         )
-    return CompileResult(None, _finish(diags, loader.sources), loader.sources)
+    return CompileResult(None, _finish(diags, loader), loader.sources)
 
 
 def compile_file(path: str, *, known_impls: Iterable[str] | None = None) -> CompileResult:
@@ -66,14 +67,26 @@ def compile_file(path: str, *, known_impls: Iterable[str] | None = None) -> Comp
     return compile_text(text, path, known_impls=known_impls)
 
 
+def compile_bytes(
+    data: bytes, name: str = "<stdin>", *, known_impls: Iterable[str] | None = None
+) -> CompileResult:
+    """Compile raw bytes (such as standard input) shown as `name`: invalid UTF-8 or a NUL byte
+    is E004 and too much is E006, exactly as for a file; imports are relative to the cwd."""
+    text, problem = decode_source(data, name)
+    if problem is not None:
+        return CompileResult(None, [problem])
+    assert text is not None
+    return compile_text(text, name, known_impls=known_impls)
+
+
 def _compile(
     text: str, path: str, impls: frozenset[str] | None, diags: Diagnostics, loader: Loader
 ) -> CompileResult:
     root = loader.load_root(text, path)
     if root is None:
-        return CompileResult(None, _finish(diags, loader.sources), loader.sources)
+        return CompileResult(None, _finish(diags, loader), loader.sources)
     if diags.has_errors and not loader.imported:
-        return CompileResult(None, _finish(diags, loader.sources), loader.sources, root)
+        return CompileResult(None, _finish(diags, loader), loader.sources, root)
     if _is_empty(root):
         diags.warning(
             "W001",
@@ -83,6 +96,8 @@ def _compile(
         )
     elaborator = Elaborator(root, loader.imported, diags, impls)
     graph = elaborator.run()
+    if elaborator.too_large:  # nothing was built: the lints would only repeat that
+        return CompileResult(None, _finish(diags, loader), loader.sources, root)
     check_connections(graph, diags)
     check_priorities(graph, diags)
     check_unused(root, elaborator.used_names, diags, elaborator.is_graph)
@@ -92,7 +107,7 @@ def _compile(
     schedule = None
     if not diags.has_errors and elaborator.is_graph:
         schedule = build_schedule(graph, orders)
-    return CompileResult(schedule, _finish(diags, loader.sources), loader.sources, root, graph)
+    return CompileResult(schedule, _finish(diags, loader), loader.sources, root, graph)
 
 
 @contextmanager
@@ -131,20 +146,34 @@ def _is_empty(module: ast.Module) -> bool:
     return not any(parts)
 
 
-def _finish(diags: Diagnostics, sources: dict[str, str]) -> list[Diagnostic]:
-    """Deduplicated, in reading order: the root file first, then its imports as loaded."""
-    rank = {file: k for k, file in enumerate(sources)}
+def _finish(diags: Diagnostics, loader: Loader) -> list[Diagnostic]:
+    """Deduplicated; errors before warnings, each in reading order (the root file first, then
+    its imports as loaded). A diagnostic in an imported file notes the import that read it."""
+    rank = {file: k for k, file in enumerate(loader.sources)}
 
-    def key(diag: Diagnostic) -> tuple[int, str, int, int, str]:
+    def key(diag: Diagnostic) -> tuple[bool, int, str, int, int, str]:
         span = diag.span
         if span is None:
-            return (-1, "", 0, 0, diag.code)
-        return (rank.get(span.file, len(rank)), span.file, span.line, span.col, diag.code)
+            return (not diag.is_error, -1, "", 0, 0, diag.code)
+        where = (rank.get(span.file, len(rank)), span.file, span.line, span.col)
+        return (not diag.is_error, *where, diag.code)
 
     unique: dict[tuple[str, object, str], Diagnostic] = {}
     for diag in sorted(diags.items, key=key):
         unique.setdefault((diag.code, diag.span, diag.message), diag)
+    for diag in unique.values():
+        _note_import(diag, loader.imported_from)
     return list(unique.values())
+
+
+def _note_import(diag: Diagnostic, imported_from: dict[str, Span]) -> None:
+    file = diag.span.file if diag.span is not None else None
+    seen: set[str] = set()
+    while file in imported_from and file not in seen:
+        seen.add(file)
+        via = imported_from[file]
+        diag.notes.append(f"imported from {via.file}:{via.line}")
+        file = via.file
 
 
 def _start(path: str) -> Span:

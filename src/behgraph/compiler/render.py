@@ -9,6 +9,8 @@ examples/bad.beh:7:9: error[E101]: unknown behaviour type or group `GrondContact
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 from rich.text import Text
 
 from behgraph.compiler.diagnostics import Diagnostic
@@ -59,6 +61,12 @@ def render(diag: Diagnostic, sources: dict[str, str]) -> Text:
     return out
 
 
+@lru_cache(maxsize=16)
+def _lines(text: str) -> list[str]:
+    """A file split into lines once, not once per diagnostic (str hashes are cached)."""
+    return text.split("\n")
+
+
 def render_plain(diag: Diagnostic, sources: dict[str, str]) -> str:
     return render(diag, sources).plain
 
@@ -67,7 +75,7 @@ def _source_line(sources: dict[str, str], span: Span) -> str | None:
     text = sources.get(span.file)
     if text is None:
         return None
-    lines = text.split("\n")
+    lines = _lines(text)
     if not 1 <= span.line <= len(lines):
         return None
     line = lines[span.line - 1].rstrip("\r").expandtabs(1)

@@ -13,8 +13,6 @@ DEFAULT_RATE_HZ = 100.0
 MIN_RATE_HZ = 1e-3
 MAX_RATE_HZ = 1e6
 MAX_COUNT = 10**9  # the largest divisor or timeout, in cycles
-MAX_INSTANCES = 200_000  # a graph larger than this is refused (E208), not built
-MAX_PORTS = 2_000_000
 EVAL_HINTS = {
     "E207": "expressions combine numbers with + - * / and index lists with an integer",
     "E208": "a size is a positive integer or the name of an integer constant",

@@ -342,15 +342,26 @@ class Wiring:
 
     # ---- edges ----------------------------------------------------------------------------
     def _edge(self, edge: ast.EdgeStmt, scope: Scope) -> None:
+        """Wire one edge; if it is rejected, the ports it names are excused from the
+        connection lints (their being unconnected follows from the error already reported)."""
+        touched: list[Resolved] = []
+        if self._wire_edge(edge, scope, touched):
+            return
+        for resolved in touched:
+            for entry in resolved.entries:
+                self.graph.excused.update(entry)
+
+    def _wire_edge(self, edge: ast.EdgeStmt, scope: Scope, touched: list[Resolved]) -> bool:
         src = self._resolve(edge.src, scope)
         dst = self._resolve(edge.dst, scope)
+        touched.extend(r for r in (src, dst) if isinstance(r, Resolved))
         if not isinstance(src, Resolved) or not isinstance(dst, Resolved):
-            return
+            return False
         if not self._compatible(src, dst, edge.src, edge.dst):
-            return
+            return False
         pairs = self._pairs(src, dst, edge)
         if pairs is None:
-            return
+            return False
         if edge.delayed and edge.arbitrations:
             self.diags.error(
                 "E313",
@@ -358,15 +369,18 @@ class Wiring:
                 edge.arbitrations[0].span,
                 hint="delay the suppressing edge instead, or drop `delayed`",
             )
-            return
-        sources = [src_ids[0] for src_ids, _ in pairs]
+            return False
+        sources: list[int] | None = [src_ids[0] for src_ids, _ in pairs]
         for j, clause in enumerate(edge.arbitrations, start=1):
-            sources = self._arbitrate(clause, j, sources, pairs, src, scope, edge)
+            assert sources is not None
+            sources = self._arbitrate(clause, j, sources, pairs, src, scope, edge, touched)
             if sources is None:
-                return
+                return False
+        assert sources is not None
         for source, (_, dst_ids) in zip(sources, pairs, strict=True):
             for dst_id in dst_ids:
                 self._copy(source, dst_id, edge.delayed, edge.span)
+        return True
 
     def _compatible(
         self, src: Resolved, dst: Resolved, src_ep: ast.Endpoint, dst_ep: ast.Endpoint
@@ -454,10 +468,12 @@ class Wiring:
         src: Resolved,
         scope: Scope,
         edge: ast.EdgeStmt,
+        touched: list[Resolved],
     ) -> list[int] | None:
         by = self._resolve(clause.by, scope)
         if not isinstance(by, Resolved):
             return None
+        touched.append(by)
         if by.port_class.is_input or by.port_class.is_sensor != src.port_class.is_sensor:
             self.diags.error(
                 "E301",
@@ -479,12 +495,23 @@ class Wiring:
                 clause.by.span,
             )
             return None
+        by_ids = [by.entries[k if by.star else 0][0] for k in range(len(pairs))]
+        if any(by_id == source for by_id, source in zip(by_ids, sources, strict=True)):
+            verb = "suppress" if clause.kind == "suppress" else "inhibit"
+            self.diags.error(
+                "E313",
+                f"`{clause.by}` would {verb} its own message",
+                clause.by.span,
+                labels=[Label(span=edge.src.span, message="the same output")],
+                hint=f"a wire is {clause.kind}ed by a different output; "
+                "remove the clause or name the other output",
+            )
+            return None
         timeout = self._timeout(clause.timeout)
         port_class = "sensor" if src.port_class.is_sensor else "control"
         controller = "suppressor" if clause.kind == "suppress" else "inhibitor"
         outputs: list[int] = []
-        for k, (source, (_, dst_ids)) in enumerate(zip(sources, pairs, strict=True)):
-            by_id = by.entries[k if by.star else 0][0]
+        for by_id, source, (_, dst_ids) in zip(by_ids, sources, pairs, strict=True):
             target = self.graph.ports[dst_ids[0]]
             path = f"{target.path}:{clause.kind}{j}"
             index = self._new_arbiter(
