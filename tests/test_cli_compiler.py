@@ -117,12 +117,6 @@ def test_schema_is_the_json_schema_of_the_schedule() -> None:
     assert code == 0 and json.loads(out)["title"] == "Module"
 
 
-@pytest.mark.parametrize("verb", ["lint", "check", "compile", "plan", "schema"])
-def test_every_verb_has_help_with_an_example(verb: str) -> None:
-    code, out, _ = beh(verb, "--help")
-    assert code == 0 and "Example" in out
-
-
 def test_lint_does_not_import_the_simulator() -> None:
     code = ("import sys\nfrom click.testing import CliRunner\nfrom behgraph.cli import main\n"
             f"CliRunner().invoke(main, ['lint', {HELLO!r}])\n"

@@ -297,3 +297,16 @@ def test_cli_rate_runs_the_graph_at_the_rate_the_log_was_recorded_at(tmp_path: P
         main, ["replay", "--rate", "50", str(tmp_path / "run.npz"), str(graph)]
     )
     assert result.exit_code == 0, result.output
+
+
+@pytest.mark.parametrize(
+    ("option", "value"),
+    [("--tolerance", "nan"), ("--tolerance", "inf"), ("--tolerance", "-1"), ("--rate", "nan")],
+)
+def test_cli_non_finite_or_negative_numbers_are_usage_errors(
+    tmp_path: Path, option: str, value: str
+) -> None:
+    record(tmp_path / "run.npz", relay_graph())
+    result = CliRunner().invoke(main, ["replay", option, value, str(tmp_path / "run.npz")])
+    assert result.exit_code == 2
+    assert option in result.stderr and "RuntimeWarning" not in result.output

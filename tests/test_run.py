@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
+from typing import Any
 
+import pytest
 from click.testing import CliRunner
 
 from behgraph.cli import main
@@ -101,3 +103,121 @@ def test_terrain_parameters_are_validated_before_running() -> None:
         )
         assert result.exit_code == 2, bad
         assert "Traceback" not in result.output
+
+
+def _run(*args: str, env: dict[str, str] | None = None) -> Any:
+    return CliRunner().invoke(main, ["run", str(GRAPHS / "lauron.beh"), *args], env=env)
+
+
+def test_an_output_directory_that_cannot_be_made_fails_before_the_run(tmp_path: Path) -> None:
+    blocker = tmp_path / "afile"
+    blocker.write_text("")
+    for out in (blocker / "sub", Path("/proc/behgraph-test")):
+        result = _run("--seconds", "3600", "--record", "--out", str(out), "--no-animation")
+        assert result.exit_code == 2, result.output
+        assert "cannot create the directory" in result.stderr
+        assert "Traceback" not in result.output
+        assert "s simulated" not in result.output  # refused before simulating
+
+
+@pytest.mark.parametrize(
+    ("option", "value"),
+    [
+        ("--turn-centre", "nan,1"),
+        ("--turn-centre", "1,inf"),
+        ("--turn-centre", "0,0"),
+        ("--turn-centre", "1,2,3"),
+        ("--seconds", "nan"),
+        ("--seconds", "inf"),
+        ("--seconds", "1e12"),
+        ("--seconds", "0"),
+        ("--seconds", "-1"),
+        ("--rate", "nan"),
+        ("--rate", "inf"),
+        ("--rate", "0"),
+        ("--rate", "2000"),
+        ("--initial-offset", "1,2,3,4,5,6,7"),
+        ("--initial-offset", "nan"),
+    ],
+)
+def test_non_finite_and_out_of_range_options_are_usage_errors(option: str, value: str) -> None:
+    result = _run("--seconds", "0.05", option, value)
+    assert result.exit_code == 2, result.output
+    assert "Traceback" not in result.output
+    assert option in result.stderr
+
+
+def test_turning_on_the_spot_is_refused_with_a_reason() -> None:
+    result = _run("--turn-centre", "0,0")
+    assert result.exit_code == 2 and "turn on the spot" in result.stderr
+
+
+def test_a_bad_robot_file_is_a_usage_error(tmp_path: Path) -> None:
+    robot = tmp_path / "robot.toml"
+    robot.write_text("garbage = [\n")
+    result = _run("--seconds", "0.05", "--robot", str(robot))
+    assert result.exit_code == 2
+    assert "--robot" in result.stderr and "invalid TOML" in result.stderr
+    assert "RobotConfigError" not in result.output
+
+
+def test_a_library_file_says_why_nothing_was_run() -> None:
+    result = CliRunner().invoke(main, ["run", str(GRAPHS / "plant.beh")])
+    assert result.exit_code == 1
+    assert "a library file (no graph) has no schedule" in result.stderr
+
+
+def test_a_compiled_schedule_is_refused_with_a_pointer(tmp_path: Path) -> None:
+    schedule = tmp_path / "lauron.json"
+    schedule.write_text("{}")
+    result = CliRunner().invoke(main, ["run", str(schedule)])
+    assert result.exit_code == 2
+    assert "not a compiled schedule" in result.stderr and "beh replay" in result.stderr
+
+
+def test_the_outputs_hold_every_option_needed_to_repeat_the_run(tmp_path: Path) -> None:
+    robot = tmp_path / "robot.toml"
+    robot.write_text('preset = "uneven"\n')
+    out = tmp_path / "walk"
+    result = _run(
+        "--seconds", "0.05", "--rate", "50", "--terrain", "rough", "--terrain-param",
+        "height_range=0.02", "--robot", str(robot), "--uncoordinated", "--initial-offset",
+        "0.01,0", "--out", str(out), "--no-animation",
+    )  # fmt: skip
+    assert result.exit_code == 0, result.output
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["rate_hz"] == 50.0 and summary["seconds"] == 0.05
+    assert summary["terrain_params"] == {"height_range": 0.02}
+    assert summary["robot"] == str(robot) and summary["robot_overrides"] == {"preset": "uneven"}
+    assert summary["uncoordinated"] is True and summary["initial_offset"] == [0.01, 0.0]
+
+
+def test_the_summary_never_shows_negative_zero() -> None:
+    from behgraph.cli.run import format_figure
+
+    assert format_figure(-0.0001, "{:.3f} m") == "0.000 m"
+    assert format_figure(-0.0021, "{:.3f} m") == "-0.002 m"
+    assert format_figure(None, "{:.3f} m") == "–"
+
+
+def test_an_unexpected_error_is_a_message_and_debug_shows_the_traceback(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    import behgraph.walking.session
+
+    def broken(*args: object, **kwargs: object) -> None:
+        raise KeyError("boom")
+
+    monkeypatch.setattr(behgraph.walking.session, "run_session", broken)
+    result = _run("--seconds", "0.05")
+    assert result.exit_code == 1 and isinstance(result.exception, SystemExit)
+    assert "boom" in result.stderr and "KeyError" not in result.stderr
+    assert "--debug" in result.stderr
+    assert isinstance(_run("--seconds", "0.05", "--debug").exception, KeyError)
+    assert isinstance(_run("--seconds", "0.05", env={"BEH_DEBUG": "1"}).exception, KeyError)
+
+
+def test_run_help_says_where_outputs_go() -> None:
+    text = " ".join(CliRunner().invoke(main, ["run", "--help"]).output.split())
+    assert "Nothing is saved unless --out DIR" in text
+    assert "./results/<graph name>" in text and "1 to 6 numbers" in text

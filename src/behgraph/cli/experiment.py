@@ -22,7 +22,7 @@ Examples:
 
 
 @click.command(epilog=EXAMPLE)
-@click.argument("name", type=click.Choice(NAMES))
+@click.argument("name", type=click.Choice(NAMES), metavar="NAME")
 @click.option(
     "--out",
     "out_dir",
@@ -59,6 +59,8 @@ def experiment_command(
     actuators: str,
 ) -> None:
     """Run experiment NAME (or all of them), print its table, write NAME.json and plots.
+
+    NAME is one of: rotation, tripod, terrain, turn, obstacle, ramp, compare, all, report.
 
     `report` runs nothing: it rebuilds DIR/report.md from the NAME.json files in DIR.
     """

@@ -13,6 +13,7 @@ from pathlib import Path
 
 import click
 
+from behgraph.cli.common import Number
 from behgraph.compiler.schedule import Schedule
 from behgraph.runtime.executor import BindError
 from behgraph.runtime.faults import BehaviourFault
@@ -47,16 +48,16 @@ Examples:
 )
 @click.option(
     "--tolerance",
-    type=float,
+    type=Number(0.0),
     default=0.0,
     show_default=True,
-    help="Largest absolute difference of float data that still counts as equal.",
+    help="Largest absolute difference of float data that still counts as equal (finite, >= 0).",
 )
 @click.option(
     "--rate",
-    type=click.FloatRange(min=0, min_open=True),
+    type=Number(0.0, min_open=True),
     default=None,
-    help="Run GRAPH at this base rate (Hz), as `beh run --rate` did for the log.",
+    help="Run GRAPH at this base rate (Hz, finite, > 0), as `beh run --rate` did for the log.",
 )
 @click.option(
     "--format",
