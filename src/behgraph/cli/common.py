@@ -61,14 +61,13 @@ def read_stdin(name: str = STDIN_NAME) -> tuple[str | None, Diagnostic | None]:
 
 def compile_path(path: str, known_impls: Iterable[str] | None) -> CompileResult:
     """Compile a file, or standard input for `-` (shown as `<stdin>`; imports from the cwd)."""
-    from behgraph.compiler.pipeline import CompileResult, compile_file, compile_text
+    from behgraph.compiler.parse import MAX_FILE_BYTES
+    from behgraph.compiler.pipeline import compile_bytes, compile_file
 
     if path != STDIN:
         return compile_file(path, known_impls=known_impls)
-    text, problem = read_stdin()
-    if text is None:
-        return CompileResult(None, [problem] if problem else [])
-    return compile_text(text, STDIN_NAME, known_impls=known_impls)
+    data = sys.stdin.buffer.read(MAX_FILE_BYTES + 1)  # bounded: E006 beyond the limit
+    return compile_bytes(data, STDIN_NAME, known_impls=known_impls)
 
 
 def print_diagnostics(result: CompileResult, color: bool | None = None) -> None:

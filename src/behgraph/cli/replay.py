@@ -114,11 +114,11 @@ def load_schedule(graph: Path) -> Schedule:
             return Schedule.from_json(graph.read_text(encoding="utf-8"))
         except (ValueError, UnicodeDecodeError) as exc:
             raise GraphError(f"{graph}: not a compiled schedule: {_first_line(exc)}") from exc
-    from behgraph.catalogs import implementation_names
+    from behgraph.cli.common import known_implementations
     from behgraph.compiler.pipeline import compile_file
     from behgraph.compiler.render import render_plain
 
-    result = compile_file(str(graph), known_impls=implementation_names())
+    result = compile_file(str(graph), known_impls=known_implementations())
     if not result.ok or result.schedule is None:
         errors = result.errors
         shown = "\n".join(render_plain(d, result.sources).rstrip() for d in errors)

@@ -213,6 +213,8 @@ def run(
 ) -> None:
     """Compile GRAPH and run it on the simulated LAURON III; print a summary table to stdout.
 
+    GRAPH is a .beh file; a compiled schedule (.json) is refused (`beh replay` takes those).
+
     Nothing is saved unless --out DIR (or --record) is given: DIR gets summary.json (the
     figures and every option, enough to repeat the run), gait.png, trajectory.png, an
     animation (walk.gif) and, with --record, the port log (ports.npz).
@@ -225,10 +227,7 @@ def run(
     centre, offset = _turn_centre(turn_centre), _initial_offset(initial_offset)
     robot_overrides = _load_robot(robot)
     _check_graph(graph)
-    if record and out_dir is None:
-        out_dir = Path("results") / graph.stem
-    if out_dir is not None:
-        prepare_output_dir(out_dir)
+    out_dir = _output_dir(out_dir, record, graph)
     options = RunOptions(
         graph=graph,
         terrain=terrain,
@@ -248,6 +247,15 @@ def run(
     _print_summary(result.summary)
     if out_dir is not None:
         _write_outputs(result, out_dir, not no_animation)
+
+
+def _output_dir(out_dir: Path | None, record: bool, graph: Path) -> Path | None:
+    """--out DIR (for --record by default ./results/<graph name>), created before the run."""
+    if record and out_dir is None:
+        out_dir = Path("results") / graph.stem
+    if out_dir is not None:
+        prepare_output_dir(out_dir)
+    return out_dir
 
 
 def _reproduction(
