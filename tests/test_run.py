@@ -138,6 +138,7 @@ def test_an_output_directory_that_cannot_be_made_fails_before_the_run(tmp_path: 
         ("--rate", "2000"),
         ("--initial-offset", "1,2,3,4,5,6,7"),
         ("--initial-offset", "nan"),
+        ("--seed", "-1"),
     ],
 )
 def test_non_finite_and_out_of_range_options_are_usage_errors(option: str, value: str) -> None:

@@ -142,7 +142,9 @@ def _check_graph(graph: Path) -> None:
     default="flat",
     show_default=True,
 )
-@click.option("--seed", type=int, default=0, show_default=True, help="terrain seed")
+@click.option(
+    "--seed", type=click.IntRange(min=0), default=0, show_default=True, help="terrain seed (>= 0)"
+)
 @click.option(
     "--terrain-param",
     "terrain_params",
