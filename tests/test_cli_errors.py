@@ -73,7 +73,7 @@ def test_graph_usage_errors_exit_2(tmp_path: Path) -> None:
     assert beh("graph", HELLO, "-o", str(tmp_path / "x.txt"))[0] == 2
 
 
-@pytest.mark.parametrize("verb", ("lint", "compile", "plan"))
+@pytest.mark.parametrize("verb", ("lint", "compile", "plan", "graph"))
 def test_stdin_is_read_for_a_dash(verb: str) -> None:
     text = Path(HELLO).read_text().replace('"../graphs/', f'"{ROOT}/graphs/')
     code, _, _ = beh(verb, "-", stdin=text)

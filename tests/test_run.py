@@ -186,6 +186,7 @@ def test_the_outputs_hold_every_option_needed_to_repeat_the_run(tmp_path: Path) 
         "0.01,0", "--out", str(out), "--no-animation",
     )  # fmt: skip
     assert result.exit_code == 0, result.output
+    assert f"{GRAPHS / 'lauron.beh'} on rough (seed 0)\n" in result.stdout  # one line, unwrapped
     summary = json.loads((out / "summary.json").read_text())
     assert summary["rate_hz"] == 50.0 and summary["seconds"] == 0.05
     assert summary["terrain_params"] == {"height_range": 0.02}
