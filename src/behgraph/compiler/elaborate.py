@@ -40,7 +40,7 @@ from behgraph.compiler.wiring import Wiring
 from behgraph.compiler.wording import file_start, has_star, number_text, type_ref_text
 
 
-class Elaborator(Wiring):
+class Elaborator:
     def __init__(
         self,
         root: ast.Module,
@@ -63,10 +63,10 @@ class Elaborator(Wiring):
         self.levels: dict[str, int] = {}
         self.level_divisors: list[int] = []
         self.group_stack: list[str] = []
-        self.writers: dict[int, list[Span]] = {}
         self.rate = DEFAULT_RATE_HZ
         self.graph = Graph(source=root.file, base_rate_hz=self.rate, levels=[])
-        self.root_env = Env(self._lookup_global, self._global_names)
+        self.wiring = Wiring(self)
+        self.root_env = Env(self.lookup_global, self._global_names)
         self.plant_instances: list[FlatInstance] = []
         self.too_large = False  # beyond the limits of budget.py: not built (E321)
         self.is_graph = bool(
@@ -137,22 +137,19 @@ class Elaborator(Wiring):
 
     def _rate_and_levels(self) -> None:
         root = self.root
-        for extra in root.rates[1:]:
-            self.diags.error(
-                "E314",
-                "`rate` is given twice",
-                extra.span,
-                labels=[Label(span=root.rates[0].span, message="first given here")],
-                hint="a graph has one base rate",
-            )
-        for extra in root.levels[1:]:
-            self.diags.error(
-                "E314",
-                "`levels` is given twice",
-                extra.span,
-                labels=[Label(span=root.levels[0].span, message="first given here")],
-                hint="list all levels, bottom to top, in one `levels` statement",
-            )
+        given_once: list[tuple[str, list[ast.RateStmt] | list[ast.LevelsStmt], str]] = [
+            ("rate", root.rates, "a graph has one base rate"),
+            ("levels", root.levels, "list all levels, bottom to top, in one `levels` statement"),
+        ]
+        for keyword, stmts, hint in given_once:
+            for extra in stmts[1:]:
+                self.diags.error(
+                    "E314",
+                    f"`{keyword}` is given twice",
+                    extra.span,
+                    labels=[Label(span=stmts[0].span, message="first given here")],
+                    hint=hint,
+                )
         if root.rates:
             rate = root.rates[0]
             if not MIN_RATE_HZ <= rate.hz <= MAX_RATE_HZ:
@@ -272,7 +269,7 @@ class Elaborator(Wiring):
         if size is None:
             return 1
         try:
-            return self._size(size)
+            return self.size(size)
         except EvalError:
             return 1
 
@@ -321,10 +318,10 @@ class Elaborator(Wiring):
         infos: dict[str, PortInfo] = {}
         for port in decl.ports:
             try:
-                port_type = resolve_type(port.type, PORT_BASES, self._size)
-                size = self._size(port.size) if port.size is not None else None
+                port_type = resolve_type(port.type, PORT_BASES, self.size)
+                size = self.size(port.size) if port.size is not None else None
             except EvalError as exc:
-                self._report(exc)
+                self.report(exc)
                 continue
             assert isinstance(port_type, PortType)
             if port.optional and not port.port_class.is_input:
@@ -354,14 +351,14 @@ class Elaborator(Wiring):
         if key in self.param_types:
             return self.param_types[key]
         try:
-            result: PortType | str | None = resolve_type(param.type, PARAM_BASES, self._size)
+            result: PortType | str | None = resolve_type(param.type, PARAM_BASES, self.size)
         except EvalError as exc:
-            self._report(exc)
+            self.report(exc)
             result = None
         self.param_types[key] = result
         return result
 
-    def _size(self, bracket: ast.Bracket) -> int:
+    def size(self, bracket: ast.Bracket) -> int:
         value: Value = bracket.value
         if value == "*":
             raise EvalError(
@@ -371,7 +368,7 @@ class Elaborator(Wiring):
                 hint="a size is a positive integer or an integer constant",
             )
         if isinstance(value, str):
-            value = self._lookup_global(value, bracket.span)
+            value = self.lookup_global(value, bracket.span)
         if isinstance(value, bool) or not isinstance(value, int) or value < 1:
             raise EvalError(
                 "E208", f"an array size must be a positive integer, found {value!r}", bracket.span
@@ -389,7 +386,7 @@ class Elaborator(Wiring):
     def _global_names(self) -> list[str]:
         return list(self.consts)
 
-    def _lookup_global(self, name: str, span: Span) -> Value:
+    def lookup_global(self, name: str, span: Span) -> Value:
         if name not in self.consts:
             raise EvalError(
                 "E107",
@@ -426,7 +423,7 @@ class Elaborator(Wiring):
         try:
             value: Value | None = evaluate(decl.value, self.root_env)
         except EvalError as exc:
-            self._report(exc)
+            self.report(exc)
             value = None
         finally:
             self.evaluating.pop()
@@ -442,7 +439,7 @@ class Elaborator(Wiring):
                 scope.used_params.add(name)
                 return scope.params[name]
             if name in self.consts:
-                return self._lookup_global(name, span)
+                return self.lookup_global(name, span)
             raise EvalError(
                 "E107",
                 f"unknown name `{name}`",
@@ -453,7 +450,7 @@ class Elaborator(Wiring):
 
         return Env(lookup, lambda: [*scope.params, *self.consts])
 
-    def _report(self, exc: EvalError) -> None:
+    def report(self, exc: EvalError) -> None:
         if isinstance(exc, Poisoned):
             return
         self.diags.error(exc.code, exc.message, exc.span, hint=exc.hint or EVAL_HINTS.get(exc.code))
@@ -463,11 +460,11 @@ class Elaborator(Wiring):
         for stmt in body.instances:
             self._instance_stmt(stmt, scope, env)
         for decl in body.priorities:
-            self._priority(decl, scope)
+            self.wiring.priority(decl, scope)
         for edge in body.edges:
-            self._edge(edge, scope)
+            self.wiring.edge(edge, scope)
 
-    def _declare_member(self, scope: Scope, name: str, member: Member) -> bool:
+    def declare_member(self, scope: Scope, name: str, member: Member) -> bool:
         previous = scope.members.get(name)
         if previous is not None:
             self.diags.error(
@@ -481,17 +478,17 @@ class Elaborator(Wiring):
         scope.members[name] = member
         return True
 
-    def _array_size(self, size: ast.Bracket | None) -> int | None:
+    def array_size(self, size: ast.Bracket | None) -> int | None:
         if size is None:
             return None
         try:
-            return self._size(size)
+            return self.size(size)
         except EvalError as exc:
-            self._report(exc)
+            self.report(exc)
             return None
 
     def _instance_stmt(self, stmt: ast.InstanceStmt, scope: Scope, env: Env) -> None:
-        count = self._array_size(stmt.size)
+        count = self.array_size(stmt.size)
         if stmt.size is not None and count is None:
             return
         decl = self.types.get(stmt.type_name)
@@ -503,12 +500,12 @@ class Elaborator(Wiring):
         indices: list[int | None] = list(range(count)) if count is not None else [None]
         if group is not None:
             member = Member("group", stmt.span, count is not None, [])
-            if self._declare_member(scope, stmt.name, member):
+            if self.declare_member(scope, stmt.name, member):
                 self._group_instances(stmt, group, indices, scope, env, member)
             return
         assert decl is not None
         member = Member("behaviour", stmt.span, count is not None, [])
-        if not self._declare_member(scope, stmt.name, member):
+        if not self.declare_member(scope, stmt.name, member):
             return
         level, divisor = self._placement(stmt, decl)
         self._check_arg_names(stmt, decl.params, env)
@@ -639,7 +636,7 @@ class Elaborator(Wiring):
             try:
                 value = evaluate(expr, env if arg is not None else self.root_env)
             except EvalError as exc:
-                self._report(exc)
+                self.report(exc)
                 continue
             param_type = self._param_type(param)
             if param_type is None:
@@ -752,7 +749,7 @@ class Elaborator(Wiring):
                     hint="export one port (or one whole port array)",
                 )
                 return None
-            selection = self._port_selection(target, inner)
+            selection = self.wiring.port_selection(target, inner)
             if selection is None:
                 return None
             if merged is None:

@@ -84,21 +84,17 @@ def check_priorities(graph: Graph, diags: Diagnostics) -> None:
 
 def check_unused(root: ast.Module, used: set[str], diags: Diagnostics, is_graph: bool) -> None:
     if is_graph:
-        for decl in root.behaviours:
-            if decl.name not in used:
-                what = "plant type" if decl.is_plant else "behaviour type"
+        declared: list[tuple[str, str, Span]] = [
+            ("plant type" if d.is_plant else "behaviour type", d.name, d.name_span)
+            for d in root.behaviours
+        ]
+        declared += [("group", group.name, group.name_span) for group in root.groups]
+        for what, name, span in declared:
+            if name not in used:
                 diags.warning(
                     "W101",
-                    f"{what} `{decl.name}` is never instantiated",
-                    decl.name_span,
-                    hint="remove it, or create an instance",
-                )
-        for group in root.groups:
-            if group.name not in used:
-                diags.warning(
-                    "W101",
-                    f"group `{group.name}` is never instantiated",
-                    group.name_span,
+                    f"{what} `{name}` is never instantiated",
+                    span,
                     hint="remove it, or create an instance",
                 )
     for const in root.consts if is_graph else []:

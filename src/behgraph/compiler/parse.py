@@ -353,34 +353,29 @@ class AstBuilder(Transformer):
     def start(self, c: list[Any]) -> ast.Module:
         module = ast.Module(file=self.file)
         for stmt in c:
-            if isinstance(stmt, ast.Import):
-                module.imports.append(stmt)
-            elif isinstance(stmt, ast.RateStmt):
-                module.rates.append(stmt)
-            elif isinstance(stmt, ast.LevelsStmt):
-                module.levels.append(stmt)
-            elif isinstance(stmt, ast.ConstDecl):
-                module.consts.append(stmt)
-            elif isinstance(stmt, ast.BehaviourDecl):
-                module.behaviours.append(stmt)
-            elif isinstance(stmt, ast.GroupDecl):
-                module.groups.append(stmt)
-            else:
-                _add_body_member(module, stmt)
+            _add_body_member(module, stmt)
         return module
 
 
+# the list of a Module or GroupDecl that holds each kind of statement (the grammar only
+# produces the kinds each may hold)
+_STATEMENT_LISTS: dict[type, str] = {
+    ast.InstanceStmt: "instances",
+    ast.EdgeStmt: "edges",
+    ast.PriorityDecl: "priorities",
+    ast.ParamDecl: "params",
+    ast.ExportStmt: "exports",
+    ast.Import: "imports",
+    ast.RateStmt: "rates",
+    ast.LevelsStmt: "levels",
+    ast.ConstDecl: "consts",
+    ast.BehaviourDecl: "behaviours",
+    ast.GroupDecl: "groups",
+}
+
+
 def _add_body_member(body: ast.Body, member: Any) -> None:
-    if isinstance(member, ast.InstanceStmt):
-        body.instances.append(member)
-    elif isinstance(member, ast.EdgeStmt):
-        body.edges.append(member)
-    elif isinstance(member, ast.PriorityDecl):
-        body.priorities.append(member)
-    elif isinstance(member, ast.ParamDecl) and isinstance(body, ast.GroupDecl):
-        body.params.append(member)
-    elif isinstance(member, ast.ExportStmt) and isinstance(body, ast.GroupDecl):
-        body.exports.append(member)
+    getattr(body, _STATEMENT_LISTS[type(member)]).append(member)
 
 
 def _unquote(token: Token) -> str:
@@ -581,7 +576,7 @@ def _character_hint(char: str, before: str) -> str:
             f"instance `{group}`, export it from the group (`export NAME = {member}.PORT;`) "
             f"and connect `{group}.NAME`"
         )
-    if char.isalpha() or char.isdigit():
+    if char.isalpha() and not char.isascii():
         return "names are ASCII letters (a-z, A-Z), digits and `_`"
     return "names are letters, digits and `_`; statements end with `;`"
 

@@ -57,7 +57,3 @@ def conform(value: Value, base: str, shape: tuple[int, ...]) -> Value:
 
 def same_type(a: PortType, b: PortType) -> bool:
     return a.base == b.base and a.shape == b.shape
-
-
-def type_text(port_type: PortType) -> str:
-    return str(port_type)

@@ -1,9 +1,11 @@
 """Wiring: endpoints resolved to ports, edges to copies, priority modules and suppression /
-inhibition clauses to arbiters. Part of elaboration (the Elaborator mixes it in)."""
+inhibition clauses to arbiters. Part of elaboration: the Elaborator owns one Wiring."""
 
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
+from typing import Protocol
 
 from behgraph.compiler import ast
 from behgraph.compiler.diagnostics import Diagnostics, Label
@@ -16,32 +18,41 @@ from behgraph.compiler.types import PORT_BASES, resolve_type, same_type
 from behgraph.compiler.wording import class_text, class_word, listing, number_text, type_word
 
 
-class Wiring:
-    """Endpoint, edge and arbiter elaboration; the state it uses belongs to the Elaborator."""
+class Elaboration(Protocol):
+    """What wiring needs from the elaborator: its tables, and name, size and member lookups."""
 
     diags: Diagnostics
     graph: Graph
     port_infos: dict[str, dict[str, PortInfo] | None]
-    writers: dict[int, list[Span]]
-    rate: float
 
-    def _lookup_global(self, name: str, span: Span) -> Value:
-        raise NotImplementedError
+    def lookup_global(self, name: str, span: Span) -> Value: ...
 
-    def _report(self, exc: EvalError) -> None:
-        raise NotImplementedError
+    def report(self, exc: EvalError) -> None: ...
 
-    def _size(self, bracket: ast.Bracket) -> int:
-        raise NotImplementedError
+    def size(self, bracket: ast.Bracket) -> int: ...
 
-    def _array_size(self, size: ast.Bracket | None) -> int | None:
-        raise NotImplementedError
+    def array_size(self, size: ast.Bracket | None) -> int | None: ...
 
-    def _declare_member(self, scope: Scope, name: str, member: Member) -> bool:
-        raise NotImplementedError
+    def declare_member(self, scope: Scope, name: str, member: Member) -> bool: ...
+
+
+class Wiring:
+    """Endpoint, edge and arbiter elaboration into the elaborator's graph. Entry points:
+    `edge`, `priority` and `port_selection` (for exports)."""
+
+    def __init__(self, elaboration: Elaboration) -> None:
+        self.elaboration = elaboration
+        self.diags = elaboration.diags
+        self.graph = elaboration.graph
+        self.port_infos = elaboration.port_infos
+        self.writers: dict[int, list[Span]] = {}  # input port -> the spans of its writers
+
+    @property
+    def rate(self) -> float:
+        return self.graph.base_rate_hz
 
     # ---- endpoints --------------------------------------------------------------------------
-    def _port_selection(self, ep: ast.Endpoint, scope: Scope) -> PortSel | None:
+    def port_selection(self, ep: ast.Endpoint, scope: Scope) -> PortSel | None:
         """The port that `ep` names, with the instance part indexed (for exports)."""
         resolved = self._resolve(ep, scope, allow_port_array=True)
         if resolved is None:
@@ -169,9 +180,9 @@ class Wiring:
         value: Value = bracket.value
         if isinstance(value, str):
             try:
-                value = self._lookup_global(value, bracket.span)
+                value = self.elaboration.lookup_global(value, bracket.span)
             except EvalError as exc:
-                self._report(exc)
+                self.elaboration.report(exc)
                 return None
         if isinstance(value, bool) or not isinstance(value, int):
             self.diags.error("E207", f"an index must be an integer, found {value!r}", bracket.span)
@@ -192,12 +203,7 @@ class Wiring:
             infos = self.port_infos.get(instance.type_name) or {}
             info = infos.get(ep.port)
             if info is None:
-                self.diags.error(
-                    "E103",
-                    f"`{instance.type_name}` has no port `{ep.port}`",
-                    ep.span,
-                    hint=did_you_mean(ep.port, infos) or listing("its ports are", infos),
-                )
+                self._unknown_port(f"`{instance.type_name}` has no port", ep, infos)
                 return None
             if info.size is None:
                 ids = [[instance.ports[ep.port]]]
@@ -208,26 +214,28 @@ class Wiring:
             arbiter = self.graph.arbiters[element]  # type: ignore[index]
             names = self._arbiter_port_names(arbiter)
             if ep.port not in names:
-                self.diags.error(
-                    "E103",
-                    f"priority module `{ep.instance}` has no port `{ep.port}`",
-                    ep.span,
-                    hint=did_you_mean(ep.port, names) or listing("its ports are", names),
-                )
+                self._unknown_port(f"priority module `{ep.instance}` has no port", ep, names)
                 return None
             port = self.graph.ports[names[ep.port]]
             return PortSel(port.port_class, port.type, [[port.id]], False)
         exports: dict[str, PortSel] = element  # type: ignore[assignment]
         sel = exports.get(ep.port)
         if sel is None:
-            self.diags.error(
-                "E103",
-                f"group instance `{ep.instance}` exports no port `{ep.port}`",
-                ep.span,
-                hint=did_you_mean(ep.port, exports) or listing("it exports", exports),
+            self._unknown_port(
+                f"group instance `{ep.instance}` exports no port", ep, exports, "it exports"
             )
             return None
         return sel
+
+    def _unknown_port(
+        self, what: str, ep: ast.Endpoint, names: Iterable[str], listed: str = "its ports are"
+    ) -> None:
+        self.diags.error(
+            "E103",
+            f"{what} `{ep.port}`",
+            ep.span,
+            hint=did_you_mean(ep.port, names) or listing(listed, names),
+        )
 
     def _arbiter_port_names(self, arbiter: FlatArbiter) -> dict[str, int]:
         names = {self.graph.ports[i].name: i for i in arbiter.inputs}
@@ -235,17 +243,17 @@ class Wiring:
         return names
 
     # ---- priority modules and arbiters ----------------------------------------------------
-    def _priority(self, decl: ast.PriorityDecl, scope: Scope) -> None:
-        count = self._array_size(decl.size)
+    def priority(self, decl: ast.PriorityDecl, scope: Scope) -> None:
+        count = self.elaboration.array_size(decl.size)
         if decl.size is not None and count is None:
             return
         member = Member("priority", decl.span, count is not None, [])
-        if not self._declare_member(scope, decl.name, member):
+        if not self.elaboration.declare_member(scope, decl.name, member):
             return
         try:
-            port_type = resolve_type(decl.type, PORT_BASES, self._size)
+            port_type = resolve_type(decl.type, PORT_BASES, self.elaboration.size)
         except EvalError as exc:
-            self._report(exc)
+            self.elaboration.report(exc)
             return
         assert isinstance(port_type, PortType)
         seen: dict[str, Span] = {}
@@ -341,7 +349,7 @@ class Wiring:
         return port_id
 
     # ---- edges ----------------------------------------------------------------------------
-    def _edge(self, edge: ast.EdgeStmt, scope: Scope) -> None:
+    def edge(self, edge: ast.EdgeStmt, scope: Scope) -> None:
         """Wire one edge; if it is rejected, the ports it names are excused from the
         connection lints (their being unconnected follows from the error already reported)."""
         touched: list[Resolved] = []
