@@ -116,6 +116,12 @@ def test_non_finite_checks_can_be_switched_off() -> None:
     assert run(executor, plant, 6).cycles == 6
 
 
+@pytest.mark.parametrize("how", ["string", "bool"])
+def test_without_finiteness_checks_a_wrong_type_still_stops_the_run(how: str) -> None:
+    fault = run_until_fault(faulty_graph(how), nonfinite="ignore")
+    assert fault.cycle == 3 and "wrote a value of the wrong type" in fault.reason
+
+
 def test_the_plant_is_checked_like_a_behaviour() -> None:
     b = ScheduleBuilder()
     b.scripted_plant()

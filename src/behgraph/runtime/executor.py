@@ -323,12 +323,12 @@ class Executor:
                 delayed.append(self._delayed_op(step, phase))
                 continue
             if step.pass_ == "control" and "sense" in pending_checks:
-                ops.append(pending_checks.pop("sense"))
+                ops.append(pending_checks.pop("sense").op)
             if isinstance(step, PlantWrite) and "control" in pending_checks:
-                ops.append(pending_checks.pop("control"))
+                ops.append(pending_checks.pop("control").op)
             if runs and not self._is_free(step):
                 ops.append(self._guard(self._step_op(step), step.divisor, phase))
-        ops.extend(pending_checks.values())
+        ops.extend(check.op for check in pending_checks.values())
         clear = self._unique_ports(exclude=delayed_dsts)
         return _Phase(delayed=delayed, clear=clear, ops=ops)
 

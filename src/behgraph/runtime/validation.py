@@ -126,26 +126,56 @@ class PassCheck:
         self._warned: set[str] = set()
 
     def __call__(self) -> None:
-        # the float loop is inlined here: this runs twice a cycle for every graph
-        if self._finite:
+        self.op()
+
+    @property
+    def op(self) -> Callable[[], None]:
+        """The check as the executor runs it: a closure over the float ports (the loop is
+        inlined there: it runs twice a cycle for every graph), followed by the array and
+        other checks only if the pass writes such ports."""
+        check_floats = self._float_check()
+        rest = tuple(
+            part
+            for part, ports in (
+                (self._check_float_arrays, self._arrays),
+                (self._check_others, self._others),
+            )
+            if ports
+        )
+        if not rest:
+            return check_floats
+
+        def check_all() -> None:
+            check_floats()
+            for part in rest:
+                part()
+
+        return check_all
+
+    def _float_check(self) -> Callable[[], None]:
+        floats, slow = self._floats, self.raise_first_bad
+        if not self._finite:
+
+            def check_float_types() -> None:
+                for port in floats:
+                    value = port.value
+                    if value is not None and type(value) is not float:
+                        slow()
+
+            return check_float_types
+
+        def check_finite_floats() -> None:
             total = 0.0
-            for port in self._floats:
+            for port in floats:
                 value = port.value
                 if type(value) is float:
                     total += value
                 elif value is not None:
-                    self.raise_first_bad()
+                    slow()  # returns if the value is valid after all (an int, a numpy float)
             if total - total != 0.0:
-                self.raise_first_bad()
-        else:
-            for port in self._floats:
-                value = port.value
-                if value is not None and type(value) is not float:
-                    self.raise_first_bad()
-        if self._arrays:
-            self._check_float_arrays()
-        if self._others:
-            self._check_others()
+                slow()
+
+        return check_finite_floats
 
     def _check_others(self) -> None:
         for port, check in self._others:
