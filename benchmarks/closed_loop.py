@@ -22,10 +22,8 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from behgraph.runtime.executor import Executor
-from behgraph.runtime.runner import run
-from behgraph.walking import metrics
-from behgraph.walking.session import (
+from behgraph.runs import metrics
+from behgraph.runs.session import (
     GroundTruthSampler,
     RunOptions,
     apply_options,
@@ -33,6 +31,8 @@ from behgraph.walking.session import (
     make_plant,
     run_session,
 )
+from behgraph.runtime.executor import Executor
+from behgraph.runtime.runner import run
 
 GRAPH = Path(__file__).resolve().parent.parent / "graphs" / "lauron.beh"
 

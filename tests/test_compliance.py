@@ -109,9 +109,9 @@ def _obstacle_run(force_threshold: float) -> dict[str, float]:
     """9 s of real physics towards a 6 cm block 0.5 m ahead (3 cm steps would run into it)."""
     from pathlib import Path
 
+    from behgraph.runs.session import RunOptions, apply_options, compile_schedule, make_plant
     from behgraph.runtime.executor import Executor
     from behgraph.runtime.runner import run
-    from behgraph.walking.session import RunOptions, apply_options, compile_schedule, make_plant
 
     graph = Path(__file__).resolve().parent.parent / "graphs" / "lauron.beh"
     options = RunOptions(graph=graph, terrain="obstacle", seconds=9.0)

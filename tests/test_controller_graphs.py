@@ -12,7 +12,7 @@ import pytest
 
 from behgraph.catalogs import implementation_names
 from behgraph.compiler import compile_file
-from behgraph.walking.session import RunOptions, run_session
+from behgraph.runs.session import RunOptions, run_session
 
 GRAPHS = Path(__file__).resolve().parent.parent / "graphs"
 CONTROLLERS = ["lauron.beh", "balance_only.beh", "balance_compliance.beh", "four_levels.beh"]

@@ -7,8 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from behgraph.walking import metrics
-from behgraph.walking.metrics import Trace, summarise
+from behgraph.runs import metrics
+from behgraph.runs.metrics import Trace, summarise
 
 DT = 0.01
 

@@ -6,6 +6,7 @@ import json
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pytest
 from click.testing import CliRunner
 
@@ -183,7 +184,7 @@ def test_the_outputs_hold_every_option_needed_to_repeat_the_run(tmp_path: Path) 
     result = _run(
         "--seconds", "0.05", "--rate", "50", "--terrain", "rough", "--terrain-param",
         "height_range=0.02", "--robot", str(robot), "--uncoordinated", "--initial-offset",
-        "0.01,0", "--out", str(out), "--no-animation",
+        "0.01,0", "--record", "--out", str(out), "--no-animation",
     )  # fmt: skip
     assert result.exit_code == 0, result.output
     assert f"{GRAPHS / 'lauron.beh'} on rough (seed 0)\n" in result.stdout  # one line, unwrapped
@@ -192,6 +193,11 @@ def test_the_outputs_hold_every_option_needed_to_repeat_the_run(tmp_path: Path) 
     assert summary["terrain_params"] == {"height_range": 0.02}
     assert summary["robot"] == str(robot) and summary["robot_overrides"] == {"preset": "uneven"}
     assert summary["uncoordinated"] is True and summary["initial_offset"] == [0.01, 0.0]
+    with np.load(out / "ports.npz") as log:
+        meta = json.loads(str(log["header"]))["meta"]
+    for key in ("graph", "terrain", "terrain_params", "seed", "seconds", "rate_hz", "robot"):
+        assert meta[key] == summary[key], key
+    assert meta["uncoordinated"] is True and meta["initial_offset"] == [0.01, 0.0]
 
 
 def test_the_summary_never_shows_negative_zero() -> None:
@@ -205,12 +211,12 @@ def test_the_summary_never_shows_negative_zero() -> None:
 def test_an_unexpected_error_is_a_message_and_debug_shows_the_traceback(
     monkeypatch: pytest.MonkeyPatch,
 ) -> None:
-    import behgraph.walking.session
+    import behgraph.runs.session
 
     def broken(*args: object, **kwargs: object) -> None:
         raise KeyError("boom")
 
-    monkeypatch.setattr(behgraph.walking.session, "run_session", broken)
+    monkeypatch.setattr(behgraph.runs.session, "run_session", broken)
     result = _run("--seconds", "0.05")
     assert result.exit_code == 1 and isinstance(result.exception, SystemExit)
     assert "boom" in result.stderr and "KeyError" not in result.stderr

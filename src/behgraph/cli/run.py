@@ -221,7 +221,7 @@ def run(
     figures and every option, enough to repeat the run), gait.png, trajectory.png, an
     animation (walk.gif) and, with --record, the port log (ports.npz).
     """
-    from behgraph.walking.session import RunOptions
+    from behgraph.runs.session import RunOptions
 
     params = _parse_terrain_params(terrain_params)
     _check_terrain(terrain, params)
@@ -245,7 +245,7 @@ def run(
         terrain_params=params,
     )
     result = _run_or_exit(options, debugging(debug))
-    result.summary.update(_reproduction(options, result.schedule.base_rate_hz, robot_overrides))
+    result.summary["robot_overrides"] = robot_overrides
     _print_summary(result.summary)
     if out_dir is not None:
         _write_outputs(result, out_dir, not no_animation)
@@ -260,27 +260,12 @@ def _output_dir(out_dir: Path | None, record: bool, graph: Path) -> Path | None:
     return out_dir
 
 
-def _reproduction(
-    options: Any, rate_hz: float, robot_overrides: dict[str, Any] | None
-) -> dict[str, Any]:
-    """The options of the run beside its figures, so that it can be repeated from them."""
-    return {
-        "seconds": options.seconds,
-        "rate_hz": rate_hz,  # the rate the graph ran at (its own, or --rate)
-        "terrain_params": dict(options.terrain_params),
-        "robot": None if options.robot is None else str(options.robot),
-        "robot_overrides": robot_overrides,
-        "uncoordinated": options.coordinated is False,
-        "initial_offset": None if options.initial_offset is None else list(options.initial_offset),
-    }
-
-
 def _run_or_exit(options: Any, debug: bool) -> Any:
     """Run the session; a failure is a message and exit 1 (with `debug`, the traceback)."""
     from rich.console import Console
 
+    from behgraph.runs.session import GraphError
     from behgraph.runtime.faults import BehaviourFault
-    from behgraph.walking.session import GraphError
 
     console = Console(stderr=True, highlight=False)
     try:
@@ -312,7 +297,7 @@ def _message(error: BaseException) -> str:
 def _run_with_progress(options: Any, console: Any) -> Any:
     from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
 
-    from behgraph.walking.session import run_session
+    from behgraph.runs.session import run_session
 
     columns = (
         TextColumn("[bold]{task.description}"),
@@ -358,7 +343,7 @@ def _print_summary(summary: dict[str, Any]) -> None:
 def _write_outputs(result: Any, out_dir: Path, animation: bool) -> None:
     from rich.console import Console
 
-    from behgraph.walking import plots
+    from behgraph.runs import plots
 
     console = Console(stderr=True, highlight=False)
     try:

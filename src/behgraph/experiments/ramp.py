@@ -28,7 +28,7 @@ from behgraph.experiments.base import (
     walk_figures,
 )
 from behgraph.experiments.runs import Job, Outcome
-from behgraph.walking import metrics
+from behgraph.runs import metrics
 
 ANGLES_DEG = (5.0, 10.0, 15.0)
 QUICK_ANGLES_DEG = (10.0,)

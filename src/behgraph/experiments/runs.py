@@ -7,7 +7,7 @@
 
 A job names everything a run depends on, in plain values, so that it can be sent to another
 process (behgraph.experiments.parallel) and gives the same outcome wherever it runs. It reuses
-the walk controller's session (`behgraph.walking.session`): the same compile, schedule overrides,
+the walk controller's session (`behgraph.runs.session`): the same compile, schedule overrides,
 ground-truth sampler and summary as `beh run`; what it adds is what experiments vary and `beh run`
 does not offer: an actuator setting (ACTUATORS), parameter overrides by implementation name,
 trunk-frame initial feet, and probes (ports sampled every cycle).
@@ -26,7 +26,7 @@ from typing import Any
 import numpy as np
 
 from behgraph.robot.config import RobotConfig
-from behgraph.walking import metrics
+from behgraph.runs import metrics
 
 # Actuator settings an experiment can name (ActuatorConfig overrides; see docs/experiments.md).
 # "uneven": the setting under which notes/walking-prototype.md saw the paper's rotation effect:
@@ -115,7 +115,7 @@ def install_schedules(schedules: dict[str, Any]) -> None:
 
 def schedule_for(job: Job) -> Any:
     """The job's schedule: the graph compiled once per process, with the job's overrides."""
-    from behgraph.walking.session import RunOptions, apply_options
+    from behgraph.runs.session import RunOptions, apply_options
 
     options = RunOptions(
         graph=Path(job.graph), turn_centre=job.turn_centre, coordinated=job.coordinated
@@ -181,11 +181,11 @@ class _StopWhen:
 
 def run_job(job: Job, progress: JobProgress | None = None) -> Outcome:
     """Run one job to the end and measure it (deterministic in the job)."""
+    from behgraph.runs.session import GroundTruthSampler, RunOptions, summarise_run
     from behgraph.runtime.executor import Executor
     from behgraph.runtime.runner import run
     from behgraph.sim.plant import LauronPlant
     from behgraph.walking.robot_model import kinematics
-    from behgraph.walking.session import GroundTruthSampler, RunOptions, summarise_run
 
     schedule = schedule_for(job)
     plant = LauronPlant(make_simulation(job))

@@ -1,6 +1,6 @@
 """`terrain`: rough ground of several block heights, N seeds each.
 
-A run succeeds when the robot did not fall (behgraph.walking.metrics.fell: trunk contact, tilt
+A run succeeds when the robot did not fall (behgraph.runs.metrics.fell: trunk contact, tilt
 beyond 45°, a broken state) and its trunk advanced at least `GOAL_M` along its heading. Per
 height: success rate, mean speed, mean of the runs' largest stance slip, mean of their smallest
 stability margin. The paper: "the robot is able to reliably walk on irregular terrain".

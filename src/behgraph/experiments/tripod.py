@@ -2,7 +2,7 @@
 
 N seeds; seed k places each foot at its reference position moved by a uniform random offset
 (±`SPREAD_X` along x, ±`SPREAD_Y` along y). Every swing is classified as `beh run` does
-(behgraph.walking.metrics.tripod_fraction: it overlaps the swings of both other legs of its
+(behgraph.runs.metrics.tripod_fraction: it overlaps the swings of both other legs of its
 tripod and none of the other tripod's). The gait has converged at the first swing from which
 `WINDOW` consecutive swings (in order of lift-off) are all clean tripod swings;
 `cycles_to_tripod` is the number of step cycles before it (swings before it / 6; None if it
@@ -30,7 +30,7 @@ from behgraph.experiments.base import (
     walk_figures,
 )
 from behgraph.experiments.runs import Job, Outcome
-from behgraph.walking import metrics
+from behgraph.runs import metrics
 from behgraph.walking.robot_model import kinematics
 
 SPREAD_X = 0.05  # m
@@ -134,7 +134,7 @@ def table(result: dict[str, Any]) -> Table:
 
 
 def plot(outcomes: Sequence[Outcome], result: dict[str, Any], out_dir: Path) -> list[str]:
-    from behgraph.walking import plots
+    from behgraph.runs import plots
 
     name = "tripod_gait.png"
     plots.gait_diagram(

@@ -2,7 +2,7 @@
 
 For each commanded centre (trunk frame, +y = left) the commanded radius is the centre's distance
 from the trunk's centre; the fitted radius is the least-squares circle through the trunk's path
-(behgraph.walking.metrics.fitted_turn_radius), over the run after the first `SETTLE_S`.
+(behgraph.runs.metrics.fitted_turn_radius), over the run after the first `SETTLE_S`.
 """
 
 from __future__ import annotations
@@ -24,7 +24,7 @@ from behgraph.experiments.base import (
     walk_figures,
 )
 from behgraph.experiments.runs import Job, Outcome
-from behgraph.walking.metrics import fitted_turn_radius
+from behgraph.runs.metrics import fitted_turn_radius
 
 CENTRES = ((0.0, 0.6), (0.0, 1.0), (0.0, -1.0), (0.0, 2.0))
 QUICK_CENTRES = ((0.0, 1.0),)

@@ -1,6 +1,6 @@
 """One walking run: compile a graph, bind it to the simulated LAURON, run it, measure it.
 
-    from behgraph.walking.session import RunOptions, run_session
+    from behgraph.runs.session import RunOptions, run_session
     result = run_session(RunOptions(graph=Path("graphs/lauron.beh"), seconds=20))
     result.summary["distance_m"]
 
@@ -14,7 +14,7 @@ options that change the graph are applied to the compiled Schedule, never to the
   controller's kinematics come from the same configuration as the simulated robot.
 
 Metrics come from the simulator's ground truth, sampled once per cycle, never from the
-controller's sensors (behgraph.walking.metrics defines every figure).
+controller's sensors (behgraph.runs.metrics defines every figure).
 """
 
 from __future__ import annotations
@@ -30,9 +30,9 @@ import numpy as np
 
 from behgraph.compiler.schedule import Schedule
 from behgraph.robot.config import RobotConfig
+from behgraph.runs import metrics
 from behgraph.runtime.executor import Executor
 from behgraph.runtime.runner import run
-from behgraph.walking import metrics
 from behgraph.walking.rigid import body_correction, offset_targets
 from behgraph.walking.robot_model import kinematics
 
@@ -216,13 +216,16 @@ def run_session(options: RunOptions, progress: Progress | None = None) -> RunRes
     if options.record is not None:
         from behgraph.runtime.recorder import Recorder
 
-        recorder = Recorder(options.record, executor, meta=_meta(options))
+        recorder = Recorder(
+            options.record, executor, meta=run_record(options, schedule.base_rate_hz)
+        )
     started = time.perf_counter()
     run(executor, plant, cycles, on_cycle=sampler, recorder=recorder)
     wall = time.perf_counter() - started
     if recorder is not None:
         recorder.close()
     summary = summarise_run(trace.view(), options, wall, kinematics().reference_feet())
+    summary.update(run_record(options, schedule.base_rate_hz))
     return RunResult(
         summary=summary,
         trace=trace.view(),
@@ -249,10 +252,6 @@ def summarise_run(
         {
             "wall_seconds": wall,
             "real_time_factor": summary["sim_seconds"] / wall if wall > 0 else None,
-            "graph": str(options.graph),
-            "seed": options.seed,
-            "terrain": options.terrain,
-            "turn_centre": list(options.turn_centre) if options.turn_centre else None,
             "posture_error_start": posture_error(trace.feet_local[0], references),
             "posture_error_end": posture_error(trace.feet_local[-1], references),
         }
@@ -260,11 +259,17 @@ def summarise_run(
     return summary
 
 
-def _meta(options: RunOptions) -> dict[str, Any]:
+def run_record(options: RunOptions, rate_hz: float) -> dict[str, Any]:
+    """The options of a run beside its figures and in its recording, so it can be repeated."""
     return {
         "graph": str(options.graph),
         "terrain": options.terrain,
+        "terrain_params": dict(options.terrain_params),
         "seed": options.seed,
         "seconds": options.seconds,
+        "rate_hz": rate_hz,  # the rate the graph ran at (its own, or --rate)
         "turn_centre": list(options.turn_centre) if options.turn_centre else None,
+        "robot": None if options.robot is None else str(options.robot),
+        "uncoordinated": options.coordinated is False,
+        "initial_offset": None if options.initial_offset is None else list(options.initial_offset),
     }

@@ -11,7 +11,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
 from behgraph.robot.config import LEG_NAMES
-from behgraph.walking import metrics
+from behgraph.runs import metrics
 
 
 def gait_diagram(trace: metrics.Trace, path: Path, title: str = "") -> None:
