@@ -135,3 +135,29 @@ def test_cli_rebuilds_the_report_from_the_json_files(rotation, tmp_path: Path) -
     empty = CliRunner().invoke(main, ["experiment", "report", "--out", str(tmp_path)])
     assert empty.exit_code == 2
     assert "no experiment results" in " ".join(empty.output.split())
+
+
+@pytest.mark.parametrize("amplitude", ["nan", "inf", "45"])
+def test_cli_refuses_an_amplitude_that_is_not_a_finite_angle_in_range(amplitude: str) -> None:
+    result = CliRunner().invoke(main, ["experiment", "rotation", "--amplitude", amplitude])
+    assert result.exit_code == 2
+    assert "--amplitude" in result.output and "Traceback" not in result.output
+
+
+def test_cli_reports_a_failing_run_in_one_line_without_the_exception_name(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    import behgraph.experiments.session
+
+    def broken(*args: object, **kwargs: object) -> None:
+        raise ValueError("the terrain would not build")
+
+    monkeypatch.setattr(behgraph.experiments.session, "run_experiment", broken)
+    result = CliRunner().invoke(main, ["experiment", "turn", "--quick"])
+    assert result.exit_code == 1
+    assert "experiment turn failed: the terrain would not build" in result.output
+    assert "ValueError" not in result.output
+    with pytest.raises(ValueError):
+        CliRunner().invoke(
+            main, ["experiment", "turn", "--quick", "--debug"], catch_exceptions=False
+        )

@@ -9,7 +9,8 @@ from __future__ import annotations
 import math
 import os
 import sys
-from collections.abc import Iterable
+from collections.abc import Iterable, Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, NoReturn
 
@@ -219,3 +220,36 @@ def parse_numbers(text: str, what: str, counts_allowed: range) -> tuple[float, .
         )
         raise click.BadParameter(f"expected {wanted} numbers, got {len(values)}", param_hint=what)
     return values
+
+
+@contextmanager
+def failures_as_messages(
+    what: str, debug: bool, expected: tuple[type[BaseException], ...] = (ValueError, OSError)
+) -> Iterator[None]:
+    """Turn an exception inside the block into one line and exit 1, never a traceback.
+
+    `expected` failures (a behaviour fault, a bad value, a file problem) are reported as such;
+    anything else is a bug in behgraph and says so. With `debug` every exception is re-raised.
+    """
+    try:
+        yield
+    except expected as error:
+        if debug:
+            raise
+        fail(f"error: {what} failed: {message_of(error)}", EXIT_ERRORS)
+    except Exception as error:
+        if debug:
+            raise
+        fail(
+            f"error: {what} failed unexpectedly: {message_of(error)} (this is a bug in behgraph; "
+            f"--debug or {DEBUG_ENV}=1 shows the traceback)",
+            EXIT_ERRORS,
+        )
+
+
+def message_of(error: BaseException) -> str:
+    """An exception as a user reads it: no class name, the file and reason for OS errors."""
+    if isinstance(error, OSError) and error.strerror:
+        where = f"{error.filename}: " if error.filename else ""
+        return f"{where}{error.strerror}"
+    return str(error) or "no message"

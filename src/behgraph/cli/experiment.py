@@ -8,6 +8,8 @@ from typing import Any
 
 import click
 
+from behgraph.cli.common import Number, debugging, failures_as_messages
+
 NAMES = ("rotation", "tripod", "terrain", "turn", "obstacle", "ramp", "compare", "all", "report")
 
 EXAMPLE = """
@@ -37,7 +39,7 @@ Examples:
 @click.option(
     "--amplitude",
     "amplitude_deg",
-    type=click.FloatRange(min=0.5, max=30.0),
+    type=Number(0.5, 30.0),
     default=15.0,
     show_default=True,
     help="rotation: body yaw amplitude (deg)",
@@ -49,6 +51,7 @@ Examples:
     show_default=True,
     help="rotation: actuator setting",
 )
+@click.option("--debug", is_flag=True, help="show the traceback of an unexpected error")
 def experiment_command(
     name: str,
     out_dir: Path | None,
@@ -57,6 +60,7 @@ def experiment_command(
     quick: bool,
     amplitude_deg: float,
     actuators: str,
+    debug: bool,
 ) -> None:
     """Run experiment NAME (or all of them), print its table, write NAME.json and plots.
 
@@ -79,14 +83,11 @@ def experiment_command(
         out_dir = Path("results") / ("experiments-quick" if quick else "experiments")
     results = []
     cache: dict = {}  # identical jobs of several experiments run once
-    try:
+    with failures_as_messages(f"experiment {name}", debugging(debug)):
         for each in names:
             result = _run_with_progress(each, options, out_dir, workers, console, cache)
             _print_table(result.table)
             results.append(result)
-    except Exception as error:  # a graph that does not compile, a run that fails: no traceback
-        console.print(f"[red]experiment failed:[/] {type(error).__name__}: {error}")
-        sys.exit(1)
     if name == "all" and out_dir is not None:
         from behgraph.experiments.report import write_report
 

@@ -17,6 +17,8 @@ from behgraph.cli.common import (
     compile_or_exit,
     debugging,
     fail,
+    failures_as_messages,
+    message_of,
     parse_numbers,
     prepare_output_dir,
 )
@@ -268,30 +270,12 @@ def _run_or_exit(options: Any, debug: bool) -> Any:
     from behgraph.runtime.faults import BehaviourFault
 
     console = Console(stderr=True, highlight=False)
-    try:
-        return _run_with_progress(options, console)
-    except GraphError as error:  # checked before; only if the file changed meanwhile
-        sys.stderr.write(error.report.rstrip() + "\n")
-        fail(f"{options.graph}: {error.count} error(s); nothing was run", EXIT_ERRORS)
-    except (BehaviourFault, ValueError, OSError) as error:
-        if debug:
-            raise
-        fail(f"error: the run failed: {_message(error)}", EXIT_ERRORS)
-    except Exception as error:  # a bug: still a message, not a traceback, unless debugging
-        if debug:
-            raise
-        fail(
-            f"error: the run failed unexpectedly: {_message(error)} (this is a bug in behgraph; "
-            "--debug or BEH_DEBUG=1 shows the traceback)",
-            EXIT_ERRORS,
-        )
-
-
-def _message(error: BaseException) -> str:
-    if isinstance(error, OSError) and error.strerror:
-        where = f"{error.filename}: " if error.filename else ""
-        return f"{where}{error.strerror}"
-    return str(error) or "no message"
+    with failures_as_messages("the run", debug, (BehaviourFault, ValueError, OSError)):
+        try:
+            return _run_with_progress(options, console)
+        except GraphError as error:  # checked before; only if the file changed meanwhile
+            sys.stderr.write(error.report.rstrip() + "\n")
+            fail(f"{options.graph}: {error.count} error(s); nothing was run", EXIT_ERRORS)
 
 
 def _run_with_progress(options: Any, console: Any) -> Any:
@@ -351,10 +335,10 @@ def _write_outputs(result: Any, out_dir: Path, animation: bool) -> None:
         plots.gait_diagram(result.trace, out_dir / "gait.png")
         plots.trajectory_plot(result.trace, out_dir / "trajectory.png")
     except OSError as error:
-        fail(f"error: --out {out_dir}: cannot write: {_message(error)}", EXIT_USAGE)
+        fail(f"error: --out {out_dir}: cannot write: {message_of(error)}", EXIT_USAGE)
     if animation:
         try:
             plots.animation(result, out_dir / "walk.gif")
         except Exception as error:  # the figures are written; the animation is a bonus
-            console.print(f"[yellow]animation skipped:[/] {_message(error)}")
+            console.print(f"[yellow]animation skipped:[/] {message_of(error)}")
     console.print(f"wrote {out_dir}/")
