@@ -288,6 +288,25 @@ class AstBuilder(Transformer):
 
     def endpoint(self, c: list[Any]) -> ast.Endpoint:
         instance = c[0]
+        if len(c) == 3:  # the common `name.port`: three tokens
+            port = c[2]
+            span = {
+                "file": self.file,
+                "line": instance.line,
+                "col": instance.column,
+                "end_line": port.end_line,
+                "end_col": port.end_column,
+            }
+            return trusted(
+                ast.Endpoint,
+                {
+                    "instance": str(instance),
+                    "instance_index": None,
+                    "port": str(port),
+                    "port_index": None,
+                    "span": trusted(Span, span),
+                },
+            )
         i = 1
         instance_index = None
         if isinstance(c[i], ast.Bracket):

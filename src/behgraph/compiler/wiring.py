@@ -352,19 +352,28 @@ class Wiring:
     def edge(self, edge: ast.EdgeStmt, scope: Scope) -> None:
         """Wire one edge; if it is rejected, the ports it names are excused from the
         connection lints (their being unconnected follows from the error already reported)."""
-        touched: list[Resolved] = []
-        if self._wire_edge(edge, scope, touched):
-            return
-        for resolved in touched:
-            for entry in resolved.entries:
-                self.graph.excused.update(entry)
-
-    def _wire_edge(self, edge: ast.EdgeStmt, scope: Scope, touched: list[Resolved]) -> bool:
         src = self._resolve(edge.src, scope)
         dst = self._resolve(edge.dst, scope)
-        touched.extend(r for r in (src, dst) if isinstance(r, Resolved))
-        if not isinstance(src, Resolved) or not isinstance(dst, Resolved):
-            return False
+        clause_ends: list[Resolved] = []  # the `by` endpoints, as they are resolved
+        if (
+            isinstance(src, Resolved)
+            and isinstance(dst, Resolved)
+            and self._connect(edge, src, dst, scope, clause_ends)
+        ):
+            return
+        for resolved in (src, dst, *clause_ends):
+            if isinstance(resolved, Resolved):
+                for entry in resolved.entries:
+                    self.graph.excused.update(entry)
+
+    def _connect(
+        self,
+        edge: ast.EdgeStmt,
+        src: Resolved,
+        dst: Resolved,
+        scope: Scope,
+        clause_ends: list[Resolved],
+    ) -> bool:
         if not self._compatible(src, dst, edge.src, edge.dst):
             return False
         pairs = self._pairs(src, dst, edge)
@@ -378,13 +387,12 @@ class Wiring:
                 hint="delay the suppressing edge instead, or drop `delayed`",
             )
             return False
-        sources: list[int] | None = [src_ids[0] for src_ids, _ in pairs]
+        sources = [src_ids[0] for src_ids, _ in pairs]
         for j, clause in enumerate(edge.arbitrations, start=1):
-            assert sources is not None
-            sources = self._arbitrate(clause, j, sources, pairs, src, scope, edge, touched)
-            if sources is None:
+            wrapped = self._arbitrate(clause, j, sources, pairs, src, scope, edge, clause_ends)
+            if wrapped is None:
                 return False
-        assert sources is not None
+            sources = wrapped
         for source, (_, dst_ids) in zip(sources, pairs, strict=True):
             for dst_id in dst_ids:
                 self._copy(source, dst_id, edge.delayed, edge.span)
@@ -476,12 +484,12 @@ class Wiring:
         src: Resolved,
         scope: Scope,
         edge: ast.EdgeStmt,
-        touched: list[Resolved],
+        clause_ends: list[Resolved],
     ) -> list[int] | None:
         by = self._resolve(clause.by, scope)
         if not isinstance(by, Resolved):
             return None
-        touched.append(by)
+        clause_ends.append(by)
         if by.port_class.is_input or by.port_class.is_sensor != src.port_class.is_sensor:
             self.diags.error(
                 "E301",
