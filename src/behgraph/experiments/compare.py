@@ -160,7 +160,7 @@ def table(result: dict[str, Any]) -> Table:
 
 
 def plot(outcomes: Sequence[Outcome], result: dict[str, Any], out_dir: Path) -> list[str]:
-    from behgraph.experiments.plotting import plt
+    from behgraph.experiments.plotting import plt, save
 
     heights = list(result["terrain"]["decentralised"])
     fig, axes = plt.subplots(1, 2, figsize=(10, 4))
@@ -177,11 +177,7 @@ def plot(outcomes: Sequence[Outcome], result: dict[str, Any], out_dir: Path) -> 
         ax.legend(fontsize=8)
     axes[0].set_title("rough terrain: success")
     axes[1].set_title("rough terrain: speed")
-    fig.tight_layout()
-    name = "compare_terrain.png"
-    fig.savefig(out_dir / name, dpi=110)
-    plt.close(fig)
-    return [name]
+    return save(fig, out_dir, "compare_terrain.png")
 
 
 EXPERIMENT = Experiment(

@@ -109,7 +109,7 @@ def table(result: dict[str, Any]) -> Table:
 
 
 def plot(outcomes: Sequence[Outcome], result: dict[str, Any], out_dir: Path) -> list[str]:
-    from behgraph.experiments.plotting import plt
+    from behgraph.experiments.plotting import plt, save
 
     fig, axes = plt.subplots(1, len(outcomes), figsize=(5 * len(outcomes), 3.6), squeeze=False)
     for ax, outcome in zip(axes[0], outcomes, strict=True):
@@ -123,11 +123,7 @@ def plot(outcomes: Sequence[Outcome], result: dict[str, Any], out_dir: Path) -> 
         ax.set_xlabel("x (m)")
         ax.set_ylabel("foot centre z (m)")
         ax.legend(fontsize=7)
-    fig.tight_layout()
-    name = "obstacle.png"
-    fig.savefig(out_dir / name, dpi=110)
-    plt.close(fig)
-    return [name]
+    return save(fig, out_dir, "obstacle.png")
 
 
 EXPERIMENT = Experiment(

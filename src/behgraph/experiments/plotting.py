@@ -1,10 +1,21 @@
-"""Matplotlib, headless (Agg), for every experiment's plots."""
+"""Matplotlib, headless (Agg), for every experiment's plots, and how a plot is written."""
 
 from __future__ import annotations
+
+from pathlib import Path
 
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
+from matplotlib.figure import Figure
 
-__all__ = ["plt"]
+__all__ = ["plt", "save"]
+
+
+def save(fig: Figure, out_dir: Path, name: str) -> list[str]:
+    """Lay out `fig`, write it to out_dir/name, close it; the plot names an experiment returns."""
+    fig.tight_layout()
+    fig.savefig(out_dir / name, dpi=110)
+    plt.close(fig)
+    return [name]

@@ -134,7 +134,7 @@ def table(result: dict[str, Any]) -> Table:
 
 
 def plot(outcomes: Sequence[Outcome], result: dict[str, Any], out_dir: Path) -> list[str]:
-    from behgraph.experiments.plotting import plt
+    from behgraph.experiments.plotting import plt, save
 
     fig, ax = plt.subplots(figsize=(7, 4))
     for outcome in outcomes:
@@ -148,11 +148,7 @@ def plot(outcomes: Sequence[Outcome], result: dict[str, Any], out_dir: Path) -> 
     ax.set_ylabel("body ahead of the feet, 1 s mean (cm)")
     ax.set_title("body shift while climbing")
     ax.legend(fontsize=7)
-    fig.tight_layout()
-    name = "ramp.png"
-    fig.savefig(out_dir / name, dpi=110)
-    plt.close(fig)
-    return [name]
+    return save(fig, out_dir, "ramp.png")
 
 
 EXPERIMENT = Experiment(

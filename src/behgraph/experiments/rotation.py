@@ -152,7 +152,7 @@ def table(result: dict[str, Any]) -> Table:
 
 
 def plot(outcomes: Sequence[Outcome], result: dict[str, Any], out_dir: Path) -> list[str]:
-    from behgraph.experiments.plotting import plt
+    from behgraph.experiments.plotting import plt, save
 
     fig, axes = plt.subplots(1, 2, figsize=(11, 4))
     groups = by_label(outcomes)
@@ -178,11 +178,7 @@ def plot(outcomes: Sequence[Outcome], result: dict[str, Any], out_dir: Path) -> 
     axes[1].set_ylabel("foot slip (mm)")
     axes[1].set_title("slip per foot during −A → +A (seed 0)")
     axes[1].legend(fontsize=8)
-    fig.tight_layout()
-    name = "rotation.png"
-    fig.savefig(out_dir / name, dpi=110)
-    plt.close(fig)
-    return [name]
+    return save(fig, out_dir, "rotation.png")
 
 
 EXPERIMENT = Experiment(

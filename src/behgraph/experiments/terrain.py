@@ -108,7 +108,7 @@ def table(result: dict[str, Any]) -> Table:
 
 
 def plot(outcomes: Sequence[Outcome], result: dict[str, Any], out_dir: Path) -> list[str]:
-    from behgraph.experiments.plotting import plt
+    from behgraph.experiments.plotting import plt, save
 
     fig, ax = plt.subplots(figsize=(6, 4))
     for outcome in outcomes:
@@ -126,11 +126,7 @@ def plot(outcomes: Sequence[Outcome], result: dict[str, Any], out_dir: Path) -> 
     ax.set_ylabel("distance (m)")
     ax.legend(fontsize=8)
     ax.set_title("rough terrain: progress of every run")
-    fig.tight_layout()
-    name = "terrain.png"
-    fig.savefig(out_dir / name, dpi=110)
-    plt.close(fig)
-    return [name]
+    return save(fig, out_dir, "terrain.png")
 
 
 def _colour(height: str) -> str:

@@ -87,7 +87,7 @@ def table(result: dict[str, Any]) -> Table:
 
 
 def plot(outcomes: Sequence[Outcome], result: dict[str, Any], out_dir: Path) -> list[str]:
-    from behgraph.experiments.plotting import plt
+    from behgraph.experiments.plotting import plt, save
 
     fig, ax = plt.subplots(figsize=(6, 6))
     for outcome in outcomes:
@@ -100,11 +100,7 @@ def plot(outcomes: Sequence[Outcome], result: dict[str, Any], out_dir: Path) -> 
     ax.set_ylabel("y (m)")
     ax.set_title("trunk paths (dotted: commanded circles)")
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    name = "turn.png"
-    fig.savefig(out_dir / name, dpi=110)
-    plt.close(fig)
-    return [name]
+    return save(fig, out_dir, "turn.png")
 
 
 EXPERIMENT = Experiment(
