@@ -42,24 +42,34 @@ def arbitrated(
     rate: float = 100.0,
 ) -> list[object]:
     """What the consumer of an arbiter over `scripts` (slot order) sees, cycle by cycle."""
+    sources = [("test.script", {"script": script, "pass_": pass_}) for script in scripts]
+    return probed(kind, sources, pass_, cycles, timeout=timeout, ptype=ptype, rate=rate)
+
+
+def probed(
+    kind: str,
+    sources: list[tuple[str, dict[str, object]]],
+    pass_: str,
+    cycles: int,
+    *,
+    timeout: tuple[float, str] | None = None,
+    ptype: PortType = FLOAT,
+    rate: float = 100.0,
+) -> list[object]:
+    """Sources (impl, params; slot order) -> arbiter -> probe, run `cycles`; what the probe saw."""
     out_cls, in_cls = (SO, SI) if pass_ == "sense" else (CO, CI)
     b = ScheduleBuilder(base_rate_hz=rate)
-    for k, script in enumerate(scripts):
-        b.instance(
-            f"src{k}",
-            "test.script",
-            {"out": (out_cls, ptype)},
-            params={"script": script, "pass_": pass_},
-        )
+    for k, (impl, params) in enumerate(sources):
+        b.instance(f"src{k}", impl, {"out": (out_cls, ptype)}, params=params)
     data = "sensor" if pass_ == "sense" else "control"
-    b.arbiter("arb", kind, data, len(scripts), ptype=ptype, timeout=timeout)
+    b.arbiter("arb", kind, data, len(sources), ptype=ptype, timeout=timeout)
     b.instance(
         "probe", "test.probe", {"inp": (in_cls, ptype)}, params={"pass_": pass_}, level="high"
     )
     step = b.sense if pass_ == "sense" else b.control
-    for k in range(len(scripts)):
+    for k in range(len(sources)):
         step(f"src{k}")
-    for k in range(len(scripts)):
+    for k in range(len(sources)):
         b.copy(f"src{k}.out", f"arb.in[{k}]")
     b.arbitrate("arb").copy("arb.out", "probe.inp")
     step("probe")
@@ -205,29 +215,9 @@ messages = st.lists(st.sampled_from([SILENT, SILENT, 0.0, 1.0, 2.5]), min_size=1
 
 def played(kind: str, rows: list[list[float]], pass_: str, timeout: int = 0) -> list[object]:
     """Run sequences `rows` (one per slot) through an arbiter; what its consumer saw."""
-    out_cls, in_cls = (SO, SI) if pass_ == "sense" else (CO, CI)
-    data = "sensor" if pass_ == "sense" else "control"
+    sources = [("test.sequence", {"values": row, "pass_": pass_}) for row in rows]
     cycles = max(len(r) for r in rows)
-    b = ScheduleBuilder()
-    for k, row in enumerate(rows):
-        b.instance(
-            f"src{k}",
-            "test.sequence",
-            {"out": (out_cls, FLOAT)},
-            params={"values": row, "pass_": pass_},
-        )
-    b.arbiter("arb", kind, data, len(rows), timeout=(timeout, "cycles") if timeout else None)
-    b.instance(
-        "probe", "test.probe", {"inp": (in_cls, FLOAT)}, params={"pass_": pass_}, level="high"
-    )
-    step = b.sense if pass_ == "sense" else b.control
-    for k in range(len(rows)):
-        step(f"src{k}").copy(f"src{k}.out", f"arb.in[{k}]")
-    b.arbitrate("arb").copy("arb.out", "probe.inp")
-    step("probe")
-    executor = Executor(b.build(), registry=make_registry())
-    run(executor, None, cycles)
-    return executor.behaviours["probe"].seen
+    return probed(kind, sources, pass_, cycles, timeout=(timeout, "cycles") if timeout else None)
 
 
 def message(row: list[float], cycle: int) -> float | None:
