@@ -8,7 +8,7 @@ from typing import Any
 
 import click
 
-from behgraph.cli.common import Number, debugging, failures_as_messages
+from behgraph.cli.common import Number, debugging, failures_as_messages, simulated_seconds_bar
 
 NAMES = ("rotation", "tripod", "terrain", "turn", "obstacle", "ramp", "compare", "all", "report")
 
@@ -115,22 +115,9 @@ def _rebuild_report(out_dir: Path | None, options: Any, console: Any) -> None:
 def _run_with_progress(
     name: str, options: Any, out_dir: Path | None, workers: int | None, console: Any, cache: dict
 ) -> Any:
-    from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
-
     from behgraph.experiments.session import run_experiment
 
-    columns = (
-        TextColumn("[bold]{task.description}"),
-        BarColumn(),
-        TextColumn("{task.completed:.0f}/{task.total:.0f} s simulated"),
-        TimeRemainingColumn(),
-    )
-    with Progress(*columns, console=console, transient=True) as bar:
-        task = bar.add_task(f"experiment {name}", total=1.0)
-
-        def progress(done: float, total: float) -> None:
-            bar.update(task, completed=done, total=total)
-
+    with simulated_seconds_bar(console, f"experiment {name}", 1.0, decimals=0) as progress:
         return run_experiment(name, options, out_dir, workers, progress, cache)
 
 

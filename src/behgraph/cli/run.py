@@ -21,6 +21,7 @@ from behgraph.cli.common import (
     message_of,
     parse_numbers,
     prepare_output_dir,
+    simulated_seconds_bar,
 )
 
 EXAMPLE = """
@@ -279,22 +280,10 @@ def _run_or_exit(options: Any, debug: bool) -> Any:
 
 
 def _run_with_progress(options: Any, console: Any) -> Any:
-    from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
-
     from behgraph.runs.session import run_session
 
-    columns = (
-        TextColumn("[bold]{task.description}"),
-        BarColumn(),
-        TextColumn("{task.completed:.1f}/{task.total:.1f} s simulated"),
-        TimeRemainingColumn(),
-    )
-    with Progress(*columns, console=console, transient=True) as bar:
-        task = bar.add_task(f"running {options.graph.name}", total=options.seconds)
-
-        def progress(done: float, total: float) -> None:
-            bar.update(task, completed=done, total=total)
-
+    description = f"running {options.graph.name}"
+    with simulated_seconds_bar(console, description, options.seconds, decimals=1) as progress:
         return run_session(options, progress)
 
 
