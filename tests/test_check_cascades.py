@@ -151,3 +151,19 @@ def test_rendering_many_diagnostics_splits_the_source_once() -> None:
     for diag in result.diagnostics:
         render_plain(diag, sources)
     assert _CountingText.splits == 1
+
+
+def test_a_rejected_array_leaves_its_edges_silent() -> None:
+    assert codes(GOOD.replace("relay[6]", "relay[0]")) == ["E208"]
+    text = GOOD + "priority p[0]: control vec3 (rad) = x > y;\nstand.out -> p[0].x;\n"
+    assert codes(text) == ["E208"]
+
+
+def test_edges_to_a_priority_module_of_an_unknown_type_stay_silent() -> None:
+    text = GOOD + "priority p: control flot = x > y;\nstand.out -> p.x;\n"
+    assert codes(text) == ["E101"]  # was E999 (an IndexError)
+
+
+def test_edges_to_a_recursive_group_stay_silent() -> None:
+    text = GOOD + "group L { l = L(); export o = l.out; }\nx = L();\nx.o -> relay[0].inp;\n"
+    assert codes(text) == ["E317"]  # was E999, then E103 for the rejected export

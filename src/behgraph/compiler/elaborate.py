@@ -33,6 +33,7 @@ from behgraph.compiler.scope import (
     PortInfo,
     PortSel,
     Scope,
+    rejected_member,
 )
 from behgraph.compiler.span import Span
 from behgraph.compiler.types import PARAM_BASES, PORT_BASES, conform, resolve_type, same_type
@@ -490,6 +491,8 @@ class Elaborator:
     def _instance_stmt(self, stmt: ast.InstanceStmt, scope: Scope, env: Env) -> None:
         count = self.array_size(stmt.size)
         if stmt.size is not None and count is None:
+            scope.members.setdefault(stmt.name, rejected_member(stmt.span))
+            self.used_names.add(stmt.type_name)
             return
         decl = self.types.get(stmt.type_name)
         group = self.groups.get(stmt.type_name)
@@ -537,7 +540,7 @@ class Elaborator:
         """E101, and nothing that follows from it: edges to the instance stay silent (a
         poisoned member), the type it was probably meant to be and the names its arguments
         use count as used."""
-        scope.members.setdefault(stmt.name, Member("error", stmt.span, True, []))
+        scope.members.setdefault(stmt.name, rejected_member(stmt.span))
         meant = close_match(stmt.type_name, [*self.types, *self.groups])
         if meant is not None:
             self.used_names.add(meant)
@@ -727,15 +730,14 @@ class Elaborator:
                     hint="remove it, or pass it to an instance inside the group",
                 )
 
-    def _exports(self, group: ast.GroupDecl, inner: Scope) -> dict[str, PortSel]:
-        exports: dict[str, PortSel] = {}
+    def _exports(self, group: ast.GroupDecl, inner: Scope) -> dict[str, PortSel | None]:
+        """The group's exports by name; None for a rejected export (reported already)."""
+        exports: dict[str, PortSel | None] = {}
         for export in group.exports:
             if export.name in exports:
                 self.diags.error("E106", f"export `{export.name}` is declared twice", export.span)
                 continue
-            selection = self._export_selection(export, inner)
-            if selection is not None:
-                exports[export.name] = selection
+            exports[export.name] = self._export_selection(export, inner)
         return exports
 
     def _export_selection(self, export: ast.ExportStmt, inner: Scope) -> PortSel | None:

@@ -60,7 +60,7 @@ class PortSel:
 class Member:
     """A name in a scope: an instance (array), a group instance (array) or a priority module."""
 
-    kind: str  # "behaviour" | "group" | "priority"
+    kind: str  # "behaviour" | "group" | "priority" | "error" (a rejected statement)
     span: Span
     is_array: bool
     elements: list[object]  # FlatInstance index, exports dict, or arbiter index
@@ -72,6 +72,11 @@ class Resolved:
     star: bool
     port_class: PortClass
     type: PortType
+
+
+def rejected_member(span: Span) -> Member:
+    """The member left by a rejected statement: endpoints naming it stay silent."""
+    return Member("error", span, True, [])
 
 
 @dataclass

@@ -12,7 +12,15 @@ from behgraph.compiler.diagnostics import Diagnostics, Label
 from behgraph.compiler.expressions import EvalError, Value, did_you_mean
 from behgraph.compiler.graph import Copy, FlatArbiter, FlatPort, Graph
 from behgraph.compiler.schedule import PortClass, PortType, Timeout
-from behgraph.compiler.scope import MAX_COUNT, Member, PortInfo, PortSel, Resolved, Scope
+from behgraph.compiler.scope import (
+    MAX_COUNT,
+    Member,
+    PortInfo,
+    PortSel,
+    Resolved,
+    Scope,
+    rejected_member,
+)
 from behgraph.compiler.span import Span
 from behgraph.compiler.types import PORT_BASES, resolve_type, same_type
 from behgraph.compiler.wording import class_text, class_word, listing, number_text, type_word
@@ -76,8 +84,8 @@ class Wiring:
                 ),
             )
             return None
-        if member.kind == "error":
-            return None
+        if member.kind == "error" or not member.elements:
+            return None  # its statement was rejected, and reported
         if (
             not allow_port_array
             and member.kind == "behaviour"
@@ -218,9 +226,11 @@ class Wiring:
                 return None
             port = self.graph.ports[names[ep.port]]
             return PortSel(port.port_class, port.type, [[port.id]], False)
-        exports: dict[str, PortSel] = element  # type: ignore[assignment]
+        exports: dict[str, PortSel | None] = element  # type: ignore[assignment]
         sel = exports.get(ep.port)
         if sel is None:
+            if ep.port in exports:
+                return None  # a rejected export: its error is reported
             self._unknown_port(
                 f"group instance `{ep.instance}` exports no port", ep, exports, "it exports"
             )
@@ -246,6 +256,7 @@ class Wiring:
     def priority(self, decl: ast.PriorityDecl, scope: Scope) -> None:
         count = self.elaboration.array_size(decl.size)
         if decl.size is not None and count is None:
+            scope.members.setdefault(decl.name, rejected_member(decl.span))
             return
         member = Member("priority", decl.span, count is not None, [])
         if not self.elaboration.declare_member(scope, decl.name, member):
