@@ -276,3 +276,15 @@ def simulated_seconds_bar(
             bar.update(task, completed=done, total=total)
 
         yield progress
+
+
+def text_or_json_option(dest: str, help: str | None = None) -> Callable[[Any], Any]:
+    """The `--format text|json` option (default text) of the verbs that can print JSON."""
+    return click.option(
+        "--format",
+        dest,
+        type=click.Choice(["text", "json"]),
+        default="text",
+        show_default=True,
+        help=help,
+    )

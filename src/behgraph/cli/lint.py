@@ -17,6 +17,7 @@ from behgraph.cli.common import (
     fail,
     known_implementations,
     print_diagnostics,
+    text_or_json_option,
     unreadable,
 )
 from behgraph.compiler.diagnostics import Diagnostic
@@ -41,14 +42,7 @@ Examples:
 )
 @click.argument("paths", nargs=-1, required=True, type=click.Path())
 @click.option("--strict", is_flag=True, help="Treat warnings as errors.")
-@click.option(
-    "--format",
-    "fmt",
-    type=click.Choice(["text", "json"]),
-    default="text",
-    show_default=True,
-    help="`json`: a JSON list of diagnostics on stdout.",
-)
+@text_or_json_option("fmt", help="`json`: a JSON list of diagnostics on stdout.")
 @click.option(
     "--color/--no-color", default=None, help="Colour the text output (default: only on a terminal)."
 )

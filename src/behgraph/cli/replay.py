@@ -13,7 +13,7 @@ from pathlib import Path
 
 import click
 
-from behgraph.cli.common import Number
+from behgraph.cli.common import Number, text_or_json_option
 from behgraph.compiler.schedule import Schedule
 from behgraph.runtime.executor import BindError
 from behgraph.runtime.faults import BehaviourFault
@@ -59,13 +59,7 @@ Examples:
     default=None,
     help="Run GRAPH at this base rate (Hz, finite, > 0), as `beh run --rate` did for the log.",
 )
-@click.option(
-    "--format",
-    "output_format",
-    type=click.Choice(["text", "json"]),
-    default="text",
-    show_default=True,
-)
+@text_or_json_option("output_format")
 def replay_command(
     log: Path,
     graph: Path | None,
