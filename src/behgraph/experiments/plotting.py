@@ -10,12 +10,12 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 from matplotlib.figure import Figure
 
+from behgraph.runs.plots import save_figure
+
 __all__ = ["plt", "save"]
 
 
 def save(fig: Figure, out_dir: Path, name: str) -> list[str]:
     """Lay out `fig`, write it to out_dir/name, close it; the plot names an experiment returns."""
-    fig.tight_layout()
-    fig.savefig(out_dir / name, dpi=110)
-    plt.close(fig)
+    save_figure(fig, out_dir / name)
     return [name]

@@ -9,9 +9,19 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
+from matplotlib.figure import Figure
 
 from behgraph.robot.config import LEG_NAMES
 from behgraph.runs import metrics
+
+DPI = 110
+
+
+def save_figure(fig: Figure, path: Path) -> None:
+    """Lay out `fig`, write it to `path` and close it (every plot of a run or experiment)."""
+    fig.tight_layout()
+    fig.savefig(path, dpi=DPI)
+    plt.close(fig)
 
 
 def gait_diagram(trace: metrics.Trace, path: Path, title: str = "") -> None:
@@ -28,9 +38,7 @@ def gait_diagram(trace: metrics.Trace, path: Path, title: str = "") -> None:
     ax.set_xlim(0, trace.count * trace.dt)
     ax.set_xlabel("time (s)")
     ax.set_title(title or "footfall diagram (bars: stance)")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save_figure(fig, path)
 
 
 def trajectory_plot(trace: metrics.Trace, path: Path, title: str = "") -> None:
@@ -49,9 +57,7 @@ def trajectory_plot(trace: metrics.Trace, path: Path, title: str = "") -> None:
     ax.set_ylabel("y (m)")
     ax.set_title(title or "trunk path and foot contacts (from above)")
     ax.legend(fontsize=7, loc="best")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save_figure(fig, path)
 
 
 def animation(result: Any, path: Path) -> Path:
