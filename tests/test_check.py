@@ -55,10 +55,11 @@ def test_unknown_type_suggests_the_close_name() -> None:
 
 
 def test_unknown_instance_and_port() -> None:
-    # errors first; `b.i` is named by the rejected edge, so it is not reported unconnected
+    # errors first; `b.i` is named by the rejected edge and `a.o` is what `a.oo` meant, so
+    # neither is reported unconnected
     assert diagnostics("a = OS() at low;\nnope.o -> a.i;\n") == [("E102", 2), ("W301", 1)]
     assert diagnostics("a = OS() at low;\nb = OS() at low;\na.oo -> b.i;\n") == [
-        ("E103", 3), ("W301", 1), ("W301", 2)]
+        ("E103", 3), ("W301", 2)]
 
 
 def test_unknown_level_and_missing_level() -> None:

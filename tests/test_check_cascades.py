@@ -167,3 +167,9 @@ def test_edges_to_a_priority_module_of_an_unknown_type_stay_silent() -> None:
 def test_edges_to_a_recursive_group_stay_silent() -> None:
     text = GOOD + "group L { l = L(); export o = l.out; }\nx = L();\nx.o -> relay[0].inp;\n"
     assert codes(text) == ["E317"]  # was E999, then E103 for the rejected export
+
+
+def test_a_misspelt_instance_port_or_constant_gives_only_its_error() -> None:
+    assert codes(GOOD.replace("stand.out ->", "stnad.out ->")) == ["E102"]  # no W301 for stand
+    assert codes(GOOD.replace("plant.targets[*]", "plant.target[*]")) == ["E103"]  # no E305
+    assert codes(GOOD.replace("value = STAND", "value = STADN")) == ["E107"]  # no W103

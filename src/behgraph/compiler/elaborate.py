@@ -389,11 +389,16 @@ class Elaborator:
 
     def lookup_global(self, name: str, span: Span) -> Value:
         if name not in self.consts:
+            meant = close_match(name, self.consts)
+            if meant is not None:
+                self.used_names.add(meant)  # no W103 for the constant a typo stands for
             raise EvalError(
                 "E107",
                 f"unknown name `{name}`",
                 span,
-                hint=did_you_mean(name, self.consts) or f"declare it with `const {name} = ...;`",
+                hint=f"did you mean `{meant}`?"
+                if meant
+                else f"declare it with `const {name} = ...;`",
             )
         self.used_names.add(name)
         value = self._const(name, span)

@@ -9,7 +9,7 @@ from typing import Protocol
 
 from behgraph.compiler import ast
 from behgraph.compiler.diagnostics import Diagnostics, Label
-from behgraph.compiler.expressions import EvalError, Value, did_you_mean
+from behgraph.compiler.expressions import EvalError, Value, close_match, did_you_mean
 from behgraph.compiler.graph import Copy, FlatArbiter, FlatPort, Graph
 from behgraph.compiler.schedule import PortClass, PortType, Timeout
 from behgraph.compiler.scope import (
@@ -72,11 +72,14 @@ class Wiring:
     ) -> Resolved | PortSel | None:
         member = scope.members.get(ep.instance)
         if member is None:
+            meant = close_match(ep.instance, scope.members)
+            if meant is not None:
+                self._excuse_meant(scope.members[meant], ep.port)
             self.diags.error(
                 "E102",
                 f"unknown instance `{ep.instance}`",
                 ep.span,
-                hint=did_you_mean(ep.instance, scope.members)
+                hint=(f"did you mean `{meant}`?" if meant else None)
                 or (
                     "names inside a group refer to the group's own instances"
                     if scope.group is not None
@@ -211,6 +214,7 @@ class Wiring:
             infos = self.port_infos.get(instance.type_name) or {}
             info = infos.get(ep.port)
             if info is None:
+                self._excuse_meant(member, close_match(ep.port, infos))
                 self._unknown_port(f"`{instance.type_name}` has no port", ep, infos)
                 return None
             if info.size is None:
@@ -236,6 +240,19 @@ class Wiring:
             )
             return None
         return sel
+
+    def _excuse_meant(self, member: Member, port: str | None) -> None:
+        """A misspelt endpoint probably meant `port` of `member`: that port's being unconnected
+        follows from the misspelling, so the connection lints pass over it."""
+        if member.kind != "behaviour" or port is None:
+            return
+        for element in member.elements:
+            ports = self.graph.instances[element].ports  # type: ignore[index]
+            self.graph.excused.update(
+                port_id
+                for name, port_id in ports.items()
+                if name == port or name.startswith(port + "[")
+            )
 
     def _unknown_port(
         self, what: str, ep: ast.Endpoint, names: Iterable[str], listed: str = "its ports are"
