@@ -10,18 +10,26 @@ from one size to the next. Medians of several runs, measured side by side.
 Goals (issue 2): pipeline <= 1.5x the bare parse; 10x the size <= 11x the time; 1,000
 instances check in under 1 s.
 
-Measured 2026-12-12 on the shared 2-core machine (`--repeat 7`, CPU seconds, medians):
+Measured 2026-12-12 on the shared 2-core machine (`--repeat 7`, CPU seconds, medians), two
+runs after the QA fixes (cheaper edges, one shared fields-set per trusted model, a fast path
+for `name.port` endpoints):
 
     instances  edges  lark parse  no-GC parse  pipeline  ratio  no-GC ratio  growth
-          100    493       0.022        0.021     0.033   1.51         1.59       -
-         1000   4993       0.222        0.222     0.370   1.66         1.66   11.1x
-        10000  49993       3.370        2.374     3.567   1.06         1.50    9.6x
+          100    493       0.022        0.021     0.032   1.45         1.51       -
+         1000   4993       0.221        0.208     0.327   1.48         1.57   10.2x
+        10000  49993       3.427        2.225     3.322   0.97         1.49   10.2x
 
+          100    493       0.022        0.021     0.031   1.43         1.49       -
+         1000   4993       0.227        0.229     0.344   1.51         1.50   11.1x
+        10000  49993       3.396        2.205     3.542   1.04         1.61   10.3x
+
+(before them: 1.51 / 1.66 / 1.06 against the normal parse, 1.59 / 1.66 / 1.50 no-GC).
 "lark parse" is lark's own tree parse of the text, as normally run (its collector slows
 large texts); "no-GC parse" the same with the cyclic collector off, the strictest baseline.
 The pipeline runs with the collector off (pipeline.py says why). Growth is linear; 1,000
-instances compile in 0.37 s; the pipeline costs 1.5-1.7x the strict baseline (the goal of
-1.5x is met at 100 and 10,000 instances against the normal parse, not at 1,000).
+instances compile in about 0.33 s; the pipeline now costs about 1.5x the bare parse at 1,000
+instances (1.48-1.51 in two runs against the normal parse, 1.50-1.57 against the strict one:
+the run-to-run noise on the shared machine is as large as the remaining gap).
 """
 
 from __future__ import annotations
