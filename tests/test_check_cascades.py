@@ -173,3 +173,10 @@ def test_a_misspelt_instance_port_or_constant_gives_only_its_error() -> None:
     assert codes(GOOD.replace("stand.out ->", "stnad.out ->")) == ["E102"]  # no W301 for stand
     assert codes(GOOD.replace("plant.targets[*]", "plant.target[*]")) == ["E103"]  # no E305
     assert codes(GOOD.replace("value = STAND", "value = STADN")) == ["E107"]  # no W103
+
+
+def test_an_imported_file_that_is_not_text_notes_the_import(tmp_path: Path) -> None:
+    (tmp_path / "lib.beh").write_bytes(b"const A = 1;\xff\n")
+    (tmp_path / "main.beh").write_text('import "lib.beh";\n')
+    (diag,) = compile_file(str(tmp_path / "main.beh")).diagnostics
+    assert diag.code == "E004" and diag.notes == [f"imported from {tmp_path / 'main.beh'}:1"]

@@ -99,6 +99,7 @@ class Loader:
                 self._follow(child, [*stack, real], [*shown, path])
 
     def _load_file(self, path: str, imp: ast.Import) -> ast.Module | None:
+        self.imported_from[path] = imp.span
         try:
             with open(path, "rb") as handle:
                 data = handle.read(MAX_FILE_BYTES + 1)  # bounded: the path may be a device
@@ -112,7 +113,6 @@ class Loader:
             return None
         assert text is not None
         self.sources[path] = text
-        self.imported_from[path] = imp.span
         return self._parse(text, path)
 
 
