@@ -2,14 +2,18 @@
 
 from __future__ import annotations
 
+import io
 from pathlib import Path
 
 import pytest
+from rich.console import Console
 
+from behgraph.cli.common import print_diagnostics
 from behgraph.compiler import compile_file, compile_text
 from behgraph.compiler.diagnostics import CODES
 from behgraph.compiler.parse import MAX_FILE_BYTES
-from behgraph.compiler.render import render_plain
+from behgraph.compiler.pipeline import CompileResult
+from behgraph.compiler.render import render, render_plain
 
 BAD = Path(__file__).parent / "bad"
 KNOWN_IMPLS = frozenset({"t.rig", "t.filter", "t.drive", "t.probe", "t.x"})
@@ -30,6 +34,35 @@ def test_corpus_is_large_and_complete() -> None:
     listed = {name for name, _, _ in rows}
     on_disk = {p.name for p in BAD.glob("*.beh")}
     assert listed == on_disk
+
+
+SYNTAX_CODES = {"E001", "E002", "E003", "E005"}
+
+
+def syntax_corpus() -> dict[str, list[tuple[str, str]]]:
+    """The files whose listed diagnostics are syntax errors -> those, in reading order."""
+    listed: dict[str, list[tuple[str, str]]] = {}
+    for name, code, position in corpus():
+        listed.setdefault(name, []).append((code, position))
+    return {
+        name: rows
+        for name, rows in listed.items()
+        if all(code in SYNTAX_CODES and position != "-" for code, position in rows)
+    }
+
+
+@pytest.mark.parametrize("name", sorted(syntax_corpus()))
+def test_syntax_errors_are_exactly_the_listed_ones(name: str) -> None:
+    """One broken statement gives one diagnostic; independent ones each give theirs."""
+    result = compile_file(str(BAD / name), known_impls=KNOWN_IMPLS)
+    found = [(d.code, f"{d.span.line}:{d.span.col}" if d.span else "-")
+             for d in result.diagnostics]
+    assert found == syntax_corpus()[name]
+
+
+def test_the_corpus_has_files_with_several_syntax_errors() -> None:
+    counts = sorted(len(rows) for rows in syntax_corpus().values())
+    assert counts[0] == 1 and counts[-1] >= 3 and counts.count(1) >= 15
 
 
 @pytest.mark.parametrize(("name", "code", "position"), corpus(), ids=lambda v: str(v))
@@ -112,3 +145,33 @@ def test_diagnostics_come_in_reading_order_root_file_first(tmp_path: Path) -> No
     (tmp_path / "main.beh").write_text('import "a_lib.beh";\nconst C = nope;\n')
     files = [d.span.file for d in compile_file(str(tmp_path / "main.beh")).diagnostics]
     assert files[0].endswith("main.beh") and files[-1].endswith("a_lib.beh")
+
+
+def rich_printed(result: CompileResult) -> str:
+    """What `print_diagnostics` printed through rich before it wrote plain text itself."""
+    out = io.StringIO()
+    console = Console(file=out, highlight=False, soft_wrap=True)
+    for diag in result.diagnostics:
+        console.print(render(diag, result.sources), end="")
+    return out.getvalue()
+
+
+@pytest.mark.parametrize("name", [
+    "three_syntax_errors.beh", "unknown_type.beh", "non_ascii_name.beh", "unterminated_string.beh",
+    "binary.beh", "exploding_groups.beh", "two_writers.beh", "empty.beh",
+])
+def test_plain_diagnostics_off_a_terminal_are_what_rich_printed(
+    name: str, capsys: pytest.CaptureFixture[str]
+) -> None:
+    result = compile_file(str(BAD / name), known_impls=KNOWN_IMPLS)
+    assert result.diagnostics
+    print_diagnostics(result)
+    printed = capsys.readouterr().err
+    assert printed == rich_printed(result)
+    assert "\x1b[" not in printed
+
+
+def test_forced_colour_still_goes_through_rich(capsys: pytest.CaptureFixture[str]) -> None:
+    result = compile_file(str(BAD / "unknown_type.beh"), known_impls=KNOWN_IMPLS)
+    print_diagnostics(result, color=True)
+    assert "\x1b[" in capsys.readouterr().err

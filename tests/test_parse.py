@@ -8,7 +8,7 @@ import pytest
 from lark import Lark
 
 from behgraph.compiler import ast
-from behgraph.compiler.parse import grammar_text, parse_text
+from behgraph.compiler.parse import MAX_SYNTAX_ERRORS, grammar_text, parse_text
 from behgraph.compiler.schedule import PortClass
 
 EXAMPLES = sorted((Path(__file__).parent.parent / "examples").glob("*.beh"))
@@ -165,3 +165,50 @@ def test_syntax_error_says_what_was_expected() -> None:
     _, problems = parse_text("behaviour X { foo }", "t.beh")
     assert problems[0].code == "E001"
     assert "`sensor` or `control`" in problems[0].label and "`impl`" in problems[0].label
+
+
+def syntax_errors(text: str) -> list[tuple[str, int, int]]:
+    module, problems = parse_text(text, "t.beh")
+    assert module is None
+    return [(d.code, d.span.line, d.span.col) for d in problems if d.span]
+
+
+def test_each_broken_statement_gives_its_own_error() -> None:
+    text = "x = T(a = ) at l;\nlevels a b;\ny.o -> z.i @;\nrate 100 Hz\n"
+    assert syntax_errors(text) == [("E001", 1, 11), ("E001", 2, 10), ("E002", 3, 12),
+                                   ("E003", 5, 1)]
+
+
+def test_errors_inside_bodies_resume_at_the_next_member() -> None:
+    text = ("behaviour B {\n  impl x;\n  sensor in i: float;\n  sensr out o: float;\n}\n"
+            "group G {\n  a = B() at l\n  a.o -> ;\n  b.o -> c.i @;\n}\nc = B(;\n")
+    # the missing `;` of line 7 runs its statement on to the `;` of line 8: one error for both
+    assert syntax_errors(text) == [("E001", 2, 8), ("E001", 4, 3), ("E001", 8, 3),
+                                   ("E002", 9, 14), ("E001", 11, 7)]
+
+
+@pytest.mark.parametrize("text", [
+    "levels a b;\nrate 100 Hz;\n",  # the rest of the file is fine
+    "x = T() at l\ny.o -> z.i;\n",  # a missing `;` swallows the next statement, nothing more
+    "group G {\n  a = T() at l\n}\n",  # a missing `;` before the body's `}`
+    "behaviour {\n  impl \"x\";\n  sensor in i: float @;\n}\n",  # a broken header skips its body
+    "group G {\n  a = T() at l;\nx.o -> y.i @;\n",  # unbalanced braces: the first error only
+    "/* never closed\nx @;\n",  # a comment to the end of the file hides the rest
+])
+def test_one_mistake_gives_exactly_one_error(text: str) -> None:
+    assert len(syntax_errors(text)) == 1
+
+
+def test_syntax_errors_are_capped_with_a_note() -> None:
+    text = "".join(f"x{i} = T(a = ) at l;\n" for i in range(MAX_SYNTAX_ERRORS + 5))
+    _, problems = parse_text(text, "t.beh")
+    assert [d.span.line for d in problems if d.span] == list(range(1, MAX_SYNTAX_ERRORS + 1))
+    assert problems[-1].notes == [
+        f"further syntax errors not shown (at most {MAX_SYNTAX_ERRORS} per file)"]
+    assert all(not d.notes for d in problems[:-1])
+
+
+def test_exactly_the_cap_has_no_note() -> None:
+    text = "".join(f"x{i} = T(a = ) at l;\n" for i in range(MAX_SYNTAX_ERRORS))
+    _, problems = parse_text(text, "t.beh")
+    assert len(problems) == MAX_SYNTAX_ERRORS and not problems[-1].notes

@@ -72,7 +72,10 @@ def compile_path(path: str, known_impls: Iterable[str] | None) -> CompileResult:
 
 
 def print_diagnostics(result: CompileResult, color: bool | None = None) -> None:
-    """Diagnostics to stderr, rustc-style; colour only on a terminal."""
+    """Diagnostics to stderr, rustc-style; colour only on a terminal (or with `color`).
+
+    Not on a terminal, the plain text is written at once, byte for byte what rich would print.
+    """
     from rich.console import Console
 
     from behgraph.compiler.render import render
@@ -80,8 +83,15 @@ def print_diagnostics(result: CompileResult, color: bool | None = None) -> None:
     console = Console(
         stderr=True, highlight=False, soft_wrap=True, force_terminal=color, no_color=color is False
     )
-    for diag in result.diagnostics:
-        console.print(render(diag, result.sources), end="")
+    rendered = [render(diag, result.sources) for diag in result.diagnostics]
+    if not console.is_terminal:
+        plain = "".join(text.plain for text in rendered)
+        if "\t" not in plain:  # rich expands tabs by cell width: leave those rare texts to it
+            sys.stderr.write(plain)  # one write: rich's per-text printing is 4x the rendering
+            sys.stderr.flush()
+            return
+    for text in rendered:
+        console.print(text, end="")
 
 
 def unreadable(result: CompileResult) -> bool:

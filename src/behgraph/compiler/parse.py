@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import re
 import threading
+from bisect import bisect_left
 from functools import cache
 from importlib.resources import files
 from typing import Any, NamedTuple
@@ -464,7 +465,8 @@ def _not_text(data: bytes, offset: int, path: str, why: str) -> Diagnostic:
 
 
 def parse_text(text: str, path: str) -> tuple[ast.Module | None, list[Diagnostic]]:
-    """Parse one file's text. On a syntax error returns (None, [the diagnostic])."""
+    """Parse one file's text. On syntax errors returns (None, [one diagnostic per broken
+    statement, at most MAX_SYNTAX_ERRORS])."""
     if len(text) > MAX_FILE_BYTES:
         return None, [
             error(
@@ -477,34 +479,163 @@ def parse_text(text: str, path: str) -> tuple[ast.Module | None, list[Diagnostic
         return _parse_locked(text, path)
 
 
+class _Failure(NamedTuple):
+    """A parse that stopped: its diagnostic, the text offset it stopped at, and whether the
+    statements after it can still be checked."""
+
+    diagnostic: Diagnostic
+    offset: int
+    recoverable: bool
+
+
 def _parse_locked(text: str, path: str) -> tuple[ast.Module | None, list[Diagnostic]]:
     parser, builder = _parser()
     builder.file = path
+    outcome = _attempt(parser, builder, text, text, path)
+    if not isinstance(outcome, _Failure):
+        return outcome, []
+    return None, _recover(parser, builder, text, path, outcome)
+
+
+def _attempt(
+    parser: Lark, builder: AstBuilder, source: str, text: str, path: str
+) -> ast.Module | _Failure:
+    """Parse `source` (`text` with broken statements blanked out); messages quote `text`."""
     builder._depth = {}
     try:
-        return parser.parse(text), []
+        return parser.parse(source)
     except NestingTooDeep as exc:
-        return None, [
-            error(
-                "E005",
-                "expression nested too deeply",
-                exc.span,
-                hint=f"at most {MAX_EXPRESSION_DEPTH} levels of nesting; "
-                "use constants to name the parts",
-            )
-        ]
+        diag = error(
+            "E005",
+            "expression nested too deeply",
+            exc.span,
+            hint=f"at most {MAX_EXPRESSION_DEPTH} levels of nesting; "
+            "use constants to name the parts",
+        )
+        return _Failure(diag, len(text), recoverable=False)
     except UnexpectedInput as exc:
-        return None, [_syntax_error(exc, text, path, parser)]
+        offset = _error_offset(exc, text)
+        diag = _syntax_error(exc, text, path, parser)
+        recoverable = diag.code in ("E001", "E002") and not text.startswith("/*", offset)
+        return _Failure(diag, offset, recoverable)
     except RecursionError:
-        return None, [
-            error(
-                "E005",
-                "input nested too deeply",
-                Span(file=path, line=1, col=1, end_line=1, end_col=1),
-            )
-        ]
+        span = Span(file=path, line=1, col=1, end_line=1, end_col=1)
+        return _Failure(error("E005", "input nested too deeply", span), len(text), False)
     finally:
         builder._depth = {}
+
+
+def _error_offset(exc: UnexpectedInput, text: str) -> int:
+    if isinstance(exc, UnexpectedToken):
+        if exc.token.type == "$END":
+            return len(text)
+        return exc.token.start_pos or 0
+    return exc.pos_in_stream or 0
+
+
+# -- recovery: blank out the broken statement and parse again ---------------------------------
+MAX_SYNTAX_ERRORS = 20
+_DELIMITER = re.compile(r'//[^\n]*|/\*[\s\S]*?\*/|"(?:[^"\\\n\r]|\\.)*"|[{};]')
+
+
+class _Region(NamedTuple):
+    top_start: int  # where the top-level statement holding the broken one starts
+    start: int
+    end: int  # the broken statement is text[start:end]
+
+
+def _recover(
+    parser: Lark, builder: AstBuilder, text: str, path: str, first: _Failure
+) -> list[Diagnostic]:
+    """The first syntax error and those after it in independent statements.
+
+    Each broken statement (from the previous `;`, `{` or `}` to its own `;`, or through its
+    `{...}` block) is replaced by spaces, keeping every position, and the file is parsed again.
+    With unbalanced braces statement boundaries cannot be trusted: only the first error counts.
+    An error that does not lie beyond the blanked statement is a follow-on and is dropped.
+    """
+    found = [first.diagnostic]
+    delimiters = _delimiters(text)
+    if not first.recoverable or not _balanced(delimiters):
+        return found
+    source, failure = text, first
+    while failure.recoverable:
+        region = _broken_statement(delimiters, failure.offset)
+        if region is None:
+            break
+        source = _blank(source, 0, region.top_start)
+        source = _blank(source, region.start, region.end)
+        outcome = _attempt(parser, builder, source, text, path)
+        if not isinstance(outcome, _Failure) or outcome.offset < region.end:
+            break
+        if len(found) == MAX_SYNTAX_ERRORS:
+            last = found[-1]
+            note = f"further syntax errors not shown (at most {MAX_SYNTAX_ERRORS} per file)"
+            found[-1] = last.model_copy(update={"notes": [*last.notes, note]})
+            break
+        found.append(outcome.diagnostic)
+        failure = outcome
+    return found
+
+
+def _delimiters(text: str) -> list[tuple[int, str]]:
+    """Offsets of `;`, `{` and `}` outside comments and strings."""
+    return [(m.start(), m.group()) for m in _DELIMITER.finditer(text) if len(m.group()) == 1]
+
+
+def _balanced(delimiters: list[tuple[int, str]]) -> bool:
+    depth = 0
+    for _, char in delimiters:
+        depth += {"{": 1, "}": -1}.get(char, 0)
+        if depth < 0:
+            return False
+    return depth == 0
+
+
+def _broken_statement(delimiters: list[tuple[int, str]], offset: int) -> _Region | None:
+    """The statement around `offset`, or None if it runs to the end of the file."""
+    after = bisect_left(delimiters, (offset, ""))  # the first delimiter at or after the error
+    if after == len(delimiters):
+        return None
+    opened: list[int] = []  # offsets of the `{` enclosing the error
+    start = top_start = 0
+    for pos, char in delimiters[:after]:
+        if char == "{":
+            opened.append(pos)
+        elif char == "}":
+            opened.pop()
+        start = pos + 1
+        if not opened:
+            top_start = start
+    end = _statement_end(delimiters[after:], depth=len(opened))
+    if end is None or end <= start:
+        return None
+    return _Region(top_start, start, end)
+
+
+def _statement_end(following: list[tuple[int, str]], depth: int) -> int | None:
+    """Just past the `;` or `{...}` block ending a statement, or at the `}` closing its body."""
+    nested = 0
+    for pos, char in following:
+        if char == "{":
+            nested += 1
+        elif char == "}":
+            if nested == 0:
+                return pos if depth > 0 else None
+            nested -= 1
+            if nested == 0:
+                return pos + 1
+        elif nested == 0:
+            return pos + 1
+    return None
+
+
+def _blank(text: str, start: int, end: int) -> str:
+    """`text` with `text[start:end]` made spaces, its newlines kept (positions stay put)."""
+    if end <= start:
+        return text
+    gap = re.sub(r"[^\n]", " ", text[start:end])
+    return text[:start] + gap + text[end:]
 
 
 def _syntax_error(exc: UnexpectedInput, text: str, path: str, parser: Lark) -> Diagnostic:
