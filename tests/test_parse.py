@@ -194,6 +194,11 @@ def test_errors_inside_bodies_resume_at_the_next_member() -> None:
     "behaviour {\n  impl \"x\";\n  sensor in i: float @;\n}\n",  # a broken header skips its body
     "group G {\n  a = T() at l;\nx.o -> y.i @;\n",  # unbalanced braces: the first error only
     "/* never closed\nx @;\n",  # a comment to the end of the file hides the rest
+    "x = T(a = 1; b = 2) at l;\ny.o -> z.i;\n",  # a stray `;`: the rest of its statement skipped
+    "behaviour B (\n  impl \"x\";\n  sensor in a: float;\n}\n",  # `(` for `{`: stop there
+    # a `}` closing a body early: the members after it are outside any body, not reported
+    'behaviour B {\n  impl "x";\n  sensor in a: float; }\n  sensor in b: float;\n'
+    "  param k: float;\n  control out c: float;\n{ }\n",
 ])
 def test_one_mistake_gives_exactly_one_error(text: str) -> None:
     assert len(syntax_errors(text)) == 1
@@ -212,3 +217,9 @@ def test_exactly_the_cap_has_no_note() -> None:
     text = "".join(f"x{i} = T(a = ) at l;\n" for i in range(MAX_SYNTAX_ERRORS))
     _, problems = parse_text(text, "t.beh")
     assert len(problems) == MAX_SYNTAX_ERRORS and not problems[-1].notes
+
+
+def test_a_misplaced_brace_does_not_cascade_through_the_body() -> None:
+    members = "".join(f"  sensor in m{i}: float;\n" for i in range(8))
+    text = f'behaviour B {{\n  impl "x";\n  sensor in a: }} float;\n{members}{{ }}\n'
+    assert len(syntax_errors(text)) <= 2  # the `}` and, at most, the rest of its line

@@ -516,13 +516,25 @@ def _attempt(
     except UnexpectedInput as exc:
         offset = _error_offset(exc, text)
         diag = _syntax_error(exc, text, path, parser)
-        recoverable = diag.code in ("E001", "E002") and not text.startswith("/*", offset)
+        recoverable = (
+            diag.code in ("E001", "E002")
+            and not text.startswith("/*", offset)
+            and not _misplaced_brace(exc)
+        )
         return _Failure(diag, offset, recoverable)
     except RecursionError:
         span = Span(file=path, line=1, col=1, end_line=1, end_col=1)
         return _Failure(error("E005", "input nested too deeply", span), len(text), False)
     finally:
         builder._depth = {}
+
+
+def _misplaced_brace(exc: UnexpectedInput) -> bool:
+    """A `{` where none fits, or something else where a `{` must come (a misplaced `}` shows
+    as a member outside a body instead)."""
+    if not isinstance(exc, UnexpectedToken):
+        return False
+    return exc.token.type == "LBRACE" or "LBRACE" in exc.expected
 
 
 def _error_offset(exc: UnexpectedInput, text: str) -> int:
@@ -535,6 +547,7 @@ def _error_offset(exc: UnexpectedInput, text: str) -> int:
 
 # -- recovery: blank out the broken statement and parse again ---------------------------------
 MAX_SYNTAX_ERRORS = 20
+_GAP = re.compile(r"(?:\s+|//[^\n]*|/\*[\s\S]*?\*/)*")
 _DELIMITER = re.compile(r'//[^\n]*|/\*[\s\S]*?\*/|"(?:[^"\\\n\r]|\\.)*"|[{};]')
 
 
@@ -550,9 +563,12 @@ def _recover(
     """The first syntax error and those after it in independent statements.
 
     Each broken statement (from the previous `;`, `{` or `}` to its own `;`, or through its
-    `{...}` block) is replaced by spaces, keeping every position, and the file is parsed again.
-    With unbalanced braces statement boundaries cannot be trusted: only the first error counts.
-    An error that does not lie beyond the blanked statement is a follow-on and is dropped.
+    `{...}` block; through the next statement too when the unexpected token is a `;`, which may
+    have cut it in two) is replaced by spaces, keeping every position, and the file is parsed
+    again. An error that does not lie beyond the blanked statement, or lies at its very first
+    token after it, is a follow-on and not reported. Statement boundaries cannot be trusted,
+    and recovery stops, with unbalanced braces, a `{` where none fits (or none where one must
+    be), or a member (`param`, `sensor`, …) outside any body (a `}` closed a body too early).
     """
     found = [first.diagnostic]
     delimiters = _delimiters(text)
@@ -561,21 +577,46 @@ def _recover(
     source, failure = text, first
     while failure.recoverable:
         region = _broken_statement(delimiters, failure.offset)
-        if region is None:
+        if region is None or _member_outside_body(text, region):
             break
+        if text.startswith(";", failure.offset):  # a stray `;` may have cut it in two
+            rest = _broken_statement(delimiters, region.end)
+            region = region._replace(end=rest.end) if rest else region
         source = _blank(source, 0, region.top_start)
         source = _blank(source, region.start, region.end)
         outcome = _attempt(parser, builder, source, text, path)
-        if not isinstance(outcome, _Failure) or outcome.offset < region.end:
+        if not isinstance(outcome, _Failure) or outcome.offset < max(
+            region.end, failure.offset + 1
+        ):
             break
+        failure = outcome
+        if outcome.offset == _first_token(text, region.end):
+            continue  # the statement right after a broken one broken at once: a follow-on
+        after = _broken_statement(delimiters, outcome.offset)
+        if after is not None and _member_outside_body(text, after):
+            break  # a `}` closed a body too early: what follows cannot be trusted
         if len(found) == MAX_SYNTAX_ERRORS:
             last = found[-1]
             note = f"further syntax errors not shown (at most {MAX_SYNTAX_ERRORS} per file)"
             found[-1] = last.model_copy(update={"notes": [*last.notes, note]})
             break
         found.append(outcome.diagnostic)
-        failure = outcome
     return found
+
+
+_MEMBER = re.compile(r"(?:impl|param|sensor|control|optional|export)\b")
+
+
+def _member_outside_body(text: str, region: _Region) -> bool:
+    """A type or group member at the top level: a `}` probably closed its body too early."""
+    top_level = region.top_start == region.start
+    return top_level and _MEMBER.match(text, _first_token(text, region.start)) is not None
+
+
+def _first_token(text: str, offset: int) -> int:
+    """Where the first token at or after `offset` starts (whitespace and comments skipped)."""
+    gap = _GAP.match(text, offset)
+    return gap.end() if gap else offset
 
 
 def _delimiters(text: str) -> list[tuple[int, str]]:
