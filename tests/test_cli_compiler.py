@@ -27,7 +27,7 @@ def beh(*args: str) -> tuple[int, str, str]:
 
 
 def test_lint_clean_file_exits_0_with_a_summary_line_unless_quiet() -> None:
-    assert beh("lint", HELLO) == (0, "", "checked 1 file: 0 errors, 0 warnings\n")
+    assert beh("lint", HELLO) == (0, "", "checked 1 file: clean\n")
     assert beh("lint", "--quiet", HELLO) == (0, "", "")
 
 

@@ -97,7 +97,7 @@ def test_lint_walks_directories_skipping_hidden_ones(tmp_path: Path) -> None:
     (tmp_path / "notes.txt").write_text("ignored\n")
     code, _, err = beh("lint", str(tmp_path))
     assert code == 0, err
-    assert err.splitlines()[-1] == "checked 1 file: 0 errors, 0 warnings"
+    assert err.splitlines()[-1] == "checked 1 file: clean"
     assert beh("check", str(tmp_path / ".hidden"))[0] == 1  # asked for by name: checked
     (tmp_path / "empty").mkdir()
     code, _, err = beh("lint", str(tmp_path / "empty"))
@@ -124,7 +124,7 @@ def test_compile_prints_a_count_line_with_warnings(tmp_path: Path) -> None:
     path.write_text(text + "const UNUSED = 1;\n")
     code, out, err = beh("compile", str(path))
     assert code == 0 and out.startswith("{")
-    assert err.splitlines()[-1] == f"{path}: 0 errors, 1 warning"
+    assert err.splitlines()[-1] == f"{path}: 1 warning"
 
 
 @pytest.mark.parametrize("verb", sorted(COMMANDS))

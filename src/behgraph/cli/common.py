@@ -107,11 +107,12 @@ def unreadable(result: CompileResult) -> bool:
 
 
 def counts(diagnostics: Iterable[Diagnostic]) -> str:
-    """`1 error, 2 warnings`"""
+    """`1 error, 2 warnings`; only the kinds found (`2 warnings`); `clean` when there are none."""
     found = list(diagnostics)
     errors = sum(d.is_error for d in found)
     warnings = len(found) - errors
-    return f"{errors} error{'s' * (errors != 1)}, {warnings} warning{'s' * (warnings != 1)}"
+    found_kinds = [(n, kind) for n, kind in ((errors, "error"), (warnings, "warning")) if n]
+    return ", ".join(f"{n} {kind}{'s' * (n != 1)}" for n, kind in found_kinds) or "clean"
 
 
 def compile_or_exit(
