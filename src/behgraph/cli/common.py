@@ -96,14 +96,7 @@ def print_diagnostics(result: CompileResult, color: bool | None = None) -> None:
 
 def unreadable(result: CompileResult) -> bool:
     """True if the root file itself could not be read (a usage error, exit 2)."""
-    return any(
-        d.code in ("E108", "E109")
-        and d.span is not None
-        and d.span.line == 1
-        and d.span.col == 1
-        and d.span.end_col == 1
-        for d in result.diagnostics
-    )
+    return result.unreadable
 
 
 def counts(diagnostics: Iterable[Diagnostic]) -> str:

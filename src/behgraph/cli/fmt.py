@@ -94,13 +94,17 @@ def _hidden(relative: Path) -> bool:
 
 
 def _format_file(path: Path) -> _Outcome:
-    from behgraph.compiler.loader import read_source
+    from behgraph.compiler.loader import read_bytes
+    from behgraph.compiler.parse import decode_source
 
     outcome = _Outcome(path=str(path))
-    text, unreadable = read_source(str(path))
+    data, problem = read_bytes(str(path))
+    text = None
+    if data is not None:
+        text, problem = decode_source(data, str(path))
     if text is None:
-        outcome.problem = _render([unreadable] if unreadable else [], {})
-        outcome.unreadable = unreadable is not None and unreadable.code in ("E108", "E109")
+        outcome.problem = _render([problem] if problem else [], {})
+        outcome.unreadable = data is None
         return outcome
     outcome.original = text
     try:

@@ -11,13 +11,20 @@ from behgraph.compiler.parse import MAX_FILE_BYTES, decode_source, parse_text
 from behgraph.compiler.span import Span
 
 
-def read_source(path: str) -> tuple[str | None, Diagnostic | None]:
-    """The text of a file, or the diagnostic saying why it cannot be read."""
+def read_bytes(path: str) -> tuple[bytes | None, Diagnostic | None]:
+    """The bytes of a file, or the diagnostic saying why it cannot be read at all."""
     try:
         with open(path, "rb") as handle:
-            data = handle.read(MAX_FILE_BYTES + 1)  # bounded: the path may be a device
+            return handle.read(MAX_FILE_BYTES + 1), None  # bounded: the path may be a device
     except OSError as exc:
         return None, _unreadable(path, exc, None)
+
+
+def read_source(path: str) -> tuple[str | None, Diagnostic | None]:
+    """The text of a file, or the diagnostic saying why it cannot be read or is not text."""
+    data, problem = read_bytes(path)
+    if data is None:
+        return None, problem
     return decode_source(data, path)
 
 

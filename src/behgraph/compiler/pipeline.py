@@ -12,7 +12,7 @@ from behgraph.compiler.diagnostics import Diagnostic, Diagnostics
 from behgraph.compiler.elaborate import Elaborator
 from behgraph.compiler.graph import Graph
 from behgraph.compiler.lints import check_connections, check_priorities, check_unused
-from behgraph.compiler.loader import Loader, read_source
+from behgraph.compiler.loader import Loader, read_bytes
 from behgraph.compiler.parse import decode_source
 from behgraph.compiler.passes import check_cycles, check_directions, dependencies
 from behgraph.compiler.plan import build_schedule
@@ -27,6 +27,7 @@ class CompileResult:
     sources: dict[str, str] = field(default_factory=dict)  # file -> text, for rendering
     module: ast.Module | None = None  # the root file's AST (None on a syntax error)
     graph: Graph | None = None
+    unreadable: bool = False  # the root file itself could not be read (not: was not text)
 
     @property
     def ok(self) -> bool:
@@ -60,18 +61,18 @@ def compile_text(
 
 
 def compile_file(path: str, *, known_impls: Iterable[str] | None = None) -> CompileResult:
-    text, problem = read_source(path)
-    if problem is not None:
-        return CompileResult(None, [problem])
-    assert text is not None
-    return compile_text(text, path, known_impls=known_impls)
+    data, problem = read_bytes(path)
+    if data is None:
+        return CompileResult(None, [problem] if problem else [], unreadable=True)
+    return compile_bytes(data, path, known_impls=known_impls)
 
 
 def compile_bytes(
     data: bytes, name: str = "<stdin>", *, known_impls: Iterable[str] | None = None
 ) -> CompileResult:
-    """Compile raw bytes (such as standard input) shown as `name`: invalid UTF-8 or a NUL byte
-    is E004 and too much is E006, exactly as for a file; imports are relative to the cwd."""
+    """Compile raw bytes shown as `name` (a file's path, or `<stdin>`): invalid UTF-8 or a NUL
+    byte is E004 and too much is E006; imports are relative to `name`'s directory (for
+    `<stdin>`, the current directory)."""
     text, problem = decode_source(data, name)
     if problem is not None:
         return CompileResult(None, [problem])
