@@ -7,6 +7,7 @@ from pathlib import Path
 
 import pytest
 from rich.console import Console
+from rich.text import Text
 
 from behgraph.cli.common import print_diagnostics
 from behgraph.compiler import compile_file, compile_text
@@ -175,3 +176,34 @@ def test_forced_colour_still_goes_through_rich(capsys: pytest.CaptureFixture[str
     result = compile_file(str(BAD / "unknown_type.beh"), known_impls=KNOWN_IMPLS)
     print_diagnostics(result, color=True)
     assert "\x1b[" in capsys.readouterr().err
+
+
+def test_a_highlighter_colours_the_quoted_source_line_without_changing_its_text() -> None:
+    from behgraph.authoring.lexer import highlight_beh
+
+    result = compile_file(str(BAD / "unknown_type.beh"), known_impls=KNOWN_IMPLS)
+    diag = result.diagnostics[0]
+    plain = render(diag, result.sources)
+    coloured = render(diag, result.sources, highlight_beh)
+    assert coloured.plain == plain.plain  # carets still line up
+    source_line = plain.plain.splitlines()[2].split(" | ", 1)[1]
+    start = coloured.plain.index(source_line)
+    end = start + len(source_line)
+
+    def styled_in_line(text: Text) -> int:
+        return sum(1 for span in text.spans if start <= span.start < end and span.style)
+
+    assert styled_in_line(plain) == 0 and styled_in_line(coloured) >= 2
+
+
+def test_colour_on_a_terminal_highlights_the_source_lines(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    result = compile_file(str(BAD / "unknown_type.beh"), known_impls=KNOWN_IMPLS)
+    print_diagnostics(result, color=True)
+    coloured = capsys.readouterr().err
+    out = io.StringIO()
+    console = Console(file=out, force_terminal=True, highlight=False, soft_wrap=True)
+    for diag in result.diagnostics:
+        console.print(render(diag, result.sources), end="")
+    assert coloured != out.getvalue()  # more colour than the unhighlighted rendering

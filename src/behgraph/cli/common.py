@@ -72,7 +72,8 @@ def compile_path(path: str, known_impls: Iterable[str] | None) -> CompileResult:
 
 
 def print_diagnostics(result: CompileResult, color: bool | None = None) -> None:
-    """Diagnostics to stderr, rustc-style; colour only on a terminal (or with `color`).
+    """Diagnostics to stderr, rustc-style; colour only on a terminal (or with `color`), where
+    the quoted source lines are highlighted by the .beh lexer.
 
     Not on a terminal, the plain text is written at once, byte for byte what rich would print.
     """
@@ -83,13 +84,17 @@ def print_diagnostics(result: CompileResult, color: bool | None = None) -> None:
     console = Console(
         stderr=True, highlight=False, soft_wrap=True, force_terminal=color, no_color=color is False
     )
-    rendered = [render(diag, result.sources) for diag in result.diagnostics]
     if not console.is_terminal:
+        rendered = [render(diag, result.sources) for diag in result.diagnostics]
         plain = "".join(text.plain for text in rendered)
         if "\t" not in plain:  # rich expands tabs by cell width: leave those rare texts to it
             sys.stderr.write(plain)  # one write: rich's per-text printing is 4x the rendering
             sys.stderr.flush()
             return
+    else:
+        from behgraph.authoring.lexer import highlight_beh
+
+        rendered = [render(d, result.sources, highlight_beh) for d in result.diagnostics]
     for text in rendered:
         console.print(text, end="")
 

@@ -9,6 +9,7 @@ examples/bad.beh:7:9: error[E101]: unknown behaviour type or group `GrondContact
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from functools import lru_cache
 
 from rich.text import Text
@@ -20,7 +21,12 @@ _SEVERITY_STYLE = {"error": "bold red", "warning": "bold yellow"}
 _MAX_LINE = 200
 
 
-def render(diag: Diagnostic, sources: dict[str, str]) -> Text:
+# Colours one source line without changing its characters (the CLI passes the .beh lexer's).
+Highlighter = Callable[[str], Text]
+
+
+def render(diag: Diagnostic, sources: dict[str, str], highlight: Highlighter | None = None) -> Text:
+    """The diagnostic as rich Text; `highlight`, if given, colours the quoted source lines."""
     style = _SEVERITY_STYLE[diag.severity.value]
     out = Text()
     where = f"{diag.span}: " if diag.span else ""
@@ -41,7 +47,8 @@ def render(diag: Diagnostic, sources: dict[str, str]) -> Text:
         shown_any = True
         out.append(gutter + "\n", style="bold blue")
         out.append(f"{span.line:>{width}} | ", style="bold blue")
-        out.append(line + "\n")
+        out.append(highlight(line) if highlight else line)
+        out.append("\n")
         start = min(span.col - 1, len(line))
         end = span.end_col - 1 if span.end_line == span.line else len(line)
         carets = "^" * max(1, min(end, len(line)) - start)
