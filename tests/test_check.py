@@ -344,8 +344,6 @@ def test_the_projects_graphs_have_no_errors(graph: str) -> None:
     from behgraph.catalogs import implementation_names
 
     path = Path(__file__).parent.parent / graph
-    if not path.exists():
-        pytest.skip(f"{graph} not in this checkout")
     result = compile_file(str(path), known_impls=implementation_names())
     assert result.ok, [f"{d.span}: {d.code} {d.message}" for d in result.errors]
 
