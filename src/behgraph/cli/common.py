@@ -99,11 +99,6 @@ def print_diagnostics(result: CompileResult, color: bool | None = None) -> None:
         console.print(text, end="")
 
 
-def unreadable(result: CompileResult) -> bool:
-    """True if the root file itself could not be read (a usage error, exit 2)."""
-    return result.unreadable
-
-
 def counts(diagnostics: Iterable[Diagnostic]) -> str:
     """`1 error, 2 warnings`; only the kinds found (`2 warnings`); `clean` when there are none."""
     found = list(diagnostics)
@@ -126,7 +121,7 @@ def compile_or_exit(
     result = compile_path(path, impls)
     print_diagnostics(result, color)
     shown = STDIN_NAME if path == STDIN else path
-    if unreadable(result):
+    if result.unreadable:
         sys.exit(EXIT_USAGE)
     if result.errors:
         fail(f"{shown}: {counts(result.diagnostics)}", EXIT_ERRORS)

@@ -18,7 +18,6 @@ from behgraph.cli.common import (
     known_implementations,
     print_diagnostics,
     text_or_json_option,
-    unreadable,
 )
 from behgraph.compiler.diagnostics import Diagnostic
 from behgraph.compiler.pipeline import CompileResult
@@ -79,7 +78,7 @@ def lint(paths: tuple[str, ...], strict: bool, fmt: str, color: bool | None, qui
 
 
 def _status(result: CompileResult, strict: bool) -> int:
-    if unreadable(result):
+    if result.unreadable:
         return EXIT_USAGE
     if any(d.is_error or strict for d in result.diagnostics):
         return EXIT_ERRORS
