@@ -71,20 +71,25 @@ def _tokens(path: str) -> list[str]:
 MUTATION = st.sampled_from(["delete", "duplicate", "swap"])
 
 
+def _mutate(pieces: list[str], data: st.DataObject, rounds: int) -> None:
+    """Delete, duplicate or swap pieces (tokens or lines) in place, 1 to `rounds` times."""
+    for _ in range(data.draw(st.integers(1, rounds))):
+        k = data.draw(st.integers(0, len(pieces) - 1))
+        j = data.draw(st.integers(0, len(pieces) - 1))
+        kind = data.draw(MUTATION)
+        if kind == "delete":
+            del pieces[k]
+        elif kind == "duplicate":
+            pieces.insert(k, pieces[k])
+        else:
+            pieces[k], pieces[j] = pieces[j], pieces[k]
+
+
 @FUZZ
 @given(path=st.sampled_from(sorted(SOURCES)), data=st.data())
 def test_token_mutations_of_valid_graphs(path: str, data: st.DataObject) -> None:
     tokens = _tokens(path)
-    for _ in range(data.draw(st.integers(1, 4))):
-        k = data.draw(st.integers(0, len(tokens) - 1))
-        j = data.draw(st.integers(0, len(tokens) - 1))
-        kind = data.draw(MUTATION)
-        if kind == "delete":
-            del tokens[k]
-        elif kind == "duplicate":
-            tokens.insert(k, tokens[k])
-        else:
-            tokens[k], tokens[j] = tokens[j], tokens[k]
+    _mutate(tokens, data, rounds=4)
     text = "".join(tokens)
     assert_clean(compile_text(text, path), text)
 
@@ -93,16 +98,7 @@ def test_token_mutations_of_valid_graphs(path: str, data: st.DataObject) -> None
 @given(path=st.sampled_from(sorted(SOURCES)), data=st.data())
 def test_line_mutations_of_valid_graphs(path: str, data: st.DataObject) -> None:
     lines = SOURCES[path].split("\n")
-    for _ in range(data.draw(st.integers(1, 3))):
-        k = data.draw(st.integers(0, len(lines) - 1))
-        j = data.draw(st.integers(0, len(lines) - 1))
-        kind = data.draw(MUTATION)
-        if kind == "delete":
-            del lines[k]
-        elif kind == "duplicate":
-            lines.insert(k, lines[k])
-        else:
-            lines[k], lines[j] = lines[j], lines[k]
+    _mutate(lines, data, rounds=3)
     text = "\n".join(lines)
     assert_clean(compile_text(text, path), text)
 
