@@ -13,6 +13,7 @@ from behgraph.compiler.elaborate import Elaborator
 from behgraph.compiler.graph import Graph
 from behgraph.compiler.lints import check_connections, check_priorities, check_unused
 from behgraph.compiler.loader import Loader, read_bytes
+from behgraph.compiler.overrides import Overrides
 from behgraph.compiler.parse import decode_source
 from behgraph.compiler.passes import check_cycles, check_directions, dependencies
 from behgraph.compiler.plan import build_schedule
@@ -39,9 +40,15 @@ class CompileResult:
 
 
 def compile_text(
-    text: str, path: str = "<string>", *, known_impls: Iterable[str] | None = None
+    text: str,
+    path: str = "<string>",
+    *,
+    known_impls: Iterable[str] | None = None,
+    overrides: Overrides | None = None,
 ) -> CompileResult:
     """Check and plan a graph given as text; imports are relative to `path`'s directory."""
+    if overrides is not None and not overrides.empty:
+        raise NotImplementedError("overrides are being implemented (issue 10, part 1)")
     diags = Diagnostics()
     loader = Loader(diags)
     impls = frozenset(known_impls) if known_impls is not None else None
@@ -60,15 +67,21 @@ def compile_text(
     return CompileResult(None, _finish(diags, loader), loader.sources)
 
 
-def compile_file(path: str, *, known_impls: Iterable[str] | None = None) -> CompileResult:
+def compile_file(
+    path: str, *, known_impls: Iterable[str] | None = None, overrides: Overrides | None = None
+) -> CompileResult:
     data, problem = read_bytes(path)
     if data is None:
         return CompileResult(None, [problem] if problem else [], unreadable=True)
-    return compile_bytes(data, path, known_impls=known_impls)
+    return compile_bytes(data, path, known_impls=known_impls, overrides=overrides)
 
 
 def compile_bytes(
-    data: bytes, name: str = "<stdin>", *, known_impls: Iterable[str] | None = None
+    data: bytes,
+    name: str = "<stdin>",
+    *,
+    known_impls: Iterable[str] | None = None,
+    overrides: Overrides | None = None,
 ) -> CompileResult:
     """Compile raw bytes shown as `name` (a file's path, or `<stdin>`): invalid UTF-8 or a NUL
     byte is E004 and too much is E006; imports are relative to `name`'s directory (for
@@ -77,7 +90,7 @@ def compile_bytes(
     if problem is not None:
         return CompileResult(None, [problem])
     assert text is not None
-    return compile_text(text, name, known_impls=known_impls)
+    return compile_text(text, name, known_impls=known_impls, overrides=overrides)
 
 
 def _compile(
