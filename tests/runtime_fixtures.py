@@ -105,6 +105,10 @@ class ScheduleBuilder:
         cin, cout = (SI, SO) if port_class == "sensor" else (CI, CO)
         inputs = [self._port(path, f"in[{k}]", cin, ptype) for k in range(n_inputs)]
         output = self._port(path, "out", cout, ptype)
+        compiled = None  # the timeout as the compiler gives it: its cycles at this rate
+        if timeout is not None:
+            value, unit = timeout
+            compiled = Timeout.at_rate(value, unit, self.base_rate_hz)  # type: ignore[arg-type]
         self.arbiters.append(
             Arbiter(
                 path=path,
@@ -113,7 +117,7 @@ class ScheduleBuilder:
                 level=level,
                 inputs=inputs,
                 output=output,
-                timeout=Timeout(value=timeout[0], unit=timeout[1]) if timeout else None,
+                timeout=compiled,
             )
         )
         return self

@@ -196,15 +196,19 @@ def test_any_message_inhibits_even_false(pass_: str) -> None:
     ],
 )
 def test_timeout_in_base_cycles(value: float, unit: str, rate: float, cycles: int) -> None:
-    assert timeout_cycles(Timeout(value=value, unit=unit), rate) == cycles
+    # the compiler's conversion (Timeout.at_rate), and the runtime takes its result as it is
+    compiled = Timeout.at_rate(value, unit, rate)  # type: ignore[arg-type]
+    assert compiled.cycles == cycles
+    assert timeout_cycles(compiled) == cycles
 
 
-def test_seconds_follow_the_schedules_rate_even_if_changed_after_compiling() -> None:
-    # a compiled Timeout carries cycles for the compile-time rate; the runtime converts the
-    # seconds at the rate it runs (beh run --rate rewrites base_rate_hz)
-    compiled = Timeout(value=0.02, unit="s", cycles=2)
-    assert timeout_cycles(compiled, 100.0) == 2
-    assert timeout_cycles(compiled, 200.0) == 4
+def test_the_runtime_never_converts_seconds_itself() -> None:
+    # the Schedule is the single truth: compiled cycles are used as they are (a rate change is
+    # a compiler input, `--rate`), and seconds without compiled cycles are refused
+    assert timeout_cycles(Timeout(value=0.02, unit="s", cycles=7)) == 7
+    assert timeout_cycles(Timeout(value=4, unit="cycles")) == 4
+    with pytest.raises(ValueError, match="compile the graph again"):
+        timeout_cycles(Timeout(value=0.02, unit="s"))
 
 
 # ---- properties: the executor against the rules written out directly -----------------------

@@ -6,19 +6,23 @@ or a file that cannot be read or written.
 
 from __future__ import annotations
 
+import functools
 import math
 import os
 import sys
 from collections.abc import Callable, Iterable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, NoReturn
+from typing import TYPE_CHECKING, Any, NoReturn, TypeVar
 
 import click
 
 if TYPE_CHECKING:
     from behgraph.compiler.diagnostics import Diagnostic
+    from behgraph.compiler.overrides import Overrides
     from behgraph.compiler.pipeline import CompileResult
+
+Command = TypeVar("Command", bound=Callable[..., Any])
 
 EXIT_OK, EXIT_ERRORS, EXIT_USAGE = 0, 1, 2
 STDIN = "-"
@@ -60,15 +64,105 @@ def read_stdin(name: str = STDIN_NAME) -> tuple[str | None, Diagnostic | None]:
     return decode_source(sys.stdin.buffer.read(MAX_FILE_BYTES + 1), name)
 
 
-def compile_path(path: str, known_impls: Iterable[str] | None) -> CompileResult:
+def compile_path(
+    path: str, known_impls: Iterable[str] | None, overrides: Overrides | None = None
+) -> CompileResult:
     """Compile a file, or standard input for `-` (shown as `<stdin>`; imports from the cwd)."""
     from behgraph.compiler.parse import MAX_FILE_BYTES
     from behgraph.compiler.pipeline import compile_bytes, compile_file
 
     if path != STDIN:
-        return compile_file(path, known_impls=known_impls)
+        return compile_file(path, known_impls=known_impls, overrides=overrides)
     data = sys.stdin.buffer.read(MAX_FILE_BYTES + 1)  # bounded: E006 beyond the limit
-    return compile_bytes(data, STDIN_NAME, known_impls=known_impls)
+    return compile_bytes(data, STDIN_NAME, known_impls=known_impls, overrides=overrides)
+
+
+def override_options(command: Command) -> Command:
+    """`-D/--define NAME=VALUE`, `--set PATH.PARAM=VALUE` (both repeatable) and `--rate HZ`,
+    handed to the command as one keyword argument `overrides: Overrides` (docs/language.md,
+    "Overrides"). A malformed NAME=VALUE is a usage error (exit 2); what the names and values
+    mean is checked by the compiler, with located diagnostics (exit 1)."""
+
+    @functools.wraps(command)
+    def with_overrides(
+        *args: Any,
+        defines: tuple[str, ...],
+        sets: tuple[str, ...],
+        rate_hz: float | None,
+        **kwargs: Any,
+    ) -> Any:
+        kwargs["overrides"] = overrides_from_options(defines, sets, rate_hz)
+        return command(*args, **kwargs)
+
+    options = [
+        click.option(
+            "-D",
+            "--define",
+            "defines",
+            multiple=True,
+            metavar="NAME=VALUE",
+            help="Override the constant NAME (declared with `const`) by a .beh value: "
+            "-D STRIDE=0.14, -D ROBOT='\"robots/x.yaml\"'. Repeatable.",
+        ),
+        click.option(
+            "--set",
+            "sets",
+            multiple=True,
+            metavar="PATH.PARAM=VALUE",
+            help="Set a parameter of the instances PATH selects: drive.gain=2, "
+            "'step[*].stride=0.14' (every element), step[2].stride=0.1, walk.step[0].stride=0.1 "
+            "(inside the group instance walk). Beats arguments and defaults. Repeatable.",
+        ),
+        click.option(
+            "--rate",
+            "rate_hz",
+            type=Number(),
+            default=None,
+            metavar="HZ",
+            help="Compile for this base rate instead of the graph's `rate`: level divisors "
+            "and timeouts follow it.",
+        ),
+    ]
+    for option in reversed(options):
+        with_overrides = option(with_overrides)
+    return with_overrides  # type: ignore[return-value]
+
+
+def overrides_from_options(
+    defines: Iterable[str], sets: Iterable[str], rate_hz: float | None
+) -> Overrides:
+    """The option values of `override_options` as an Overrides; click usage error (exit 2)
+    for an entry that is not NAME=VALUE or a name given twice."""
+    from behgraph.compiler.overrides import Overrides
+
+    return Overrides(
+        defines=_assignments(defines, "-D", "NAME=VALUE"),
+        sets=_assignments(sets, "--set", "PATH.PARAM=VALUE"),
+        rate_hz=rate_hz,
+    )
+
+
+def _assignments(entries: Iterable[str], option: str, form: str) -> dict[str, str]:
+    found: dict[str, str] = {}
+    for entry in entries:
+        name, equals, value = entry.partition("=")
+        name = name.strip()
+        if not equals or not name or not value.strip():
+            raise click.BadParameter(
+                f"{entry!r} is not {form}", ctx=_context(), param_hint=f"'{option}'"
+            )
+        if name in found:
+            raise click.BadParameter(
+                f"{name} is given twice ({option} {name}={found[name]}, {option} {entry})",
+                ctx=_context(),
+                param_hint=f"'{option}'",
+            )
+        found[name] = value.strip()
+    return found
+
+
+def _context() -> click.Context | None:
+    return click.get_current_context(silent=True)
 
 
 def print_diagnostics(result: CompileResult, color: bool | None = None) -> None:
@@ -109,16 +203,22 @@ def counts(diagnostics: Iterable[Diagnostic]) -> str:
 
 
 def compile_or_exit(
-    path: str, *, check_impls: bool = True, color: bool | None = None, library_hint: str = ""
+    path: str,
+    *,
+    check_impls: bool = True,
+    color: bool | None = None,
+    library_hint: str = "",
+    overrides: Overrides | None = None,
 ) -> CompileResult:
-    """Compile `path` and print its diagnostics; exit unless it gives a schedule.
+    """Compile `path` (with `overrides`, if any) and print its diagnostics; exit unless it
+    gives a schedule.
 
     Exit 2 if the file cannot be read, 1 on errors or for a library file (no graph). With
     warnings only, a count line follows them and the result is returned. `library_hint`
     ends the message for a library file (what to do instead).
     """
     impls = known_implementations() if check_impls else None
-    result = compile_path(path, impls)
+    result = compile_path(path, impls, overrides)
     print_diagnostics(result, color)
     shown = STDIN_NAME if path == STDIN else path
     if result.unreadable:

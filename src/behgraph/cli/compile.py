@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import click
 
-from behgraph.cli.common import EXIT_USAGE, compile_or_exit, fail, output_file
+from behgraph.cli.common import EXIT_USAGE, compile_or_exit, fail, output_file, override_options
+from behgraph.compiler.overrides import Overrides
 
 
 @click.command(
@@ -12,6 +13,7 @@ from behgraph.cli.common import EXIT_USAGE, compile_or_exit, fail, output_file
     epilog="""\b
 Examples:
   beh compile graphs/lauron.beh -o lauron.schedule.json
+  beh compile graphs/lauron.beh --rate 200 --set 'drive.gain=2' -o fast.json
   beh compile - < draft.beh             (stdin, shown as <stdin>)""",
 )
 @click.argument("file", type=click.Path(dir_okay=False, allow_dash=True))
@@ -20,14 +22,18 @@ Examples:
     "--output",
     help="Where to write the schedule (a file; default: stdout).",
 )
-def compile_command(file: str, output: str | None) -> None:
+@override_options
+def compile_command(file: str, output: str | None, overrides: Overrides) -> None:
     """Compile FILE (`-`: stdin) into a flat, deterministic schedule (docs/schedule.md).
 
-    The same source always gives byte-identical JSON. Diagnostics go to stderr. Exit status:
-    0 written, 1 errors (nothing written), 2 usage error or unreadable/unwritable file.
+    The same source and overrides always give byte-identical JSON; the overrides applied are
+    recorded in it (`overrides`). Diagnostics go to stderr. Exit status: 0 written, 1 errors
+    (nothing written), 2 usage error or unreadable/unwritable file.
     """
     target = output_file(output) if output is not None else None
-    text = compile_or_exit(file).schedule.to_json()  # type: ignore[union-attr]
+    schedule = compile_or_exit(file, overrides=overrides).schedule
+    assert schedule is not None
+    text = schedule.to_json()
     if target is None:
         click.echo(text, nl=False)
         return

@@ -16,10 +16,12 @@ from behgraph.cli.common import (
     expand_paths,
     fail,
     known_implementations,
+    override_options,
     print_diagnostics,
     text_or_json_option,
 )
 from behgraph.compiler.diagnostics import Diagnostic
+from behgraph.compiler.overrides import Overrides
 from behgraph.compiler.pipeline import CompileResult
 
 __all__ = ["EXIT_ERRORS", "EXIT_OK", "EXIT_USAGE", "lint", "summary"]
@@ -37,6 +39,7 @@ Examples:
   beh lint examples/hello.beh
   beh lint graphs                       (every .beh file below graphs/)
   beh lint --strict --format json graphs/*.beh
+  beh lint graphs/lauron.beh -D STRIDE=0.14 --rate 200
   beh lint - < draft.beh                (stdin, shown as <stdin>)""",
 )
 @click.argument("paths", nargs=-1, required=True, type=click.Path())
@@ -46,11 +49,20 @@ Examples:
     "--color/--no-color", default=None, help="Colour the text output (default: only on a terminal)."
 )
 @click.option("-q", "--quiet", is_flag=True, help="No summary line.")
-def lint(paths: tuple[str, ...], strict: bool, fmt: str, color: bool | None, quiet: bool) -> None:
+@override_options
+def lint(
+    paths: tuple[str, ...],
+    strict: bool,
+    fmt: str,
+    color: bool | None,
+    quiet: bool,
+    overrides: Overrides,
+) -> None:
     """Check .beh files: syntax, names, types, pass rules and lints, all in one pass.
 
     PATHS are files, directories (every .beh file below them, hidden directories skipped) or
-    `-` for stdin. A summary line goes to stderr unless --quiet or --format json.
+    `-` for stdin. A summary line goes to stderr unless --quiet or --format json. Overrides
+    (-D, --set, --rate) apply to every file and are checked like an edit of it.
 
     Exit status: 0 no errors (warnings allowed), 1 errors (or warnings with --strict),
     2 usage error or unreadable file.
@@ -63,7 +75,7 @@ def lint(paths: tuple[str, ...], strict: bool, fmt: str, color: bool | None, qui
     everything: list[Diagnostic] = []
     status = EXIT_OK
     for path in files:
-        result = compile_path(path, impls)
+        result = compile_path(path, impls, overrides)
         everything.extend(result.diagnostics)
         if fmt == "json":
             records.extend(d.to_record() for d in result.diagnostics)

@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import click
 
-from behgraph.cli.common import compile_or_exit
+from behgraph.cli.common import compile_or_exit, override_options
 from behgraph.compiler import schedule as s
+from behgraph.compiler.overrides import Overrides
 
 
 def step_line(schedule: s.Schedule, number: int, step: s.Step) -> str:
@@ -33,10 +34,17 @@ def plan_text(schedule: s.Schedule) -> str:
         f"instances, {len(schedule.arbiters)} arbiters, {len(schedule.ports)} ports, "
         f"base rate {schedule.base_rate_hz:g} Hz\n"
         f"# levels (bottom to top): {', '.join(schedule.levels)}\n"
+        f"{_overrides_line(schedule)}"
         f"{'step':>5}  {'pass':<8} {'level':<12} {'kind':<11} what\n"
     )
     lines = [step_line(schedule, n, step) for n, step in enumerate(schedule.steps)]
     return head + "\n".join(lines) + "\n"
+
+
+def _overrides_line(schedule: s.Schedule) -> str:
+    if not schedule.overrides:
+        return ""
+    return f"# overrides: {' '.join(o.as_option() for o in schedule.overrides)}\n"
 
 
 @click.command(
@@ -44,14 +52,17 @@ def plan_text(schedule: s.Schedule) -> str:
     epilog="""\b
 Examples:
   beh plan examples/hello.beh
+  beh plan examples/multirate.beh --rate 200
   beh plan - < draft.beh                (stdin, shown as <stdin>)""",
 )
 @click.argument("file", type=click.Path(dir_okay=False, allow_dash=True))
-def plan(file: str) -> None:
+@override_options
+def plan(file: str, overrides: Overrides) -> None:
     """Print the schedule of FILE (`-`: stdin): one step a line with its pass, level and path.
+    The header names the overrides applied (-D, --set, --rate).
 
     Exit status: 0 printed, 1 errors, 2 usage error or unreadable file.
     """
-    schedule = compile_or_exit(file).schedule
+    schedule = compile_or_exit(file, overrides=overrides).schedule
     assert schedule is not None
     click.echo(plan_text(schedule), nl=False)

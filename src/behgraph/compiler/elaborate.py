@@ -21,6 +21,8 @@ from behgraph.compiler.expressions import (
     evaluate,
 )
 from behgraph.compiler.graph import PLANT_LEVEL, FlatInstance, FlatPort, Graph
+from behgraph.compiler.overrides_apply import OverrideChecks
+from behgraph.compiler.overrides_read import OverrideInputs
 from behgraph.compiler.schedule import PortClass, PortType
 from behgraph.compiler.scope import (
     DEFAULT_RATE_HZ,
@@ -48,6 +50,7 @@ class Elaborator:
         imported: list[ast.Module],
         diags: Diagnostics,
         known_impls: frozenset[str] | set[str] | None,
+        overrides: OverrideInputs | None = None,
     ) -> None:
         self.root = root
         self.modules = [root, *imported]
@@ -73,10 +76,14 @@ class Elaborator:
         self.is_graph = bool(
             root.instances or root.edges or root.priorities or root.rates or root.levels
         )
+        self.overrides = OverrideChecks(overrides, self) if overrides is not None else None
+        self.rate_override = overrides.rate if overrides is not None else None
 
     # ---- entry point --------------------------------------------------------------------
     def run(self) -> Graph:
         self._declare()
+        if self.overrides is not None:
+            self.overrides.check_define_names()
         self._evaluate_constants()
         self._check_imported_modules()
         self._rate_and_levels()
@@ -85,6 +92,8 @@ class Elaborator:
             return self.graph
         scope = Scope(prefix="", params={}, group=None)
         self._body(self.root, scope, self.root_env)
+        if self.overrides is not None:
+            self.overrides.check_sets_found(scope)
         self._plant_count()
         return self.graph
 
@@ -151,7 +160,9 @@ class Elaborator:
                     labels=[Label(span=stmts[0].span, message="first given here")],
                     hint=hint,
                 )
-        if root.rates:
+        if self.rate_override is not None:
+            self.rate = self.rate_override.hz
+        elif root.rates:
             rate = root.rates[0]
             if not MIN_RATE_HZ <= rate.hz <= MAX_RATE_HZ:
                 self.diags.error(
@@ -230,6 +241,7 @@ class Elaborator:
             f"{number_text(hz)} Hz does not divide the base rate {number_text(self.rate)} Hz",
             spec.span,
             hint="a level or instance runs at the base rate divided by a positive integer",
+            **self._rate_from_command_line(),
         )
         return 1
 
@@ -240,7 +252,18 @@ class Elaborator:
             spec.span,
             hint=f"at {number_text(self.rate)} Hz the slowest rate is "
             f"{number_text(self.rate / MAX_COUNT)} Hz (`every {MAX_COUNT}`)",
+            **self._rate_from_command_line(),
         )
+
+    def _rate_from_command_line(self) -> dict[str, object]:
+        """The note and label an E306 gets when the base rate is `--rate`'s."""
+        given = self.rate_override
+        if given is None:
+            return {}
+        return {
+            "notes": [f"the base rate {number_text(given.hz)} Hz comes from --rate"],
+            "labels": [Label(span=given.span, message="the base rate")],
+        }
 
     def _refuse_if_too_large(self) -> bool:
         counter = SizeCounter(self.groups, self._port_count, self._count_quietly)
@@ -282,7 +305,7 @@ class Elaborator:
             names: dict[str, Span] = {}
             for param in decl.params:
                 self._unique(param.name, param.span, names, "parameter or port")
-                self._param_type(param)
+                self.param_type(param)
             for port in decl.ports:
                 self._unique(port.name, port.span, names, "parameter or port")
 
@@ -347,7 +370,7 @@ class Elaborator:
         self.port_infos[decl.name] = infos
         return infos
 
-    def _param_type(self, param: ast.ParamDecl) -> PortType | str | None:
+    def param_type(self, param: ast.ParamDecl) -> PortType | str | None:
         key = id(param)
         if key in self.param_types:
             return self.param_types[key]
@@ -431,6 +454,9 @@ class Elaborator:
         except EvalError as exc:
             self.report(exc)
             value = None
+        try:
+            if self.overrides is not None and self.overrides.defines(name):
+                value = self.overrides.defined_value(name, value)
         finally:
             self.evaluating.pop()
         self.const_values.setdefault(name, value)
@@ -507,12 +533,12 @@ class Elaborator:
         self.used_names.add(stmt.type_name)
         indices: list[int | None] = list(range(count)) if count is not None else [None]
         if group is not None:
-            member = Member("group", stmt.span, count is not None, [])
+            member = Member("group", stmt.span, count is not None, [], stmt.type_name)
             if self.declare_member(scope, stmt.name, member):
                 self._group_instances(stmt, group, indices, scope, env, member)
             return
         assert decl is not None
-        member = Member("behaviour", stmt.span, count is not None, [])
+        member = Member("behaviour", stmt.span, count is not None, [], stmt.type_name)
         if not self.declare_member(scope, stmt.name, member):
             return
         level, divisor = self._placement(stmt, decl)
@@ -522,6 +548,9 @@ class Elaborator:
         for index in indices:
             path = scope.prefix + stmt.name + ("" if index is None else f"[{index}]")
             params = self._params(stmt, decl.params, env.with_index(index))
+            if self.overrides is not None:
+                segments = (*scope.segments, (stmt.name, index))
+                self.overrides.apply_sets(segments, path, decl.params, params)
             instance = FlatInstance(
                 path=path,
                 type_name=decl.name,
@@ -646,7 +675,7 @@ class Elaborator:
             except EvalError as exc:
                 self.report(exc)
                 continue
-            param_type = self._param_type(param)
+            param_type = self.param_type(param)
             if param_type is None:
                 continue
             base, shape = (
@@ -716,8 +745,15 @@ class Elaborator:
         try:
             for index in indices:
                 params = self._params(stmt, group.params, env.with_index(index))
-                prefix = scope.prefix + stmt.name + ("" if index is None else f"[{index}]") + "."
-                inner = Scope(prefix=prefix, params=params, group=group)
+                name = stmt.name + ("" if index is None else f"[{index}]")
+                segments = (*scope.segments, (stmt.name, index))
+                if self.overrides is not None:
+                    self.overrides.apply_sets(segments, scope.prefix + name, group.params, params)
+                inner = Scope(
+                    prefix=scope.prefix + name + ".", params=params, group=group, segments=segments
+                )
+                if self.overrides is not None:
+                    self.overrides.record_scope(inner)
                 self._body(group, inner, self._scope_env(inner))
                 member.elements.append(self._exports(group, inner))
                 if index in (0, None):

@@ -9,7 +9,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Literal
 
-from behgraph.compiler.schedule import ParamValue, PortClass, PortType, Timeout
+from behgraph.compiler.schedule import AppliedOverride, ParamValue, PortClass, PortType, Timeout
 from behgraph.compiler.span import Span
 
 PLANT_LEVEL = -1
@@ -84,6 +84,7 @@ class Graph:
     arbiters: list[FlatArbiter] = field(default_factory=list)
     copies: list[Copy] = field(default_factory=list)
     excused: set[int] = field(default_factory=set)  # ports named by a rejected edge: not linted
+    overrides: list[AppliedOverride] = field(default_factory=list)  # as Schedule.overrides
 
     def level_name(self, level: int) -> str:
         return "plant" if level == PLANT_LEVEL else self.levels[level]

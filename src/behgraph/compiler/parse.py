@@ -11,7 +11,7 @@ import threading
 from bisect import bisect_left
 from functools import cache
 from importlib.resources import files
-from typing import Any, NamedTuple
+from typing import Any, NamedTuple, cast
 
 from lark import Lark, Token, Transformer
 from lark.exceptions import UnexpectedCharacters, UnexpectedInput, UnexpectedToken
@@ -425,6 +425,37 @@ def _parser() -> tuple[Lark, AstBuilder]:
         maybe_placeholders=False,
     )
     return parser, builder
+
+
+@cache
+def _expression_parser() -> tuple[Lark, AstBuilder]:
+    """The grammar started at `expr`: built only when an override's value is parsed."""
+    builder = AstBuilder()
+    parser = Lark(
+        grammar_text(),
+        parser="lalr",
+        lexer="contextual",
+        keep_all_tokens=True,
+        transformer=builder,
+        maybe_placeholders=False,
+        start="expr",
+    )
+    return parser, builder
+
+
+def parse_expression(
+    text: str, path: str, line: int, col: int
+) -> tuple[ast.Expr | None, Diagnostic | None]:
+    """One expression written at `path:line:col` (an override's value on the command line):
+    its spans and its syntax error, if any, point into that line."""
+    source = "\n" * (line - 1) + " " * (col - 1) + text
+    parser, builder = _expression_parser()
+    with _PARSER_LOCK:
+        builder.file = path
+        outcome = _attempt(parser, builder, source, source, path)
+    if isinstance(outcome, _Failure):
+        return None, outcome.diagnostic
+    return cast(ast.Expr, outcome), None
 
 
 @cache

@@ -14,6 +14,7 @@ from behgraph.compiler.graph import Graph
 from behgraph.compiler.lints import check_connections, check_priorities, check_unused
 from behgraph.compiler.loader import Loader, read_bytes
 from behgraph.compiler.overrides import Overrides
+from behgraph.compiler.overrides_read import COMMAND_LINE, OverrideInputs, read_overrides
 from behgraph.compiler.parse import decode_source
 from behgraph.compiler.passes import check_cycles, check_directions, dependencies
 from behgraph.compiler.plan import build_schedule
@@ -47,14 +48,12 @@ def compile_text(
     overrides: Overrides | None = None,
 ) -> CompileResult:
     """Check and plan a graph given as text; imports are relative to `path`'s directory."""
-    if overrides is not None and not overrides.empty:
-        raise NotImplementedError("overrides are being implemented (issue 10, part 1)")
     diags = Diagnostics()
     loader = Loader(diags)
     impls = frozenset(known_impls) if known_impls is not None else None
     try:
         with _no_garbage_collection():
-            return _compile(text, path, impls, diags, loader)
+            return _compile(text, path, impls, diags, loader, overrides)
     except RecursionError:
         diags.error("E005", "input nested too deeply", _start(path))
     except Exception as exc:  # the last line of defence: report, never a traceback
@@ -94,12 +93,19 @@ def compile_bytes(
 
 
 def _compile(
-    text: str, path: str, impls: frozenset[str] | None, diags: Diagnostics, loader: Loader
+    text: str,
+    path: str,
+    impls: frozenset[str] | None,
+    diags: Diagnostics,
+    loader: Loader,
+    overrides: Overrides | None,
 ) -> CompileResult:
+    inputs = _read_overrides(overrides, diags, loader)
+    before_loading = len(diags.items)
     root = loader.load_root(text, path)
     if root is None:
         return CompileResult(None, _finish(diags, loader), loader.sources)
-    if diags.has_errors and not loader.imported:
+    if any(d.is_error for d in diags.items[before_loading:]) and not loader.imported:
         return CompileResult(None, _finish(diags, loader), loader.sources, root)
     if _is_empty(root):
         diags.warning(
@@ -108,7 +114,7 @@ def _compile(
             _start(path),
             hint="a .beh file holds declarations, instances and edges; see docs/language.md",
         )
-    elaborator = Elaborator(root, loader.imported, diags, impls)
+    elaborator = Elaborator(root, loader.imported, diags, impls, inputs)
     graph = elaborator.run()
     if elaborator.too_large:  # nothing was built: the lints would only repeat that
         return CompileResult(None, _finish(diags, loader), loader.sources, root)
@@ -120,8 +126,21 @@ def _compile(
     orders = check_cycles(graph, deps, diags)
     schedule = None
     if not diags.has_errors and elaborator.is_graph:
+        if elaborator.overrides is not None:
+            graph.overrides = elaborator.overrides.applied(graph.base_rate_hz)
         schedule = build_schedule(graph, orders)
     return CompileResult(schedule, _finish(diags, loader), loader.sources, root, graph)
+
+
+def _read_overrides(
+    overrides: Overrides | None, diags: Diagnostics, loader: Loader
+) -> OverrideInputs | None:
+    """The overrides as the pseudo-file `<command line>`, shown before the root file."""
+    if overrides is None or overrides.empty:
+        return None
+    inputs = read_overrides(overrides, diags)
+    loader.sources[COMMAND_LINE] = inputs.text
+    return inputs
 
 
 @contextmanager

@@ -186,6 +186,7 @@ def build_schedule(graph: Graph, orders: dict[str, list[int]]) -> s.Schedule:
     return s.Schedule(
         source=graph.source,
         base_rate_hz=graph.base_rate_hz,
+        overrides=graph.overrides,
         levels=["plant", *graph.levels],
         ports=ports,
         instances=instances,

@@ -21,6 +21,7 @@ run and the outputs it would write stay empty.
 
 from __future__ import annotations
 
+import math
 from enum import StrEnum
 from typing import Annotated, Literal
 
@@ -103,9 +104,16 @@ class Timeout(BaseModel):
 
     value: float
     unit: Literal["cycles", "s"]
-    # The same timeout in base cycles, computed by the compiler (seconds: ceil(value * rate));
-    # None only in schedules written before this field existed.
+    # The same timeout in base cycles, computed by the compiler for the rate compiled for
+    # (seconds: ceil(value * rate - 1e-9)); the runtime uses it as it is. None only in
+    # schedules written before this field existed.
     cycles: int | None = None
+
+    @classmethod
+    def at_rate(cls, value: float, unit: Literal["cycles", "s"], rate_hz: float) -> Timeout:
+        """The timeout with its hold in base cycles at `rate_hz`: the compiler's conversion."""
+        cycles = int(value) if unit == "cycles" else math.ceil(value * rate_hz - 1e-9)
+        return cls(value=value, unit=unit, cycles=max(cycles, 0))
 
 
 class Arbiter(BaseModel):
@@ -172,12 +180,35 @@ Step = Annotated[
 ]
 
 
+class AppliedOverride(BaseModel):
+    """One compiler input from outside the source (`-D`, `--set`, `--rate`), as applied."""
+
+    model_config = ConfigDict(frozen=True)
+
+    option: Literal["define", "set", "rate"]
+    target: str  # the constant's name, the `--set` path as given ("step[*].stride"), or "rate"
+    text: str  # the value as given (.beh expression text; the rate as a number)
+    value: ParamValue  # what it evaluated to, in the declared type (ints widened to float)
+    # `set`: every parameter it replaced ("walk.step[0].stride", ...), in instance order
+    applied_to: list[str] = Field(default_factory=list)
+
+    def as_option(self) -> str:
+        """The override as it is written on the command line: `-D STRIDE=0.14`."""
+        if self.option == "define":
+            return f"-D {self.target}={self.text}"
+        if self.option == "set":
+            return f"--set {self.target}={self.text}"
+        return f"--rate {self.text}"
+
+
 class Schedule(BaseModel):
-    """A flat, deterministic execution plan. Same source -> byte-identical JSON."""
+    """A flat, deterministic execution plan. Same source and overrides -> byte-identical JSON."""
 
     format: int = SCHEDULE_FORMAT
     source: str  # the root .beh file, as given
-    base_rate_hz: float
+    base_rate_hz: float  # the rate the schedule was compiled for (`--rate`, if given)
+    # defines sorted by name, then sets in the order they were applied, then the rate
+    overrides: list[AppliedOverride] = Field(default_factory=list)
     levels: list[str]  # bottom (plant) to top
     ports: list[Port]
     instances: list[Instance]

@@ -64,6 +64,7 @@ class Member:
     span: Span
     is_array: bool
     elements: list[object]  # FlatInstance index, exports dict, or arbiter index
+    type_name: str = ""  # the behaviour type or group of an instance (array)
 
 
 @dataclass
@@ -79,6 +80,11 @@ def rejected_member(span: Span) -> Member:
     return Member("error", span, True, [])
 
 
+# An instance's place: the group instances it lies in, then itself, each (name, index or None):
+# `walk.step[3]` is (("walk", None), ("step", 3)). A scope's segments are its group instance's.
+Segments = tuple[tuple[str, int | None], ...]
+
+
 @dataclass
 class Scope:
     prefix: str
@@ -86,3 +92,4 @@ class Scope:
     group: ast.GroupDecl | None
     members: dict[str, Member] = field(default_factory=dict)
     used_params: set[str] = field(default_factory=set)
+    segments: Segments = ()

@@ -3,7 +3,6 @@ inhibition clauses to arbiters. Part of elaboration: the Elaborator owns one Wir
 
 from __future__ import annotations
 
-import math
 from collections.abc import Iterable
 from typing import Protocol
 
@@ -584,18 +583,14 @@ class Wiring:
                 hint=f"at most {MAX_COUNT:g} cycles",
             )
             return None
-        if spec.unit == "cycles":
-            if not isinstance(spec.value, int):
-                self.diags.error(
-                    "E313",
-                    f"`{number_text(spec.value)} cycles`: a timeout in cycles is a whole number",
-                    spec.span,
-                    hint="write whole cycles, or a time in seconds: `for 0.05 s`",
-                )
-                return None
-            cycles = spec.value
-        else:
-            cycles = math.ceil(spec.value * self.rate - 1e-9)
+        if spec.unit == "cycles" and not isinstance(spec.value, int):
+            self.diags.error(
+                "E313",
+                f"`{number_text(spec.value)} cycles`: a timeout in cycles is a whole number",
+                spec.span,
+                hint="write whole cycles, or a time in seconds: `for 0.05 s`",
+            )
+            return None
         if spec.value * (1 if spec.unit == "cycles" else self.rate) < 1 - 1e-9:
             self.diags.warning(
                 "W302",
@@ -604,7 +599,7 @@ class Wiring:
                 spec.span,
                 hint="it has no effect; drop it or make it at least one cycle",
             )
-        return Timeout(value=spec.value, unit=spec.unit, cycles=max(cycles, 0))
+        return Timeout.at_rate(spec.value, spec.unit, self.rate)
 
     def _copy(self, src: int, dst: int, delayed: bool, span: Span) -> None:
         previous = self.writers.get(dst)

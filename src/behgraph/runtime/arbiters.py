@@ -12,31 +12,33 @@ tests/test_arbiters.py. Each cycle, when the arbiter's `arbitrate` step runs:
 - inhibit (inputs = [inhibitor, subsumed]): as suppress, except that in case 1 the output holds
   nothing: the inhibitor's value is never passed on (any message inhibits, even `False`).
 
-A timeout of X seconds is ceil(X * rate - 1e-9) base cycles, the compiler's conversion.
+T is the schedule's `Timeout.cycles`, computed by the compiler for the rate it compiled for
+(`--rate` is a compiler input): the runtime never converts seconds itself.
 The executor empties every output at the start of a cycle, so "holds nothing" = "write nothing".
 """
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 
 from behgraph.compiler.schedule import Arbiter, Timeout
 from behgraph.runtime.behaviour import Port
 
 
-def timeout_cycles(timeout: Timeout | None, base_rate_hz: float) -> int:
-    """A timeout in base cycles (no timeout = 0: the hold ends with the message's cycle).
-
-    Seconds are converted here, at the schedule's base rate, with the compiler's formula, rather
-    than taken from `Timeout.cycles`: equal for a schedule as compiled, and still right when a
-    caller changes `base_rate_hz` after compiling (as `beh run --rate` does).
-    """
+def timeout_cycles(timeout: Timeout | None) -> int:
+    """A timeout in base cycles, as compiled (no timeout = 0: the hold ends with the message's
+    cycle). A timeout in seconds without its compiled cycles (a schedule written before they
+    were recorded) is refused: converting it here could disagree with the compiler."""
     if timeout is None:
         return 0
+    if timeout.cycles is not None:
+        return timeout.cycles
     if timeout.unit == "cycles":
         return int(timeout.value)
-    return max(0, math.ceil(timeout.value * base_rate_hz - 1e-9))
+    raise ValueError(
+        f"the timeout of {timeout.value:g} s has no compiled cycles (the schedule predates "
+        "them); compile the graph again"
+    )
 
 
 class PriorityArbiter:
@@ -124,7 +126,7 @@ class Inhibitor:
 BoundArbiter = PriorityArbiter | PriorityOfTwo | Suppressor | Inhibitor
 
 
-def bind_arbiter(arbiter: Arbiter, ports: Sequence[Port], base_rate_hz: float) -> BoundArbiter:
+def bind_arbiter(arbiter: Arbiter, ports: Sequence[Port]) -> BoundArbiter:
     """Build the runtime object for a schedule arbiter over the executor's Port table."""
     inputs = [ports[i] for i in arbiter.inputs]
     output = ports[arbiter.output]
@@ -136,7 +138,7 @@ def bind_arbiter(arbiter: Arbiter, ports: Sequence[Port], base_rate_hz: float) -
             f"{arbiter.kind} arbiter {arbiter.path} needs exactly 2 inputs "
             f"(controlling, subsumed); the schedule gives {len(inputs)}"
         )
-    timeout = timeout_cycles(arbiter.timeout, base_rate_hz)
+    timeout = timeout_cycles(arbiter.timeout)
     if arbiter.kind == "suppress":
         return Suppressor(arbiter.path, inputs[0], inputs[1], output, timeout)
     return Inhibitor(arbiter.path, inputs[0], inputs[1], output, timeout)

@@ -281,9 +281,7 @@ class Executor:
         arbiters: dict[str, BoundArbiter] = {}
         for arbiter in self.schedule.arbiters:
             try:
-                arbiters[arbiter.path] = bind_arbiter(
-                    arbiter, self.ports, self.schedule.base_rate_hz
-                )
+                arbiters[arbiter.path] = bind_arbiter(arbiter, self.ports)
             except (ValueError, IndexError) as exc:
                 raise BindError(f"arbiter {arbiter.path}: {exc}") from exc
         return arbiters
