@@ -13,7 +13,7 @@ import pytest
 from click.testing import CliRunner
 
 from behgraph.cli import main
-from behgraph.compiler.diagnostics import Diagnostic
+from behgraph.compiler.diagnostics import CODES, Diagnostic
 from behgraph.compiler.overrides import Overrides
 from behgraph.compiler.pipeline import CompileResult, compile_file, compile_text
 from behgraph.compiler.render import render_plain
@@ -398,3 +398,14 @@ def test_malformed_override_options_are_usage_errors(args: list[str]) -> None:
     code, out, err = beh("lint", WALKER, *args)
     assert code == 2 and out == ""
     assert "Usage:" in err and "Traceback" not in err
+
+
+def test_every_override_diagnostic_has_a_listed_code() -> None:
+    result = compiled(
+        defines={"STRDIE": "1", "LEGS": "2.5", "MODE": "amble", "1X": "1", "GAIN": "("},
+        sets={"drvie.gain": "1", "drive.gian": "1", "drive": "1", "drive.enabled": "1"},
+        rate_hz=25,
+    )
+    found = {d.code for d in result.diagnostics}
+    assert found == {"E113", "E209", "E107", "E116", "E003", "E114", "E115", "E203", "E306"}
+    assert found <= set(CODES)
