@@ -107,6 +107,57 @@ def test_copies_and_arbiters_come_right_before_their_consumer() -> None:
     assert arbiter.level == "low"
 
 
+NESTED = """\
+rate 100 Hz;
+levels low, high;
+plant P { impl "t.plant"; sensor out s: float; control in c: float; }
+behaviour Ct { impl "t.ct"; optional control in i: float; optional control in j: float;
+               control out o: float; control out busy: bool; }
+plant = P();
+top = Ct() at high;
+late = Ct() at high;
+low_ctl = Ct() at low;
+priority p: control float = first > second;
+top.o -> p.first inhibited by late.busy;
+late.o -> p.second suppressed by top.o;
+p.out -> low_ctl.i;
+late.o -> low_ctl.j inhibited by top.busy;
+low_ctl.o -> plant.c;
+"""
+
+
+def _consumer_inputs(schedule: s.Schedule, position: int) -> set[int]:
+    step = schedule.steps[position]
+    if isinstance(step, s.ArbitrateStep):
+        return set(schedule.arbiters[step.arbiter].inputs)
+    assert isinstance(step, s.ControlStep)
+    return set(schedule.instances[step.instance].ports.values())
+
+
+def test_input_copies_come_right_before_their_consumer_even_behind_nested_arbiters() -> None:
+    schedule = compiled(NESTED)
+    steps = schedule.steps
+    consumers = [k for k, st in enumerate(steps) if st.kind in ("arbitrate", "control")]
+    assert len([k for k in consumers if steps[k].kind == "arbitrate"]) == 4
+    for position in consumers:
+        inputs = _consumer_inputs(schedule, position)
+        feeding = [
+            k for k, st in enumerate(steps)
+            if isinstance(st, s.CopyStep) and not st.delayed and st.dst in inputs
+        ]
+        # the copies into this step's inputs are the steps right before it, nothing between
+        assert feeding == list(range(position - len(feeding), position)), steps[position]
+
+
+def test_an_inhibitor_port_has_its_writers_type() -> None:
+    schedule = compiled(NESTED)
+    types = {p.path: p.type for p in schedule.ports}
+    assert types["p.first:inhibit1.inhibitor"] == s.PortType(base="bool")
+    assert types["p.first:inhibit1.subsumed"] == s.PortType(base="float")
+    assert types["p.first:inhibit1.out"] == s.PortType(base="float")
+    assert types["p.second:suppress1.suppressor"] == s.PortType(base="float")
+
+
 def test_suppression_arbiter_form() -> None:
     (arbiter,) = compiled().arbiters
     ports = compiled().ports

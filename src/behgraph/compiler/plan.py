@@ -1,8 +1,9 @@
 """Checked Graph -> Schedule: the flat, deterministic list of steps (docs/schedule.md).
 
 Order: delayed copies; plant_read; sense steps bottom-up; control steps top-down; plant_write.
-Every step is preceded by the copies (and arbiter evaluations, with their own input copies)
-that feed it. Ties are broken by declaration order, never by object identity.
+Every step is preceded by the arbiter evaluations behind its inputs, then by the copies that
+fill its inputs (an arbiter's own input copies likewise come right before its arbitrate step).
+Ties are broken by declaration order, never by object identity.
 """
 
 from __future__ import annotations
@@ -94,17 +95,22 @@ class _Planner:
         return self.graph.levels[0] if self.graph.levels else "plant"
 
     def _feed(self, inputs: list[int], sensor: bool, pass_: str, level: str) -> None:
-        """Emit the copies (and the arbiters behind them) that fill `inputs`."""
-        for port_id in inputs:
-            port = self.graph.ports[port_id]
-            if port.is_sensor != sensor:
-                continue
-            copy = self.writer.get(port_id)
-            if copy is None or copy.delayed:
-                continue
+        """Emit the copies that fill `inputs`, preceded by the arbiters behind them.
+
+        All arbiters first, then all copies: the copies into one consumer (an instance or an
+        arbiter) come right before its step, with nothing in between."""
+        copies = [
+            copy
+            for port_id in inputs
+            if self.graph.ports[port_id].is_sensor == sensor
+            and (copy := self.writer.get(port_id)) is not None
+            and not copy.delayed
+        ]
+        for copy in copies:
             src = self.graph.ports[copy.src]
             if src.owner_kind == "a":
                 self._arbiter(src.owner_index, sensor, pass_, level)
+        for copy in copies:
             self.steps.append(
                 _step(
                     s.CopyStep, "copy", pass_, level, 1, src=copy.src, dst=copy.dst, delayed=False

@@ -114,6 +114,7 @@ class Arbiter(BaseModel):
     priority: `inputs` are the slots, highest priority first.
     suppress: `inputs` = [suppressor, subsumed]; the suppressor's message replaces the subsumed.
     inhibit:  `inputs` = [inhibitor, subsumed]; the inhibitor's message blocks the subsumed.
+    Every port has the wire's type, except an inhibitor: it has its writer's type.
     """
 
     path: str

@@ -4,7 +4,7 @@ inhibition clauses to arbiters. Part of elaboration: the Elaborator owns one Wir
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable
+from collections.abc import Iterable, Mapping
 from typing import Protocol
 
 from behgraph.compiler import ast
@@ -328,12 +328,17 @@ class Wiring:
         input_names: list[str],
         timeout: Timeout | None,
         span: Span,
+        input_types: Mapping[str, PortType] | None = None,
     ) -> int:
+        """`input_types`: the inputs whose type is not the wire's (an inhibitor's)."""
         index = len(self.graph.arbiters)
+        own_types = input_types or {}
         in_class = PortClass(f"{port_class}_in")
         out_class = PortClass(f"{port_class}_out")
         inputs = [
-            self._arbiter_port(path, name, in_class, port_type, index, span, required=True)
+            self._arbiter_port(
+                path, name, in_class, own_types.get(name, port_type), index, span, required=True
+            )
             for name in input_names
         ]
         output = self._arbiter_port(path, "out", out_class, port_type, index, span, False)
@@ -566,6 +571,7 @@ class Wiring:
                 [controller, "subsumed"],
                 timeout,
                 clause.span,
+                input_types={controller: by.type},
             )
             arbiter = self.graph.arbiters[index]
             self._copy(by_id, arbiter.inputs[0], False, edge.span)
