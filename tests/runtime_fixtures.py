@@ -316,6 +316,12 @@ class Faulty(Behaviour):
         self.o.out.value = {
             "vec_nan": np.array([0.0, np.nan, 1.0]),
             "vec_float32": np.ones(3, dtype=np.float32),
+            "vec_float16": np.ones(3, dtype=np.float16),
+            "vec_float64": np.ones(3, dtype=np.float64),
+            "int2_int32": np.ones(2, dtype=np.int32),
+            "int2_int64": np.ones(2, dtype=np.int64),
+            "float_numpy": np.float64(1.5),
+            "float_int": 2,
             "vec_int": np.ones(3, dtype=np.int64),
             "string": "fast",
             "nan": float("nan"),

@@ -85,14 +85,32 @@ def test_a_non_finite_vector_stops_the_run() -> None:
     )
 
 
-def test_a_float32_vector_is_a_valid_message_and_an_int_vector_is_not() -> None:
+INT2 = PortType(base="int", shape=[2])
+
+
+@pytest.mark.parametrize(
+    ("how", "out_type", "dtype"),
+    [
+        ("vec_float32", VEC3, "float32"),
+        ("vec_float16", VEC3, "float16"),
+        ("vec_int", VEC3, "int64"),
+        ("int2_int32", INT2, "int32"),
+    ],
+)
+def test_an_array_of_another_dtype_stops_the_run(how: str, out_type: PortType, dtype: str) -> None:
+    # docs/runtime.md: arrays are float64, int64 or bool, of the exact shape
+    fault = run_until_fault(faulty_graph(how, at=0, out_type=out_type))
+    assert f"declared {out_type}" in fault.reason and f"dtype {dtype}" in fault.reason
+
+
+@pytest.mark.parametrize(
+    ("how", "out_type"),
+    [("vec_float64", VEC3), ("int2_int64", INT2), ("float_numpy", FLOAT), ("float_int", FLOAT)],
+)
+def test_the_documented_value_forms_are_valid_messages(how: str, out_type: PortType) -> None:
     plant = ScriptedPlant()
-    executor = Executor(
-        faulty_graph("vec_float32", at=0, out_type=VEC3), plant, registry=make_registry()
-    )
+    executor = Executor(faulty_graph(how, at=0, out_type=out_type), plant, registry=make_registry())
     assert run(executor, plant, 3).cycles == 3
-    fault = run_until_fault(faulty_graph("vec_int", at=0, out_type=VEC3))
-    assert "declared vec3" in fault.reason and "dtype int64" in fault.reason
 
 
 def test_non_finite_messages_can_warn_once_per_port_instead() -> None:

@@ -3,7 +3,7 @@
 Each output port gets a checker specialised to its type once, at bind time; a checker returns
 OK, WRONG_TYPE or NON_FINITE. The fast paths (`type(v) is float`, an ndarray of the exact
 shape and dtype) avoid `values.conforms` except for the unusual-but-valid values it accepts
-(ints on float ports, numpy scalars, float32 arrays).
+(ints on float ports, numpy scalars). Arrays are strict: exactly float64, int64 or bool.
 """
 
 from __future__ import annotations
@@ -191,7 +191,7 @@ class PassCheck:
             if value is None:
                 continue
             if type(value) is not ndarray or value.shape != shape or value.dtype is not dtype:
-                self.raise_first_bad()  # returns if it is valid after all (e.g. float32)
+                self.raise_first_bad()  # returns if valid after all (an ndarray subclass)
             present.append(value)
         if self._finite and present and not np.isfinite(np.concatenate(present, axis=None)).all():
             self.raise_first_bad()

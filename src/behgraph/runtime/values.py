@@ -9,7 +9,8 @@
 | pose       | numpy float64 array, shape (6,): x, y, z, roll, pitch, yaw (m, rad) |
 | T[n]...    | numpy array, shape (n, ...) + T's shape; dtype bool, int64 or float64 |
 
-`None` on a port means "no message this cycle".
+`None` on a port means "no message this cycle". Scalars may also be numpy scalars, and a
+`float` port takes an int; an array must have exactly the dtype and shape of the table.
 """
 
 from __future__ import annotations
@@ -47,13 +48,11 @@ def conforms(value: object, port_type: PortType) -> bool:
         if port_type.base != "bool" and isinstance(value, bool | np.bool_):
             return False
         return isinstance(value, _SCALAR[port_type.base])
-    if not isinstance(value, np.ndarray) or value.shape != shape:
-        return False
-    if port_type.base == "bool":
-        return value.dtype == np.bool_
-    if port_type.base == "int":
-        return np.issubdtype(value.dtype, np.integer)
-    return np.issubdtype(value.dtype, np.floating)
+    return (
+        isinstance(value, np.ndarray)
+        and value.shape == shape
+        and value.dtype == _DTYPE[port_type.base]
+    )
 
 
 def zero_value(port_type: PortType) -> object:
