@@ -11,7 +11,7 @@ import threading
 from bisect import bisect_left
 from functools import cache
 from importlib.resources import files
-from typing import Any, NamedTuple
+from typing import Any, Literal, NamedTuple, cast
 
 from lark import Lark, Token, Transformer
 from lark.exceptions import UnexpectedCharacters, UnexpectedInput, UnexpectedToken
@@ -59,6 +59,9 @@ def grammar_text() -> str:
     return files("behgraph.grammar").joinpath("beh.lark").read_text(encoding="utf-8")
 
 
+Children = list[Any]  # a rule's matched children (the builder's `list` rule hides the builtin)
+
+
 class AstBuilder(Transformer):
     """Callbacks named after grammar rules; each returns an AST node (or a building block)."""
 
@@ -102,60 +105,63 @@ class AstBuilder(Transformer):
         self._depth[id(node)] = depth
         return node
 
-    def number(self, c: list[Any]) -> ast.Number:
+    def number(self, c: Children) -> ast.Number:
         tok = c[0]
         value: int | float = int(tok) if tok.type == "INT" else float(tok)
         return trusted(
             ast.Number, {"kind": "number", "value": value, "span": self._token_span(tok)}
         )
 
-    def string(self, c: list[Any]) -> ast.String:
+    def string(self, c: Children) -> ast.String:
         tok = c[0]
         return ast.String(value=_unquote(tok), span=self._token_span(tok))
 
-    def true(self, c: list[Any]) -> ast.Bool:
+    def true(self, c: Children) -> ast.Bool:
         return ast.Bool(value=True, span=self._token_span(c[0]))
 
-    def false(self, c: list[Any]) -> ast.Bool:
+    def false(self, c: Children) -> ast.Bool:
         return ast.Bool(value=False, span=self._token_span(c[0]))
 
-    def ref(self, c: list[Any]) -> ast.Ref:
+    def ref(self, c: Children) -> ast.Ref:
         return trusted(ast.Ref, {"kind": "ref", "name": str(c[0]), "span": self._token_span(c[0])})
 
-    def index_var(self, c: list[Any]) -> ast.IndexVar:
+    def index_var(self, c: Children) -> ast.IndexVar:
         return trusted(ast.IndexVar, {"kind": "index_var", "span": self._token_span(c[0])})
 
-    def list(self, c: list[Any]) -> ast.ListExpr:
+    def list(self, c: Children) -> ast.ListExpr:
         items = [x for x in c if not isinstance(x, Token)]
         return self._nest(ast.ListExpr(items=items, span=self._span(c[0], c[-1])), *items)
 
-    def binop(self, c: list[Any]) -> ast.BinOp:
+    def binop(self, c: Children) -> ast.BinOp:
         left, op, right = c
-        node = ast.BinOp(op=str(op), left=left, right=right, span=self._span(left, right))
+        # the grammar's operator tokens are exactly BinOp's literals; pydantic checks them
+        node = ast.BinOp.model_validate(
+            {"op": str(op), "left": left, "right": right, "span": self._span(left, right)}
+        )
         return self._nest(node, left, right)
 
-    def neg(self, c: list[Any]) -> ast.Neg:
+    def neg(self, c: Children) -> ast.Neg:
         node = ast.Neg(operand=c[1], span=self._span(c[0], c[1]))
         return self._nest(node, c[1])
 
-    def subscript(self, c: list[Any]) -> ast.Subscript:
+    def subscript(self, c: Children) -> ast.Subscript:
         base, index = c[0], c[2]
         node = ast.Subscript(base=base, index=index, span=self._span(base, c[3]))
         return self._nest(node, base, index)
 
-    def atom(self, c: list[Any]) -> Any:  # "(" expr ")"
+    def atom(self, c: Children) -> Any:  # "(" expr ")"
         return self._nest(c[1], c[1])
 
     # -- small pieces -------------------------------------------------------------------
-    def bracket(self, c: list[Any]) -> ast.Bracket:
+    def bracket(self, c: Children) -> ast.Bracket:
         tok = c[1]
         value: int | str = int(tok) if tok.type == "INT" else str(tok)
         return trusted(ast.Bracket, {"value": value, "span": self._span(c[0], c[2])})
 
-    def unit(self, c: list[Any]) -> _Unit:
+    def unit(self, c: Children) -> _Unit:
         return _Unit(str(c[1]), c[2])
 
-    def type_ref(self, c: list[Any]) -> ast.TypeRef:
+    def type_ref(self, c: Children) -> ast.TypeRef:
         name = c[0]
         dims = [x for x in c[1:] if isinstance(x, ast.Bracket)]
         unit = c[-1] if isinstance(c[-1], _Unit) else None
@@ -167,47 +173,47 @@ class AstBuilder(Transformer):
             span=self._span(name, last),
         )
 
-    def inst_name(self, c: list[Any]) -> Token:
+    def inst_name(self, c: Children) -> Token:
         return c[0]
 
-    def slot(self, c: list[Any]) -> ast.Slot:
+    def slot(self, c: Children) -> ast.Slot:
         return ast.Slot(name=str(c[0]), span=self._token_span(c[0]))
 
     # -- file-level statements ----------------------------------------------------------
-    def import_stmt(self, c: list[Any]) -> ast.Import:
+    def import_stmt(self, c: Children) -> ast.Import:
         return ast.Import(path=_unquote(c[1]), span=self._span(c[0], c[-1]))
 
-    def rate_stmt(self, c: list[Any]) -> ast.RateStmt:
+    def rate_stmt(self, c: Children) -> ast.RateStmt:
         return ast.RateStmt(hz=c[1].value, span=self._span(c[0], c[-1]))
 
-    def every(self, c: list[Any]) -> ast.RateSpec:
+    def every(self, c: Children) -> ast.RateSpec:
         return ast.RateSpec(kind="every", value=c[1].value, span=self._span(c[0], c[1]))
 
-    def at_hz(self, c: list[Any]) -> ast.RateSpec:
+    def at_hz(self, c: Children) -> ast.RateSpec:
         return ast.RateSpec(kind="hz", value=c[1].value, span=self._span(c[0], c[2]))
 
-    def level_item(self, c: list[Any]) -> ast.LevelDecl:
+    def level_item(self, c: Children) -> ast.LevelDecl:
         rate = c[1] if len(c) > 1 else None
         return ast.LevelDecl(name=str(c[0]), rate=rate, span=self._span(c[0], c[-1]))
 
-    def levels_stmt(self, c: list[Any]) -> ast.LevelsStmt:
+    def levels_stmt(self, c: Children) -> ast.LevelsStmt:
         levels = [x for x in c if isinstance(x, ast.LevelDecl)]
         return ast.LevelsStmt(levels=levels, span=self._span(c[0], c[-1]))
 
-    def const_decl(self, c: list[Any]) -> ast.ConstDecl:
+    def const_decl(self, c: Children) -> ast.ConstDecl:
         return ast.ConstDecl(name=str(c[1]), value=c[3], span=self._span(c[0], c[-1]))
 
     # -- types ----------------------------------------------------------------------------
-    def impl_decl(self, c: list[Any]) -> ast.ImplDecl:
+    def impl_decl(self, c: Children) -> ast.ImplDecl:
         return ast.ImplDecl(name=_unquote(c[1]), span=self._span(c[0], c[-1]))
 
-    def param_decl(self, c: list[Any]) -> ast.ParamDecl:
+    def param_decl(self, c: Children) -> ast.ParamDecl:
         default = c[5] if len(c) > 5 else None
         return ast.ParamDecl(
             name=str(c[1]), type=c[3], default=default, span=self._span(c[0], c[-1])
         )
 
-    def port_decl(self, c: list[Any]) -> ast.PortDecl:
+    def port_decl(self, c: Children) -> ast.PortDecl:
         optional = c[0].type == "OPTIONAL"
         kind, direction, name = c[1:4] if optional else c[0:3]
         rest = c[4:] if optional else c[3:]
@@ -222,7 +228,7 @@ class AstBuilder(Transformer):
             span=self._span(c[0], c[-1]),
         )
 
-    def _type_decl(self, c: list[Any], is_plant: bool) -> ast.BehaviourDecl:
+    def _type_decl(self, c: Children, is_plant: bool) -> ast.BehaviourDecl:
         members = c[3:-1]
         return ast.BehaviourDecl(
             name=str(c[1]),
@@ -234,18 +240,18 @@ class AstBuilder(Transformer):
             name_span=self._token_span(c[1]),
         )
 
-    def behaviour_decl(self, c: list[Any]) -> ast.BehaviourDecl:
+    def behaviour_decl(self, c: Children) -> ast.BehaviourDecl:
         return self._type_decl(c, is_plant=False)
 
-    def plant_decl(self, c: list[Any]) -> ast.BehaviourDecl:
+    def plant_decl(self, c: Children) -> ast.BehaviourDecl:
         return self._type_decl(c, is_plant=True)
 
     # -- groups ---------------------------------------------------------------------------
-    def export_stmt(self, c: list[Any]) -> ast.ExportStmt:
+    def export_stmt(self, c: Children) -> ast.ExportStmt:
         targets = [x for x in c if isinstance(x, ast.Endpoint)]
         return ast.ExportStmt(name=str(c[1]), targets=targets, span=self._span(c[0], c[-1]))
 
-    def group_decl(self, c: list[Any]) -> ast.GroupDecl:
+    def group_decl(self, c: Children) -> ast.GroupDecl:
         group = ast.GroupDecl(
             name=str(c[1]), span=self._span(c[0], c[-1]), name_span=self._token_span(c[1])
         )
@@ -254,13 +260,13 @@ class AstBuilder(Transformer):
         return group
 
     # -- instances, edges, arbiters -------------------------------------------------------
-    def arg(self, c: list[Any]) -> ast.Arg:
+    def arg(self, c: Children) -> ast.Arg:
         return trusted(ast.Arg, {"name": str(c[0]), "value": c[2], "span": self._span(c[0], c[2])})
 
-    def placement(self, c: list[Any]) -> tuple[Token, ast.RateSpec | None]:
+    def placement(self, c: Children) -> tuple[Token, ast.RateSpec | None]:
         return (c[1], c[2] if len(c) > 2 else None)
 
-    def instance_stmt(self, c: list[Any]) -> ast.InstanceStmt:
+    def instance_stmt(self, c: Children) -> ast.InstanceStmt:
         name = c[0]
         size = c[1] if isinstance(c[1], ast.Bracket) else None
         type_tok = c[3] if size is not None else c[2]
@@ -287,7 +293,7 @@ class AstBuilder(Transformer):
             },
         )
 
-    def endpoint(self, c: list[Any]) -> ast.Endpoint:
+    def endpoint(self, c: Children) -> ast.Endpoint:
         instance = c[0]
         if len(c) == 3:  # the common `name.port`: three tokens
             port = c[2]
@@ -326,18 +332,22 @@ class AstBuilder(Transformer):
             },
         )
 
-    def delayed(self, c: list[Any]) -> Token:
+    def delayed(self, c: Children) -> Token:
         return c[0]
 
-    def timeout(self, c: list[Any]) -> ast.TimeoutSpec:
-        return ast.TimeoutSpec(value=c[1].value, unit=str(c[2]), span=self._span(c[0], c[2]))
+    def timeout(self, c: Children) -> ast.TimeoutSpec:
+        return ast.TimeoutSpec.model_validate(
+            {"value": c[1].value, "unit": str(c[2]), "span": self._span(c[0], c[2])}
+        )
 
-    def arbitration(self, c: list[Any]) -> ast.Arbitration:
-        kind = "suppress" if str(c[0]) == "suppressed" else "inhibit"
+    def arbitration(self, c: Children) -> ast.Arbitration:
+        kind: Literal["suppress", "inhibit"] = (
+            "suppress" if str(c[0]) == "suppressed" else "inhibit"
+        )
         timeout = c[3] if len(c) > 3 else None
         return ast.Arbitration(kind=kind, by=c[2], timeout=timeout, span=self._span(c[0], c[-1]))
 
-    def edge_stmt(self, c: list[Any]) -> ast.EdgeStmt:
+    def edge_stmt(self, c: Children) -> ast.EdgeStmt:
         delayed = None
         arbitrations = []
         for x in c[3:-1]:
@@ -357,20 +367,22 @@ class AstBuilder(Transformer):
             },
         )
 
-    def priority_decl(self, c: list[Any]) -> ast.PriorityDecl:
+    def priority_decl(self, c: Children) -> ast.PriorityDecl:
         size = c[2] if isinstance(c[2], ast.Bracket) else None
         rest = c[4:] if size is not None else c[3:]
-        return ast.PriorityDecl(
-            name=str(c[1]),
-            size=size,
-            port_class=str(rest[0]),
-            type=rest[1],
-            slots=[x for x in rest if isinstance(x, ast.Slot)],
-            span=self._span(c[0], c[-1]),
+        return ast.PriorityDecl.model_validate(
+            {
+                "name": str(c[1]),
+                "size": size,
+                "port_class": str(rest[0]),
+                "type": rest[1],
+                "slots": [x for x in rest if isinstance(x, ast.Slot)],
+                "span": self._span(c[0], c[-1]),
+            }
         )
 
     # -- the file -------------------------------------------------------------------------
-    def start(self, c: list[Any]) -> ast.Module:
+    def start(self, c: Children) -> ast.Module:
         module = ast.Module(file=self.file)
         for stmt in c:
             _add_body_member(module, stmt)
@@ -503,7 +515,9 @@ def _attempt(
     """Parse `source` (`text` with broken statements blanked out); messages quote `text`."""
     builder._depth = {}
     try:
-        return parser.parse(source)
+        # lark types parse() as returning a Tree; with the builder as its transformer it
+        # returns what `AstBuilder.start` builds
+        return cast(ast.Module, parser.parse(source))
     except NestingTooDeep as exc:
         diag = error(
             "E005",
@@ -711,7 +725,7 @@ def _syntax_error(exc: UnexpectedInput, text: str, path: str, parser: Lark) -> D
             label=f"expected {_expected(exc.expected, parser)}",
             hint=_token_hint(tok, exc.expected),
         )
-    assert isinstance(exc, UnexpectedCharacters)
+    assert isinstance(exc, UnexpectedCharacters) and exc.pos_in_stream is not None
     return _bad_character(text, exc.pos_in_stream, path, exc.line, exc.column)
 
 
