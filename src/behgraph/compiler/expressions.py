@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from difflib import get_close_matches
 
 from behgraph.compiler import ast
@@ -24,13 +24,13 @@ class EvalError(Exception):
         self.hint = hint
 
 
-def close_match(name: str, candidates: object) -> str | None:
+def close_match(name: str, candidates: Iterable[str]) -> str | None:
     """The candidate `name` is most likely a misspelling of, if any."""
-    matches = get_close_matches(name, sorted(candidates), n=1, cutoff=0.6)  # type: ignore[arg-type]
+    matches = get_close_matches(name, sorted(candidates), n=1, cutoff=0.6)
     return matches[0] if matches else None
 
 
-def did_you_mean(name: str, candidates: object) -> str | None:
+def did_you_mean(name: str, candidates: Iterable[str]) -> str | None:
     match = close_match(name, candidates)
     return f"did you mean `{match}`?" if match else None
 
@@ -53,14 +53,15 @@ class Env:
 
 
 def evaluate(expr: ast.Expr, env: Env) -> Value:
-    kind = expr.kind
-    if kind in ("number", "string", "bool"):
-        if kind == "number" and not math.isfinite(expr.value):
+    if isinstance(expr, ast.Number):
+        if not math.isfinite(expr.value):
             raise EvalError("E207", "number out of range", expr.span)
         return expr.value
-    if kind == "ref":
+    if isinstance(expr, ast.String | ast.Bool):
+        return expr.value
+    if isinstance(expr, ast.Ref):
         return env.lookup(expr.name, expr.span)
-    if kind == "index_var":
+    if isinstance(expr, ast.IndexVar):
         if env.index is None:
             raise EvalError(
                 "E112",
@@ -69,15 +70,15 @@ def evaluate(expr: ast.Expr, env: Env) -> Value:
                 hint="`$i` is the index of the array being created: `x[6] = T(i = $i)`",
             )
         return env.index
-    if kind == "list":
+    if isinstance(expr, ast.ListExpr):
         return [evaluate(item, env) for item in expr.items]
-    if kind == "neg":
+    if isinstance(expr, ast.Neg):
         return -_number(evaluate(expr.operand, env), expr.operand.span)
-    if kind == "binop":
+    if isinstance(expr, ast.BinOp):
         return _binop(expr, env)
-    if kind == "subscript":
+    if isinstance(expr, ast.Subscript):
         return _subscript(expr, env)
-    raise AssertionError(kind)
+    raise AssertionError(expr)
 
 
 def _number(value: Value, span: Span) -> int | float:
