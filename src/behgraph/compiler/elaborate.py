@@ -119,7 +119,9 @@ class Elaborator:
 
     def _check_imported_modules(self) -> None:
         for module in self.modules[1:]:
-            stray = [
+            stray: list[
+                ast.InstanceStmt | ast.EdgeStmt | ast.PriorityDecl | ast.RateStmt | ast.LevelsStmt
+            ] = [
                 *module.instances,
                 *module.edges,
                 *module.priorities,
@@ -650,8 +652,10 @@ class Elaborator:
             if param_type is None:
                 continue
             base, shape = (
-                ("string", ()) if param_type == "string" else (param_type.base, param_type.shape)
-            )  # type: ignore[union-attr]
+                ("string", ())
+                if isinstance(param_type, str)
+                else (param_type.base, tuple(param_type.shape))
+            )
             try:
                 values[param.name] = conform(value, base, shape)
             except ValueError as exc:

@@ -33,10 +33,11 @@ class PortInfo:
     decl: ast.PortDecl
     type: PortType
     size: int | None
-    names: list[str] = field(default_factory=list)  # the port's name(s) once expanded
-    port_class: PortClass = PortClass.SENSOR_IN
-    required: bool = False
-    span: Span | None = None
+    # derived from decl and size in __post_init__
+    names: list[str] = field(init=False)  # the port's name(s) once expanded
+    port_class: PortClass = field(init=False)
+    required: bool = field(init=False)
+    span: Span = field(init=False)
 
     def __post_init__(self) -> None:
         name = self.decl.name

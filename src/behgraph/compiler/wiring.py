@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterable, Mapping
-from typing import Protocol
+from typing import Literal, Protocol
 
 from behgraph.compiler import ast
 from behgraph.compiler.diagnostics import Diagnostics, Label
@@ -42,6 +42,12 @@ class Elaboration(Protocol):
     def array_size(self, size: ast.Bracket | None) -> int | None: ...
 
     def declare_member(self, scope: Scope, name: str, member: Member) -> bool: ...
+
+
+def _flat_index(element: object) -> int:
+    """A behaviour's or priority module's member element: its index in the flat graph."""
+    assert isinstance(element, int), element
+    return element
 
 
 class Wiring:
@@ -141,7 +147,7 @@ class Wiring:
 
     def _scalar_port(self, member: Member, ep: ast.Endpoint) -> Resolved | None:
         """The common case `name.port` (no arrays), resolved without building selections."""
-        instance = self.graph.instances[member.elements[0]]  # type: ignore[index]
+        instance = self.graph.instances[_flat_index(member.elements[0])]
         info = (self.port_infos.get(instance.type_name) or {}).get(ep.port)
         if info is None or info.size is not None:
             return None  # the general path reports it
@@ -210,7 +216,7 @@ class Wiring:
 
     def _member_ports(self, member: Member, element: object, ep: ast.Endpoint) -> PortSel | None:
         if member.kind == "behaviour":
-            instance = self.graph.instances[element]  # type: ignore[index]
+            instance = self.graph.instances[_flat_index(element)]
             infos = self.port_infos.get(instance.type_name) or {}
             info = infos.get(ep.port)
             if info is None:
@@ -223,7 +229,7 @@ class Wiring:
                 ids = [[instance.ports[f"{ep.port}[{k}]"]] for k in range(info.size)]
             return PortSel(info.decl.port_class, info.type, ids, info.size is not None)
         if member.kind == "priority":
-            arbiter = self.graph.arbiters[element]  # type: ignore[index]
+            arbiter = self.graph.arbiters[_flat_index(element)]
             names = self._arbiter_port_names(arbiter)
             if ep.port not in names:
                 self._unknown_port(f"priority module `{ep.instance}` has no port", ep, names)
@@ -247,7 +253,7 @@ class Wiring:
         if member.kind != "behaviour" or port is None:
             return
         for element in member.elements:
-            ports = self.graph.instances[element].ports  # type: ignore[index]
+            ports = self.graph.instances[_flat_index(element)].ports
             self.graph.excused.update(
                 port_id
                 for name, port_id in ports.items()
@@ -322,8 +328,8 @@ class Wiring:
     def _new_arbiter(
         self,
         path: str,
-        kind: str,
-        port_class: str,
+        kind: Literal["priority", "suppress", "inhibit"],
+        port_class: Literal["sensor", "control"],
         port_type: PortType,
         input_names: list[str],
         timeout: Timeout | None,
@@ -352,7 +358,7 @@ class Wiring:
                 timeout=timeout,
                 span=span,
             )
-        )  # type: ignore[arg-type]
+        )
         return index
 
     def _arbiter_port(
@@ -557,7 +563,9 @@ class Wiring:
             )
             return None
         timeout = self._timeout(clause.timeout)
-        port_class = "sensor" if src.port_class.is_sensor else "control"
+        port_class: Literal["sensor", "control"] = (
+            "sensor" if src.port_class.is_sensor else "control"
+        )
         controller = "suppressor" if clause.kind == "suppress" else "inhibitor"
         outputs: list[int] = []
         for by_id, source, (_, dst_ids) in zip(by_ids, sources, pairs, strict=True):
