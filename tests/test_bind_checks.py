@@ -2,22 +2,27 @@
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Any, ClassVar
 
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from behgraph.compiler import compile_file
 from behgraph.compiler.schedule import Schedule
-from behgraph.runtime.behaviour import Behaviour, ExpectedPort
+from behgraph.runtime.behaviour import Behaviour, ExpectedPort, declare_ports
+from behgraph.runtime.bind_checks import check_expected_ports
 from behgraph.runtime.executor import BindError, Executor
 from behgraph.runtime.registry import Registry
+from behgraph.sim.plant import LauronPlant
 from runtime_fixtures import (
     CI,
     CO,
     FLOAT,
     SI,
     SO,
+    VEC3,
     AddOne,
     ScheduleBuilder,
     ScriptedPlant,
@@ -41,6 +46,7 @@ def every_kind_of_step() -> dict[str, Any]:
 
 
 VALID = every_kind_of_step()
+ROOT = Path(__file__).parent.parent
 
 
 def bind(data: dict[str, Any]) -> Executor:
@@ -168,6 +174,89 @@ def test_missing_extra_and_mistyped_ports_are_listed_in_one_bind_error() -> None
     assert "missing control out out: float" in message
     assert "not declared by the implementation: extra (control out extra[2]: float)" in message
     assert "gain" not in message
+
+
+@pytest.mark.parametrize(
+    ("ports", "problem"),
+    [
+        ({"inp": (CI, FLOAT)}, "missing control out out: float"),
+        (
+            {"inp": (CI, FLOAT), "out": (CO, FLOAT), "more": (SO, FLOAT)},
+            "not declared by the implementation: more (sensor out more: float)",
+        ),
+        (
+            {"inp": (SI, FLOAT), "out": (CO, FLOAT)},
+            "inp is sensor in inp: float, the implementation expects control in inp: float",
+        ),
+        (
+            {"inp": (CI, FLOAT), "out": (CI, FLOAT)},
+            "out is control in out: float, the implementation expects control out out: float",
+        ),
+        (
+            {"inp": (CI, VEC3), "out": (CO, FLOAT)},
+            "inp is control in inp: vec3, the implementation expects control in inp: float",
+        ),
+        (
+            {"inp[0]": (CI, FLOAT), "inp[1]": (CI, FLOAT), "out": (CO, FLOAT)},
+            "inp is control in inp[2]: float, the implementation expects control in inp: float",
+        ),
+    ],
+    ids=["missing", "extra", "class", "direction", "type", "array-length"],
+)
+def test_each_kind_of_port_mismatch_is_a_bind_error(ports: dict[str, Any], problem: str) -> None:
+    with pytest.raises(BindError) as error:
+        declared(ports)
+    assert str(error.value).endswith(problem)
+
+
+def test_a_generic_declaration_takes_either_class_and_any_type() -> None:
+    relay = Registry(use_catalogs=True).resolve("builtin.relay")
+    assert relay.expected_ports == declare_ports("any in inp: any", "any out out: any")
+    b = ScheduleBuilder()
+    b.instance("r", "builtin.relay", {"inp": (SI, VEC3), "out": (SO, VEC3)})
+    b.instance("q", "builtin.relay", {"inp": (CI, FLOAT), "out": (CO, FLOAT)})
+    executor = Executor(b.build(), registry=Registry(use_catalogs=True))
+    assert set(executor.behaviours) == {"r", "q"}
+    b = ScheduleBuilder()
+    b.instance("r", "builtin.relay", {"inp": (SO, FLOAT), "out": (SO, FLOAT)})
+    with pytest.raises(BindError, match="the implementation expects in inp: any"):
+        Executor(b.build(), registry=Registry(use_catalogs=True))
+
+
+def test_declare_ports_reads_beh_style_declarations() -> None:
+    assert declare_ports("sensor out foot_force[6]: vec3", "control in aep?: float[2]") == {
+        "foot_force": ExpectedPort("sensor_out", "vec3", count=6),
+        "aep": ExpectedPort("control_in", "float[2]", required=False),
+    }
+    with pytest.raises(ValueError, match=r"expected `sensor\|control\|any"):
+        declare_ports("sensor inside x: float")
+    with pytest.raises(ValueError, match="declared twice"):
+        declare_ports("sensor in x: float", "control in x: float")
+
+
+SHIPPED = sorted(
+    str(path.relative_to(ROOT))
+    for path in [*ROOT.glob("graphs/*.beh"), *ROOT.glob("examples/*.beh")]
+)
+
+
+def test_every_catalog_implementation_declares_its_ports() -> None:
+    registry = Registry(use_catalogs=True)
+    undeclared = sorted(n for n in registry.names() if registry.resolve(n).expected_ports is None)
+    assert undeclared == []
+
+
+@pytest.mark.parametrize("source", SHIPPED)
+def test_every_shipped_graph_matches_its_implementations(source: str) -> None:
+    result = compile_file(str(ROOT / source))
+    if result.schedule is None:  # a graph that is only a part (e.g. graphs/plant.beh)
+        assert all(d.code == "E120" for d in result.diagnostics if d.severity == "error")
+        return
+    registry = Registry(use_catalogs=True)
+    schedule = result.schedule
+    for inst in schedule.instances:
+        cls = LauronPlant if inst.is_plant else registry.resolve(inst.impl)
+        check_expected_ports(inst, schedule, cls.expected_ports)
 
 
 def test_an_implementation_without_a_declaration_is_not_checked() -> None:

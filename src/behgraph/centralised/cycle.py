@@ -20,7 +20,7 @@ import math
 
 import numpy as np
 
-from behgraph.runtime.behaviour import Behaviour
+from behgraph.runtime.behaviour import Behaviour, declare_ports
 from behgraph.walking.drive import anterior_extreme_positions
 from behgraph.walking.rigid import rigid_fit
 from behgraph.walking.robot_model import kinematics
@@ -49,11 +49,17 @@ def support_body_step(references: np.ndarray, aeps: np.ndarray, fraction: float)
 
 
 class CentralCycle(Behaviour):
-    """control in  aep[6]: vec3 (optional: from the drive level; default straight ahead)
-    control out phase: float (in [0, 1)); support_step: pose (this cycle's body step)
+    """`aep` from the drive level (without one: straight ahead); `phase` in [0, 1);
+    `support_step`: this cycle's body step.
     params      period (s per step cycle), duty (support share of the cycle), stride (m,
                 without a drive level), robot
     """
+
+    expected_ports = declare_ports(
+        "control in aep[6]?: vec3",
+        "control out phase: float",
+        "control out support_step: pose",
+    )
 
     def setup(self) -> None:
         p = self.params

@@ -23,7 +23,7 @@ import math
 
 import numpy as np
 
-from behgraph.runtime.behaviour import Behaviour
+from behgraph.runtime.behaviour import Behaviour, declare_ports
 from behgraph.walking.rigid import feet_after_body_step
 from behgraph.walking.robot_model import kinematics
 
@@ -32,14 +32,22 @@ LIFT_END, SWING_END = 0.25, 0.75  # shares of the transfer
 
 
 class LegTrajectory(Behaviour):
-    """sensor in  loaded: bool; foot_force: vec3 (N); foot_command: vec3 (m)
-    control in  phase: float (central); support_step: pose; aep: vec3 (optional)
-    control out foot_target: vec3 (m)
-    sensor out  state: int (0 support, 1 transfer)
+    """`phase`: the central cycle's; `state`: 0 support, 1 transfer.
     params      leg, offset, duty, lift, search_depth, max_depth (m), descent_speed,
                 support_speed (m/s), unloaded_ticks, force_threshold (N), raise_by,
                 max_raise (m), stride (m, without a drive level), robot
     """
+
+    expected_ports = declare_ports(
+        "sensor in loaded: bool",
+        "sensor in foot_force: vec3",
+        "sensor in foot_command: vec3",
+        "control in phase: float",
+        "control in support_step: pose",
+        "control in aep?: vec3",
+        "control out foot_target: vec3",
+        "sensor out state: int",
+    )
 
     def setup(self) -> None:
         p = self.params

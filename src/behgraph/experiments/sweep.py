@@ -20,7 +20,7 @@ import math
 
 import numpy as np
 
-from behgraph.runtime.behaviour import Behaviour
+from behgraph.runtime.behaviour import Behaviour, declare_ports
 from behgraph.walking.rigid import body_correction
 from behgraph.walking.robot_model import kinematics
 
@@ -41,11 +41,17 @@ def approach(current: float, goal: float, max_change: float) -> float:
 
 
 class BodyYawSweep(Behaviour):
-    """sensor in  foot_position[6]: vec3 (measured, trunk frame)
-    sensor out phase: int (HOLD, TO_START, SWEEP, DONE); finished: bool
-    control out offset: pose (the balance target: yaw only)
+    """`foot_position`: measured, trunk frame; `phase`: HOLD, TO_START, SWEEP, DONE; `offset`:
+    the balance target (yaw only).
     params      amplitude_deg, rate_deg_s, hold_s, tolerance_deg, timeout_s (per phase)
     """
+
+    expected_ports = declare_ports(
+        "sensor in foot_position[6]: vec3",
+        "sensor out phase: int",
+        "sensor out finished: bool",
+        "control out offset: pose",
+    )
 
     def setup(self) -> None:
         p = self.params

@@ -152,7 +152,7 @@ def check_expected_ports(
         for name, want in expected.items()
         if (problem := _port_problem(name, want, actual.get(name))) is not None
     ]
-    unknown = [f"{name} ({actual[name]})" for name in actual if name not in expected]
+    unknown = [f"{name} ({actual[name].describe(name)})" for name in actual if name not in expected]
     if unknown:
         problems.append("not declared by the implementation: " + ", ".join(unknown))
     if problems:
@@ -163,16 +163,16 @@ def check_expected_ports(
         )
 
 
-def _port_problem(name: str, want: ExpectedPort, got: str | None) -> str | None:
+def _port_problem(name: str, want: ExpectedPort, got: ExpectedPort | None) -> str | None:
     if got is None:
         return f"missing {want.describe(name)}" if want.required else None
-    if got != want.describe(name):
-        return f"{name} is {got}, the implementation expects {want.describe(name)}"
+    if not want.accepts(got.port_class, got.type, got.count):
+        return f"{name} is {got.describe(name)}, the implementation expects {want.describe(name)}"
     return None
 
 
-def _port_groups(inst: Instance, schedule: Schedule) -> dict[str, str]:
-    """Port (or port array) name -> its declaration as ExpectedPort.describe() writes it."""
+def _port_groups(inst: Instance, schedule: Schedule) -> dict[str, ExpectedPort]:
+    """Port (or port array) name -> what the instance declares, as an ExpectedPort."""
     counts: dict[str, int] = {}
     kinds: dict[str, tuple[str, PortType]] = {}
     plain: set[str] = set()
@@ -186,9 +186,7 @@ def _port_groups(inst: Instance, schedule: Schedule) -> dict[str, str]:
             plain.add(base)
         kinds.setdefault(base, (spec.port_class.value, spec.type))
     return {
-        base: ExpectedPort(
-            port_class, _type_text(ptype), None if base in plain else counts[base]
-        ).describe(base)
+        base: ExpectedPort(port_class, _type_text(ptype), None if base in plain else counts[base])
         for base, (port_class, ptype) in kinds.items()
     }
 

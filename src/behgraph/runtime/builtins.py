@@ -11,11 +11,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from behgraph.runtime.behaviour import Behaviour
+from behgraph.runtime.behaviour import Behaviour, declare_ports
 
 
 class Constant(Behaviour):
     """Writes `params.value` to `out` every cycle (a list parameter becomes a numpy array)."""
+
+    expected_ports = declare_ports("any out out: any")
 
     def setup(self) -> None:
         value = self.params.value
@@ -30,6 +32,8 @@ class Constant(Behaviour):
 
 class Relay(Behaviour):
     """Passes the message on `inp` to `out` unchanged (silent when `inp` is)."""
+
+    expected_ports = declare_ports("any in inp: any", "any out out: any")
 
     def sense(self) -> None:
         self.o.out.value = self.i.inp.value

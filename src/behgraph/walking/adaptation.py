@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from behgraph.runtime.behaviour import Behaviour
+from behgraph.runtime.behaviour import Behaviour, declare_ports
 
 
 def clamp(value: float, limit: float) -> float:
@@ -19,11 +19,17 @@ def clamp(value: float, limit: float) -> float:
 
 
 class Posture(Behaviour):
-    """sensor in  inclination: float[2] (roll, pitch, rad); ir_down: float (m)
-    control out offset: pose (the body's target relative to the reference stance)
+    """`inclination`: roll, pitch (rad); `ir_down` (m); `offset`: the body's target relative to
+    the reference stance.
     params     level_rate (1/s), max_tilt (rad), ramp_shift (m per rad of pitch), max_shift (m),
                ir_nominal (m, the downward range on flat ground), clearance (m), max_raise (m)
     """
+
+    expected_ports = declare_ports(
+        "sensor in inclination: float[2]",
+        "sensor in ir_down: float",
+        "control out offset: pose",
+    )
 
     def setup(self) -> None:
         p = self.params

@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from behgraph.runtime.behaviour import Behaviour
+from behgraph.runtime.behaviour import Behaviour, declare_ports
 from behgraph.walking import phases
 from behgraph.walking.rigid import body_correction, feet_after_body_step, offset_targets
 from behgraph.walking.robot_model import kinematics
@@ -50,14 +50,22 @@ def _values(ports: list, default: object = None) -> list:
 
 
 class BalanceFit(Behaviour):
-    """The body correction that brings the supporting feet to their references.
+    """The body correction that brings the supporting feet to their references: `correction`,
+    the body step that would centre the body exactly. `phase` comes from walk, `offset` from
+    adaptation; a graph without those levels leaves them out.
 
-    sensor in  foot_position[6], foot_command[6]: vec3; loaded[6]: bool
-    control in phase[6]: int (optional, from walk); offset: pose (optional, from adaptation)
-    control out correction: pose (body step that would centre the body exactly)
     params     coordinated: bool (fit the commanded, not the measured, feet), robot: str,
                criterion: "squares" (sum of squared distances) or "distances" (sum of distances)
     """
+
+    expected_ports = declare_ports(
+        "sensor in foot_position[6]: vec3",
+        "sensor in foot_command[6]: vec3",
+        "sensor in loaded[6]: bool",
+        "control in phase[6]?: int",
+        "control in offset?: pose",
+        "control out correction: pose",
+    )
 
     def setup(self) -> None:
         self.references = kinematics(getattr(self.params, "robot", "")).reference_feet()
@@ -94,9 +102,11 @@ def _phases(ports: object) -> list[int | None]:
 class BalanceDof(Behaviour):
     """One body DOF: move a fraction of the remaining error, with limited speed and acceleration.
 
-    control in  correction: pose         control out step: float (m or rad this cycle)
+    `step`: m or rad this cycle.
     params      dof: int (0..5 = x, y, z, roll, pitch, yaw), gain, max_step, max_change
     """
+
+    expected_ports = declare_ports("control in correction: pose", "control out step: float")
 
     def setup(self) -> None:
         self.dof = int(self.params.dof)
@@ -117,12 +127,21 @@ class BalanceDof(Behaviour):
 class BalanceLegs(Behaviour):
     """Moves all feet by the inverse of the body step, so that only the body moves.
 
-    sensor in  foot_position[6], foot_command[6]: vec3; lag[6]: float; loaded[6]: bool
-    control in dof[6]: float (the six BalanceDof steps); phase[6]: int (optional)
-    control out foot_target[6]: vec3
-    sensor out waiting: bool (optional to declare: a supporting leg lags, the others wait)
+    `dof`: the six BalanceDof steps; `waiting` (declare it to record the waits): a supporting
+    leg lags, the others wait.
     params     coordinated: bool, wait_threshold: float (m)
     """
+
+    expected_ports = declare_ports(
+        "sensor in foot_position[6]: vec3",
+        "sensor in foot_command[6]: vec3",
+        "sensor in lag[6]: float",
+        "sensor in loaded[6]: bool",
+        "control in dof[6]: float",
+        "control in phase[6]?: int",
+        "control out foot_target[6]: vec3",
+        "sensor out waiting?: bool",
+    )
 
     def setup(self) -> None:
         self.coordinated = bool(self.params.coordinated)

@@ -18,17 +18,23 @@ import math
 
 import numpy as np
 
-from behgraph.runtime.behaviour import Behaviour
+from behgraph.runtime.behaviour import Behaviour, declare_ports
 from behgraph.walking import phases
 
 
 class GroundContact(Behaviour):
-    """sensor in  loaded: bool; foot_position, foot_command: vec3
-    control in phase: int (optional: without a walk level every leg is supporting)
-    control out foot_target: vec3
+    """Without a walk level (no `phase`) every leg is supporting.
     params     descent_speed, support_speed (m/s), unloaded_ticks: int, max_depth (m below the
                position where the foot started to descend)
     """
+
+    expected_ports = declare_ports(
+        "sensor in loaded: bool",
+        "sensor in foot_position: vec3",
+        "sensor in foot_command: vec3",
+        "control in phase?: int",
+        "control out foot_target: vec3",
+    )
 
     def setup(self) -> None:
         self.descent_step = float(self.params.descent_speed) * self.clock.dt
@@ -76,13 +82,19 @@ class GroundContact(Behaviour):
 
 
 class StepHigher(Behaviour):
-    """sensor in  foot_force, foot_position: vec3
-    control in step_target: vec3 (the step behaviour's command); phase: int
-    control out foot_target: vec3
-    sensor out conflict: bool (a collision is being resolved)
+    """`step_target`: the step behaviour's command; `conflict`: a collision is being resolved.
     params     force_threshold (N, horizontal), raise_by (m per collision), max_raise (m),
                tolerance (m: how close to the raised height before the move resumes)
     """
+
+    expected_ports = declare_ports(
+        "sensor in foot_force: vec3",
+        "sensor in foot_position: vec3",
+        "control in step_target: vec3",
+        "control in phase: int",
+        "control out foot_target: vec3",
+        "sensor out conflict: bool",
+    )
 
     def setup(self) -> None:
         self.force_threshold = float(self.params.force_threshold)

@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 
-from behgraph.runtime.behaviour import Behaviour
+from behgraph.runtime.behaviour import Behaviour, declare_ports
 from behgraph.walking.robot_model import kinematics
 
 
@@ -40,9 +40,9 @@ def anterior_extreme_positions(
 
 
 class Drive(Behaviour):
-    """control out aep[6]: vec3
-    params      stride (m), turning: bool, turn_x, turn_y (m, trunk frame), robot
-    """
+    """params      stride (m), turning: bool, turn_x, turn_y (m, trunk frame), robot"""
+
+    expected_ports = declare_ports("control out aep[6]: vec3")
 
     def setup(self) -> None:
         p = self.params

@@ -13,17 +13,24 @@ import math
 
 import numpy as np
 
-from behgraph.runtime.behaviour import Behaviour
+from behgraph.runtime.behaviour import Behaviour, declare_ports
 from behgraph.walking.robot_model import kinematics
 
 
 class LegKinematics(Behaviour):
     """One leg: FK up, IK down, holding the last commanded foot position.
 
-    sensor in  joint_angles: float[3]      sensor out foot_position, foot_command: vec3; lag: float
-    control in foot_target: vec3           control out joint_targets: float[3]
     params     leg: int, robot: str (TOML override file, "" = default robot)
     """
+
+    expected_ports = declare_ports(
+        "sensor in joint_angles: float[3]",
+        "sensor out foot_position: vec3",
+        "sensor out foot_command: vec3",
+        "sensor out lag: float",
+        "control in foot_target: vec3",
+        "control out joint_targets: float[3]",
+    )
 
     def setup(self) -> None:
         self.leg = int(self.params.leg)
@@ -58,9 +65,10 @@ class LegKinematics(Behaviour):
 class FootContact(Behaviour):
     """A foot is `loaded` when its vertical force exceeded the threshold in the last few ticks.
 
-    sensor in  foot_force: vec3 (N, trunk frame)     sensor out loaded: bool
     params     threshold: float (N), hold_ticks: int
     """
+
+    expected_ports = declare_ports("sensor in foot_force: vec3", "sensor out loaded: bool")
 
     def setup(self) -> None:
         self.threshold = float(self.params.threshold)

@@ -21,7 +21,7 @@ import math
 
 import numpy as np
 
-from behgraph.runtime.behaviour import Behaviour
+from behgraph.runtime.behaviour import Behaviour, declare_ports
 from behgraph.walking import phases
 from behgraph.walking.robot_model import kinematics
 
@@ -50,16 +50,25 @@ def may_lift(
 
 
 class Step(Behaviour):
-    """sensor in  loaded, conflict: bool; foot_position, foot_command: vec3;
-               neighbour[3]: float (support_progress of the neighbours, delayed one cycle)
-    sensor out support_progress: float
-    control in aep: vec3 (optional; the last one received holds; before any, and without a
-               drive level, the reference moved forward by stride / 2)
-    control out target: vec3 (while lifting and transferring); phase: int (every cycle)
+    """`neighbour`: the support_progress of the neighbours, delayed one cycle. `aep`: the last
+    one received holds; before any, and without a drive level, the reference moved forward by
+    stride / 2. `target` while lifting and transferring; `phase` every cycle.
     params     leg, neighbours (leg number in each neighbour slot, -1: none), lift (m),
                lift_speed, swing_speed (m/s), min_step, tie_margin, reach_tolerance (m),
                stride (m), timeout (s per phase), robot
     """
+
+    expected_ports = declare_ports(
+        "sensor in loaded: bool",
+        "sensor in conflict: bool",
+        "sensor in foot_position: vec3",
+        "sensor in foot_command: vec3",
+        "sensor in neighbour[3]: float",
+        "sensor out support_progress: float",
+        "control in aep?: vec3",
+        "control out target: vec3",
+        "control out phase: int",
+    )
 
     def setup(self) -> None:
         p = self.params
