@@ -12,6 +12,7 @@ Pure text generation: no Graphviz needed to produce DOT.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from html import escape
 
 from behgraph.authoring.drawing import Drawing, EdgeView, NodeView, PortView
@@ -273,7 +274,7 @@ def _tooltip(node: NodeView) -> str:
     return "\n".join(lines)  # no source position: the DOT changes only when the graph does
 
 
-def _param_text(values: list[object]) -> str:
+def _param_text(values: Sequence[object]) -> str:
     if all(v == values[0] for v in values):
         return repr(values[0])
     return "[" + ", ".join(repr(v) for v in values) + "]"

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import json
 import re
+from collections.abc import Sequence
 from html import escape
 
 from behgraph.authoring.draw_dot import node_id
@@ -46,7 +47,7 @@ def _details(node: NodeView) -> dict[str, object]:
     }
 
 
-def _param_text(values: list[object]) -> str:
+def _param_text(values: Sequence[object]) -> str:
     if all(value == values[0] for value in values):
         return json.dumps(values[0])
     return json.dumps(values)

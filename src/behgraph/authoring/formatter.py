@@ -324,10 +324,10 @@ class _Layout:
         elif same_line:
             self.printer.trail(text)
         else:
-            if self._gap_before(comment.line) and not self.after_open_brace:
+            if self._gap_before(_line_of(comment)) and not self.after_open_brace:
                 self.printer.blank()
             self.printer.own_line(text, self.depth + (1 if self.in_statement else 0))
-        self.previous_end_line = comment.end_line
+        self.previous_end_line = comment.end_line or _line_of(comment)
         self.after_open_brace = False
         self.after_inline_comment = inline
 
@@ -344,7 +344,7 @@ class _Layout:
             self.in_statement = False
         elif piece.starts_statement:
             self.printer.end_line()
-            if self._gap_before(token.line) and not self.after_open_brace:
+            if self._gap_before(_line_of(token)) and not self.after_open_brace:
                 self.printer.blank()
             self.printer.write(value, self.depth, space=False)
             self.in_statement = True
@@ -365,7 +365,7 @@ class _Layout:
         if value == "{":
             self.depth += 1
         self.previous = piece
-        self.previous_end_line = token.end_line or token.line
+        self.previous_end_line = token.end_line or _line_of(token)
         self.after_inline_comment = False
 
 

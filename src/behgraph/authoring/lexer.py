@@ -151,11 +151,12 @@ _LINE_LEXER = BehLexer(stripnl=False, ensurenl=False, tabsize=0)
 
 def terminal_style(token_type: _TokenType) -> Style | None:
     """The rich style of a token type: its own entry or its nearest ancestor's."""
-    while token_type is not None:
-        style = TERMINAL_STYLES.get(token_type)
+    current: _TokenType | None = token_type
+    while current is not None:
+        style = TERMINAL_STYLES.get(current)
         if style is not None:
             return style
-        token_type = token_type.parent
+        current = current.parent
     return None
 
 

@@ -7,6 +7,7 @@ meaning is listed in CODES and documented (bad and fixed example) in docs/langua
 from __future__ import annotations
 
 from enum import StrEnum
+from typing import TypedDict, Unpack
 
 from pydantic import BaseModel, Field
 
@@ -115,19 +116,28 @@ class Diagnostic(BaseModel):
         }
 
 
-def _with_hint(code: str, extra: dict[str, object]) -> dict[str, object]:
+class Extra(TypedDict, total=False):
+    """The optional parts of a diagnostic, as `error(...)` and `warning(...)` take them."""
+
+    label: str
+    hint: str | None
+    notes: list[str]
+    labels: list[Label]
+
+
+def _with_hint(code: str, extra: Extra) -> Extra:
     if not extra.get("hint"):
         extra["hint"] = f"see `{code}` in docs/language.md (Diagnostics)"
     return extra
 
 
-def error(code: str, message: str, span: Span | None, **extra: object) -> Diagnostic:
+def error(code: str, message: str, span: Span | None, **extra: Unpack[Extra]) -> Diagnostic:
     return Diagnostic(
         code=code, severity=Severity.ERROR, message=message, span=span, **_with_hint(code, extra)
     )
 
 
-def warning(code: str, message: str, span: Span | None, **extra: object) -> Diagnostic:
+def warning(code: str, message: str, span: Span | None, **extra: Unpack[Extra]) -> Diagnostic:
     return Diagnostic(
         code=code, severity=Severity.WARNING, message=message, span=span, **_with_hint(code, extra)
     )
@@ -139,10 +149,10 @@ class Diagnostics:
     def __init__(self) -> None:
         self.items: list[Diagnostic] = []
 
-    def error(self, code: str, message: str, span: Span | None, **extra: object) -> None:
+    def error(self, code: str, message: str, span: Span | None, **extra: Unpack[Extra]) -> None:
         self.items.append(error(code, message, span, **extra))
 
-    def warning(self, code: str, message: str, span: Span | None, **extra: object) -> None:
+    def warning(self, code: str, message: str, span: Span | None, **extra: Unpack[Extra]) -> None:
         self.items.append(warning(code, message, span, **extra))
 
     @property

@@ -8,13 +8,14 @@ from __future__ import annotations
 
 import heapq
 from dataclasses import dataclass
+from typing import Final
 
 from behgraph.compiler.diagnostics import Diagnostics, Label
 from behgraph.compiler.graph import PLANT_LEVEL, Copy, Graph
 from behgraph.compiler.span import Span
 
-SENSE = "sense"
-CONTROL = "control"
+SENSE: Final = "sense"
+CONTROL: Final = "control"
 MAX_CYCLE_NOTES = 50  # a cycle through thousands of instances is still printed readably
 MAX_CYCLE_LABELS = 8
 

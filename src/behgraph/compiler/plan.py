@@ -94,7 +94,7 @@ class _Planner:
     def _fallback_level(self) -> str:
         return self.graph.levels[0] if self.graph.levels else "plant"
 
-    def _feed(self, inputs: list[int], sensor: bool, pass_: str, level: str) -> None:
+    def _feed(self, inputs: list[int], sensor: bool, pass_: s.PassName, level: str) -> None:
         """Emit the copies that fill `inputs`, preceded by the arbiters behind them.
 
         All arbiters first, then all copies: the copies into one consumer (an instance or an
@@ -117,14 +117,14 @@ class _Planner:
                 )
             )
 
-    def _arbiter(self, index: int, sensor: bool, pass_: str, level: str) -> None:
+    def _arbiter(self, index: int, sensor: bool, pass_: s.PassName, level: str) -> None:
         if index in self.arbiter_level:
             return
         self.arbiter_level[index] = level
         self._feed(self.graph.arbiters[index].inputs, sensor, pass_, level)
         self.steps.append(s.ArbitrateStep(pass_=pass_, level=level, arbiter=index))
 
-    def _leftover_arbiters(self, port_class: str, pass_: str) -> None:
+    def _leftover_arbiters(self, port_class: str, pass_: s.PassName) -> None:
         """Arbiters no instance reads in this pass (dangling, or read through a delayed edge)."""
         for index, arbiter in enumerate(self.graph.arbiters):
             if arbiter.port_class == port_class and index not in self.arbiter_level:
@@ -134,7 +134,9 @@ class _Planner:
                 self._arbiter(index, port_class == "sensor", pass_, level)
 
 
-def _step(cls: type[_S], kind: str, pass_: str, level: str, divisor: int, **fields: Any) -> _S:
+def _step(
+    cls: type[_S], kind: str, pass_: s.PassName, level: str, divisor: int, **fields: Any
+) -> _S:
     return trusted(
         cls, {"pass_": pass_, "level": level, "divisor": divisor, "kind": kind, **fields}
     )

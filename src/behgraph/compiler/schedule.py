@@ -108,6 +108,9 @@ class Timeout(BaseModel):
     cycles: int | None = None
 
 
+PassName = Literal["sense", "control"]
+
+
 class Arbiter(BaseModel):
     """A priority module, suppressor or inhibitor (docs/language.md defines each exactly).
 
@@ -130,7 +133,7 @@ class Arbiter(BaseModel):
 class _StepBase(BaseModel):
     model_config = ConfigDict(populate_by_name=True)
 
-    pass_: Literal["sense", "control"] = Field(alias="pass")
+    pass_: PassName = Field(alias="pass")
     level: str
     divisor: int = 1
 
