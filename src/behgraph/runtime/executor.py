@@ -110,6 +110,7 @@ class Executor:
     def cycle(self) -> None:
         """Run one cycle at the clock's current cycle number (the runner advances the clock)."""
         phase = self._phases[self.clock.cycle % self._period]
+        op: Op | None
         for op in phase.delayed:
             op()
         for port in phase.clear:

@@ -84,7 +84,9 @@ class _ScalarColumn:
     def arrays(self, n: int) -> tuple[np.ndarray, np.ndarray]:
         present = np.fromiter((v is not None for v in self.values), bool, n)
         zero = self.zero
-        data = np.array([zero if v is None else v for v in self.values], dtype=self.dtype)
+        data: np.ndarray = np.array(
+            [zero if v is None else v for v in self.values], dtype=self.dtype
+        )
         self.values = []
         return data, present
 
@@ -102,7 +104,7 @@ class _ArrayColumn:
         self._reset()
 
     def _reset(self) -> None:
-        self.data = np.zeros((self.chunk, *self.shape), dtype=value_dtype(self.type))
+        self.data: np.ndarray = np.zeros((self.chunk, *self.shape), dtype=value_dtype(self.type))
         self.present = np.zeros(self.chunk, dtype=bool)
 
     def take_lenient(self, k: int) -> None:
@@ -186,6 +188,7 @@ class Recorder:
         """Store every port's current message as the current clock cycle."""
         if self._closed:
             raise RecordingError(f"{self.path}: the recorder is closed")
+        port: Port | None
         for port, values in self._scalar_hot:
             values.append(port.value)
         k = len(self._cycle)

@@ -54,10 +54,10 @@ def _array_checker(port_type: PortType, shape: tuple[int, ...], finite: bool) ->
     isfinite = np.isfinite
 
     def check(value: object) -> int:
-        exact = type(value) is ndarray and value.shape == shape and value.dtype == dtype  # type: ignore[attr-defined]
-        if not exact and not conforms(value, port_type):
+        # the same test as values.conforms for an array type, inline
+        if not isinstance(value, ndarray) or value.shape != shape or value.dtype != dtype:
             return WRONG_TYPE
-        if finite and not isfinite(value).all():  # type: ignore[call-overload]
+        if finite and not isfinite(value).all():
             return NON_FINITE
         return OK
 

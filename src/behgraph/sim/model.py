@@ -69,7 +69,9 @@ def _rotation_z(angle: float, translation: FloatArray) -> dart.math.Isometry3:
 _CAPSULE_ALONG_X = np.array(((0.0, 0.0, 1.0), (0.0, 1.0, 0.0), (-1.0, 0.0, 0.0)))  # z -> x
 
 
-def _rod_inertia(mass: float, length: float, radius: float, axis: int, com: FloatArray):
+def _rod_inertia(
+    mass: float, length: float, radius: float, axis: int, com: FloatArray
+) -> dart.dynamics.Inertia:
     """Inertia of a solid cylinder along `axis` (0 = x, 2 = z) with its centre at `com`."""
     across = mass * (3 * radius**2 + length**2) / 12
     moment = np.diag([across, across, across])
