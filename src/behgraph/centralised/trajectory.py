@@ -66,7 +66,8 @@ class LegTrajectory(Behaviour):
         self.raise_by = float(p.raise_by)
         self.max_raise = float(p.max_raise)
         self.default_aep = self.reference + np.array((float(p.stride) / 2.0, 0.0, 0.0))
-        self.command: np.ndarray | None = None
+        self.command = np.zeros(3)  # valid once `started`
+        self.started = False
         self.state = SUPPORT
         self.touched = True
         self.unloaded_for = 0
@@ -80,10 +81,11 @@ class LegTrajectory(Behaviour):
 
     def control(self) -> None:
         phase = self.i.phase.value
-        if self.command is None:
+        if not self.started:
             if self.i.foot_command.value is None or phase is None:
                 return
             self.command = np.array(self.i.foot_command.value, dtype=float)
+            self.started = True
         if phase is None:
             return
         local = (float(phase) + self.offset) % 1.0
