@@ -20,6 +20,7 @@ import os
 import queue
 from collections.abc import Callable, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from functools import partial
 from typing import Any
 
 from behgraph.experiments.runs import Job, Outcome, compiled, install_schedules, run_job
@@ -63,7 +64,7 @@ def run_jobs(
     if workers == 1 or len(jobs) <= 1:
         outcomes = []
         for index, job in enumerate(jobs):
-            outcomes.append(run_job(job, lambda done, i=index: tally.update(i, done)))
+            outcomes.append(run_job(job, partial(tally.update, index)))
             tally.finish(index, job)
         return outcomes
     return _run_pool(jobs, min(workers, len(jobs)), tally)
@@ -73,8 +74,10 @@ def _run_pool(jobs: Sequence[Job], workers: int, tally: _Tally) -> list[Outcome]
     context = multiprocessing.get_context("spawn")
     results: list[Outcome | None] = [None] * len(jobs)
     schedules = {graph: compiled(graph) for graph in dict.fromkeys(job.graph for job in jobs)}
-    pool_args = {"mp_context": context, "initializer": install_schedules, "initargs": (schedules,)}
-    with context.Manager() as manager, ProcessPoolExecutor(workers, **pool_args) as pool:
+    pool = ProcessPoolExecutor(
+        workers, mp_context=context, initializer=install_schedules, initargs=(schedules,)
+    )
+    with context.Manager() as manager, pool:
         updates = manager.Queue()
         pending: dict[Future, int] = {
             pool.submit(_run_in_worker, index, job, updates): index
