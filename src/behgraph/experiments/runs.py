@@ -29,7 +29,8 @@ from behgraph.robot.config import RobotConfig
 from behgraph.runs import metrics
 
 # Actuator settings an experiment can name (ActuatorConfig overrides; see docs/experiments.md).
-# "uneven": the setting under which notes/walking-prototype.md saw the paper's rotation effect:
+# "uneven": the setting under which the prototype saw the paper's rotation effect
+# (docs/controller.md, "What the prototype taught"):
 # weak position servos (gain 10/s), a ±50 % seeded per-joint gain spread, no velocity
 # feed-forward.
 ACTUATORS: dict[str, dict[str, Any]] = {

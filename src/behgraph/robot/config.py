@@ -223,7 +223,8 @@ class RobotConfig(_Section):
             raise RobotConfigError(_describe(path, error)) from None
 
 
-# Actuator settings of the experiments (notes/walking-prototype.md): overrides of the defaults.
+# Actuator settings of the experiments (docs/controller.md, "What the prototype taught"):
+# overrides of the defaults.
 PRESETS: dict[str, dict[str, Any]] = {
     "default": {},
     "strong": {"actuators": {"force_limit": (40.0, 40.0, 40.0), "gain": 30.0}},

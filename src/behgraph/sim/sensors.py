@@ -11,9 +11,10 @@
 
 Joint torques: in SERVO mode DART realises the motor as a constraint, so the skeleton's
 constraint forces hold motor and contact terms together; the contact term Jᵀf of every contact on
-the robot is subtracted (notes/dartpy.md: verified against hand statics). Foot forces and torques
-are instantaneous values of the last physics step. The IR rays see only the ground (a collision
-group of the environment), never the robot itself. Noise, if configured, is Gaussian and seeded.
+the robot is subtracted (docs/simulation-notes.md: verified against hand statics). Foot forces
+and torques are instantaneous values of the last physics step. The IR rays see only the ground
+(a collision group of the environment), never the robot itself. Noise, if configured, is
+Gaussian and seeded.
 """
 
 from __future__ import annotations

@@ -3,7 +3,7 @@
 A terrain is a pydantic model (so a run's options serialise and validate); `geometry(seed)` turns
 it into a list of boxes and a height function, deterministic in the seed. `build_ground` puts all
 boxes into one static DART body: shapes of one body are never tested against each other, which
-keeps terrains of hundreds of blocks cheap (notes/dartpy.md).
+keeps terrains of hundreds of blocks cheap (docs/simulation-notes.md).
 
 The ground's top surface is z = 0 everywhere except where the terrain says otherwise; the robot
 starts at the origin facing +x, so "distance" parameters are measured from its start along +x.
