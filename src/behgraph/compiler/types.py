@@ -25,7 +25,8 @@ def resolve_type(ref: ast.TypeRef, bases: tuple[str, ...], size: SizeResolver) -
         if shape:
             raise EvalError("E201", "a string parameter cannot be an array", ref.span)
         return "string"
-    return PortType(base=ref.name, shape=shape, unit=ref.unit)  # type: ignore[arg-type]
+    # `ref.name` is one of `bases` (checked above); pydantic checks it is a port base
+    return PortType.model_validate({"base": ref.name, "shape": shape, "unit": ref.unit})
 
 
 def conform(value: Value, base: str, shape: tuple[int, ...]) -> Value:

@@ -96,10 +96,11 @@ class JointLimitConfig(_Section):
 
     def radians(self) -> tuple[Limits, Limits, Limits]:
         """(alpha, beta, gamma) limits in radians."""
-        return tuple(  # type: ignore[return-value]
+        alpha, beta, gamma = (
             (math.radians(lo), math.radians(hi))
             for lo, hi in (self.alpha_deg, self.beta_deg, self.gamma_deg)
         )
+        return alpha, beta, gamma
 
 
 class ActuatorConfig(_Section):

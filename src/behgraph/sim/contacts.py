@@ -8,6 +8,8 @@ object orders are handled — detectors differ in which side comes first.
 
 from __future__ import annotations
 
+from typing import Any
+
 import dartpy as dart
 import numpy as np
 from numpy.typing import NDArray
@@ -43,10 +45,10 @@ class ContactReader:
         self.leg_touch = np.zeros(LEG_COUNT, dtype=bool)  # femur or tibia (not foot) touching
         self.trunk_touch = False
 
-    def _part(self, collision_object: object) -> int:
+    def _part(self, collision_object: Any) -> int:  # a dartpy CollisionObject (untyped)
         entry = self._part_of_object.get(id(collision_object))
         if entry is None:
-            name = collision_object.getShapeFrame().getName()  # type: ignore[attr-defined]
+            name = collision_object.getShapeFrame().getName()
             # Holding the wrapper keeps its id unique and makes DART hand back the same object.
             entry = (collision_object, self._part_of_name.get(name, OTHER))
             self._part_of_object[id(collision_object)] = entry
