@@ -23,7 +23,7 @@ import math
 
 import numpy as np
 
-from behgraph.runtime.behaviour import Behaviour
+from behgraph.runtime.behaviour import Behaviour, declare_ports
 from behgraph.walking.rigid import feet_after_body_step
 from behgraph.walking.robot_model import kinematics
 
@@ -32,14 +32,22 @@ LIFT_END, SWING_END = 0.25, 0.75  # shares of the transfer
 
 
 class LegTrajectory(Behaviour):
-    """sensor in  loaded: bool; foot_force: vec3 (N); foot_command: vec3 (m)
-    control in  phase: float (central); support_step: pose; aep: vec3 (optional)
-    control out foot_target: vec3 (m)
-    sensor out  state: int (0 support, 1 transfer)
+    """`phase`: the central cycle's; `state`: 0 support, 1 transfer.
     params      leg, offset, duty, lift, search_depth, max_depth (m), descent_speed,
                 support_speed (m/s), unloaded_ticks, force_threshold (N), raise_by,
                 max_raise (m), stride (m, without a drive level), robot
     """
+
+    expected_ports = declare_ports(
+        "sensor in loaded: bool",
+        "sensor in foot_force: vec3",
+        "sensor in foot_command: vec3",
+        "control in phase: float",
+        "control in support_step: pose",
+        "control in aep?: vec3",
+        "control out foot_target: vec3",
+        "sensor out state: int",
+    )
 
     def setup(self) -> None:
         p = self.params
@@ -58,7 +66,8 @@ class LegTrajectory(Behaviour):
         self.raise_by = float(p.raise_by)
         self.max_raise = float(p.max_raise)
         self.default_aep = self.reference + np.array((float(p.stride) / 2.0, 0.0, 0.0))
-        self.command: np.ndarray | None = None
+        self.command = np.zeros(3)  # valid once `started`
+        self.started = False
         self.state = SUPPORT
         self.touched = True
         self.unloaded_for = 0
@@ -72,10 +81,11 @@ class LegTrajectory(Behaviour):
 
     def control(self) -> None:
         phase = self.i.phase.value
-        if self.command is None:
+        if not self.started:
             if self.i.foot_command.value is None or phase is None:
                 return
             self.command = np.array(self.i.foot_command.value, dtype=float)
+            self.started = True
         if phase is None:
             return
         local = (float(phase) + self.offset) % 1.0

@@ -11,7 +11,7 @@ import contextlib
 
 from behgraph.compiler import ast
 from behgraph.compiler.budget import MAX_INSTANCES, MAX_PORTS, SizeCounter
-from behgraph.compiler.diagnostics import Diagnostics, Label
+from behgraph.compiler.diagnostics import Diagnostics, Extra, Label
 from behgraph.compiler.expressions import (
     Env,
     EvalError,
@@ -128,7 +128,9 @@ class Elaborator:
 
     def _check_imported_modules(self) -> None:
         for module in self.modules[1:]:
-            stray = [
+            stray: list[
+                ast.InstanceStmt | ast.EdgeStmt | ast.PriorityDecl | ast.RateStmt | ast.LevelsStmt
+            ] = [
                 *module.instances,
                 *module.edges,
                 *module.priorities,
@@ -240,8 +242,9 @@ class Elaborator:
             "E306",
             f"{number_text(hz)} Hz does not divide the base rate {number_text(self.rate)} Hz",
             spec.span,
-            hint="a level or instance runs at the base rate divided by a positive integer",
-            **self._rate_from_command_line(),
+            **self._rate_extras(
+                "a level or instance runs at the base rate divided by a positive integer"
+            ),
         )
         return 1
 
@@ -250,17 +253,19 @@ class Elaborator:
             "E306",
             f"{what}: a divisor must be at most 10^9 base cycles",
             spec.span,
-            hint=f"at {number_text(self.rate)} Hz the slowest rate is "
-            f"{number_text(self.rate / MAX_COUNT)} Hz (`every {MAX_COUNT}`)",
-            **self._rate_from_command_line(),
+            **self._rate_extras(
+                f"at {number_text(self.rate)} Hz the slowest rate is "
+                f"{number_text(self.rate / MAX_COUNT)} Hz (`every {MAX_COUNT}`)"
+            ),
         )
 
-    def _rate_from_command_line(self) -> dict[str, object]:
-        """The note and label an E306 gets when the base rate is `--rate`'s."""
+    def _rate_extras(self, hint: str) -> Extra:
+        """An E306's hint, and its note and label when the base rate is `--rate`'s."""
         given = self.rate_override
         if given is None:
-            return {}
+            return {"hint": hint}
         return {
+            "hint": hint,
             "notes": [f"the base rate {number_text(given.hz)} Hz comes from --rate"],
             "labels": [Label(span=given.span, message="the base rate")],
         }
@@ -679,8 +684,10 @@ class Elaborator:
             if param_type is None:
                 continue
             base, shape = (
-                ("string", ()) if param_type == "string" else (param_type.base, param_type.shape)
-            )  # type: ignore[union-attr]
+                ("string", ())
+                if isinstance(param_type, str)
+                else (param_type.base, tuple(param_type.shape))
+            )
             try:
                 values[param.name] = conform(value, base, shape)
             except ValueError as exc:

@@ -116,12 +116,16 @@ class Timeout(BaseModel):
         return cls(value=value, unit=unit, cycles=max(cycles, 0))
 
 
+PassName = Literal["sense", "control"]
+
+
 class Arbiter(BaseModel):
     """A priority module, suppressor or inhibitor (docs/language.md defines each exactly).
 
     priority: `inputs` are the slots, highest priority first.
     suppress: `inputs` = [suppressor, subsumed]; the suppressor's message replaces the subsumed.
     inhibit:  `inputs` = [inhibitor, subsumed]; the inhibitor's message blocks the subsumed.
+    Every port has the wire's type, except an inhibitor: it has its writer's type.
     """
 
     path: str
@@ -137,7 +141,7 @@ class Arbiter(BaseModel):
 class _StepBase(BaseModel):
     model_config = ConfigDict(populate_by_name=True)
 
-    pass_: Literal["sense", "control"] = Field(alias="pass")
+    pass_: PassName = Field(alias="pass")
     level: str
     divisor: int = 1
 

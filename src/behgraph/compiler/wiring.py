@@ -3,8 +3,8 @@ inhibition clauses to arbiters. Part of elaboration: the Elaborator owns one Wir
 
 from __future__ import annotations
 
-from collections.abc import Iterable
-from typing import Protocol
+from collections.abc import Iterable, Mapping
+from typing import Literal, Protocol
 
 from behgraph.compiler import ast
 from behgraph.compiler.diagnostics import Diagnostics, Label
@@ -41,6 +41,12 @@ class Elaboration(Protocol):
     def array_size(self, size: ast.Bracket | None) -> int | None: ...
 
     def declare_member(self, scope: Scope, name: str, member: Member) -> bool: ...
+
+
+def _flat_index(element: object) -> int:
+    """A behaviour's or priority module's member element: its index in the flat graph."""
+    assert isinstance(element, int), element
+    return element
 
 
 class Wiring:
@@ -140,7 +146,7 @@ class Wiring:
 
     def _scalar_port(self, member: Member, ep: ast.Endpoint) -> Resolved | None:
         """The common case `name.port` (no arrays), resolved without building selections."""
-        instance = self.graph.instances[member.elements[0]]  # type: ignore[index]
+        instance = self.graph.instances[_flat_index(member.elements[0])]
         info = (self.port_infos.get(instance.type_name) or {}).get(ep.port)
         if info is None or info.size is not None:
             return None  # the general path reports it
@@ -209,7 +215,7 @@ class Wiring:
 
     def _member_ports(self, member: Member, element: object, ep: ast.Endpoint) -> PortSel | None:
         if member.kind == "behaviour":
-            instance = self.graph.instances[element]  # type: ignore[index]
+            instance = self.graph.instances[_flat_index(element)]
             infos = self.port_infos.get(instance.type_name) or {}
             info = infos.get(ep.port)
             if info is None:
@@ -222,7 +228,7 @@ class Wiring:
                 ids = [[instance.ports[f"{ep.port}[{k}]"]] for k in range(info.size)]
             return PortSel(info.decl.port_class, info.type, ids, info.size is not None)
         if member.kind == "priority":
-            arbiter = self.graph.arbiters[element]  # type: ignore[index]
+            arbiter = self.graph.arbiters[_flat_index(element)]
             names = self._arbiter_port_names(arbiter)
             if ep.port not in names:
                 self._unknown_port(f"priority module `{ep.instance}` has no port", ep, names)
@@ -246,7 +252,7 @@ class Wiring:
         if member.kind != "behaviour" or port is None:
             return
         for element in member.elements:
-            ports = self.graph.instances[element].ports  # type: ignore[index]
+            ports = self.graph.instances[_flat_index(element)].ports
             self.graph.excused.update(
                 port_id
                 for name, port_id in ports.items()
@@ -321,18 +327,23 @@ class Wiring:
     def _new_arbiter(
         self,
         path: str,
-        kind: str,
-        port_class: str,
+        kind: Literal["priority", "suppress", "inhibit"],
+        port_class: Literal["sensor", "control"],
         port_type: PortType,
         input_names: list[str],
         timeout: Timeout | None,
         span: Span,
+        input_types: Mapping[str, PortType] | None = None,
     ) -> int:
+        """`input_types`: the inputs whose type is not the wire's (an inhibitor's)."""
         index = len(self.graph.arbiters)
+        own_types = input_types or {}
         in_class = PortClass(f"{port_class}_in")
         out_class = PortClass(f"{port_class}_out")
         inputs = [
-            self._arbiter_port(path, name, in_class, port_type, index, span, required=True)
+            self._arbiter_port(
+                path, name, in_class, own_types.get(name, port_type), index, span, required=True
+            )
             for name in input_names
         ]
         output = self._arbiter_port(path, "out", out_class, port_type, index, span, False)
@@ -346,7 +357,7 @@ class Wiring:
                 timeout=timeout,
                 span=span,
             )
-        )  # type: ignore[arg-type]
+        )
         return index
 
     def _arbiter_port(
@@ -551,7 +562,9 @@ class Wiring:
             )
             return None
         timeout = self._timeout(clause.timeout)
-        port_class = "sensor" if src.port_class.is_sensor else "control"
+        port_class: Literal["sensor", "control"] = (
+            "sensor" if src.port_class.is_sensor else "control"
+        )
         controller = "suppressor" if clause.kind == "suppress" else "inhibitor"
         outputs: list[int] = []
         for by_id, source, (_, dst_ids) in zip(by_ids, sources, pairs, strict=True):
@@ -565,6 +578,7 @@ class Wiring:
                 [controller, "subsumed"],
                 timeout,
                 clause.span,
+                input_types={controller: by.type},
             )
             arbiter = self.graph.arbiters[index]
             self._copy(by_id, arbiter.inputs[0], False, edge.span)

@@ -96,10 +96,11 @@ class JointLimitConfig(_Section):
 
     def radians(self) -> tuple[Limits, Limits, Limits]:
         """(alpha, beta, gamma) limits in radians."""
-        return tuple(  # type: ignore[return-value]
+        alpha, beta, gamma = (
             (math.radians(lo), math.radians(hi))
             for lo, hi in (self.alpha_deg, self.beta_deg, self.gamma_deg)
         )
+        return alpha, beta, gamma
 
 
 class ActuatorConfig(_Section):
@@ -223,7 +224,8 @@ class RobotConfig(_Section):
             raise RobotConfigError(_describe(path, error)) from None
 
 
-# Actuator settings of the experiments (notes/walking-prototype.md): overrides of the defaults.
+# Actuator settings of the experiments (docs/controller.md, "What the prototype taught"):
+# overrides of the defaults.
 PRESETS: dict[str, dict[str, Any]] = {
     "default": {},
     "strong": {"actuators": {"force_limit": (40.0, 40.0, 40.0), "gain": 30.0}},

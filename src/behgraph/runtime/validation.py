@@ -3,7 +3,7 @@
 Each output port gets a checker specialised to its type once, at bind time; a checker returns
 OK, WRONG_TYPE or NON_FINITE. The fast paths (`type(v) is float`, an ndarray of the exact
 shape and dtype) avoid `values.conforms` except for the unusual-but-valid values it accepts
-(ints on float ports, numpy scalars, float32 arrays).
+(ints on float ports, numpy scalars). Arrays are strict: exactly float64, int64 or bool.
 """
 
 from __future__ import annotations
@@ -54,10 +54,10 @@ def _array_checker(port_type: PortType, shape: tuple[int, ...], finite: bool) ->
     isfinite = np.isfinite
 
     def check(value: object) -> int:
-        exact = type(value) is ndarray and value.shape == shape and value.dtype == dtype  # type: ignore[attr-defined]
-        if not exact and not conforms(value, port_type):
+        # the same test as values.conforms for an array type, inline
+        if not isinstance(value, ndarray) or value.shape != shape or value.dtype != dtype:
             return WRONG_TYPE
-        if finite and not isfinite(value).all():  # type: ignore[call-overload]
+        if finite and not isfinite(value).all():
             return NON_FINITE
         return OK
 
@@ -191,7 +191,7 @@ class PassCheck:
             if value is None:
                 continue
             if type(value) is not ndarray or value.shape != shape or value.dtype is not dtype:
-                self.raise_first_bad()  # returns if it is valid after all (e.g. float32)
+                self.raise_first_bad()  # returns if valid after all (an ndarray subclass)
             present.append(value)
         if self._finite and present and not np.isfinite(np.concatenate(present, axis=None)).all():
             self.raise_first_bad()
