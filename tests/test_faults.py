@@ -12,7 +12,8 @@ from behgraph.compiler.schedule import PortType, Schedule
 from behgraph.runtime.behaviour import Behaviour
 from behgraph.runtime.executor import Executor
 from behgraph.runtime.faults import BehaviourFault, NonFiniteWarning
-from behgraph.runtime.recorder import Recorder, load_recording
+from behgraph.runtime.recorder import Recorder
+from behgraph.runtime.recording import load_recording
 from behgraph.runtime.registry import Registry
 from behgraph.runtime.runner import run
 from runtime_fixtures import CI, CO, FLOAT, VEC3, ScheduleBuilder, ScriptedPlant, make_registry
@@ -134,7 +135,7 @@ def test_the_plant_is_checked_like_a_behaviour() -> None:
 
 
 def test_the_recording_up_to_the_fault_is_flushed_and_readable(tmp_path: Path) -> None:
-    path = tmp_path / "fault.npz"
+    path = tmp_path / "fault.arrows"
     plant = ScriptedPlant()
     executor = Executor(faulty_graph("string", at=5), plant, registry=make_registry())
     recorder = Recorder(path, executor, chunk_cycles=100)  # nothing flushed before the fault

@@ -40,8 +40,8 @@ def recorded_bytes(path: Path) -> bytes:
 
 
 def test_two_runs_give_byte_identical_recordings(tmp_path: Path) -> None:
-    first = recorded_bytes(tmp_path / "one.npz")
-    second = recorded_bytes(tmp_path / "two.npz")
+    first = recorded_bytes(tmp_path / "one.arrows")
+    second = recorded_bytes(tmp_path / "two.arrows")
     assert hashlib.sha256(first).hexdigest() == hashlib.sha256(second).hexdigest()
 
 
@@ -80,6 +80,6 @@ def lauron_recording(path: Path, cycles: int) -> bytes:
 
 
 def test_the_lauron_controller_on_dart_records_identically_twice(tmp_path: Path) -> None:
-    first = lauron_recording(tmp_path / "one.npz", 15)
-    second = lauron_recording(tmp_path / "two.npz", 15)
+    first = lauron_recording(tmp_path / "one.arrows", 15)
+    second = lauron_recording(tmp_path / "two.arrows", 15)
     assert first == second

@@ -17,7 +17,7 @@ from behgraph.cli.common import Number, text_or_json_option
 from behgraph.compiler.schedule import Schedule
 from behgraph.runtime.executor import BindError
 from behgraph.runtime.faults import BehaviourFault
-from behgraph.runtime.recorder import RecordingError, load_recording
+from behgraph.runtime.recording import RecordingError, load_recording
 from behgraph.runtime.replay import ReplayError, ReplayReport, replay
 
 EXIT_IDENTICAL, EXIT_DIFFERENT, EXIT_BAD_INPUT = 0, 1, 2
@@ -34,9 +34,9 @@ Exit status: 0 identical, 1 a difference (or the replay faulted), 2 a bad log or
 \b
 Examples:
   beh run graphs/lauron.beh --seconds 5 --record --out results/walk
-  beh replay results/walk/ports.npz                     # the recorded schedule again
-  beh replay results/walk/ports.npz graphs/lauron.beh   # the graph as it is now
-  beh replay --all --format json results/walk/ports.npz graphs/lauron.beh""",
+  beh replay results/walk/recording.arrows                     # the recorded schedule again
+  beh replay results/walk/recording.arrows graphs/lauron.beh   # the graph as it is now
+  beh replay --all --format json results/walk/recording.arrows graphs/lauron.beh""",
 )
 @click.argument("log", type=click.Path(path_type=Path))
 @click.argument("graph", type=click.Path(path_type=Path), required=False)
@@ -131,9 +131,16 @@ def render_report(log: Path, graph: Path | None, report: ReplayReport) -> str:
     if report.graph_changes:
         lines.append(f"note: {graph} differs from the recorded schedule:")
         lines += [f"  {change}" for change in report.graph_changes]
-    if report.recording_fault is not None:
+    if report.recording_status == "interrupted" and report.recording_fault is not None:
+        lines.append(f"note: the recorded run was {report.recording_fault['message']}")
+    elif report.recording_fault is not None:
         lines.append(
             f"note: the recorded run stopped on a fault: {report.recording_fault['message']}"
+        )
+    elif report.recording_status == "cut short":
+        lines.append(
+            "note: the recording was cut short (the run was killed or the disk filled); "
+            "its complete chunks are replayed"
         )
     if not report.compared:
         lines.append(

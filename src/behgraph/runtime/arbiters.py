@@ -140,3 +140,24 @@ def bind_arbiter(arbiter: Arbiter, ports: Sequence[Port], base_rate_hz: float) -
     if arbiter.kind == "suppress":
         return Suppressor(arbiter.path, inputs[0], inputs[1], output, timeout)
     return Inhibitor(arbiter.path, inputs[0], inputs[1], output, timeout)
+
+
+def winner(arbiter: BoundArbiter, hold_before: int) -> int | None:
+    """Which input decided `arbiter`'s output in the cycle that just ran (read-only, for the
+    recorder): its index in the schedule's `inputs`, or None.
+
+    priority: the first slot holding a message (the one passed on); None if no slot held one.
+    suppress / inhibit: 0 (the suppressor or inhibitor) when it held a message or its hold
+    (`hold_before`, the counter before this cycle) blocked the subsumed input; 1 when the
+    subsumed message was passed on; None when there was nothing to pass. Call it only on
+    cycles on which the arbitrate step runs (its divisor); the executor's hot path is unchanged.
+    """
+    if isinstance(arbiter, PriorityArbiter):
+        for k, port in enumerate(arbiter.inputs):
+            if port.value is not None:
+                return k
+        return None
+    controlling = arbiter.suppressor if isinstance(arbiter, Suppressor) else arbiter.inhibitor
+    if controlling.value is not None or hold_before > 0:
+        return 0
+    return 1 if arbiter.subsumed.value is not None else None

@@ -1,50 +1,77 @@
-"""Recording every port every cycle to one numpy `.npz` file, and reading it back.
+"""Recording a run: every port, every arbiter's winner and extra sources (the world), per cycle.
 
-The file is a zip of `.npy` arrays that `numpy.load` opens without behgraph:
+    recorder = Recorder("out/recording.arrows", executor, meta={"seed": 1}, sources=[world])
+    run(executor, plant, cycles, recorder=recorder)   # the runner calls record() every cycle
+    recorder.close()                                   # or: with Recorder(...) as recorder
 
-    data = numpy.load("run.npz")
-    header = json.loads(str(data["header"]))        # ports, rate, source, fault, meta
-    data["cycle"], data["t"]                          # (n,) cycle numbers, simulated times
-    data["value/leg[0].gc.foot_target"]               # (n, 3): the message, zeros where none
-    data["present/leg[0].gc.foot_target"]             # (n,) bool: was there a message
-    Schedule.from_json(str(data["schedule"]))         # the schedule that ran, as bound
+The file is an Arrow IPC stream (behgraph.runtime.recording describes every column and the
+header): the schema is written when the recorder is made, then every `chunk_cycles` cycles one
+record batch is appended and flushed to the operating system, so a kill or a full disk at any
+moment keeps every chunk written before it. Nothing is ever rewritten. `close(fault)` appends
+the cycles still in memory and an end batch saying how the run ended: complete, a fault (its
+message, path, pass, cycle) or an interruption (Ctrl-C). After a failed write the recorder
+writes nothing more (a later append could not follow a half-written batch) and raises
+RecordingError. Identical runs give byte-identical files (no wall-clock time anywhere).
 
-While a run is going the file holds the header and the cycles so far in chunks
-(`chunk/00000/value/<port>` ...), appended every `chunk_cycles` cycles, so a killed run still
-leaves a readable file (`load_recording` reads both layouts). `close()` rewrites it as the
-column layout above (write to a temporary file, then rename). A run that stopped on a fault
-records the faulty cycle as far as it got and names the fault in the header.
-
-Files are byte-identical for identical runs: members have a fixed timestamp and order, and the
-header holds no wall-clock time.
+Extra columns come from `ColumnSource` objects (behgraph.sim.world_sampler.WorldSampler is the
+world): each declares its columns once, describes itself once (into the header) and gives one
+value per column per cycle.
 """
 
 from __future__ import annotations
 
 import json
 import os
-import zipfile
-from collections.abc import Iterator
+from collections.abc import Sequence
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import IO, Any, Protocol
 
 import numpy as np
-import numpy.lib.format as npy_format
+import pyarrow as pa
 
+from behgraph.compiler.schedule import ArbitrateStep, PortType, Schedule
 from behgraph.compiler.schedule import Port as PortSpec
-from behgraph.compiler.schedule import PortType, Schedule
+from behgraph.runtime.arbiters import Inhibitor, Suppressor, winner
 from behgraph.runtime.behaviour import Port
 from behgraph.runtime.executor import Executor
 from behgraph.runtime.faults import BehaviourFault
-from behgraph.runtime.values import conforms, value_dtype, value_shape, zero_value
+from behgraph.runtime.recording import (
+    CHUNK_KEY,
+    END_KEY,
+    HEADER_KEY,
+    RECORDING_FORMAT,
+    RECORDING_VERSION,
+    SCHEDULE_KEY,
+    EndStatus,
+    RecordingError,
+    arrow_type,
+    hold_column,
+    winner_column,
+)
+from behgraph.runtime.values import conforms, value_dtype, value_shape
 
-RECORDING_FORMAT = "behgraph-recording"
-RECORDING_VERSION = 1
-_FIXED_TIME = (1980, 1, 1, 0, 0, 0)
+DEFAULT_CHUNK_CYCLES = 100
 
 
-class RecordingError(ValueError):
-    """A file that is not a readable behgraph recording."""
+@dataclass(frozen=True)
+class ExtraColumn:
+    """A column a ColumnSource gives every cycle: `name` such as "world/trunk_position"."""
+
+    name: str
+    type: PortType
+
+
+class ColumnSource(Protocol):
+    """Extra per-cycle columns beside the ports (the simulated world, ...)."""
+
+    name: str  # the prefix of its columns and its key in the header's `sources`
+
+    def columns(self) -> Sequence[ExtraColumn]: ...
+
+    def description(self) -> dict[str, Any]: ...  # once, into the header (JSON values)
+
+    def sample(self) -> Sequence[object]: ...  # this cycle: one value per column
 
 
 def port_header(spec: PortSpec) -> dict[str, Any]:
@@ -61,60 +88,119 @@ def port_header(spec: PortSpec) -> dict[str, Any]:
     }
 
 
-def _port_type(entry: dict[str, Any]) -> PortType:
-    return PortType(base=entry["base"], shape=tuple(entry["shape"]), unit=entry["unit"])
+def _column_header(column: ExtraColumn) -> dict[str, Any]:
+    ptype = column.type
+    return {"path": column.name, "base": ptype.base, "shape": list(ptype.shape), "unit": ptype.unit}
+
+
+def to_arrow(values: np.ndarray, present: np.ndarray, port_type: PortType) -> pa.Array:
+    """A numpy column (cycles, *shape) with a presence mask as an Arrow array (nulls: absent)."""
+    shape = value_shape(port_type)
+    if not shape:
+        return pa.array(values, type=arrow_type(port_type), mask=~present)
+    child: pa.Array = pa.array(values.reshape(-1))
+    for k, size in enumerate(reversed(shape)):
+        outer = k == len(shape) - 1
+        child = pa.FixedSizeListArray.from_arrays(
+            child, size, mask=pa.array(~present) if outer else None
+        )
+    return child
 
 
 class _ScalarColumn:
     """A bool/int/float port: messages kept as Python objects, converted when a chunk is written."""
 
-    __slots__ = ("dtype", "port", "type", "values", "zero")
+    __slots__ = ("arrow", "port", "type", "values")
 
     def __init__(self, port: Port, port_type: PortType) -> None:
         self.port = port
         self.type = port_type
+        self.arrow = arrow_type(port_type)
         self.values: list[object] = []
-        self.dtype = value_dtype(port_type)
-        self.zero = zero_value(port_type)
 
-    def take_lenient(self) -> None:
+    def take_lenient(self, k: int) -> None:
         value = self.port.value
         self.values.append(value if value is None or conforms(value, self.type) else None)
 
-    def arrays(self, n: int) -> tuple[np.ndarray, np.ndarray]:
-        present = np.fromiter((v is not None for v in self.values), bool, n)
-        zero = self.zero
-        data = np.array([zero if v is None else v for v in self.values], dtype=self.dtype)
-        self.values = []
-        return data, present
+    def chunk(self, n: int) -> pa.Array:
+        values, self.values = self.values, []
+        return pa.array(values, type=self.arrow)
 
 
 class _ArrayColumn:
-    """A vector/array port: each message is copied into a preallocated chunk buffer."""
+    """A vector/array column: each message is copied into a preallocated chunk buffer."""
 
-    __slots__ = ("chunk", "data", "port", "present", "shape", "type")
+    __slots__ = ("data", "port", "present", "rows", "shape", "type")
 
-    def __init__(self, port: Port, port_type: PortType, chunk: int) -> None:
+    def __init__(self, port: Port | None, port_type: PortType, rows: int) -> None:
         self.port = port
         self.type = port_type
-        self.chunk = chunk
+        self.rows = rows
         self.shape = value_shape(port_type)
         self._reset()
 
     def _reset(self) -> None:
-        self.data = np.zeros((self.chunk, *self.shape), dtype=value_dtype(self.type))
-        self.present = np.zeros(self.chunk, dtype=bool)
+        self.data = np.zeros((self.rows, *self.shape), dtype=value_dtype(self.type))
+        self.present = np.zeros(self.rows, dtype=bool)
 
-    def take_lenient(self, k: int) -> None:
-        value = self.port.value
+    def put_lenient(self, k: int, value: object) -> None:
         if value is not None and conforms(value, self.type):
             self.data[k] = value
             self.present[k] = True
 
-    def arrays(self, n: int) -> tuple[np.ndarray, np.ndarray]:
-        data, present = self.data[:n].copy(), self.present[:n].copy()
+    def take_lenient(self, k: int) -> None:
+        self.put_lenient(k, self.port.value if self.port is not None else None)
+
+    def chunk(self, n: int) -> pa.Array:
+        array = to_arrow(self.data[:n].copy(), self.present[:n].copy(), self.type)
         self._reset()
-        return data, present
+        return array
+
+
+class _Arbitration:
+    """Per arbiter and cycle: the winning input (arbiters.winner) and the hold counter."""
+
+    def __init__(self, executor: Executor, rows: int) -> None:
+        schedule = executor.schedule
+        divisors = {
+            schedule.arbiters[s.arbiter].path: s.divisor
+            for s in schedule.steps
+            if isinstance(s, ArbitrateStep)
+        }
+        self._clock = executor.clock
+        self.entries = [
+            (arbiter.path, executor.arbiters[arbiter.path], divisors.get(arbiter.path, 1))
+            for arbiter in schedule.arbiters
+        ]
+        self._holds = [getattr(bound, "hold", 0) for _, bound, _ in self.entries]
+        self._rows = rows
+        self._reset()
+
+    def _reset(self) -> None:
+        n = len(self.entries)
+        self.winner = np.zeros((n, self._rows), dtype=np.int8)
+        self.won = np.zeros((n, self._rows), dtype=bool)
+        self.hold = np.zeros((n, self._rows), dtype=np.int32)
+
+    def take(self, k: int) -> None:
+        cycle = self._clock.cycle
+        for a, (_, bound, divisor) in enumerate(self.entries):
+            hold = getattr(bound, "hold", 0)
+            chosen = winner(bound, self._holds[a]) if cycle % divisor == 0 else None
+            if chosen is not None:
+                self.winner[a, k] = chosen
+                self.won[a, k] = True
+            self.hold[a, k] = hold
+            self._holds[a] = hold
+
+    def chunk(self, n: int) -> list[pa.Array]:
+        arrays: list[pa.Array] = []
+        for a, (_, bound, _) in enumerate(self.entries):
+            arrays.append(pa.array(self.winner[a, :n], type=pa.int8(), mask=~self.won[a, :n]))
+            if isinstance(bound, Suppressor | Inhibitor):
+                arrays.append(pa.array(self.hold[a, :n], type=pa.int32()))
+        self._reset()
+        return arrays
 
 
 class Recorder:
@@ -125,31 +211,38 @@ class Recorder:
         path: str | os.PathLike[str],
         executor: Executor,
         *,
-        chunk_cycles: int = 500,
+        chunk_cycles: int = DEFAULT_CHUNK_CYCLES,
         meta: dict[str, Any] | None = None,
+        sources: Sequence[ColumnSource] = (),
     ) -> None:
         if chunk_cycles < 1:
             raise ValueError("chunk_cycles must be at least 1")
         self.path = Path(path)
         self._executor = executor
-        self._schedule = executor.schedule
+        self._schedule: Schedule = executor.schedule
         self._chunk = chunk_cycles
-        self._meta = dict(meta or {})
         self._columns, self._column_of = self._make_columns(executor, chunk_cycles)
+        self._arbitration = _Arbitration(executor, chunk_cycles)
+        self._sources = list(sources)
+        self._extra = [
+            (column, _ArrayColumn(None, column.type, chunk_cycles))
+            for source in self._sources
+            for column in source.columns()
+        ]
         self._bind_hot_loops()
         self._cycle: list[int] = []
         self._t: list[float] = []
-        self._chunks_written = 0
-        self._cycles_recorded = 0
+        self._cycles_written = 0
         self._last_cycle = -1
         self._closed = False
+        self._broken = False
+        self.schema = self._make_schema(dict(meta or {}))
         self.path.parent.mkdir(parents=True, exist_ok=True)
-        self._schedule_json = executor.schedule.to_json()
-        with zipfile.ZipFile(self.path, "w") as archive:
-            _write_array(archive, "header", np.array(self._header_json(layout="chunks")))
-            _write_array(archive, "schedule", np.array(self._schedule_json), zipfile.ZIP_DEFLATED)
+        self._file: IO[bytes] = self.path.open("wb")
+        self._writer: pa.ipc.RecordBatchStreamWriter | None = None
+        self._append(lambda: self._open_stream())
 
-    # ---- recording ----------------------------------------------------------------------------
+    # ---- the columns --------------------------------------------------------------------------
 
     @staticmethod
     def _make_columns(
@@ -181,6 +274,45 @@ class Recorder:
         self._array_hot = tuple(
             (c.port, c.data, c.present) for c in self._columns if isinstance(c, _ArrayColumn)
         )
+        self._extra_hot = tuple((c.data, c.present) for _, c in self._extra)
+
+    def _make_schema(self, meta: dict[str, Any]) -> pa.Schema:
+        schedule = self._schedule
+        plant = next((i.path for i in schedule.instances if i.is_plant), None)
+        header = {
+            "format": RECORDING_FORMAT,
+            "version": RECORDING_VERSION,
+            "source": schedule.source,
+            "base_rate_hz": schedule.base_rate_hz,
+            "dt": self._executor.clock.dt,
+            "plant": plant,
+            "meta": meta,
+            "ports": [port_header(s) for s in schedule.ports],
+            "arbiters": [
+                {
+                    "path": a.path,
+                    "kind": a.kind,
+                    "inputs": [schedule.ports[i].name for i in a.inputs],
+                }
+                for a in schedule.arbiters
+            ],
+            "columns": [_column_header(column) for column, _ in self._extra],
+            "sources": {source.name: source.description() for source in self._sources},
+        }
+        fields = [pa.field("cycle", pa.int64()), pa.field("t", pa.float64())]
+        fields += [pa.field(s.path, arrow_type(s.type)) for s in schedule.ports]
+        for path, bound, _ in self._arbitration.entries:
+            fields.append(pa.field(winner_column(path), pa.int8()))
+            if isinstance(bound, Suppressor | Inhibitor):
+                fields.append(pa.field(hold_column(path), pa.int32()))
+        fields += [pa.field(column.name, arrow_type(column.type)) for column, _ in self._extra]
+        metadata = {
+            HEADER_KEY: json.dumps(header, sort_keys=True, allow_nan=False),
+            SCHEDULE_KEY: schedule.to_json(),
+        }
+        return pa.schema(fields, metadata=metadata)
+
+    # ---- recording ----------------------------------------------------------------------------
 
     def record(self) -> None:
         """Store every port's current message as the current clock cycle."""
@@ -196,18 +328,30 @@ class Recorder:
                 if value is not None:
                     data[k] = value
                     present[k] = True
+            port = None
+            for (data, present), value in zip(self._extra_hot, self._samples(), strict=True):
+                data[k] = value
+                present[k] = True
         except (ValueError, TypeError) as exc:
             raise RecordingError(f"cannot record {port.name if port else '?'}: {exc}") from exc
+        self._arbitration.take(k)
         self._end_cycle()
+
+    def _samples(self) -> list[object]:
+        return [value for source in self._sources for value in source.sample()]
 
     def _record_lenient(self) -> None:
         """The faulty cycle: messages that are not valid are recorded as absent."""
         k = len(self._cycle)
         for column in self._columns:
-            if isinstance(column, _ScalarColumn):
-                column.take_lenient()
-            else:
-                column.take_lenient(k)
+            column.take_lenient(k)
+        try:
+            samples: list[object] = self._samples()
+        except Exception:
+            samples = [None] * len(self._extra)
+        for (_, column), value in zip(self._extra, samples, strict=True):
+            column.put_lenient(k, value)
+        self._arbitration.take(k)
         self._end_cycle()
 
     def _end_cycle(self) -> None:
@@ -215,46 +359,77 @@ class Recorder:
         self._cycle.append(clock.cycle)
         self._t.append(clock.t)
         self._last_cycle = clock.cycle
-        self._cycles_recorded += 1
         if len(self._cycle) >= self._chunk:
             self.flush()
 
     def flush(self) -> None:
-        """Append the cycles recorded since the last flush to the file."""
-        if not self._cycle:
+        """Append the cycles recorded since the last flush to the file, as one record batch."""
+        if not self._cycle or self._broken:
             return
-        prefix = f"chunk/{self._chunks_written:05d}/"
-        with zipfile.ZipFile(self.path, "a") as archive:
-            for name, array in self._chunk_arrays():
-                _write_array(archive, prefix + name, array)
-        self._chunks_written += 1
+        batch, first = self._batch(), self._cycles_written
+        self._append(lambda: self._write(batch, {CHUNK_KEY: _chunk_json(first, batch.num_rows)}))
+        self._cycles_written += batch.num_rows
 
-    def _chunk_arrays(self) -> Iterator[tuple[str, np.ndarray]]:
+    def _batch(self) -> pa.RecordBatch:
         n = len(self._cycle)
-        yield "cycle", np.array(self._cycle, dtype=np.int64)
-        yield "t", np.array(self._t, dtype=np.float64)
+        cycle, t = pa.array(self._cycle, pa.int64()), pa.array(self._t, pa.float64())
         self._cycle, self._t = [], []
-        arrays = [column.arrays(n) for column in self._columns]
+        try:
+            chunks = [column.chunk(n) for column in self._columns]
+        except (pa.ArrowException, OverflowError, TypeError, ValueError) as exc:
+            raise RecordingError(f"{self.path}: a message cannot be recorded: {exc}") from exc
+        ports = [chunks[column] for column in self._column_of]
+        extra = [column.chunk(n) for _, column in self._extra]
         self._bind_hot_loops()
-        for spec, column in zip(self._schedule.ports, self._column_of, strict=True):
-            data, present = arrays[column]
-            yield f"value/{spec.path}", data
-            yield f"present/{spec.path}", present
+        arrays = [cycle, t, *ports, *self._arbitration.chunk(n), *extra]
+        return pa.RecordBatch.from_arrays(arrays, schema=self.schema)
+
+    def _open_stream(self) -> None:
+        self._writer = pa.ipc.new_stream(self._file, self.schema)
+        self._file.flush()
+
+    def _write(self, batch: pa.RecordBatch, metadata: dict[bytes, str]) -> None:
+        assert self._writer is not None
+        self._writer.write_batch(batch, custom_metadata=metadata)
+        self._file.flush()
+
+    def _append(self, write: Any) -> None:
+        """Run one write; after any failure (a full disk, a signal) never write again."""
+        if self._broken:
+            return
+        try:
+            write()
+        except BaseException as exc:
+            self._broken = True
+            if isinstance(exc, OSError | pa.ArrowException):
+                raise RecordingError(
+                    f"{self.path}: cannot append to the recording ({_reason(exc)}); the "
+                    f"{self._cycles_written} cycle(s) written before are kept"
+                ) from exc
+            raise
 
     def close(self, fault: BaseException | None = None) -> None:
-        """Flush, then rewrite the file in the column layout. With a fault: record the faulty
-        cycle as far as it got (messages that are not valid are recorded as absent) and name
-        the fault in the header."""
+        """Append what is still in memory and the end batch. With a fault (or an interruption):
+        record the cycle it stopped in as far as it got (messages that are not valid are
+        recorded as absent) and say how the run ended."""
         if self._closed:
             return
-        if fault is not None and self._last_cycle != self._executor.clock.cycle:
-            self._record_lenient()
-        self.flush()
         self._closed = True
-        recording = load_recording(self.path)
-        header = json.loads(self._header_json(layout="columns", fault=fault))
-        header["cycles"] = recording.cycles
-        _write_columns(self.path, header, self._schedule_json, recording)
+        partial = fault is not None and self._last_cycle != self._executor.clock.cycle
+        try:
+            if partial and not self._broken:
+                self._record_lenient()
+            self.flush()
+            end = _end_entry(fault, self._cycles_written, partial)
+            empty = pa.RecordBatch.from_pylist([], schema=self.schema)
+            metadata = {CHUNK_KEY: _chunk_json(self._cycles_written, 0), END_KEY: end}
+            self._append(lambda: self._write(empty, metadata))
+            self._append(lambda: self._writer.close() if self._writer is not None else None)
+        except RecordingError:
+            if fault is None:  # with a fault, that fault is what the caller reports
+                raise
+        finally:
+            self._file.close()
 
     def __enter__(self) -> Recorder:
         return self
@@ -262,29 +437,35 @@ class Recorder:
     def __exit__(self, exc_type: object, exc: BaseException | None, tb: object) -> None:
         self.close(fault=exc)
 
-    def _header_json(self, layout: str, fault: BaseException | None = None) -> str:
-        schedule: Schedule = self._schedule
-        plant = next((i.path for i in schedule.instances if i.is_plant), None)
-        header = {
-            "format": RECORDING_FORMAT,
-            "version": RECORDING_VERSION,
-            "layout": layout,
-            "source": schedule.source,
-            "base_rate_hz": schedule.base_rate_hz,
-            "dt": self._executor.clock.dt,
-            "plant": plant,
-            "cycles": self._cycles_recorded,
-            "fault": _fault_header(fault),
-            "meta": self._meta,
-            "ports": [port_header(s) for s in schedule.ports],
-        }
-        return json.dumps(header, indent=1, sort_keys=True)
+
+def _chunk_json(first_cycle: int, cycles: int) -> str:
+    return json.dumps({"first_cycle": first_cycle, "cycles": cycles})
 
 
-def _fault_header(fault: BaseException | None) -> dict[str, Any] | None:
+def _end_entry(fault: BaseException | None, cycles: int, partial: bool) -> str:
+    status: EndStatus = "complete"
+    if isinstance(fault, KeyboardInterrupt):
+        status = "interrupted"
+    elif fault is not None:
+        status = "fault"
+    entry = {
+        "status": status,
+        "cycles": cycles,
+        "partial_last_cycle": partial,
+        "fault": fault_entry(fault, cycles),
+    }
+    return json.dumps(entry, sort_keys=True, default=str)
+
+
+def fault_entry(fault: BaseException | None, cycles: int) -> dict[str, Any] | None:
+    """How a run ended early, with a message that always says something."""
     if fault is None:
         return None
-    entry: dict[str, Any] = {"message": str(fault), "type": type(fault).__name__}
+    if isinstance(fault, KeyboardInterrupt):
+        message = f"interrupted (Ctrl-C) after {cycles} recorded cycle(s)"
+    else:
+        message = str(fault) or f"{type(fault).__name__} (no message)"
+    entry: dict[str, Any] = {"message": message, "type": type(fault).__name__}
     if isinstance(fault, BehaviourFault):
         entry.update(
             path=fault.path, pass_=fault.pass_, cycle=fault.cycle, t=fault.t, port=fault.port
@@ -292,192 +473,7 @@ def _fault_header(fault: BaseException | None) -> dict[str, Any] | None:
     return entry
 
 
-# ---- the file -------------------------------------------------------------------------------
-
-
-def _write_array(
-    archive: zipfile.ZipFile, name: str, array: np.ndarray, compress: int = zipfile.ZIP_STORED
-) -> None:
-    info = zipfile.ZipInfo(name + ".npy", date_time=_FIXED_TIME)
-    info.compress_type = compress
-    info.external_attr = 0o644 << 16
-    with archive.open(info, "w", force_zip64=True) as stream:
-        npy_format.write_array(stream, np.asanyarray(array), allow_pickle=False)
-
-
-def _write_columns(
-    path: Path, header: dict[str, Any], schedule_json: str, recording: Recording
-) -> None:
-    temporary = path.with_name(path.name + ".tmp")
-    with zipfile.ZipFile(temporary, "w") as archive:
-        _write_array(archive, "header", np.array(json.dumps(header, indent=1, sort_keys=True)))
-        _write_array(archive, "cycle", recording.cycle)
-        _write_array(archive, "t", recording.t)
-        _write_array(archive, "schedule", np.array(schedule_json), zipfile.ZIP_DEFLATED)
-        for entry in header["ports"]:
-            port = entry["path"]
-            _write_array(archive, f"value/{port}", recording.values(port), zipfile.ZIP_DEFLATED)
-            _write_array(archive, f"present/{port}", recording.present(port), zipfile.ZIP_DEFLATED)
-    os.replace(temporary, path)
-
-
-class Recording:
-    """A recording loaded into memory: header, cycle/t columns, and per-port values."""
-
-    def __init__(
-        self,
-        path: Path,
-        header: dict[str, Any],
-        cycle: np.ndarray,
-        t: np.ndarray,
-        values: dict[str, np.ndarray],
-        present: dict[str, np.ndarray],
-    ) -> None:
-        self.path = path
-        self.header = header
-        self.cycle = cycle
-        self.t = t
-        self._values = values
-        self._present = present
-        self.ports: list[dict[str, Any]] = header["ports"]
-        self.port_types = {p["path"]: _port_type(p) for p in self.ports}
-        self.schedule_json: str | None = None  # the schedule that ran (None in foreign files)
-
-    def schedule(self) -> Schedule | None:
-        """The schedule the recorded run executed, as it was bound (rate overrides included)."""
-        if self.schedule_json is None:
-            return None
-        try:
-            return Schedule.from_json(self.schedule_json)
-        except ValueError as exc:
-            raise RecordingError(f"{self.path}: the recorded schedule is unreadable") from exc
-
-    @property
-    def cycles(self) -> int:
-        return len(self.cycle)
-
-    @property
-    def fault(self) -> dict[str, Any] | None:
-        return self.header.get("fault")
-
-    def has_port(self, port: str) -> bool:
-        return port in self._values
-
-    def values(self, port: str) -> np.ndarray:
-        return self._values[self._known(port)]
-
-    def present(self, port: str) -> np.ndarray:
-        return self._present[self._known(port)]
-
-    def messages(self, port: str) -> list[object]:
-        """One Python message per cycle (None where there was none), as behaviours see them."""
-        values, present = self.values(port), self.present(port)
-        rows = values.tolist() if values.ndim == 1 else list(values)
-        return [row if here else None for row, here in zip(rows, present.tolist(), strict=True)]
-
-    def _known(self, port: str) -> str:
-        if port not in self._values:
-            raise KeyError(f"{self.path}: no port {port!r} in the recording")
-        return port
-
-
-def load_recording(path: str | os.PathLike[str]) -> Recording:
-    """Read a recording in either layout; RecordingError for anything that is not one."""
-    path = Path(path)
-    try:
-        with zipfile.ZipFile(path) as archive:
-            members = {name.removesuffix(".npy"): name for name in archive.namelist()}
-            header = _read_header(path, archive, members)
-            if header["layout"] == "columns":
-                recording = _read_columns(path, archive, members, header)
-            else:
-                recording = _read_chunks(path, archive, members, header)
-            if "schedule" in members:
-                recording.schedule_json = str(_read_array(archive, members["schedule"]))
-            return recording
-    except FileNotFoundError as exc:
-        raise RecordingError(f"{path}: no such file") from exc
-    except (zipfile.BadZipFile, OSError, EOFError) as exc:
-        raise RecordingError(f"{path}: not a readable recording (.npz) file: {exc}") from exc
-
-
-def _read_header(path: Path, archive: zipfile.ZipFile, members: dict[str, str]) -> dict[str, Any]:
-    if "header" not in members:
-        raise RecordingError(f"{path}: not a behgraph recording (no header array)")
-    try:
-        header = json.loads(str(_read_array(archive, members["header"])))
-    except (ValueError, TypeError) as exc:
-        raise RecordingError(f"{path}: the recording's header is not valid JSON: {exc}") from exc
-    if not isinstance(header, dict) or header.get("format") != RECORDING_FORMAT:
-        raise RecordingError(
-            f"{path}: not a behgraph recording (header format is "
-            f"{header.get('format') if isinstance(header, dict) else header!r})"
-        )
-    if header.get("version") != RECORDING_VERSION:
-        raise RecordingError(
-            f"{path}: recording version {header.get('version')} is not "
-            f"supported (this behgraph reads version {RECORDING_VERSION})"
-        )
-    return header
-
-
-def _read_array(archive: zipfile.ZipFile, member: str) -> np.ndarray:
-    with archive.open(member) as stream:
-        return npy_format.read_array(stream, allow_pickle=False)
-
-
-def _read_columns(
-    path: Path, archive: zipfile.ZipFile, members: dict[str, str], header: dict[str, Any]
-) -> Recording:
-    def get(name: str) -> np.ndarray:
-        if name not in members:
-            raise RecordingError(f"{path}: the recording lacks the array {name!r}")
-        return _read_array(archive, members[name])
-
-    ports = [p["path"] for p in header["ports"]]
-    return Recording(
-        path,
-        header,
-        get("cycle"),
-        get("t"),
-        {p: get(f"value/{p}") for p in ports},
-        {p: get(f"present/{p}") for p in ports},
-    )
-
-
-def _read_chunks(
-    path: Path, archive: zipfile.ZipFile, members: dict[str, str], header: dict[str, Any]
-) -> Recording:
-    chunk_ids = sorted({name.split("/")[1] for name in members if name.startswith("chunk/")})
-    ports = [p["path"] for p in header["ports"]]
-    parts: dict[str, list[np.ndarray]] = {}
-    names = ["cycle", "t"] + [f"value/{p}" for p in ports] + [f"present/{p}" for p in ports]
-    for chunk in chunk_ids:
-        for name in names:
-            member = members.get(f"chunk/{chunk}/{name}")
-            if member is None:  # a chunk cut short by a crash: keep the complete ones
-                break
-            parts.setdefault(name, []).append(_read_array(archive, member))
-    counts = {len(v) for v in parts.values()}
-    complete = min(counts) if counts else 0
-
-    def joined(name: str, entry: dict[str, Any] | None = None) -> np.ndarray:
-        chunks = parts.get(name, [])[:complete]
-        if chunks:
-            return np.concatenate(chunks)
-        if entry is None:
-            return np.zeros(0, dtype=np.int64 if name == "cycle" else np.float64)
-        ptype = _port_type(entry)
-        if name.startswith("present/"):
-            return np.zeros(0, dtype=bool)
-        return np.zeros((0, *value_shape(ptype)), dtype=value_dtype(ptype))
-
-    by_path = {p["path"]: p for p in header["ports"]}
-    return Recording(
-        path,
-        header,
-        joined("cycle"),
-        joined("t"),
-        {p: joined(f"value/{p}", by_path[p]) for p in ports},
-        {p: joined(f"present/{p}", by_path[p]) for p in ports},
-    )
+def _reason(error: BaseException) -> str:
+    if isinstance(error, OSError) and error.strerror:
+        return error.strerror
+    return str(error).strip().splitlines()[0] if str(error).strip() else type(error).__name__

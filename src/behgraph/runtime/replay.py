@@ -28,7 +28,7 @@ from behgraph.runtime.behaviour import Port
 from behgraph.runtime.executor import Executor
 from behgraph.runtime.faults import BehaviourFault
 from behgraph.runtime.plant import Plant
-from behgraph.runtime.recorder import Recording
+from behgraph.runtime.recording import Recording
 from behgraph.runtime.registry import Registry
 from behgraph.runtime.runner import run
 from behgraph.runtime.validation import describe_value
@@ -83,6 +83,7 @@ class ReplayReport:
     differences: list[PortDifference] = field(default_factory=list)
     fault: str | None = None  # the replay itself stopped on a BehaviourFault
     recording_fault: dict[str, Any] | None = None  # the recorded run ended with this fault
+    recording_status: str = "complete"  # or fault, interrupted, cut short (Recording.status)
     graph_changes: list[str] = field(default_factory=list)  # vs the recorded schedule
 
     @property
@@ -108,6 +109,7 @@ def replay(
         cycles=_complete_cycles(recording),
         compared=[path for _, path in compared],
         recording_fault=recording.fault,
+        recording_status=recording.status,
         graph_changes=changes,
     )
     try:
@@ -258,8 +260,9 @@ def _compared_ports(
 
 
 def _complete_cycles(recording: Recording) -> int:
-    """Cycles to replay: a faulty last cycle was recorded only as far as it got."""
-    return recording.cycles - 1 if recording.fault is not None else recording.cycles
+    """Cycles to replay: a faulty or interrupted last cycle was recorded only as far as it got
+    (load_recording refuses a recording without a complete cycle: nothing is "identical")."""
+    return recording.complete_cycles
 
 
 def _equal(recorded: object, replayed: object, tolerance: float) -> bool:
