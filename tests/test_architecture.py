@@ -13,12 +13,13 @@ PACKAGE = Path(__file__).resolve().parent.parent / "src" / "behgraph"
 ALLOWED: dict[str, set[str]] = {
     "compiler": {"grammar"},
     "catalogs": set(),
+    "atomic": set(),
     "runtime": {"compiler", "catalogs"},
     "robot": set(),
     "sim": {"runtime", "robot", "compiler"},
     "walking": {"runtime", "robot", "compiler"},
     "centralised": {"runtime", "robot", "walking", "compiler"},
-    "runs": {"compiler", "catalogs", "runtime", "robot", "sim", "walking"},
+    "runs": {"compiler", "catalogs", "runtime", "robot", "sim", "walking", "atomic"},
     "authoring": {"compiler", "grammar", "catalogs"},
 }
 # runtime, sim, walking and centralised may use only the compiler's data models

@@ -55,15 +55,15 @@ def record(
 
 
 def test_an_unchanged_graph_replays_identically(tmp_path: Path) -> None:
-    record(tmp_path / "run.arrows", relay_graph())
-    report = replay(load_recording(tmp_path / "run.arrows"), relay_graph())
+    record(tmp_path / "r.arrows", relay_graph())
+    report = replay(load_recording(tmp_path / "r.arrows"), relay_graph())
     assert report.identical and report.cycles == 20
     assert report.compared == ["plant.command"]
 
 
 def test_the_first_differing_cycle_and_port_are_reported(tmp_path: Path) -> None:
-    record(tmp_path / "run.arrows", relay_graph(), script=lambda c: 2.0 if c >= 6 else 0.0)
-    report = replay(load_recording(tmp_path / "run.arrows"), relay_graph(offset=2.0))
+    record(tmp_path / "r.arrows", relay_graph(), script=lambda c: 2.0 if c >= 6 else 0.0)
+    report = replay(load_recording(tmp_path / "r.arrows"), relay_graph(offset=2.0))
     # the constant commands 2.0 every cycle; the recording commanded 2.0 only from cycle 6
     assert report.first_cycle == 0 and report.t == 0.0
     assert [(d.port, d.recorded, d.replayed) for d in report.differences] == [
@@ -72,18 +72,18 @@ def test_the_first_differing_cycle_and_port_are_reported(tmp_path: Path) -> None
 
 
 def test_a_later_difference_is_found_after_identical_cycles(tmp_path: Path) -> None:
-    record(tmp_path / "run.arrows", relay_graph(), script=lambda c: 2.0 if c < 9 else 3.0)
-    report = replay(load_recording(tmp_path / "run.arrows"), relay_graph(offset=2.0))
+    record(tmp_path / "r.arrows", relay_graph(), script=lambda c: 2.0 if c < 9 else 3.0)
+    report = replay(load_recording(tmp_path / "r.arrows"), relay_graph(offset=2.0))
     assert report.first_cycle == 9 and report.t == pytest.approx(0.09)
     assert report.cycles == 10  # stopped right after the differing cycle
 
 
 def test_all_ports_scope_compares_the_internal_ports_too(tmp_path: Path) -> None:
-    record(tmp_path / "run.arrows", relay_graph(offset=1.0))
-    report = replay(load_recording(tmp_path / "run.arrows"), relay_graph(offset=1.0), scope="all")
+    record(tmp_path / "r.arrows", relay_graph(offset=1.0))
+    report = replay(load_recording(tmp_path / "r.arrows"), relay_graph(offset=1.0), scope="all")
     assert report.identical
     assert "hold.out" in report.compared and "plant.position" not in report.compared
-    changed = replay(load_recording(tmp_path / "run.arrows"), relay_graph(offset=1.5), scope="all")
+    changed = replay(load_recording(tmp_path / "r.arrows"), relay_graph(offset=1.5), scope="all")
     assert [d.port for d in changed.differences] == [
         "plant.command",
         "hold.out",
@@ -93,21 +93,21 @@ def test_all_ports_scope_compares_the_internal_ports_too(tmp_path: Path) -> None
 
 
 def test_a_graph_at_another_rate_is_refused(tmp_path: Path) -> None:
-    record(tmp_path / "run.arrows", relay_graph())
+    record(tmp_path / "r.arrows", relay_graph())
     with pytest.raises(ReplayError, match=r"recorded at 100\.0 Hz, but the graph runs at 50\.0 Hz"):
-        replay(load_recording(tmp_path / "run.arrows"), relay_graph(rate=50.0))
+        replay(load_recording(tmp_path / "r.arrows"), relay_graph(rate=50.0))
 
 
 def test_a_recording_without_a_plant_output_the_graph_reads_is_refused(tmp_path: Path) -> None:
     b = ScheduleBuilder()
     b.scripted_plant()
     b.plant_read().plant_write()
-    record(tmp_path / "run.arrows", b.build())
+    record(tmp_path / "r.arrows", b.build())
     graph = relay_graph()
     graph.ports[0].name = "height"  # the graph's plant now reads plant.height
     graph.instances[0].ports = {"height": 0, "command": 1}
     with pytest.raises(ReplayError, match=r"no plant output plant\.height"):
-        replay(load_recording(tmp_path / "run.arrows"), graph)
+        replay(load_recording(tmp_path / "r.arrows"), graph)
 
 
 def faulty_graph() -> Schedule:
@@ -120,8 +120,8 @@ def faulty_graph() -> Schedule:
 
 def test_a_recording_that_ended_on_a_fault_replays_its_complete_cycles(tmp_path: Path) -> None:
     with pytest.raises(BehaviourFault):
-        record(tmp_path / "run.arrows", faulty_graph(), registry=make_registry())
-    report = replay(load_recording(tmp_path / "run.arrows"), faulty_graph(), registry=make_registry())
+        record(tmp_path / "r.arrows", faulty_graph(), registry=make_registry())
+    report = replay(load_recording(tmp_path / "r.arrows"), faulty_graph(), registry=make_registry())
     assert report.identical and report.cycles == 5
     assert report.recording_fault is not None and report.recording_fault["cycle"] == 5
 
@@ -131,8 +131,8 @@ def test_a_replay_that_faults_is_a_difference(tmp_path: Path) -> None:
     b.scripted_plant()
     b.instance("gc", "test.faulty", {"out": (CO, FLOAT)}, params={"how": "raise", "at": 50})
     b.plant_read().control("gc").copy("gc.out", "plant.command").plant_write()
-    record(tmp_path / "run.arrows", b.build(), registry=make_registry())
-    report = replay(load_recording(tmp_path / "run.arrows"), faulty_graph(), registry=make_registry())
+    record(tmp_path / "r.arrows", b.build(), registry=make_registry())
+    report = replay(load_recording(tmp_path / "r.arrows"), faulty_graph(), registry=make_registry())
     assert (
         report.first_cycle == 5 and report.fault is not None and "ZeroDivisionError" in report.fault
     )
@@ -147,27 +147,27 @@ def write_graph(path: Path, schedule: Schedule) -> Path:
 
 
 def test_cli_exit_0_for_an_unchanged_graph(tmp_path: Path) -> None:
-    record(tmp_path / "run.arrows", relay_graph())
+    record(tmp_path / "r.arrows", relay_graph())
     graph = write_graph(tmp_path / "graph.json", relay_graph())
-    result = CliRunner().invoke(main, ["replay", str(tmp_path / "run.arrows"), str(graph)])
+    result = CliRunner().invoke(main, ["replay", str(tmp_path / "r.arrows"), str(graph)])
     assert result.exit_code == 0, result.output
     assert "identical — 20 cycle(s) replayed" in result.output
 
 
 def test_cli_exit_1_names_the_first_cycle_and_port(tmp_path: Path) -> None:
-    record(tmp_path / "run.arrows", relay_graph(), script=lambda c: 2.0 if c < 3 else 0.0)
+    record(tmp_path / "r.arrows", relay_graph(), script=lambda c: 2.0 if c < 3 else 0.0)
     graph = write_graph(tmp_path / "graph.json", relay_graph(offset=2.0))
-    result = CliRunner().invoke(main, ["replay", str(tmp_path / "run.arrows"), str(graph)])
+    result = CliRunner().invoke(main, ["replay", str(tmp_path / "r.arrows"), str(graph)])
     assert result.exit_code == 1
     assert "first difference at cycle 3 (t = 0.03 s) in 1 of 1 port(s):" in result.output
     assert "plant.command: recorded float 0.0, replayed float 2.0" in result.output
 
 
 def test_cli_json_output(tmp_path: Path) -> None:
-    record(tmp_path / "run.arrows", relay_graph())
+    record(tmp_path / "r.arrows", relay_graph())
     graph = write_graph(tmp_path / "graph.json", relay_graph(offset=0.5))
     result = CliRunner().invoke(
-        main, ["replay", "--format", "json", str(tmp_path / "run.arrows"), str(graph)]
+        main, ["replay", "--format", "json", str(tmp_path / "r.arrows"), str(graph)]
     )
     assert result.exit_code == 1
     report = json.loads(result.output)
@@ -179,7 +179,7 @@ def test_cli_json_output(tmp_path: Path) -> None:
     [(b"garbage", "not a readable recording"), (None, "no such file")],
 )
 def test_cli_exit_2_for_a_bad_log(tmp_path: Path, log_bytes: bytes | None, message: str) -> None:
-    log = tmp_path / "run.arrows"
+    log = tmp_path / "r.arrows"
     if log_bytes is not None:
         log.write_bytes(log_bytes)
     graph = write_graph(tmp_path / "graph.json", relay_graph())
@@ -189,10 +189,10 @@ def test_cli_exit_2_for_a_bad_log(tmp_path: Path, log_bytes: bytes | None, messa
 
 
 def test_cli_exit_2_for_a_bad_graph(tmp_path: Path) -> None:
-    record(tmp_path / "run.arrows", relay_graph())
+    record(tmp_path / "r.arrows", relay_graph())
     graph = tmp_path / "graph.json"
     graph.write_text("{ not json", encoding="utf-8")
-    result = CliRunner().invoke(main, ["replay", str(tmp_path / "run.arrows"), str(graph)])
+    result = CliRunner().invoke(main, ["replay", str(tmp_path / "r.arrows"), str(graph)])
     assert result.exit_code == 2 and "not a compiled schedule" in result.output
 
 
@@ -241,11 +241,11 @@ def compile_beh(path: Path) -> Schedule:
 
 def test_cli_replays_through_a_beh_graph(tmp_path: Path) -> None:
     graph = beh_file(tmp_path / "cart.beh", 0.5)
-    record(tmp_path / "run.arrows", compile_beh(graph), cycles=12)
-    same = CliRunner().invoke(main, ["replay", str(tmp_path / "run.arrows"), str(graph)])
+    record(tmp_path / "r.arrows", compile_beh(graph), cycles=12)
+    same = CliRunner().invoke(main, ["replay", str(tmp_path / "r.arrows"), str(graph)])
     assert same.exit_code == 0, same.output
     changed = beh_file(tmp_path / "changed.beh", 0.75)
-    result = CliRunner().invoke(main, ["replay", str(tmp_path / "run.arrows"), str(changed)])
+    result = CliRunner().invoke(main, ["replay", str(tmp_path / "r.arrows"), str(changed)])
     assert result.exit_code == 1
     assert "first difference at cycle 0 (t = 0 s)" in result.output
     assert "plant.command: recorded float 0.5, replayed float 0.75" in result.output
@@ -253,18 +253,18 @@ def test_cli_replays_through_a_beh_graph(tmp_path: Path) -> None:
 
 def test_cli_reports_a_graph_that_does_not_compile(tmp_path: Path) -> None:
     graph = beh_file(tmp_path / "cart.beh", 0.5)
-    record(tmp_path / "run.arrows", compile_beh(graph), cycles=3)
+    record(tmp_path / "r.arrows", compile_beh(graph), cycles=3)
     broken = tmp_path / "broken.beh"
     broken.write_text(BEH_GRAPH.replace("HOLD", "0.5").replace("Wire() at", "Wyre() at"))
-    result = CliRunner().invoke(main, ["replay", str(tmp_path / "run.arrows"), str(broken)])
+    result = CliRunner().invoke(main, ["replay", str(tmp_path / "r.arrows"), str(broken)])
     assert result.exit_code == 2
     assert "does not compile" in result.output and "Wyre" in result.output
     assert "Traceback" not in result.output
 
 
 def test_tolerance_accepts_small_float_differences_only(tmp_path: Path) -> None:
-    record(tmp_path / "run.arrows", relay_graph(offset=0.5))
-    recording = load_recording(tmp_path / "run.arrows")
+    record(tmp_path / "r.arrows", relay_graph(offset=0.5))
+    recording = load_recording(tmp_path / "r.arrows")
     close = relay_graph(offset=0.5 + 1e-7)
     assert not replay(recording, close).identical
     assert replay(recording, close, tolerance=1e-6).identical
@@ -272,30 +272,30 @@ def test_tolerance_accepts_small_float_differences_only(tmp_path: Path) -> None:
 
 
 def test_without_a_graph_the_recorded_schedule_is_replayed(tmp_path: Path) -> None:
-    record(tmp_path / "run.arrows", relay_graph(offset=0.5))
-    recording = load_recording(tmp_path / "run.arrows")
+    record(tmp_path / "r.arrows", relay_graph(offset=0.5))
+    recording = load_recording(tmp_path / "r.arrows")
     assert recording.schedule() == relay_graph(offset=0.5)
     report = replay(recording)
     assert report.identical and report.cycles == 20 and report.graph_changes == []
-    result = CliRunner().invoke(main, ["replay", str(tmp_path / "run.arrows")])
+    result = CliRunner().invoke(main, ["replay", str(tmp_path / "r.arrows")])
     assert result.exit_code == 0 and "replayed through the recorded schedule" in result.output
 
 
 def test_the_report_says_how_the_graph_differs_from_the_recorded_one(tmp_path: Path) -> None:
-    record(tmp_path / "run.arrows", relay_graph(offset=0.5))
-    report = replay(load_recording(tmp_path / "run.arrows"), relay_graph(offset=0.75))
+    record(tmp_path / "r.arrows", relay_graph(offset=0.5))
+    report = replay(load_recording(tmp_path / "r.arrows"), relay_graph(offset=0.75))
     assert report.graph_changes == ["hold: value = 0.5 -> 0.75"]
-    report = replay(load_recording(tmp_path / "run.arrows"), relay_graph())
+    report = replay(load_recording(tmp_path / "r.arrows"), relay_graph())
     assert report.graph_changes == ["instance hold removed", "arbiter cmd removed"]
 
 
 def test_cli_rate_runs_the_graph_at_the_rate_the_log_was_recorded_at(tmp_path: Path) -> None:
-    record(tmp_path / "run.arrows", relay_graph(rate=50.0))
+    record(tmp_path / "r.arrows", relay_graph(rate=50.0))
     graph = write_graph(tmp_path / "graph.json", relay_graph())  # compiled at 100 Hz
-    refused = CliRunner().invoke(main, ["replay", str(tmp_path / "run.arrows"), str(graph)])
+    refused = CliRunner().invoke(main, ["replay", str(tmp_path / "r.arrows"), str(graph)])
     assert refused.exit_code == 2 and "replay with --rate 50.0" in refused.output
     result = CliRunner().invoke(
-        main, ["replay", "--rate", "50", str(tmp_path / "run.arrows"), str(graph)]
+        main, ["replay", "--rate", "50", str(tmp_path / "r.arrows"), str(graph)]
     )
     assert result.exit_code == 0, result.output
 
@@ -307,7 +307,7 @@ def test_cli_rate_runs_the_graph_at_the_rate_the_log_was_recorded_at(tmp_path: P
 def test_cli_non_finite_or_negative_numbers_are_usage_errors(
     tmp_path: Path, option: str, value: str
 ) -> None:
-    record(tmp_path / "run.arrows", relay_graph())
-    result = CliRunner().invoke(main, ["replay", option, value, str(tmp_path / "run.arrows")])
+    record(tmp_path / "r.arrows", relay_graph())
+    result = CliRunner().invoke(main, ["replay", option, value, str(tmp_path / "r.arrows")])
     assert result.exit_code == 2
     assert option in result.stderr and "RuntimeWarning" not in result.output

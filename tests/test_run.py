@@ -6,11 +6,11 @@ import json
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 import pytest
 from click.testing import CliRunner
 
 from behgraph.cli import main
+from behgraph.runtime.recording import load_recording
 
 GRAPHS = Path(__file__).resolve().parent.parent / "graphs"
 KEYS = {
@@ -52,7 +52,7 @@ def test_run_writes_the_summary_and_plots(tmp_path: Path) -> None:
     assert set(summary) >= KEYS
     assert summary["sim_seconds"] == 1.5 and summary["terrain"] == "flat"
     assert len(summary["duty_factor"]) == 6
-    for name in ("gait.png", "trajectory.png", "ports.npz"):
+    for name in ("gait.png", "trajectory.png", "recording.arrows"):
         assert (out / name).stat().st_size > 1000, name
 
 
@@ -193,8 +193,7 @@ def test_the_outputs_hold_every_option_needed_to_repeat_the_run(tmp_path: Path) 
     assert summary["terrain_params"] == {"height_range": 0.02}
     assert summary["robot"] == str(robot) and summary["robot_overrides"] == {"preset": "uneven"}
     assert summary["uncoordinated"] is True and summary["initial_offset"] == [0.01, 0.0]
-    with np.load(out / "ports.npz") as log:
-        meta = json.loads(str(log["header"]))["meta"]
+    meta = load_recording(out / "recording.arrows").header["meta"]
     for key in ("graph", "terrain", "terrain_params", "seed", "seconds", "rate_hz", "robot"):
         assert meta[key] == summary[key], key
     assert meta["uncoordinated"] is True and meta["initial_offset"] == [0.01, 0.0]

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import click
 
+from behgraph import atomic
 from behgraph.cli.common import EXIT_USAGE, compile_or_exit, fail, output_file
 
 
@@ -32,6 +33,6 @@ def compile_command(file: str, output: str | None) -> None:
         click.echo(text, nl=False)
         return
     try:
-        target.write_text(text, encoding="utf-8")
+        atomic.write_text(target, text)
     except OSError as exc:
         fail(f"error: cannot write {target}: {exc.strerror or exc}", EXIT_USAGE)

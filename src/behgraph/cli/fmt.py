@@ -3,14 +3,13 @@
 from __future__ import annotations
 
 import difflib
-import os
 import sys
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
 import click
 
+from behgraph import atomic
 from behgraph.authoring.formatter import FormatError, FormatterBug, format_text
 from behgraph.cli.common import EXIT_ERRORS, EXIT_OK, EXIT_USAGE, STDIN_NAME, read_stdin
 from behgraph.compiler.diagnostics import Diagnostic
@@ -148,16 +147,7 @@ def _diff(outcome: _Outcome) -> str:
 
 def _write(path: Path, text: str) -> None:
     """Replace the file atomically, keeping its permissions."""
-    mode = path.stat().st_mode
-    handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(handle, "w", encoding="utf-8", newline="\n") as stream:
-            stream.write(text)
-        os.chmod(temporary, mode)
-        os.replace(temporary, path)
-    except BaseException:
-        Path(temporary).unlink(missing_ok=True)
-        raise
+    atomic.write_text(path, text, mode=path.stat().st_mode & 0o7777)
 
 
 def _summary(total: int, changed: int, failed: int, dry_run: bool) -> str:

@@ -7,6 +7,7 @@ from pathlib import Path
 
 import click
 
+from behgraph import atomic
 from behgraph.authoring.draw_dot import to_dot
 from behgraph.authoring.drawing import Drawing, UnknownLevel, build_drawing
 from behgraph.authoring.graphviz import GraphvizFailed, GraphvizMissing, render
@@ -65,7 +66,7 @@ def graph(
         _write_stdout(content)
         return
     try:
-        output.write_bytes(content)
+        atomic.write_bytes(output, content)
     except OSError as problem:
         fail(f"{output}: error: cannot write: {problem.strerror or problem}", EXIT_USAGE)
     click.echo(f"wrote {output} ({chosen})", err=True)

@@ -10,6 +10,8 @@ from typing import Any
 
 import click
 
+from behgraph import atomic
+from behgraph.runtime.recording import RECORDING_NAME
 from behgraph.cli.common import (
     EXIT_ERRORS,
     EXIT_USAGE,
@@ -177,7 +179,7 @@ def _check_graph(graph: Path) -> None:
 @click.option(
     "--record",
     is_flag=True,
-    help="write the port log DIR/ports.npz (replay with `beh replay`); "
+    help="write the recording DIR/recording.arrows (replay with `beh replay`); "
     "without --out, DIR is ./results/<graph name>",
 )
 @click.option(
@@ -199,6 +201,7 @@ def _check_graph(graph: Path) -> None:
     help="robot TOML (a preset and overrides)",
 )
 @click.option("--no-animation", is_flag=True, help="skip the animation (faster)")
+@click.option("--force", is_flag=True, help="replace another run's files in DIR")
 @click.option("--debug", is_flag=True, help="show the traceback of an unexpected error")
 def run(
     graph: Path,
@@ -215,6 +218,7 @@ def run(
     robot: Path | None,
     no_animation: bool,
     debug: bool,
+    force: bool,
 ) -> None:
     """Compile GRAPH and run it on the simulated LAURON III; print a summary table to stdout.
 
@@ -222,7 +226,8 @@ def run(
 
     Nothing is saved unless --out DIR (or --record) is given: DIR gets summary.json (the
     figures and every option, enough to repeat the run), gait.png, trajectory.png, an
-    animation (walk.gif) and, with --record, the port log (ports.npz).
+    animation (walk.gif) and, with --record, the recording (recording.arrows). A DIR that
+    already holds another run's files is refused unless --force (which deletes those files).
     """
     from behgraph.runs.session import RunOptions
 
@@ -232,7 +237,7 @@ def run(
     centre, offset = _turn_centre(turn_centre), _initial_offset(initial_offset)
     robot_overrides = _load_robot(robot)
     _check_graph(graph)
-    out_dir = _output_dir(out_dir, record, graph)
+    out_dir = _output_dir(out_dir, record, graph, force)
     options = RunOptions(
         graph=graph,
         terrain=terrain,
@@ -240,7 +245,7 @@ def run(
         seconds=seconds,
         turn_centre=centre,
         rate_hz=rate_hz,
-        record=out_dir / "ports.npz" if record and out_dir is not None else None,
+        record=out_dir / RECORDING_NAME if record and out_dir is not None else None,
         coordinated=False if uncoordinated else None,
         initial_offset=offset,
         robot=robot,
@@ -254,12 +259,16 @@ def run(
         _write_outputs(result, out_dir, not no_animation)
 
 
-def _output_dir(out_dir: Path | None, record: bool, graph: Path) -> Path | None:
+def _output_dir(out_dir: Path | None, record: bool, graph: Path, force: bool) -> Path | None:
     """--out DIR (for --record by default ./results/<graph name>), created before the run."""
     if record and out_dir is None:
         out_dir = Path("results") / graph.stem
     if out_dir is not None:
         prepare_output_dir(out_dir)
+        try:
+            atomic.claim_run_dir(out_dir, force)
+        except (atomic.StaleRunError, OSError) as error:
+            fail(f"error: --out {out_dir}: {message_of(error)}", EXIT_USAGE)
     return out_dir
 
 
@@ -320,7 +329,7 @@ def _write_outputs(result: Any, out_dir: Path, animation: bool) -> None:
 
     console = Console(stderr=True, highlight=False)
     try:
-        (out_dir / "summary.json").write_text(json.dumps(result.summary, indent=2) + "\n")
+        atomic.write_text(out_dir / "summary.json", json.dumps(result.summary, indent=2) + "\n")
         plots.gait_diagram(result.trace, out_dir / "gait.png")
         plots.trajectory_plot(result.trace, out_dir / "trajectory.png")
     except OSError as error:

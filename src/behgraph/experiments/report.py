@@ -12,6 +12,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from behgraph import atomic
 from behgraph.experiments.base import Options, Table
 from behgraph.experiments.session import ExperimentResult
 
@@ -133,5 +134,5 @@ def write_report(results: Sequence[ExperimentResult], options: Options, out_dir:
         for plot in result.plots:
             parts += ["", f"![{result.name}]({plot})"]
     path = out_dir / "report.md"
-    path.write_text("\n".join(parts) + "\n", encoding="utf-8")
+    atomic.write_text(path, "\n".join(parts) + "\n")
     return path

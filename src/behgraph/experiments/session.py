@@ -15,6 +15,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from behgraph import atomic
 from behgraph.experiments.base import Options, Table
 from behgraph.experiments.parallel import Progress, run_jobs
 from behgraph.experiments.registry import experiment
@@ -53,7 +54,7 @@ def run_experiment(
     if out_dir is not None:
         out_dir.mkdir(parents=True, exist_ok=True)
         plots = spec.plot(outcomes, figures, out_dir)
-        (out_dir / f"{name}.json").write_text(json.dumps(clean(figures), indent=2) + "\n")
+        atomic.write_text(out_dir / f"{name}.json", json.dumps(clean(figures), indent=2) + "\n")
     return ExperimentResult(name, figures, spec.table(figures), plots)
 
 

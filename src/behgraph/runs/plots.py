@@ -11,6 +11,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 from matplotlib.figure import Figure
 
+from behgraph.atomic import atomic_path
 from behgraph.robot.config import LEG_NAMES
 from behgraph.runs import metrics
 
@@ -20,8 +21,11 @@ DPI = 110
 def save_figure(fig: Figure, path: Path) -> None:
     """Lay out `fig`, write it to `path` and close it (every plot of a run or experiment)."""
     fig.tight_layout()
-    fig.savefig(path, dpi=DPI)
-    plt.close(fig)
+    try:
+        with atomic_path(path) as temporary:
+            fig.savefig(temporary, dpi=DPI)
+    finally:
+        plt.close(fig)
 
 
 def gait_diagram(trace: metrics.Trace, path: Path, title: str = "") -> None:
@@ -64,4 +68,6 @@ def animation(result: Any, path: Path) -> Path:
     """A GIF of the run from its ground-truth snapshots (the simulator's headless renderer)."""
     from behgraph.sim.render import render_animation
 
-    return render_animation(result.snapshots, result.sim.geometry, path, robot=result.sim.robot)
+    with atomic_path(path) as temporary:
+        render_animation(result.snapshots, result.sim.geometry, temporary, robot=result.sim.robot)
+    return path

@@ -215,9 +215,13 @@ def run_session(options: RunOptions, progress: Progress | None = None) -> RunRes
     recorder = None
     if options.record is not None:
         from behgraph.runtime.recorder import Recorder
+        from behgraph.sim.world_sampler import WorldSampler
 
         recorder = Recorder(
-            options.record, executor, meta=run_record(options, schedule.base_rate_hz)
+            options.record,
+            executor,
+            meta=run_record(options, schedule.base_rate_hz),
+            sources=[WorldSampler(plant.sim)],
         )
     started = time.perf_counter()
     run(executor, plant, cycles, on_cycle=sampler, recorder=recorder)

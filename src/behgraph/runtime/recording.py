@@ -10,15 +10,13 @@ at any instant loses at most the chunk being written. Any Arrow reader opens it:
 
 Columns, in this order (one row per cycle):
 
-| column                         | Arrow type                                                   |
-|--------------------------------|--------------------------------------------------------------|
-| `cycle`, `t`                   | int64, float64 (s)                                           |
-| every port, by its path        | bool / int64 / float64; vec3, pose and `T[n]` as nested       |
-|   (`plant.foot_force[0]`)      | fixed_size_list of those; null = no message that cycle       |
-| `arbiter/<path>/winner`        | int8: index of the input that won (header `arbiters[].inputs`),|
-|                                | null = none                                                  |
-| `arbiter/<path>/hold`          | int32, suppressors and inhibitors: the hold counter after the cycle |
-| `<source>/<name>` (`world/…`)  | the extra sources' columns (header `columns`), e.g. the world |
+- `cycle` (int64), `t` (float64, s);
+- every port, named by its path (`plant.foot_force[0]`): bool, int64 or float64; vec3, pose and
+  `T[n]` as nested fixed_size_list of those; null = no message that cycle;
+- per arbiter `arbiter/<path>/winner` (int8: the index of the input that won, in the header's
+  `arbiters[].inputs`; null = none) and, for suppressors and inhibitors, `arbiter/<path>/hold`
+  (int32: the hold counter after the cycle);
+- the extra sources' columns, `<source>/<name>` (the header's `columns`), e.g. `world/...`.
 
 Schema metadata: `behgraph.header` (JSON: format, version, source, rate, dt, plant, meta, ports,
 arbiters, extra columns, the sources' descriptions such as the terrain) and `behgraph.schedule`
@@ -488,7 +486,7 @@ def _check_cycles(recording: Recording) -> None:
     for arbiter in recording.header_model.arbiters:
         winners = recording.column(winner_column(arbiter.path))
         chosen = winners.values[winners.present]
-        if chosen.size and not (0 <= chosen.min() and chosen.max() < len(arbiter.inputs)):
+        if chosen.size and not (chosen.min() >= 0 and chosen.max() < len(arbiter.inputs)):
             raise RecordingError(
                 f"{path}: arbiter {arbiter.path}: a winner index outside its "
                 f"{len(arbiter.inputs)} inputs"

@@ -110,6 +110,11 @@ class SensorSuite:
         self._rng = np.random.default_rng(config.noise_seed)
         self._robot_contacts: list[RobotContact] = []
 
+    @property
+    def robot_contacts(self) -> list[RobotContact]:
+        """The contacts on the robot found by the last `read()` (part, world point, force)."""
+        return self._robot_contacts
+
     def read(self) -> SensorReadings:
         transform = self._model.trunk.getWorldTransform()
         rotation, translation = transform.rotation(), transform.translation()
