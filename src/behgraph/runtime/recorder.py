@@ -238,7 +238,8 @@ class Recorder:
         self._broken = False
         self.schema = self._make_schema(dict(meta or {}))
         self.path.parent.mkdir(parents=True, exist_ok=True)
-        self._file: IO[bytes] = self.path.open("wb")
+        self._file: IO[bytes] = self.path.open("wb", buffering=0)
+        self._sink = _PendingBytes()
         self._writer: pa.ipc.RecordBatchStreamWriter | None = None
         self._append(lambda: self._open_stream())
 
@@ -385,13 +386,18 @@ class Recorder:
         return pa.RecordBatch.from_arrays(arrays, schema=self.schema)
 
     def _open_stream(self) -> None:
-        self._writer = pa.ipc.new_stream(self._file, self.schema)
-        self._file.flush()
+        self._writer = pa.ipc.new_stream(self._sink, self.schema)
+        self._sink.drain_to(self._file)
 
     def _write(self, batch: pa.RecordBatch, metadata: dict[bytes, str]) -> None:
         assert self._writer is not None
         self._writer.write_batch(batch, custom_metadata=metadata)
-        self._file.flush()
+        self._sink.drain_to(self._file)
+
+    def _end_stream(self) -> None:
+        if self._writer is not None:
+            self._writer.close()
+            self._sink.drain_to(self._file)
 
     def _append(self, write: Any) -> None:
         """Run one write; after any failure (a full disk, a signal) never write again."""
@@ -424,7 +430,7 @@ class Recorder:
             empty = pa.RecordBatch.from_pylist([], schema=self.schema)
             metadata = {CHUNK_KEY: _chunk_json(self._cycles_written, 0), END_KEY: end}
             self._append(lambda: self._write(empty, metadata))
-            self._append(lambda: self._writer.close() if self._writer is not None else None)
+            self._append(self._end_stream)
         except RecordingError:
             if fault is None:  # with a fault, that fault is what the caller reports
                 raise
@@ -436,6 +442,43 @@ class Recorder:
 
     def __exit__(self, exc_type: object, exc: BaseException | None, tb: object) -> None:
         self.close(fault=exc)
+
+
+class _PendingBytes:
+    """The Arrow writer's sink: it collects one batch's bytes, which then go to the file in
+    one unbuffered write (nothing lingers in a buffer that a later close could flush)."""
+
+    closed = False
+
+    def __init__(self) -> None:
+        self._pending = bytearray()
+        self._position = 0
+
+    def write(self, data: bytes) -> int:
+        self._pending += data
+        self._position += len(data)
+        return len(data)
+
+    def tell(self) -> int:
+        return self._position
+
+    def flush(self) -> None:
+        pass
+
+    def close(self) -> None:
+        pass
+
+    def writable(self) -> bool:
+        return True
+
+    def drain_to(self, file: IO[bytes]) -> None:
+        view = memoryview(bytes(self._pending))
+        self._pending.clear()
+        while view:
+            written = file.write(view)
+            if not written:
+                raise OSError("the recording file took no bytes")
+            view = view[written:]
 
 
 def _chunk_json(first_cycle: int, cycles: int) -> str:
