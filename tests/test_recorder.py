@@ -156,8 +156,9 @@ def test_arbiter_winners_and_holds_are_recorded(tmp_path: Path) -> None:
     prio = recording.winners("prio")
     assert prio == [
         "in[0]" if b_ is not None else ("in[1]" if a_ is not None else None)
-        for b_, a_ in zip(recording.messages("prio.in[0]"), recording.messages("prio.in[1]"),
-                          strict=True)
+        for b_, a_ in zip(
+            recording.messages("prio.in[0]"), recording.messages("prio.in[1]"), strict=True
+        )
     ]
 
 

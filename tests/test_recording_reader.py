@@ -160,7 +160,7 @@ def test_zero_cycles_are_refused(valid: Path) -> None:
 
 def test_a_recording_whose_only_cycle_is_a_faulty_one_is_refused(valid: Path) -> None:
     def only_cycle(parts: Batches) -> Batches:
-        first, metadata = parts[0]
+        first, _ = parts[0]
         end = {"status": "fault", "cycles": 1, "partial_last_cycle": True,
                "fault": {"message": "boom", "type": "BehaviourFault"}}  # fmt: skip
         return [

@@ -11,7 +11,6 @@ from typing import Any
 import click
 
 from behgraph import atomic
-from behgraph.runtime.recording import RECORDING_NAME
 from behgraph.cli.common import (
     EXIT_ERRORS,
     EXIT_USAGE,
@@ -25,6 +24,7 @@ from behgraph.cli.common import (
     prepare_output_dir,
     simulated_seconds_bar,
 )
+from behgraph.runtime.recording import RECORDING_NAME
 
 EXAMPLE = """
 \b
