@@ -11,6 +11,7 @@ COMMANDS: dict[str, str] = {
     "check": "behgraph.cli.lint:lint",
     "compile": "behgraph.cli.compile:compile_command",
     "experiment": "behgraph.cli.experiment:experiment_command",
+    "export": "behgraph.cli.export:export_command",
     "lint": "behgraph.cli.lint:lint",
     "plan": "behgraph.cli.plan:plan",
     "schema": "behgraph.cli.schema:schema",
