@@ -232,7 +232,7 @@ def lauron_figures(repeats: int) -> None:
     from pathlib import Path
 
     from behgraph.compiler.pipeline import compile_file
-    from behgraph.runtime.recorder import load_recording
+    from behgraph.runtime.recording import load_recording
     from behgraph.runtime.replay import LogPlant
     from behgraph.runtime.runner import run
     from behgraph.sim.plant import LauronPlant
@@ -242,7 +242,7 @@ def lauron_figures(repeats: int) -> None:
     assert schedule is not None, f"{graph} does not compile"
     timings: dict[str, list[float]] = {"checks on": [], "checks off": [], "record()": []}
     with tempfile.TemporaryDirectory() as tmp:
-        log = Path(tmp) / "ports.npz"
+        log = Path(tmp) / "recording.arrows"
         plant = LauronPlant()
         executor = Executor(schedule, plant)
         with Recorder(log, executor) as recorder:
@@ -254,7 +254,7 @@ def lauron_figures(repeats: int) -> None:
                 replayed = Executor(schedule, LogPlant(recording), validate=validate)
                 timings[name].append(seconds_per_replayed_cycle(replayed, recording.cycles))
             replayed = Executor(schedule, LogPlant(recording))
-            with Recorder(Path(tmp) / "again.npz", replayed) as again:
+            with Recorder(Path(tmp) / "again.arrows", replayed) as again:
                 spent = seconds_per_recorded_cycle(replayed, again, recording.cycles)
                 timings["record()"].append(spent)
     print(

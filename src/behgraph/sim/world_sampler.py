@@ -29,7 +29,7 @@ import numpy as np
 from behgraph.compiler.schedule import PortType
 from behgraph.robot.config import JOINT_NAMES, JOINTS_PER_LEG, LEG_COUNT, LEG_NAMES
 from behgraph.runtime.recorder import ExtraColumn
-from behgraph.sim.world import Simulation
+from behgraph.sim.world import FloatArray, Simulation
 
 WORLD_COLUMNS = (
     ExtraColumn("world/trunk_position", PortType(base="vec3", unit="m")),
@@ -78,15 +78,15 @@ class WorldSampler:
         transform = self._trunk.getWorldTransform()
         quaternion = dart.math.Quaternion(transform.rotation())
         joints = self._skeleton.getPositions()[self._leg_dofs].reshape(LEG_COUNT, JOINTS_PER_LEG)
-        points = np.zeros((LEG_COUNT, 3))
-        touches = np.zeros(LEG_COUNT)
+        by_foot: dict[int, list[FloatArray]] = {}
         for part, point, _ in self.sim.sensors.robot_contacts:
             if part < LEG_COUNT:
-                points[part] += point
-                touches[part] += 1
-        in_contact = touches > 0
-        with np.errstate(invalid="ignore", divide="ignore"):
-            points = points / touches[:, None]
+                by_foot.setdefault(part, []).append(point)
+        points = np.full((LEG_COUNT, 3), np.nan)
+        in_contact = np.zeros(LEG_COUNT, dtype=bool)
+        for foot, touching in by_foot.items():
+            points[foot] = sum(touching) / len(touching)
+            in_contact[foot] = True
         return (
             transform.translation(),
             np.array((quaternion.x(), quaternion.y(), quaternion.z(), quaternion.w())),
