@@ -140,8 +140,8 @@ class _ArrayColumn:
         self._reset()
 
     def _reset(self) -> None:
-        self.data = np.zeros((self.rows, *self.shape), dtype=value_dtype(self.type))
-        self.present = np.zeros(self.rows, dtype=bool)
+        self.data: np.ndarray = np.zeros((self.rows, *self.shape), dtype=value_dtype(self.type))
+        self.present: np.ndarray = np.zeros(self.rows, dtype=bool)
 
     def put_lenient(self, k: int, value: object) -> None:
         if value is not None and conforms(value, self.type):
@@ -273,7 +273,9 @@ class Recorder:
             (c.port, c.values) for c in self._columns if isinstance(c, _ScalarColumn)
         )
         self._array_hot = tuple(
-            (c.port, c.data, c.present) for c in self._columns if isinstance(c, _ArrayColumn)
+            (c.port, c.data, c.present)
+            for c in self._columns
+            if isinstance(c, _ArrayColumn) and c.port is not None
         )
         self._extra_hot = tuple((c.data, c.present) for _, c in self._extra)
 
@@ -319,24 +321,30 @@ class Recorder:
         """Store every port's current message as the current clock cycle."""
         if self._closed:
             raise RecordingError(f"{self.path}: the recorder is closed")
-        for port, values in self._scalar_hot:
-            values.append(port.value)
+        for scalar, values in self._scalar_hot:
+            values.append(scalar.value)
         k = len(self._cycle)
-        port = None
         try:
-            for port, data, present in self._array_hot:  # after a raise, `port` names it
+            for port, data, present in self._array_hot:
                 value = port.value
                 if value is not None:
                     data[k] = value
                     present[k] = True
-            port = None
             for (data, present), value in zip(self._extra_hot, self._samples(), strict=True):
                 data[k] = value
                 present[k] = True
         except (ValueError, TypeError) as exc:
-            raise RecordingError(f"cannot record {port.name if port else '?'}: {exc}") from exc
+            raise RecordingError(f"cannot record {self._unrecordable()}: {exc}") from exc
         self._arbitration.take(k)
         self._end_cycle()
+
+    def _unrecordable(self) -> str:
+        """The first array port holding a message of the wrong shape or type (error path)."""
+        for column in self._columns:
+            port = column.port
+            if port is not None and not conforms(port.value, column.type):
+                return port.name
+        return "an extra column"
 
     def _samples(self) -> list[object]:
         return [value for source in self._sources for value in source.sample()]

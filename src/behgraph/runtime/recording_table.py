@@ -85,10 +85,11 @@ def _expanded(recording: Recording, name: str, port_type: PortType) -> dict[str,
     absent = ~column.present
     if not port_type.shape and port_type.base not in _COMPONENTS:
         return {name: pa.array(column.values, mask=absent)}
-    return {
-        element: pa.array(column.values[(slice(None), *index)], mask=absent)
-        for element, index in element_names(name, port_type)
-    }
+    columns: dict[str, pa.Array] = {}
+    for element, index in element_names(name, port_type):
+        key: tuple[slice | int, ...] = (slice(None), *index)
+        columns[element] = pa.array(column.values[key], mask=absent)
+    return columns
 
 
 def load_frame(path: str | os.PathLike[str]) -> pd.DataFrame:
@@ -96,7 +97,12 @@ def load_frame(path: str | os.PathLike[str]) -> pd.DataFrame:
 
     Raises behgraph.runtime.recording.RecordingError for a file that is not a valid recording.
     """
-    import pandas as pd
+    try:
+        import pandas as pd
+    except ImportError as exc:
+        raise ImportError(
+            "behgraph.load_recording needs pandas: pip install 'behgraph[tables]'"
+        ) from exc
 
     nullable: dict[Any, Any] = {
         pa.float64(): pd.Float64Dtype(),
