@@ -311,3 +311,29 @@ def test_cli_non_finite_or_negative_numbers_are_usage_errors(
     result = CliRunner().invoke(main, ["replay", option, value, str(tmp_path / "r.arrows")])
     assert result.exit_code == 2
     assert option in result.stderr and "RuntimeWarning" not in result.output
+
+
+def test_cli_says_a_cut_short_recording_replays_only_its_complete_chunks(tmp_path: Path) -> None:
+    plant = ScriptedPlant(lambda c: 0.25 * c)
+    executor = Executor(relay_graph(), plant)
+    recorder = Recorder(tmp_path / "r.arrows", executor, chunk_cycles=7)
+    run(executor, plant, 17, recorder=recorder)  # never closed: as if killed
+    result = CliRunner().invoke(main, ["replay", str(tmp_path / "r.arrows")])
+    assert result.exit_code == 0, result.output
+    assert "cut short" in result.output and "identical — 14 cycle(s)" in result.output
+
+
+def test_cli_says_a_recording_was_interrupted_not_faulted(tmp_path: Path) -> None:
+    plant = ScriptedPlant(lambda c: 0.25 * c)
+    executor = Executor(relay_graph(), plant)
+    recorder = Recorder(tmp_path / "r.arrows", executor, chunk_cycles=7)
+
+    def ctrl_c(ex: Executor) -> None:
+        if ex.clock.cycle == 9:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        run(executor, plant, 30, recorder=recorder, on_cycle=ctrl_c)
+    result = CliRunner().invoke(main, ["replay", str(tmp_path / "r.arrows")])
+    assert "note: the recorded run was interrupted (Ctrl-C) after 10" in result.output
+    assert "fault" not in result.output and result.exit_code == 0, result.output

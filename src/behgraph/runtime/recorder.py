@@ -459,11 +459,11 @@ class _PendingBytes:
     closed = False
 
     def __init__(self) -> None:
-        self._pending = bytearray()
+        self._pending: list[bytes] = []
         self._position = 0
 
     def write(self, data: bytes) -> int:
-        self._pending += data
+        self._pending.append(bytes(data))
         self._position += len(data)
         return len(data)
 
@@ -480,7 +480,7 @@ class _PendingBytes:
         return True
 
     def drain_to(self, file: IO[bytes]) -> None:
-        view = memoryview(bytes(self._pending))
+        view = memoryview(b"".join(self._pending))
         self._pending.clear()
         while view:
             written = file.write(view)
