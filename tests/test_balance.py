@@ -59,14 +59,18 @@ def test_limited_step_is_a_fraction_clamped_in_size_and_change() -> None:
 
 def _balance_legs(coordinated: bool) -> tuple[balance.BalanceLegs, object, object]:
     inputs = ports(foot_position=6, foot_command=6, lag=6, loaded=6, dof=6, phase=6)
-    outputs = ports(foot_target=6, waiting=None)
-    legs = bind(
-        balance.BalanceLegs(),
-        {"coordinated": coordinated, "wait_threshold": 0.005},
-        inputs,
-        outputs,
-    )
+    outputs = ports(foot_target=6)
+    legs = bind(balance.BalanceLegs(), {"coordinated": coordinated}, inputs, outputs)
     return legs, inputs, outputs
+
+
+def _lag_watch(coordinated: bool) -> tuple[balance.LagWatch, object, object]:
+    inputs = ports(foot_position=6, foot_command=6, lag=6, loaded=6, dof=6, phase=6)
+    outputs = ports(wait=None)
+    watch = bind(
+        balance.LagWatch(), {"coordinated": coordinated, "threshold": 0.005}, inputs, outputs
+    )
+    return watch, inputs, outputs
 
 
 def _feed(inputs, measured: np.ndarray, commanded: np.ndarray, dx: float) -> None:
@@ -101,30 +105,49 @@ def test_uncoordinated_commands_start_from_the_measured_feet() -> None:
     )
 
 
-def test_all_legs_wait_while_one_supporting_leg_lags_beyond_the_threshold() -> None:
-    legs, inputs, outputs = _balance_legs(coordinated=True)
+def test_the_watch_says_wait_while_one_supporting_leg_lags_beyond_the_threshold() -> None:
+    watch, inputs, outputs = _lag_watch(coordinated=True)
     measured = REFERENCES.copy()
     measured[4, 1] += 0.008  # R2 lags 8 mm
     _feed(inputs, measured, REFERENCES, dx=0.001)
-    legs.control()
-    legs.sense()
-    assert all(port.value is None for port in outputs.foot_target)
-    assert outputs.waiting.value is True
+    watch.control()
+    assert outputs.wait.value is True
+    # below the threshold: no message (an inhibitor is inhibited by any message)
+    clear(outputs)
+    _feed(inputs, REFERENCES + 0.003 * np.array([0.0, 1.0, 0.0]), REFERENCES, dx=0.001)
+    watch.control()
+    assert outputs.wait.value is None
     # without coordination nobody waits
-    legs, inputs, outputs = _balance_legs(coordinated=False)
+    watch, inputs, outputs = _lag_watch(coordinated=False)
     _feed(inputs, measured, REFERENCES, dx=0.001)
-    legs.control()
-    assert all(port.value is not None for port in outputs.foot_target)
+    watch.control()
+    assert outputs.wait.value is None
 
 
 def test_a_lagging_leg_in_the_air_does_not_make_the_others_wait() -> None:
-    legs, inputs, outputs = _balance_legs(coordinated=True)
+    watch, inputs, outputs = _lag_watch(coordinated=True)
     measured = REFERENCES.copy()
     measured[4, 1] += 0.05
     _feed(inputs, measured, REFERENCES, dx=0.001)
     inputs.phase[4].value = phases.TRANSFER
+    watch.control()
+    assert outputs.wait.value is None
+
+
+def test_the_legs_move_whenever_a_body_step_reaches_them() -> None:
+    """BalanceLegs decides no waiting of its own: a lagging leg does not stop it (the graph
+    inhibits its input instead, graphs/levels/balance.beh)."""
+    legs, inputs, outputs = _balance_legs(coordinated=True)
+    measured = REFERENCES.copy()
+    measured[4, 1] += 0.008
+    _feed(inputs, measured, REFERENCES, dx=0.001)
     legs.control()
-    assert outputs.foot_target[0].value is not None
+    assert all(port.value is not None for port in outputs.foot_target)
+    clear(outputs)
+    _feed(inputs, measured, REFERENCES, dx=0.001)
+    inputs.dof[0].value = None  # no body step: no command
+    legs.control()
+    assert all(port.value is None for port in outputs.foot_target)
 
 
 def test_fit_and_dofs_bring_a_displaced_body_back_in_small_steps() -> None:

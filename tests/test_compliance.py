@@ -71,7 +71,9 @@ def _step_higher():
     return bind(StepHigher(), params, inputs, outputs), inputs, outputs
 
 
-def test_step_higher_passes_the_step_through_without_collision() -> None:
+def test_step_higher_is_silent_without_collision_so_the_step_target_passes() -> None:
+    """Which target wins is a suppression in the graph (stacks.beh FourLevels): without a
+    collision step higher writes nothing, and the step's own target reaches the leg."""
     sh, inputs, outputs = _step_higher()
     inputs.step_target.value = np.array([0.1, 0.24, -0.14])
     inputs.phase.value = phases.TRANSFER
@@ -79,7 +81,7 @@ def test_step_higher_passes_the_step_through_without_collision() -> None:
     inputs.foot_position.value = np.array([0.05, 0.24, -0.14])
     sh.control()
     sh.sense()
-    assert outputs.foot_target.value is inputs.step_target.value
+    assert outputs.foot_target.value is None
     assert outputs.conflict.value is False
 
 
@@ -121,7 +123,7 @@ def _obstacle_run(force_threshold: float) -> dict[str, float]:
         if instance.impl == "walking.step_higher":
             instance.params["force_threshold"] = force_threshold
     executor = Executor(schedule, plant)
-    conflicts = [executor.port(f"higher[{leg}].conflict") for leg in range(6)]
+    conflicts = [executor.port(f"lower.swing.higher[{leg}].conflict") for leg in range(6)]
     seen = {"conflict": 0.0, "foot_on_top": 0.0, "trunk_contact": 0.0, "x": 0.0}
 
     def watch(_executor: Executor) -> None:

@@ -12,6 +12,7 @@ import pytest
 
 from behgraph.catalogs import implementation_names
 from behgraph.compiler import compile_file
+from behgraph.compiler.schedule import Schedule
 from behgraph.runs.session import RunOptions, run_session
 
 GRAPHS = Path(__file__).resolve().parent.parent / "graphs"
@@ -26,20 +27,48 @@ def test_controller_graph_compiles_without_errors_or_warnings(name: str) -> None
     ]
 
 
-def test_fig5_arbitration_is_a_priority_module_per_leg() -> None:
+def _writers(schedule: Schedule) -> dict[int, str]:
+    """Input port id -> the instance or arbiter whose output is copied into it."""
+    return {
+        step.dst: schedule.ports[step.src].owner for step in schedule.steps if step.kind == "copy"
+    }
+
+
+def test_fig5_arbitration_is_wired_per_leg_in_the_graph() -> None:
+    """Per leg: step higher's raised target suppresses the step's target, which suppresses the
+    priority module `contact > balance` (the paper's Fig. 5; stacks.beh FourLevels)."""
     schedule = compile_file(str(GRAPHS / "lauron.beh"), known_impls=implementation_names()).schedule
     assert schedule is not None
-    ports = schedule.ports
-    arbiters = [a for a in schedule.arbiters if a.kind == "priority"]
-    assert len(arbiters) == 6
-    writers = {}
-    for step in schedule.steps:
-        if step.kind == "copy":
-            writers[step.dst] = ports[step.src].owner
-    for leg, arbiter in enumerate(sorted(arbiters, key=lambda a: a.path)):
-        sources = [writers.get(slot) for slot in arbiter.inputs]
-        # slot order = priority: the step (through step-higher) > ground contact > balance
-        assert sources == [f"higher[{leg}]", f"gc[{leg}]", "move"], sources
+    writers = _writers(schedule)
+    arbiters = {a.path: a for a in schedule.arbiters}
+    inst = "lower.body.standing.legs.kin"
+    for leg in range(6):
+        outer = arbiters[f"{inst}[{leg}].foot_target:suppress2"]
+        inner = arbiters[f"{inst}[{leg}].foot_target:suppress1"]
+        kin = next(i for i in schedule.instances if i.path == f"{inst}[{leg}]")
+        assert writers[kin.ports["foot_target"]] == outer.path
+        assert [writers[p] for p in outer.inputs] == [f"lower.swing.higher[{leg}]", inner.path]
+        priority = arbiters[f"lower.body.target[{leg}]"]
+        assert [writers[p] for p in inner.inputs] == [f"lower.walk.step[{leg}]", priority.path]
+        assert [writers[p] for p in priority.inputs] == [
+            f"lower.body.stance.gc[{leg}]",
+            "lower.body.standing.balance.move",
+        ]
+
+
+@pytest.mark.parametrize("name", ["lauron.beh", "balance_only.beh", "rotation.beh"])
+def test_the_legs_wait_for_a_lagging_one_through_an_inhibition(name: str) -> None:
+    """Paper section 4 as wiring: LagWatch's `wait` inhibits each body step on its way to
+    BalanceLegs (graphs/levels/balance.beh)."""
+    schedule = compile_file(str(GRAPHS / name), known_impls=implementation_names()).schedule
+    assert schedule is not None
+    writers = _writers(schedule)
+    inhibitions = [a for a in schedule.arbiters if a.kind == "inhibit"]
+    assert len(inhibitions) == 6
+    for k, arbiter in enumerate(sorted(inhibitions, key=lambda a: a.path)):
+        inhibitor, subsumed = (writers[p] for p in arbiter.inputs)
+        assert inhibitor.endswith("balance.watch") and subsumed.endswith(f"balance.dof[{k}]")
+        assert arbiter.path.endswith(f"balance.move.dof[{k}]:inhibit1")
 
 
 def test_balance_only_recentres_a_displaced_body() -> None:

@@ -68,17 +68,35 @@ def test_lauron_bands_stack_the_levels_bottom_to_top_with_folded_legs() -> None:
     dot = to_dot(drawing)
     clusters = re.findall(r'subgraph "cluster_(\d+)_(\w+)"', dot)
     assert [name for _, name in clusters] == drawing.levels
-    kin = drawing.node("kin[*]")
-    assert (kin.label, kin.count, kin.level) == ("kin[6]", 6, "legs")
+    kin = drawing.node("lower.body.standing.legs.kin[*]")
+    assert (kin.label, kin.count, kin.level) == ("lower.body.standing.legs.kin[6]", 6, "legs")
     assert 'PORT="in1"' in dot  # a priority module with numbered slots
     priority = next(node for node in drawing.nodes if node.kind == "priority")
-    assert priority.slots == ["step", "contact", "balance"]
+    assert priority.slots == ["contact", "balance"]
+
+
+def test_lauron_shows_the_coordination_as_arbiters() -> None:
+    """Fig. 5's step and step-higher suppressions and the balance level's wait (an inhibition
+    of the body step) are nodes of the drawing, not decisions hidden in behaviours."""
+    drawing = build_drawing(_schedule("graphs/lauron.beh"))
+    kinds = sorted((node.kind, node.key) for node in drawing.nodes if node.kind != "behaviour")
+    assert ("inhibit", "lower.body.standing.balance.move.dof[*]:inhibit1") in kinds
+    suppressions = [key for kind, key in kinds if kind == "suppress"]
+    assert suppressions == [
+        "lower.body.standing.legs.kin[*].foot_target:suppress1",
+        "lower.body.standing.legs.kin[*].foot_target:suppress2",
+    ]
 
 
 def test_expand_draws_every_leg() -> None:
     drawing = build_drawing(_schedule("graphs/lauron.beh"), expand=True)
-    legs = sorted(node.key for node in drawing.nodes if node.key.startswith("kin["))
-    assert legs == [f"kin[{k}]" for k in range(6)]
+    kin = "lower.body.standing.legs.kin"
+    legs = sorted(
+        node.key
+        for node in drawing.nodes
+        if node.kind == "behaviour" and node.key.startswith(kin + "[")
+    )
+    assert legs == [f"{kin}[{k}]" for k in range(6)]
     plant = drawing.node("plant")
     assert {f"foot_force[{k}]" for k in range(6)} <= {port.key for port in plant.ports}
 
@@ -99,7 +117,7 @@ def test_priority_slots_face_where_their_messages_come_from() -> None:
     assert label.index('PORT="out"') < label.index('PORT="in1"') < label.index('PORT="in2"')
     assert "1 gps" in label and "2 odometry" in label
     lauron = to_dot(build_drawing(_schedule("graphs/lauron.beh")))
-    control = next(line for line in lauron.splitlines() if "1 step" in line)
+    control = next(line for line in lauron.splitlines() if "1 contact" in line)
     assert control.index('PORT="in1"') < control.index('PORT="out"')
 
 

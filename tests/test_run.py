@@ -79,11 +79,11 @@ def test_turn_centre_sets_the_drive_and_fits_a_radius(tmp_path: Path) -> None:
 
 def test_a_bad_graph_gives_diagnostics_and_exit_1_not_a_traceback(tmp_path: Path) -> None:
     bad = tmp_path / "bad.beh"
-    text = (GRAPHS / "balance_only.beh").read_text().replace("BalanceDof(", "BalanceDoff(")
+    text = (GRAPHS / "balance_only.beh").read_text().replace("BalanceOnly(", "BalanceOnlee(")
     bad.write_text(text.replace('import "', f'import "{GRAPHS}/'))
     result = CliRunner().invoke(main, ["run", str(bad), "--seconds", "1"])
     assert result.exit_code == 1
-    assert "E101" in result.output and "BalanceDoff" in result.output
+    assert "E101" in result.output and "BalanceOnlee" in result.output
     assert "Traceback" not in result.output
 
 

@@ -13,6 +13,8 @@ The layout:
   before `(` of an instantiation, or around `.`; a unit written `float (N)`;
 - an edge with two or more `suppressed by` / `inhibited by` clauses (or a longer one than the
   line width) puts each clause on its own continuation line, indented 4 more;
+- a table edge `for (…) in T:` puts its edge on the next line, indented 4 more (its clauses,
+  when they break, 8 more);
 - blank lines between statements kept, at most one; none at the start of a block or file;
 - comments kept where they were: an own-line comment stays on its own line before what followed
   it; a trailing `//` comment stays after the token it followed, and the trailing comments of
@@ -222,6 +224,9 @@ def _collect(node: Tree | Token, rule: str, depth: int) -> list[_Piece]:
 def _wrap_statement(kind: str, pieces: list[_Piece], depth: int) -> None:
     """Break a statement over lines: arbitration clauses, or a too long argument/list sequence."""
     clauses = [i for i, p in enumerate(pieces) if p.token.type == "ARBITRATION"]
+    if kind == "table_edge":
+        _wrap_table_edge(pieces, clauses, depth)
+        return
     too_long = _one_line_width(pieces, depth) > LINE_WIDTH
     if kind == "edge_stmt" and (len(clauses) >= 2 or (clauses and too_long)):
         for index in clauses:
@@ -232,6 +237,17 @@ def _wrap_statement(kind: str, pieces: list[_Piece], depth: int) -> None:
     opening = next((i for i, p in enumerate(pieces) if _opens_sequence(kind, p)), None)
     if opening is not None:
         _wrap_sequence(pieces, opening)
+
+
+def _wrap_table_edge(pieces: list[_Piece], clauses: list[int], depth: int) -> None:
+    """`for (…) in T:` on its line, the edge on the next, indented; its clauses as an edge's,
+    one indent further."""
+    colon = next(i for i, p in enumerate(pieces) if p.token.value == ":" and p.rule == "table_edge")
+    pieces[colon + 1] = replace(pieces[colon + 1], break_indent=1)
+    edge_width = _one_line_width(pieces[colon + 1 :], depth + 1)
+    if len(clauses) >= 2 or (clauses and edge_width > LINE_WIDTH):
+        for index in clauses:
+            pieces[index] = replace(pieces[index], break_indent=2)
 
 
 def _opens_sequence(kind: str, piece: _Piece) -> bool:

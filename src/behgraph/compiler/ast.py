@@ -234,6 +234,26 @@ class EdgeStmt(BaseModel):
     span: Span
 
 
+class BoundName(BaseModel):
+    name: str
+    span: Span
+
+
+class TableEdge(BaseModel):
+    """`for (row, col, entry) in TABLE: EDGE;` -- the edge once per entry of a constant table,
+    the names bound in its brackets (docs/language.md, Table edges)."""
+
+    bound: list[BoundName]
+    table: str
+    table_span: Span
+    edge: EdgeStmt
+    span: Span
+
+    @property
+    def names(self) -> list[str]:
+        return [b.name for b in self.bound]
+
+
 class Slot(BaseModel):
     name: str
     span: Span
@@ -259,6 +279,7 @@ class Body(BaseModel):
 
     instances: list[InstanceStmt] = Field(default_factory=list)
     edges: list[EdgeStmt] = Field(default_factory=list)
+    table_edges: list[TableEdge] = Field(default_factory=list)
     priorities: list[PriorityDecl] = Field(default_factory=list)
 
 

@@ -37,6 +37,7 @@ from behgraph.compiler.scope import (
 )
 from behgraph.compiler.span import Span
 from behgraph.compiler.types import PARAM_BASES, PORT_BASES, conform, resolve_type, same_type
+from behgraph.compiler.tables import wire_table_edge
 from behgraph.compiler.wiring import Wiring
 from behgraph.compiler.wording import file_start, has_star, number_text, type_ref_text
 
@@ -71,7 +72,12 @@ class Elaborator:
         self.plant_instances: list[FlatInstance] = []
         self.too_large = False  # beyond the limits of budget.py: not built (E321)
         self.is_graph = bool(
-            root.instances or root.edges or root.priorities or root.rates or root.levels
+            root.instances
+            or root.edges
+            or root.table_edges
+            or root.priorities
+            or root.rates
+            or root.levels
         )
 
     # ---- entry point --------------------------------------------------------------------
@@ -122,6 +128,7 @@ class Elaborator:
             stray = [
                 *module.instances,
                 *module.edges,
+                *module.table_edges,
                 *module.priorities,
                 *module.rates,
                 *module.levels,
@@ -173,7 +180,7 @@ class Elaborator:
         if root.levels:
             for decl in root.levels[0].levels:
                 self._add_level(decl)
-        elif self.is_graph and (root.instances or root.edges):
+        elif self.is_graph and (root.instances or root.edges or root.table_edges):
             self.diags.error(
                 "E307",
                 "the graph has no `levels`",
@@ -469,6 +476,8 @@ class Elaborator:
             self.wiring.priority(decl, scope)
         for edge in body.edges:
             self.wiring.edge(edge, scope)
+        for table_edge in body.table_edges:
+            wire_table_edge(self, table_edge, scope, env)
 
     def declare_member(self, scope: Scope, name: str, member: Member) -> bool:
         previous = scope.members.get(name)
@@ -748,17 +757,13 @@ class Elaborator:
     def _export_selection(self, export: ast.ExportStmt, inner: Scope) -> PortSel | None:
         merged: PortSel | None = None
         for target in export.targets:
-            if has_star(target):
-                self.diags.error(
-                    "E316",
-                    "`*` cannot be exported",
-                    target.span,
-                    hint="export one port (or one whole port array)",
-                )
-                return None
             selection = self.wiring.port_selection(target, inner)
             if selection is None:
                 return None
+            if has_star(target):  # `gc[*].loaded`: a port array, one element per index
+                selection = PortSel(
+                    selection.port_class, selection.type, selection.elements, is_array=True
+                )
             if merged is None:
                 merged = PortSel(
                     selection.port_class,

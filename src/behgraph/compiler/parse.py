@@ -357,6 +357,17 @@ class AstBuilder(Transformer):
             },
         )
 
+    def table_edge(self, c: list[Any]) -> ast.TableEdge:
+        names = [t for t in c[2:] if isinstance(t, Token) and t.type == "NAME"]
+        *variables, table = names
+        return ast.TableEdge(
+            bound=[ast.BoundName(name=str(t), span=self._token_span(t)) for t in variables],
+            table=str(table),
+            table_span=self._token_span(table),
+            edge=c[-1],
+            span=self._span(c[0], c[-1]),
+        )
+
     def priority_decl(self, c: list[Any]) -> ast.PriorityDecl:
         size = c[2] if isinstance(c[2], ast.Bracket) else None
         rest = c[4:] if size is not None else c[3:]
@@ -382,6 +393,7 @@ class AstBuilder(Transformer):
 _STATEMENT_LISTS: dict[type, str] = {
     ast.InstanceStmt: "instances",
     ast.EdgeStmt: "edges",
+    ast.TableEdge: "table_edges",
     ast.PriorityDecl: "priorities",
     ast.ParamDecl: "params",
     ast.ExportStmt: "exports",

@@ -155,6 +155,7 @@ def _is_empty(module: ast.Module) -> bool:
         module.groups,
         module.instances,
         module.edges,
+        module.table_edges,
         module.priorities,
     )
     return not any(parts)

@@ -32,14 +32,15 @@ from behgraph.robot.config import LEG_NAMES
 
 GRAPH = str(GRAPHS_DIR / "rotation.beh")
 SWEEP_IMPL = "experiments.body_yaw_sweep"
-LEGS_IMPL = "walking.balance_legs"
+WATCH_IMPL = "walking.lag_watch"
+WAIT_PORT = "body.standing.balance.watch.wait"  # a message while the legs wait for a lagging one
 TIMEOUT_S = 30.0  # per phase of the sweep
 PAPER = {"coordinated_max_foot_slip_m": "< 0.01", "fzi_max_foot_slip_m": "0.03 – 0.04"}
 
 VARIANTS: dict[str, tuple[bool, tuple[tuple[str, str, Any], ...]]] = {
     "coordinated": (True, ()),
-    "uncoordinated": (False, ()),
-    "no_wait": (True, ((LEGS_IMPL, "wait_threshold", 1e9),)),
+    "uncoordinated": (False, ((WATCH_IMPL, "coordinated", False),)),
+    "no_wait": (True, ((WATCH_IMPL, "threshold", 1e9),)),
 }
 
 
@@ -59,7 +60,7 @@ def jobs(options: Options) -> list[Job]:
                     actuator_seed=seed,
                     coordinated=coordinated,
                     params=((SWEEP_IMPL, "amplitude_deg", options.amplitude_deg), *params),
-                    probes=("sweep.phase", "move.waiting"),
+                    probes=("sweep.phase", WAIT_PORT),
                     stop_port="sweep.finished",
                     stop_delay=1.0,
                     label=variant,
@@ -89,7 +90,7 @@ def foot_slip(outcome: Outcome) -> dict[str, Any]:
         "sweep_seconds": sweep_s,
         # The body arrived at +A before the sweep's timeout (else it stopped short of it).
         "completed": sweep_s is not None and sweep_s < TIMEOUT_S - 2 * dt,
-        "waiting_share": float(np.nanmean(outcome.probes["move.waiting"])),
+        "waiting_share": float(np.nan_to_num(outcome.probes[WAIT_PORT]).mean()),
     }
 
 

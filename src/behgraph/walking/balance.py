@@ -11,15 +11,18 @@ than a threshold the others wait for it.
   component of it and decide, independently, how far to move the body along that DOF this
   cycle: a fraction of the error, limited in size and in change per cycle (acceleration).
 - `BalanceLegs` applies the six steps to every foot as one rigid motion, from the last commanded
-  positions (coordinated) or from the measured ones (`coordinated = false`), and waits while any
-  supporting leg lags.
+  positions (coordinated) or from the measured ones (`coordinated = false`).
+- `LagWatch` says when a supporting leg lags; the graph inhibits the body step reaching
+  `BalanceLegs` while it does, so all legs wait (the waiting is wiring, visible in `beh graph`).
 """
 
 from __future__ import annotations
 
+from typing import ClassVar
+
 import numpy as np
 
-from behgraph.runtime.behaviour import Behaviour
+from behgraph.runtime.behaviour import Behaviour, ExpectedPort
 from behgraph.walking import phases
 from behgraph.walking.rigid import body_correction, feet_after_body_step, offset_targets
 from behgraph.walking.robot_model import kinematics
@@ -117,24 +120,26 @@ class BalanceDof(Behaviour):
 class BalanceLegs(Behaviour):
     """Moves all feet by the inverse of the body step, so that only the body moves.
 
-    sensor in  foot_position[6], foot_command[6]: vec3; lag[6]: float; loaded[6]: bool
-    control in dof[6]: float (the six BalanceDof steps); phase[6]: int (optional)
-    control out foot_target[6]: vec3
-    sensor out waiting: bool (optional to declare: a supporting leg lags, the others wait)
-    params     coordinated: bool, wait_threshold: float (m)
+    sensor in  foot_position[6], foot_command[6]: vec3
+    control in dof[6]: float (the six BalanceDof steps)
+    control out foot_target[6]: vec3 (nothing while no body step arrives)
+    params     coordinated: bool (true: from the last commanded feet; false: from the measured)
+
+    Whether the legs wait for a lagging one is not decided here: the graph inhibits the body
+    step on its way here while LagWatch says so (graphs/levels/balance.beh).
     """
+
+    expected_ports: ClassVar[dict[str, ExpectedPort] | None] = {
+        "foot_position": ExpectedPort("sensor_in", "vec3", count=LEGS),
+        "foot_command": ExpectedPort("sensor_in", "vec3", count=LEGS),
+        "dof": ExpectedPort("control_in", "float", count=6),
+        "foot_target": ExpectedPort("control_out", "vec3", count=LEGS),
+    }
 
     def setup(self) -> None:
         self.coordinated = bool(self.params.coordinated)
-        self.wait_threshold = float(self.params.wait_threshold)
         self.feet = np.zeros((LEGS, 3))
         self.step = np.zeros(6)
-        self.waiting = False
-
-    def sense(self) -> None:
-        waiting = getattr(self.o, "waiting", None)  # optional: declare it to record the waits
-        if waiting is not None:
-            waiting.value = self.waiting
 
     def control(self) -> None:
         source = self.i.foot_command if self.coordinated else self.i.foot_position
@@ -147,15 +152,41 @@ class BalanceLegs(Behaviour):
             moving = moving or value is not None
         if not moving:
             return
-        weights = support_weights(_values(self.i.loaded, False), _phases(self.i))
-        self.waiting = self.coordinated and any(
-            weights[leg] > 0 and (self.i.lag[leg].value or 0.0) > self.wait_threshold
-            for leg in range(LEGS)
-        )
-        if self.waiting:
-            return
         for leg, port in enumerate(source):
             self.feet[leg] = port.value
         moved = feet_after_body_step(self.feet, self.step)
         for leg, port in enumerate(self.o.foot_target):
             port.value = moved[leg]
+
+
+class LagWatch(Behaviour):
+    """The paper's section 4 coordination: while a supporting leg lags its command by more than
+    `threshold`, every leg waits for it. The waiting itself is wiring: `wait` inhibits the body
+    step on its way to BalanceLegs (graphs/levels/balance.beh).
+
+    sensor in  lag[6]: float (m); loaded[6]: bool
+    control in phase[6]: int (optional: from the walk level, who is stepping)
+    control out wait: bool (a message, true, only while a supporting leg lags)
+    params     coordinated: bool (false: never wait), threshold: float (m)
+    """
+
+    expected_ports: ClassVar[dict[str, ExpectedPort] | None] = {
+        "lag": ExpectedPort("sensor_in", "float", count=LEGS),
+        "loaded": ExpectedPort("sensor_in", "bool", count=LEGS),
+        "phase": ExpectedPort("control_in", "int", count=LEGS, required=False),
+        "wait": ExpectedPort("control_out", "bool"),
+    }
+
+    def setup(self) -> None:
+        self.coordinated = bool(self.params.coordinated)
+        self.threshold = float(self.params.threshold)
+
+    def control(self) -> None:
+        if not self.coordinated:
+            return
+        weights = support_weights(_values(self.i.loaded, False), _phases(self.i))
+        if any(
+            weights[leg] > 0 and (self.i.lag[leg].value or 0.0) > self.threshold
+            for leg in range(LEGS)
+        ):
+            self.o.wait.value = True

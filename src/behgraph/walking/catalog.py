@@ -6,6 +6,7 @@ IMPLEMENTATIONS: dict[str, str] = {
     "walking.balance_fit": "behgraph.walking.balance:BalanceFit",
     "walking.balance_dof": "behgraph.walking.balance:BalanceDof",
     "walking.balance_legs": "behgraph.walking.balance:BalanceLegs",
+    "walking.lag_watch": "behgraph.walking.balance:LagWatch",
     "walking.posture": "behgraph.walking.adaptation:Posture",
     "walking.ground_contact": "behgraph.walking.compliance:GroundContact",
     "walking.step_higher": "behgraph.walking.compliance:StepHigher",

@@ -8,17 +8,19 @@ foot touches down, the command is set to where the foot really is, so that balan
 continues from the last command, does not see a lagging leg.
 
 `StepHigher`: a leg in a long horizontal move (the transfer phase) whose foot meets a force
-raises it further and retries. It sits between the step behaviour and the leg's priority
-module, and reports the conflict upwards so that the walk level lifts no other leg meanwhile.
+raises it further and retries: while it does, its raised target suppresses the step's own on
+the way to the leg's priority module (wiring, not a choice made here). It reports the conflict
+upwards so that the walk level lifts no other leg meanwhile.
 """
 
 from __future__ import annotations
 
 import math
+from typing import ClassVar
 
 import numpy as np
 
-from behgraph.runtime.behaviour import Behaviour
+from behgraph.runtime.behaviour import Behaviour, ExpectedPort
 from behgraph.walking import phases
 
 
@@ -78,11 +80,22 @@ class GroundContact(Behaviour):
 class StepHigher(Behaviour):
     """sensor in  foot_force, foot_position: vec3
     control in step_target: vec3 (the step behaviour's command); phase: int
-    control out foot_target: vec3
+    control out foot_target: vec3 (only while it raises the foot: it suppresses the step's target)
     sensor out conflict: bool (a collision is being resolved)
     params     force_threshold (N, horizontal), raise_by (m per collision), max_raise (m),
                tolerance (m: how close to the raised height before the move resumes)
+
+    Which target wins is wiring: `step.target -> ... suppressed by higher.foot_target`.
     """
+
+    expected_ports: ClassVar[dict[str, ExpectedPort] | None] = {
+        "foot_force": ExpectedPort("sensor_in", "vec3"),
+        "foot_position": ExpectedPort("sensor_in", "vec3"),
+        "conflict": ExpectedPort("sensor_out", "bool"),
+        "step_target": ExpectedPort("control_in", "vec3"),
+        "phase": ExpectedPort("control_in", "int"),
+        "foot_target": ExpectedPort("control_out", "vec3"),
+    }
 
     def setup(self) -> None:
         self.force_threshold = float(self.params.force_threshold)
@@ -101,8 +114,6 @@ class StepHigher(Behaviour):
         target = self.i.step_target.value
         if target is None or self.i.phase.value not in (phases.LIFT, phases.TRANSFER):
             self.extra, self.raising, self.conflict = 0.0, False, False
-            if target is not None:
-                self.o.foot_target.value = target
             return
         position = self.i.foot_position.value
         if self.i.phase.value == phases.TRANSFER and self._collided():
@@ -118,9 +129,7 @@ class StepHigher(Behaviour):
             else:
                 self.o.foot_target.value = np.array((self.hold_xy[0], self.hold_xy[1], raised_z))
                 return
-        if self.extra == 0.0:
-            self.o.foot_target.value = target
-        else:
+        if self.extra != 0.0:
             self.o.foot_target.value = np.array((target[0], target[1], raised_z))
 
     def _collided(self) -> bool:
