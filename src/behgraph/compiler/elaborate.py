@@ -36,8 +36,8 @@ from behgraph.compiler.scope import (
     rejected_member,
 )
 from behgraph.compiler.span import Span
-from behgraph.compiler.types import PARAM_BASES, PORT_BASES, conform, resolve_type, same_type
 from behgraph.compiler.tables import wire_table_edge
+from behgraph.compiler.types import PARAM_BASES, PORT_BASES, conform, resolve_type, same_type
 from behgraph.compiler.wiring import Wiring
 from behgraph.compiler.wording import file_start, has_star, number_text, type_ref_text
 

@@ -37,14 +37,18 @@ def check_names(stmt: ast.TableEdge) -> EvalError | None:
     for k, bound in enumerate(stmt.bound):
         name, span = bound.name, bound.span
         if name in stmt.names[:k]:
-            return EvalError("E212", f"`{name}` is bound twice by this `for`", span,
-                             hint="give each index and the entry its own name")
+            return EvalError(
+                "E212",
+                f"`{name}` is bound twice by this `for`",
+                span,
+                hint="give each index and the entry its own name",
+            )
         if name not in used:
             return EvalError(
                 "E212",
                 f"`{name}` is bound but no index of the edge uses it",
                 span,
-                hint=f"use `[{name}]` in an endpoint, or drop the edge into a plain one",
+                hint=f"use `[{name}]` in an endpoint, or write a plain edge",
             )
     return None
 
@@ -84,7 +88,9 @@ def _walk(
 
 def _shape(stmt: ast.TableEdge, what: str) -> EvalError:
     depth = len(stmt.names) - 1
-    nesting = "a list of integers" if depth == 1 else f"lists nested {depth} deep, rows of one length"
+    nesting = (
+        "a list of integers" if depth == 1 else f"lists nested {depth} deep, rows of one length"
+    )
     return EvalError(
         "E209",
         f"{what}: `for ({', '.join(stmt.names)})` needs {nesting}",
@@ -150,12 +156,14 @@ def wire_table_edge(
     outside its array is E211 (that entry is not wired); the first entry whose edge the wiring
     rejects ends the expansion, since every later entry would repeat the same error."""
     try:
+        table = env.lookup(stmt.table, stmt.table_span)
         problem = check_names(stmt)
         if problem is not None:
             raise problem
-        found = entries(stmt, env.lookup(stmt.table, stmt.table_span))
+        found = entries(stmt, table)
     except EvalError as exc:
         elaboration.report(exc)
+        _excuse(elaboration, stmt.edge, scope)
         return
     for entry in found:
         if not _in_range(elaboration, stmt, entry, scope):
@@ -164,6 +172,23 @@ def wire_table_edge(
         elaboration.wiring.edge(substituted(stmt.edge, entry.values), scope)
         if any(d.is_error for d in elaboration.diags.items[before:]):
             return
+
+
+def _excuse(elaboration: TableElaboration, edge: ast.EdgeStmt, scope: Scope) -> None:
+    """A rejected table edge: the ports it names are not reported unconnected (W301, E305);
+    their being unconnected follows from the error already reported."""
+    for ep in endpoints(edge):
+        member = scope.members.get(ep.instance)
+        if member is None or member.kind != "behaviour":
+            continue
+        for element in member.elements:
+            assert isinstance(element, int)  # a behaviour member's elements: instance indices
+            ports = elaboration.graph.instances[element].ports
+            elaboration.graph.excused.update(
+                port_id
+                for name, port_id in ports.items()
+                if name == ep.port or name.startswith(ep.port + "[")
+            )
 
 
 def _in_range(
@@ -199,7 +224,8 @@ def _bound_size(
         return len(member.elements) if member.is_array else None
     element = member.elements[0]
     if member.kind == "behaviour":
-        type_name = elaboration.graph.instances[element].type_name  # type: ignore[index]
+        assert isinstance(element, int)
+        type_name = elaboration.graph.instances[element].type_name
         info = (elaboration.port_infos.get(type_name) or {}).get(ep.port)
         return info.size if info is not None else None
     if member.kind == "group":
