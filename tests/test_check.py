@@ -300,6 +300,34 @@ def test_groups_inline_with_explicit_exports_and_per_index_parameters() -> None:
     assert ("leg[1].w.seen", "watch.seen") in copies
 
 
+STAR_EXPORTS = """
+behaviour V { impl "t.v"; sensor in f: vec3 (N); control out t: vec3 (N); }
+group Bank {
+    v[3] = V() at low;
+    export force = v[*].f;
+    export target = v[*].t;
+}
+bank = Bank();
+plant.arr[*] -> bank.force[*];
+bank.target[*] -> plant.carr[*];
+"""
+
+
+def test_star_exports_are_port_arrays() -> None:
+    result = compile_text(PRELUDE + FEED + STAR_EXPORTS, "t.beh")
+    assert result.ok and [d.code for d in result.diagnostics if d.code != "W101"] == []
+    ports = result.schedule.ports
+    copies = {(ports[st.src].path, ports[st.dst].path) for st in result.schedule.steps
+              if st.kind == "copy"}
+    for k in range(3):
+        assert (f"plant.arr[{k}]", f"bank.v[{k}].f") in copies
+        assert (f"bank.v[{k}].t", f"plant.carr[{k}]") in copies
+    assert "E206" in codes(STAR_EXPORTS.replace("v[3]", "v[2]"))  # 2 exported, 3 on the plant
+    double = 'behaviour W { impl "t.w"; optional sensor in g[2]: vec3 (N); }\n'
+    double += "group G { w[3] = W() at low; export g = w[*].g[*]; }\ng = G();\n"
+    assert "E316" in codes(double)
+
+
 def test_group_internals_are_not_visible_outside() -> None:
     found = codes(GROUPS + "leg[0].v -> watch.seen;")
     assert "E103" in found or "E001" in found
