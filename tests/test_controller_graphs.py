@@ -14,6 +14,9 @@ from behgraph.catalogs import implementation_names
 from behgraph.compiler import compile_file
 from behgraph.compiler.schedule import Schedule
 from behgraph.runs.session import RunOptions, run_session
+from behgraph.runtime.bind_checks import BindError, check_expected_ports
+from behgraph.walking.balance import BalanceLegs, LagWatch
+from behgraph.walking.compliance import StepHigher
 
 GRAPHS = Path(__file__).resolve().parent.parent / "graphs"
 CONTROLLERS = ["lauron.beh", "balance_only.beh", "balance_compliance.beh", "four_levels.beh"]
@@ -101,3 +104,26 @@ def test_runs_are_deterministic() -> None:
     np.testing.assert_array_equal(first.trace.trunk, second.trace.trunk)
     np.testing.assert_array_equal(first.trace.feet, second.trace.feet)
     assert first.summary["max_stance_slip_m"] == second.summary["max_stance_slip_m"]
+
+
+def test_the_coordination_behaviours_declare_their_ports_and_bind_checks_them() -> None:
+    """LagWatch, BalanceLegs and StepHigher declare `expected_ports`; the shipped graph matches
+    them, and a declaration that differs is refused, every difference listed."""
+    schedule = compile_file(str(GRAPHS / "lauron.beh")).schedule
+    assert schedule is not None
+    classes = {
+        "walking.lag_watch": LagWatch,
+        "walking.balance_legs": BalanceLegs,
+        "walking.step_higher": StepHigher,
+    }
+    checked = 0
+    for inst in schedule.instances:
+        if inst.impl in classes:
+            check_expected_ports(inst, schedule, classes[inst.impl].expected_ports)
+            checked += 1
+    assert checked == 1 + 1 + 6
+    watch = next(i for i in schedule.instances if i.impl == "walking.lag_watch")
+    with pytest.raises(BindError) as refused:  # the watch's ports, checked as BalanceLegs'
+        check_expected_ports(watch, schedule, BalanceLegs.expected_ports)
+    assert "missing control in dof[6]: float" in str(refused.value)
+    assert "not declared by the implementation: lag" in str(refused.value)
