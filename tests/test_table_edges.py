@@ -235,3 +235,16 @@ def test_fmt_puts_the_edge_on_its_own_line_and_round_trips() -> None:
 def test_for_starts_a_table_edge_so_it_is_no_instance_name_there() -> None:
     result = compile_text(HEAD + "for = Filter() at low;\n", "t.beh")
     assert [d.code for d in result.diagnostics] == ["E001"]
+
+
+def test_the_drawing_shows_the_expanded_neighbour_edges() -> None:
+    from behgraph.authoring.drawing import build_drawing
+
+    schedule = compile_file(str(GRAPHS / "lauron.beh")).schedule
+    assert schedule is not None
+    folded = [e for e in build_drawing(schedule).edges if e.src[1] == "support_progress"]
+    assert [(e.dst[1], e.delayed, e.count) for e in folded] == [("neighbour[*]", True, 14)]
+    expanded = build_drawing(schedule, expand=True).edges
+    pairs = {(e.src[0], e.dst) for e in expanded if e.src[1] == "support_progress"}
+    assert ("lower.walk.step[3]", ("lower.walk.step[0]", "neighbour[1]")) in pairs
+    assert len(pairs) == 14
