@@ -9,6 +9,7 @@ from __future__ import annotations
 import re
 import threading
 from bisect import bisect_left
+from collections.abc import Sequence
 from functools import cache
 from importlib.resources import files
 from typing import Any, NamedTuple
@@ -357,7 +358,7 @@ class AstBuilder(Transformer):
             },
         )
 
-    def table_edge(self, c: list[Any]) -> ast.TableEdge:
+    def table_edge(self, c: Sequence[Any]) -> ast.TableEdge:
         names = [t for t in c[2:] if isinstance(t, Token) and t.type == "NAME"]
         *variables, table = names
         return ast.TableEdge(
