@@ -133,41 +133,41 @@ def test_a_table_edge_inside_a_group_may_use_the_groups_parameter_as_table() -> 
 @pytest.mark.parametrize(
     ("body", "code"),
     [
-        # E209: the nesting does not fit the names, or rows differ in length
+        # E213: the nesting does not fit the names, or rows differ in length
         (
             "const T = [1, 2]; for (k, s, o) in T: f[o].smooth -> f[k].peer[s] delayed;",
-            "E209",
+            "E213",
         ),
         (
             "const T = [[1], [0, 2]]; for (k, s, o) in T: f[o].smooth -> f[k].peer[s];",
-            "E209",
+            "E213",
         ),
-        # E210: entries are integers (or -1), not lists, strings or booleans
+        # E214: entries are integers (or -1), not lists, strings or booleans
         (
             "const T = [[1], [0]]; for (k, other) in T: f[other].smooth -> f[k].veto delayed;",
-            "E210",
+            "E214",
         ),
         (
             'const T = [1, "a", 0]; for (k, other) in T: f[other].smooth -> f[k].veto delayed;',
-            "E210",
+            "E214",
         ),
         (
             "const T = [1, true, 0]; for (k, other) in T: f[other].smooth -> f[k].veto delayed;",
-            "E210",
+            "E214",
         ),
         (
             "const T = [1, -2, 0]; for (k, other) in T: f[other].smooth -> f[k].veto delayed;",
-            "E210",
+            "E214",
         ),
-        # E211: an entry or an index outside the array it indexes
-        ("const T = [1, 3, 0]; for (k, other) in T: f[other].smooth -> f[k].veto delayed;", "E211"),
+        # E215: an entry or an index outside the array it indexes
+        ("const T = [1, 3, 0]; for (k, other) in T: f[other].smooth -> f[k].veto delayed;", "E215"),
         (
             "const T = [1, 0, 2]; for (s, o) in T: f[o].smooth -> f[0].peer[s] delayed;",
-            "E211",
+            "E215",
         ),
-        # E212: a name bound twice, or bound and unused
-        ("const T = [1, 2, 0]; for (k, k) in T: f[k].smooth -> f[k].veto delayed;", "E212"),
-        ("const T = [1, 2, 0]; for (k, other) in T: f[other].smooth -> f[0].veto delayed;", "E212"),
+        # E216: a name bound twice, or bound and unused
+        ("const T = [1, 2, 0]; for (k, k) in T: f[k].smooth -> f[k].veto delayed;", "E216"),
+        ("const T = [1, 2, 0]; for (k, other) in T: f[other].smooth -> f[0].veto delayed;", "E216"),
         # the table is a name like any other: unknown names are E107
         ("for (k, other) in PERS: f[other].smooth -> f[k].veto delayed;", "E107"),
     ],
@@ -181,7 +181,7 @@ def test_a_rejected_table_edge_leaves_its_ports_unreported() -> None:
     found = _codes(
         "const T = [1, 2.5, 0]; for (k, other) in T: f[other].smooth -> f[k].veto delayed;\n"
     )
-    assert [c for c, _ in found] == ["E210"]  # no W301 for the `smooth` outputs
+    assert [c for c, _ in found] == ["E214"]  # no W301 for the `smooth` outputs
 
 
 def test_the_walk_level_states_the_neighbour_relation_once() -> None:

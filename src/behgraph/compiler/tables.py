@@ -32,20 +32,20 @@ class TableEntry:
 
 
 def check_names(stmt: ast.TableEdge) -> EvalError | None:
-    """E212: a name bound twice, or bound but used in no bracket of the edge."""
+    """E216: a name bound twice, or bound but used in no bracket of the edge."""
     used = {b.value for _, _, b in bound_brackets(stmt.edge, set(stmt.names))}
     for k, bound in enumerate(stmt.bound):
         name, span = bound.name, bound.span
         if name in stmt.names[:k]:
             return EvalError(
-                "E212",
+                "E216",
                 f"`{name}` is bound twice by this `for`",
                 span,
                 hint="give each index and the entry its own name",
             )
         if name not in used:
             return EvalError(
-                "E212",
+                "E216",
                 f"`{name}` is bound but no index of the edge uses it",
                 span,
                 hint=f"use `[{name}]` in an endpoint, or write a plain edge",
@@ -54,7 +54,7 @@ def check_names(stmt: ast.TableEdge) -> EvalError | None:
 
 
 def entries(stmt: ast.TableEdge, table: Value) -> list[TableEntry]:
-    """Every non-hole entry of `table`, row-major; E209 (shape) or E210 (entry) otherwise."""
+    """Every non-hole entry of `table`, row-major; E213 (shape) or E214 (entry) otherwise."""
     depth = len(stmt.names) - 1
     found: list[TableEntry] = []
     _walk(stmt, table, depth, [], found)
@@ -68,7 +68,7 @@ def _walk(
     if depth == 0:
         if isinstance(value, bool) or not isinstance(value, int) or value < HOLE:
             raise EvalError(
-                "E210",
+                "E214",
                 f"`{stmt.table}{cell}` is {value!r}: a table entry must be an integer index "
                 f"or {HOLE} (no edge)",
                 stmt.table_span,
@@ -92,7 +92,7 @@ def _shape(stmt: ast.TableEdge, what: str) -> EvalError:
         "a list of integers" if depth == 1 else f"lists nested {depth} deep, rows of one length"
     )
     return EvalError(
-        "E209",
+        "E213",
         f"{what}: `for ({', '.join(stmt.names)})` needs {nesting}",
         stmt.table_span,
         hint=f"{len(stmt.names)} names bind {depth} indices and the entry",
@@ -153,7 +153,7 @@ def wire_table_edge(
     elaboration: TableElaboration, stmt: ast.TableEdge, scope: Scope, env: Env
 ) -> None:
     """Check the names and the table, then wire one plain edge per entry. An entry that indexes
-    outside its array is E211 (that entry is not wired); the first entry whose edge the wiring
+    outside its array is E215 (that entry is not wired); the first entry whose edge the wiring
     rejects ends the expansion, since every later entry would repeat the same error."""
     try:
         table = env.lookup(stmt.table, stmt.table_span)
@@ -202,7 +202,7 @@ def _in_range(
         name = ep.instance if part == "instance" else ep.port
         decl = elaboration.consts.get(stmt.table)
         elaboration.diags.error(
-            "E211",
+            "E215",
             f"`{bracket.value}` = {value} (from `{stmt.table}{entry.cell}`) is out of range "
             f"for `{name}` of {size}",
             bracket.span,
