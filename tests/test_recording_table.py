@@ -25,6 +25,7 @@ from test_recorder import record_run
 
 GRAPHS = Path(__file__).resolve().parents[1] / "graphs"
 CYCLES = 40
+FOOT_TARGET_0 = "lower.body.target[0]"  # leg 0's priority module: ground contact > balance
 
 
 @pytest.fixture(scope="module")
@@ -52,7 +53,9 @@ def test_the_frame_has_a_row_per_cycle_and_every_element_a_column(lauron_log: Pa
     angles = recording.values("plant.joint_angles[2]")
     assert frame["plant.joint_angles[2][1]"].to_numpy(dtype=float) == pytest.approx(angles[:, 1])
     ports = {p["path"] for p in recording.ports}
-    assert len(ports) == 326
+    schedule = compile_file(str(GRAPHS / "lauron.beh")).schedule
+    assert schedule is not None
+    assert ports == {port.path for port in schedule.ports}  # every port of the graph
     for port in ports:  # every port is there, as itself or expanded
         assert (
             port in frame.columns or f"{port}.x" in frame.columns or f"{port}[0]" in frame.columns
@@ -80,9 +83,9 @@ def test_the_world_and_the_arbiters_are_in_the_frame(lauron_log: Path) -> None:
     point_z = frame["world/foot_contact_point[0].z"].to_numpy(dtype=float)
     assert np.isnan(point_z[~loaded]).all() and (np.abs(point_z[loaded]) < 0.02).all()
     assert (frame["world/foot_force[0].z"].to_numpy(dtype=float)[loaded] > 0).any()
-    winners = frame["arbiter/foot_target[0]/winner"]
-    assert set(winners.dropna()) <= {"step", "contact", "balance"} and winners.notna().all()
-    assert winners.tolist() == recording.winners("foot_target[0]")
+    winners = frame[f"arbiter/{FOOT_TARGET_0}/winner"]
+    assert set(winners.dropna()) <= {"contact", "balance"} and winners.notna().all()
+    assert winners.tolist() == recording.winners(FOOT_TARGET_0)
 
 
 def test_export_to_parquet_and_csv_reads_back_with_their_readers(
@@ -104,8 +107,8 @@ def test_export_to_parquet_and_csv_reads_back_with_their_readers(
     assert again.shape == frame.shape
     csv = pd.read_csv(tmp_path / "walk.csv")
     assert (
-        csv["arbiter/foot_target[0]/winner"].tolist()
-        == frame["arbiter/foot_target[0]/winner"].astype(str).tolist()
+        csv[f"arbiter/{FOOT_TARGET_0}/winner"].tolist()
+        == frame[f"arbiter/{FOOT_TARGET_0}/winner"].astype(str).tolist()
     )
 
 

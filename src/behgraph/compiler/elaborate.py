@@ -38,6 +38,7 @@ from behgraph.compiler.scope import (
     rejected_member,
 )
 from behgraph.compiler.span import Span
+from behgraph.compiler.tables import wire_table_edge
 from behgraph.compiler.types import PARAM_BASES, PORT_BASES, conform, resolve_type, same_type
 from behgraph.compiler.wiring import Wiring
 from behgraph.compiler.wording import file_start, has_star, number_text, type_ref_text
@@ -74,7 +75,12 @@ class Elaborator:
         self.plant_instances: list[FlatInstance] = []
         self.too_large = False  # beyond the limits of budget.py: not built (E321)
         self.is_graph = bool(
-            root.instances or root.edges or root.priorities or root.rates or root.levels
+            root.instances
+            or root.edges
+            or root.table_edges
+            or root.priorities
+            or root.rates
+            or root.levels
         )
         self.overrides = OverrideChecks(overrides, self) if overrides is not None else None
         self.rate_override = overrides.rate if overrides is not None else None
@@ -129,10 +135,16 @@ class Elaborator:
     def _check_imported_modules(self) -> None:
         for module in self.modules[1:]:
             stray: list[
-                ast.InstanceStmt | ast.EdgeStmt | ast.PriorityDecl | ast.RateStmt | ast.LevelsStmt
+                ast.InstanceStmt
+                | ast.EdgeStmt
+                | ast.TableEdge
+                | ast.PriorityDecl
+                | ast.RateStmt
+                | ast.LevelsStmt
             ] = [
                 *module.instances,
                 *module.edges,
+                *module.table_edges,
                 *module.priorities,
                 *module.rates,
                 *module.levels,
@@ -186,7 +198,7 @@ class Elaborator:
         if root.levels:
             for decl in root.levels[0].levels:
                 self._add_level(decl)
-        elif self.is_graph and (root.instances or root.edges):
+        elif self.is_graph and (root.instances or root.edges or root.table_edges):
             self.diags.error(
                 "E307",
                 "the graph has no `levels`",
@@ -500,6 +512,8 @@ class Elaborator:
             self.wiring.priority(decl, scope)
         for edge in body.edges:
             self.wiring.edge(edge, scope)
+        for table_edge in body.table_edges:
+            wire_table_edge(self, table_edge, scope, env)
 
     def declare_member(self, scope: Scope, name: str, member: Member) -> bool:
         previous = scope.members.get(name)
@@ -791,17 +805,13 @@ class Elaborator:
     def _export_selection(self, export: ast.ExportStmt, inner: Scope) -> PortSel | None:
         merged: PortSel | None = None
         for target in export.targets:
-            if has_star(target):
-                self.diags.error(
-                    "E316",
-                    "`*` cannot be exported",
-                    target.span,
-                    hint="export one port (or one whole port array)",
-                )
-                return None
             selection = self.wiring.port_selection(target, inner)
             if selection is None:
                 return None
+            if has_star(target):  # `gc[*].loaded`: a port array, one element per index
+                selection = PortSel(
+                    selection.port_class, selection.type, selection.elements, is_array=True
+                )
             if merged is None:
                 merged = PortSel(
                     selection.port_class,

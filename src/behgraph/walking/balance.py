@@ -11,8 +11,9 @@ than a threshold the others wait for it.
   component of it and decide, independently, how far to move the body along that DOF this
   cycle: a fraction of the error, limited in size and in change per cycle (acceleration).
 - `BalanceLegs` applies the six steps to every foot as one rigid motion, from the last commanded
-  positions (coordinated) or from the measured ones (`coordinated = false`), and waits while any
-  supporting leg lags.
+  positions (coordinated) or from the measured ones (`coordinated = false`).
+- `LagWatch` says when a supporting leg lags; the graph inhibits the body step reaching
+  `BalanceLegs` while it does, so all legs wait (the waiting is wiring, visible in `beh graph`).
 """
 
 from __future__ import annotations
@@ -127,33 +128,24 @@ class BalanceDof(Behaviour):
 class BalanceLegs(Behaviour):
     """Moves all feet by the inverse of the body step, so that only the body moves.
 
-    `dof`: the six BalanceDof steps; `waiting` (declare it to record the waits): a supporting
-    leg lags, the others wait.
-    params     coordinated: bool, wait_threshold: float (m)
+    `dof`: the six BalanceDof steps; `foot_target`: nothing while no body step arrives.
+    params     coordinated: bool (true: from the last commanded feet; false: from the measured)
+
+    Whether the legs wait for a lagging one is not decided here: the graph inhibits the body
+    step on its way here while LagWatch says so (graphs/levels/balance.beh).
     """
 
     expected_ports = declare_ports(
         "sensor in foot_position[6]: vec3",
         "sensor in foot_command[6]: vec3",
-        "sensor in lag[6]: float",
-        "sensor in loaded[6]: bool",
         "control in dof[6]: float",
-        "control in phase[6]?: int",
         "control out foot_target[6]: vec3",
-        "sensor out waiting?: bool",
     )
 
     def setup(self) -> None:
         self.coordinated = bool(self.params.coordinated)
-        self.wait_threshold = float(self.params.wait_threshold)
         self.feet = np.zeros((LEGS, 3))
         self.step = np.zeros(6)
-        self.waiting = False
-
-    def sense(self) -> None:
-        waiting = getattr(self.o, "waiting", None)  # optional: declare it to record the waits
-        if waiting is not None:
-            waiting.value = self.waiting
 
     def control(self) -> None:
         source = self.i.foot_command if self.coordinated else self.i.foot_position
@@ -166,15 +158,40 @@ class BalanceLegs(Behaviour):
             moving = moving or value is not None
         if not moving:
             return
-        weights = support_weights(_values(self.i.loaded, False), _phases(self.i))
-        self.waiting = self.coordinated and any(
-            weights[leg] > 0 and (self.i.lag[leg].value or 0.0) > self.wait_threshold
-            for leg in range(LEGS)
-        )
-        if self.waiting:
-            return
         for leg, port in enumerate(source):
             self.feet[leg] = port.value
         moved = feet_after_body_step(self.feet, self.step)
         for leg, port in enumerate(self.o.foot_target):
             port.value = moved[leg]
+
+
+class LagWatch(Behaviour):
+    """The paper's section 4 coordination: while a supporting leg lags its command by more than
+    `threshold`, every leg waits for it. The waiting itself is wiring: `wait` inhibits the body
+    step on its way to BalanceLegs (graphs/levels/balance.beh).
+
+    `lag` (m) and `loaded` per leg; `phase` (from the walk level: who is stepping) may be left
+    out; `wait`: a message, true, only while a supporting leg lags.
+    params     coordinated: bool (false: never wait), threshold: float (m)
+    """
+
+    expected_ports = declare_ports(
+        "sensor in lag[6]: float",
+        "sensor in loaded[6]: bool",
+        "control in phase[6]?: int",
+        "control out wait: bool",
+    )
+
+    def setup(self) -> None:
+        self.coordinated = bool(self.params.coordinated)
+        self.threshold = float(self.params.threshold)
+
+    def control(self) -> None:
+        if not self.coordinated:
+            return
+        weights = support_weights(_values(self.i.loaded, False), _phases(self.i))
+        if any(
+            weights[leg] > 0 and (self.i.lag[leg].value or 0.0) > self.threshold
+            for leg in range(LEGS)
+        ):
+            self.o.wait.value = True

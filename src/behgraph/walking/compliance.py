@@ -8,8 +8,9 @@ foot touches down, the command is set to where the foot really is, so that balan
 continues from the last command, does not see a lagging leg.
 
 `StepHigher`: a leg in a long horizontal move (the transfer phase) whose foot meets a force
-raises it further and retries. It sits between the step behaviour and the leg's priority
-module, and reports the conflict upwards so that the walk level lifts no other leg meanwhile.
+raises it further and retries: while it does, its raised target suppresses the step's own on
+the way to the leg's priority module (wiring, not a choice made here). It reports the conflict
+upwards so that the walk level lifts no other leg meanwhile.
 """
 
 from __future__ import annotations
@@ -82,9 +83,12 @@ class GroundContact(Behaviour):
 
 
 class StepHigher(Behaviour):
-    """`step_target`: the step behaviour's command; `conflict`: a collision is being resolved.
+    """`step_target`: the step behaviour's command; `foot_target`: only while it raises the
+    foot (it suppresses the step's target); `conflict`: a collision is being resolved.
     params     force_threshold (N, horizontal), raise_by (m per collision), max_raise (m),
                tolerance (m: how close to the raised height before the move resumes)
+
+    Which target wins is wiring: `step.target -> ... suppressed by higher.foot_target`.
     """
 
     expected_ports = declare_ports(
@@ -113,8 +117,6 @@ class StepHigher(Behaviour):
         target = self.i.step_target.value
         if target is None or self.i.phase.value not in (phases.LIFT, phases.TRANSFER):
             self.extra, self.raising, self.conflict = 0.0, False, False
-            if target is not None:
-                self.o.foot_target.value = target
             return
         position = self.i.foot_position.value
         if self.i.phase.value == phases.TRANSFER and self._collided():
@@ -130,9 +132,7 @@ class StepHigher(Behaviour):
             else:
                 self.o.foot_target.value = np.array((self.hold_xy[0], self.hold_xy[1], raised_z))
                 return
-        if self.extra == 0.0:
-            self.o.foot_target.value = target
-        else:
+        if self.extra != 0.0:
             self.o.foot_target.value = np.array((target[0], target[1], raised_z))
 
     def _collided(self) -> bool:
