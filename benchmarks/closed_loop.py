@@ -23,11 +23,11 @@ from pathlib import Path
 from typing import Any
 
 from behgraph.runs import metrics
+from behgraph.runs.compile import compile_graph
 from behgraph.runs.session import (
     GroundTruthSampler,
     RunOptions,
-    apply_options,
-    compile_schedule,
+    graph_overrides_of,
     make_plant,
     run_session,
 )
@@ -53,8 +53,9 @@ class Timer:
 
 
 def timed_run(terrain: str, seconds: float, seed: int, instrument: bool) -> dict[str, float]:
-    options = RunOptions(graph=GRAPH, terrain=terrain, seconds=seconds, seed=seed)
-    schedule = apply_options(compile_schedule(GRAPH), options)
+    # The session's parts, taken apart to time each (run_session is the same, untimed).
+    options = RunOptions(terrain=terrain, seconds=seconds, seed=seed)
+    schedule = compile_graph(GRAPH, graph_overrides_of(options))
     plant = make_plant(options)
     timer = Timer()
     plant.sense = timer.wrap("sensors", plant.sense)
@@ -133,25 +134,22 @@ def acceptance() -> dict[str, Any]:
         "real_time_factor",
     )
 
+    def session(graph: Path, options: RunOptions) -> dict[str, Any]:
+        return run_session(compile_graph(graph, graph_overrides_of(options)), options).summary
+
     def figures(options: RunOptions) -> dict[str, Any]:
-        summary = run_session(options).summary
+        summary = session(GRAPH, options)
         return {k: summary[k] for k in keys}
 
-    report: dict[str, Any] = {"flat_20s": figures(RunOptions(graph=GRAPH, seconds=20.0))}
+    report: dict[str, Any] = {"flat_20s": figures(RunOptions(seconds=20.0))}
     report["rough_30s"] = {
-        seed: figures(RunOptions(graph=GRAPH, terrain="rough", seed=seed, seconds=30.0))
-        for seed in range(1, 6)
+        seed: figures(RunOptions(terrain="rough", seed=seed, seconds=30.0)) for seed in range(1, 6)
     }
-    report["turn_left_1m_30s"] = figures(
-        RunOptions(graph=GRAPH, seconds=30.0, turn_centre=(0.0, 1.0))
+    report["turn_left_1m_30s"] = figures(RunOptions(seconds=30.0, turn_centre=(0.0, 1.0)))
+    balance = session(
+        GRAPH.parent / "balance_only.beh",
+        RunOptions(seconds=5.0, initial_offset=(0.03, -0.02, 0.0, 0.0, 0.0, 0.08)),
     )
-    balance = run_session(
-        RunOptions(
-            graph=GRAPH.parent / "balance_only.beh",
-            seconds=5.0,
-            initial_offset=(0.03, -0.02, 0.0, 0.0, 0.0, 0.08),
-        )
-    ).summary
     report["balance_only_5s"] = {
         "posture_error_start": balance["posture_error_start"],
         "posture_error_end": balance["posture_error_end"],

@@ -231,22 +231,17 @@ def lauron_figures(repeats: int) -> None:
     import tempfile
     from pathlib import Path
 
-    from behgraph.compiler.pipeline import compile_file
+    from behgraph.runs.compile import compile_graph
+    from behgraph.runs.session import RunOptions, run_session
     from behgraph.runtime.recorder import load_recording
     from behgraph.runtime.replay import LogPlant
-    from behgraph.runtime.runner import run
-    from behgraph.sim.plant import LauronPlant
 
     graph = Path(__file__).resolve().parents[1] / "graphs" / "lauron.beh"
-    schedule = compile_file(str(graph)).schedule
-    assert schedule is not None, f"{graph} does not compile"
+    schedule = compile_graph(graph)
     timings: dict[str, list[float]] = {"checks on": [], "checks off": [], "record()": []}
     with tempfile.TemporaryDirectory() as tmp:
         log = Path(tmp) / "ports.npz"
-        plant = LauronPlant()
-        executor = Executor(schedule, plant)
-        with Recorder(log, executor) as recorder:
-            run(executor, plant, int(schedule.base_rate_hz), recorder=recorder)
+        run_session(schedule, RunOptions(seconds=1.0, record=log))
         recording = load_recording(log)
         gc.collect()
         for _ in range(repeats):

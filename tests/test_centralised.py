@@ -124,8 +124,9 @@ def test_transfer_lifts_swings_to_the_aep_and_a_collision_raises_it() -> None:
 def test_the_centralised_graph_walks_a_tripod_on_flat_ground() -> None:
     from behgraph.experiments.base import CENTRALISED
     from behgraph.experiments.runs import Job, run_job
+    from behgraph.runs.session import RunOptions
 
-    outcome = run_job(Job(graph=CENTRALISED, seconds=7.0))
+    outcome = run_job(Job(graph=CENTRALISED, options=RunOptions(seconds=7.0)))
     summary = outcome.summary
     assert not summary["fell"]
     assert summary["distance_m"] > 0.4  # about 0.1 m/s after the first half cycle

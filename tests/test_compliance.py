@@ -109,18 +109,16 @@ def _obstacle_run(force_threshold: float) -> dict[str, float]:
     """9 s of real physics towards a 6 cm block 0.5 m ahead (3 cm steps would run into it)."""
     from pathlib import Path
 
-    from behgraph.runs.session import RunOptions, apply_options, compile_schedule, make_plant
+    from behgraph.compiler.overrides import Overrides
+    from behgraph.runs.compile import compile_graph
+    from behgraph.runs.session import RunOptions, make_plant
     from behgraph.runtime.executor import Executor
     from behgraph.runtime.runner import run
 
     graph = Path(__file__).resolve().parent.parent / "graphs" / "lauron.beh"
-    options = RunOptions(graph=graph, terrain="obstacle", seconds=9.0)
-    plant = make_plant(options)
-    schedule = apply_options(compile_schedule(graph), options)
-    for instance in schedule.instances:
-        if instance.impl == "walking.step_higher":
-            instance.params["force_threshold"] = force_threshold
-    executor = Executor(schedule, plant)
+    plant = make_plant(RunOptions(terrain="obstacle", seconds=9.0))
+    threshold = Overrides.of(sets={"higher[*].force_threshold": force_threshold})
+    executor = Executor(compile_graph(graph, threshold), plant)
     conflicts = [executor.port(f"higher[{leg}].conflict") for leg in range(6)]
     seen = {"conflict": 0.0, "foot_on_top": 0.0, "trunk_contact": 0.0, "x": 0.0}
 

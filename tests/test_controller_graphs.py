@@ -12,10 +12,15 @@ import pytest
 
 from behgraph.catalogs import implementation_names
 from behgraph.compiler import compile_file
-from behgraph.runs.session import RunOptions, run_session
+from behgraph.runs.compile import compile_graph
+from behgraph.runs.session import RunOptions, RunResult, run_session
 
 GRAPHS = Path(__file__).resolve().parent.parent / "graphs"
 CONTROLLERS = ["lauron.beh", "balance_only.beh", "balance_compliance.beh", "four_levels.beh"]
+
+
+def _run(name: str, options: RunOptions) -> RunResult:
+    return run_session(compile_graph(GRAPHS / name), options)
 
 
 @pytest.mark.parametrize("name", CONTROLLERS)
@@ -43,12 +48,8 @@ def test_fig5_arbitration_is_a_priority_module_per_leg() -> None:
 
 
 def test_balance_only_recentres_a_displaced_body() -> None:
-    options = RunOptions(
-        graph=GRAPHS / "balance_only.beh",
-        seconds=3.0,
-        initial_offset=(0.03, -0.02, 0.0, 0.0, 0.0, 0.08),
-    )
-    summary = run_session(options).summary
+    options = RunOptions(seconds=3.0, initial_offset=(0.03, -0.02, 0.0, 0.0, 0.0, 0.08))
+    summary = _run("balance_only.beh", options).summary
     start, end = summary["posture_error_start"], summary["posture_error_end"]
     assert start["translation_m"] > 0.03 and start["rotation_rad"] > 0.07
     assert end["translation_m"] < 0.003 and end["rotation_rad"] < 0.005
@@ -57,7 +58,7 @@ def test_balance_only_recentres_a_displaced_body() -> None:
 
 
 def test_lauron_walks_forward_in_a_tripod_gait() -> None:
-    summary = run_session(RunOptions(graph=GRAPHS / "lauron.beh", seconds=6.0)).summary
+    summary = _run("lauron.beh", RunOptions(seconds=6.0)).summary
     assert summary["fell"] is False
     assert summary["distance_m"] > 0.3
     assert abs(summary["mean_speed_mps"]) > 0.05
@@ -65,10 +66,8 @@ def test_lauron_walks_forward_in_a_tripod_gait() -> None:
 
 
 def test_runs_are_deterministic() -> None:
-    options = RunOptions(
-        graph=GRAPHS / "lauron.beh", seconds=2.0, terrain="rough", seed=3, snapshots=False
-    )
-    first, second = run_session(options), run_session(options)
+    options = RunOptions(seconds=2.0, terrain="rough", seed=3)
+    first, second = _run("lauron.beh", options), _run("lauron.beh", options)
     np.testing.assert_array_equal(first.trace.trunk, second.trace.trunk)
     np.testing.assert_array_equal(first.trace.feet, second.trace.feet)
     assert first.summary["max_stance_slip_m"] == second.summary["max_stance_slip_m"]

@@ -19,6 +19,7 @@ from behgraph.experiments.base import DECENTRALISED, Options
 from behgraph.experiments.parallel import run_jobs
 from behgraph.experiments.runs import Job
 from behgraph.experiments.session import ExperimentResult, run_experiment
+from behgraph.runs.session import RunOptions
 
 QUICK = Options(seeds=1, quick=True)
 
@@ -84,8 +85,12 @@ def test_climbing_shifts_the_body_forward_of_its_feet() -> None:
 
 def test_parallel_outcomes_are_identical_to_serial() -> None:
     jobs = [
-        Job(graph=DECENTRALISED, seconds=1.0, label="a"),
-        Job(graph=DECENTRALISED, seconds=1.0, terrain="rough", seed=4, label="b"),
+        Job(graph=DECENTRALISED, options=RunOptions(seconds=1.0), label="a"),
+        Job(
+            graph=DECENTRALISED,
+            options=RunOptions(seconds=1.0, terrain="rough", seed=4),
+            label="b",
+        ),
     ]
     seen: list[float] = []
     serial = run_jobs(jobs, workers=1)

@@ -288,13 +288,27 @@ def test_the_report_says_how_the_graph_differs_from_the_recorded_one(tmp_path: P
     assert report.graph_changes == ["instance hold removed", "arbiter cmd removed"]
 
 
-def test_cli_rate_runs_the_graph_at_the_rate_the_log_was_recorded_at(tmp_path: Path) -> None:
+def test_a_graph_at_another_rate_points_at_the_rate_option(tmp_path: Path) -> None:
     record(tmp_path / "run.npz", relay_graph(rate=50.0))
     graph = write_graph(tmp_path / "graph.json", relay_graph())  # compiled at 100 Hz
     refused = CliRunner().invoke(main, ["replay", str(tmp_path / "run.npz"), str(graph)])
     assert refused.exit_code == 2 and "replay with --rate 50.0" in refused.output
-    result = CliRunner().invoke(
-        main, ["replay", "--rate", "50", str(tmp_path / "run.npz"), str(graph)]
+
+
+def test_cli_rate_is_compiled_into_a_beh_graph_never_patched_into_a_schedule(
+    tmp_path: Path,
+) -> None:
+    graph = beh_file(tmp_path / "cart.beh", 0.5)  # `rate 50 Hz`
+    record(tmp_path / "run.npz", compile_beh(graph), cycles=6)
+    schedule = write_graph(tmp_path / "graph.json", compile_beh(graph))
+    refused = CliRunner().invoke(
+        main, ["replay", "--rate", "50", str(tmp_path / "run.npz"), str(schedule)]
+    )
+    assert refused.exit_code == 2 and "compile a .beh GRAPH" in refused.output
+    faster = tmp_path / "faster.beh"
+    faster.write_text(graph.read_text().replace("rate 50 Hz", "rate 100 Hz"))
+    result = CliRunner().invoke(  # needs the overrides branch (issue 10 part 1)
+        main, ["replay", "--rate", "50", str(tmp_path / "run.npz"), str(faster)]
     )
     assert result.exit_code == 0, result.output
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from behgraph.runs.compile import compile_graph
 from behgraph.runs.session import RunOptions, run_session
 
 GRAPHS = Path(__file__).resolve().parent.parent / "graphs"
@@ -13,6 +14,8 @@ def test_posture_error_is_measured_against_the_runs_own_robot(tmp_path: Path) ->
     """A robot standing in its own reference stance has no posture error, whatever the robot."""
     robot = tmp_path / "low.toml"
     robot.write_text("[stance]\nheight = 0.17\nwidth = 0.22\n")
-    options = RunOptions(graph=GRAPHS / "balance_only.beh", seconds=0.05, robot=robot)
-    start = run_session(options).summary["posture_error_start"]
+    schedule = compile_graph(GRAPHS / "balance_only.beh")
+    start = run_session(schedule, RunOptions(seconds=0.05, robot=robot)).summary[
+        "posture_error_start"
+    ]
     assert start["translation_m"] < 0.002 and start["rotation_rad"] < 0.002

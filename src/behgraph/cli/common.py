@@ -18,6 +18,8 @@ import click
 
 if TYPE_CHECKING:
     from behgraph.compiler.diagnostics import Diagnostic
+    from behgraph.compiler.errors import CompileError
+    from behgraph.compiler.overrides import Overrides
     from behgraph.compiler.pipeline import CompileResult
 
 EXIT_OK, EXIT_ERRORS, EXIT_USAGE = 0, 1, 2
@@ -60,15 +62,17 @@ def read_stdin(name: str = STDIN_NAME) -> tuple[str | None, Diagnostic | None]:
     return decode_source(sys.stdin.buffer.read(MAX_FILE_BYTES + 1), name)
 
 
-def compile_path(path: str, known_impls: Iterable[str] | None) -> CompileResult:
+def compile_path(
+    path: str, known_impls: Iterable[str] | None, overrides: Overrides | None = None
+) -> CompileResult:
     """Compile a file, or standard input for `-` (shown as `<stdin>`; imports from the cwd)."""
     from behgraph.compiler.parse import MAX_FILE_BYTES
     from behgraph.compiler.pipeline import compile_bytes, compile_file
 
     if path != STDIN:
-        return compile_file(path, known_impls=known_impls)
+        return compile_file(path, known_impls=known_impls, overrides=overrides)
     data = sys.stdin.buffer.read(MAX_FILE_BYTES + 1)  # bounded: E006 beyond the limit
-    return compile_bytes(data, STDIN_NAME, known_impls=known_impls)
+    return compile_bytes(data, STDIN_NAME, known_impls=known_impls, overrides=overrides)
 
 
 def print_diagnostics(result: CompileResult, color: bool | None = None) -> None:
@@ -109,27 +113,98 @@ def counts(diagnostics: Iterable[Diagnostic]) -> str:
 
 
 def compile_or_exit(
-    path: str, *, check_impls: bool = True, color: bool | None = None, library_hint: str = ""
+    path: str,
+    *,
+    check_impls: bool = True,
+    color: bool | None = None,
+    library_hint: str = "",
+    overrides: Overrides | None = None,
 ) -> CompileResult:
-    """Compile `path` and print its diagnostics; exit unless it gives a schedule.
+    """Compile `path` (with `overrides`) and print its diagnostics; exit unless it gives a
+    schedule: the compile-and-report of every verb.
 
     Exit 2 if the file cannot be read, 1 on errors or for a library file (no graph). With
     warnings only, a count line follows them and the result is returned. `library_hint`
     ends the message for a library file (what to do instead).
     """
+    from behgraph.compiler.errors import CompileError, checked
+
     impls = known_implementations() if check_impls else None
-    result = compile_path(path, impls)
-    print_diagnostics(result, color)
+    result = compile_path(path, impls, overrides)
     shown = STDIN_NAME if path == STDIN else path
-    if result.unreadable:
-        sys.exit(EXIT_USAGE)
-    if result.errors:
-        fail(f"{shown}: {counts(result.diagnostics)}", EXIT_ERRORS)
-    if result.schedule is None:
-        fail(f"{shown}: a library file (no graph) has no schedule{library_hint}", EXIT_ERRORS)
+    try:
+        checked(result, shown)
+    except CompileError as error:
+        report_compile_error(error, color, library_hint)
+    print_diagnostics(result, color)
     if result.diagnostics:
         click.echo(f"{shown}: {counts(result.diagnostics)}", err=True)
     return result
+
+
+def report_compile_error(
+    error: CompileError, color: bool | None = None, library_hint: str = ""
+) -> NoReturn:
+    """Print a graph's diagnostics and exit: 2 unreadable, 1 errors or a library file."""
+    print_diagnostics(error.result, color)
+    if error.unreadable:
+        sys.exit(EXIT_USAGE)
+    if error.library:
+        fail(f"{error.summary}{library_hint}", EXIT_ERRORS)
+    fail(f"{error.path}: {counts(error.diagnostics)}", EXIT_ERRORS)
+
+
+def override_options(command: Callable[..., Any]) -> Callable[..., Any]:
+    """`-D NAME=VALUE`, `--set PATH.PARAM=VALUE` (both repeatable) and `--rate HZ`: compiler
+    inputs, passed to the command as `defines`, `sets` and `rate_hz` (see `overrides_from`)."""
+    options = (
+        click.option(
+            "-D",
+            "--define",
+            "defines",
+            multiple=True,
+            metavar="NAME=VALUE",
+            help="set a constant of the graph (a .beh expression, e.g. -D STRIDE=0.14); repeatable",
+        ),
+        click.option(
+            "--set",
+            "sets",
+            multiple=True,
+            metavar="PATH.PARAM=VALUE",
+            help="set an instance parameter (`*` and indices select array elements, e.g. "
+            "--set 'step[*].stride=0.14'); repeatable",
+        ),
+        click.option(
+            "--rate",
+            "rate_hz",
+            type=Number(0.0, min_open=True),
+            help="base rate of the graph (Hz), compiled in instead of its `rate`",
+        ),
+    )
+    for option in reversed(options):
+        command = option(command)
+    return command
+
+
+def overrides_from(
+    defines: tuple[str, ...], sets: tuple[str, ...], rate_hz: float | None
+) -> Overrides:
+    """The `Overrides` of `override_options`' values (NAME=VALUE pairs, exit 2 if malformed)."""
+    from behgraph.compiler.overrides import Overrides
+
+    return Overrides(
+        defines=_pairs(defines, "-D/--define"), sets=_pairs(sets, "--set"), rate_hz=rate_hz
+    )
+
+
+def _pairs(items: tuple[str, ...], option: str) -> dict[str, str]:
+    pairs: dict[str, str] = {}
+    for item in items:
+        name, sep, value = item.partition("=")
+        if not sep or not name.strip() or not value.strip():
+            raise click.BadParameter(f"expected NAME=VALUE, got {item!r}", param_hint=option)
+        pairs[name.strip()] = value.strip()
+    return pairs
 
 
 def expand_paths(paths: Iterable[str]) -> list[str]:

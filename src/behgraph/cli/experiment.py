@@ -8,7 +8,14 @@ from typing import Any
 
 import click
 
-from behgraph.cli.common import Number, debugging, failures_as_messages, simulated_seconds_bar
+from behgraph.cli.common import (
+    Number,
+    debugging,
+    failures_as_messages,
+    override_options,
+    overrides_from,
+    simulated_seconds_bar,
+)
 
 NAMES = ("rotation", "tripod", "terrain", "turn", "obstacle", "ramp", "compare", "all", "report")
 
@@ -20,6 +27,7 @@ Examples:
   beh experiment all --quick --out results/quick      (a few minutes)
   beh experiment all --out results/full               (the full report, results/full/report.md)
   beh experiment report --out results/full            (report.md again from the JSON files)
+  beh experiment turn --quick -D STRIDE=0.12          (every run's graph with STRIDE = 0.12)
 """
 
 
@@ -52,6 +60,7 @@ Examples:
     help="rotation: actuator setting",
 )
 @click.option("--debug", is_flag=True, help="show the traceback of an unexpected error")
+@override_options
 def experiment_command(
     name: str,
     out_dir: Path | None,
@@ -61,12 +70,18 @@ def experiment_command(
     amplitude_deg: float,
     actuators: str,
     debug: bool,
+    defines: tuple[str, ...],
+    sets: tuple[str, ...],
+    rate_hz: float | None,
 ) -> None:
     """Run experiment NAME (or all of them), print its table, write NAME.json and plots.
 
     NAME is one of: rotation, tripod, terrain, turn, obstacle, ramp, compare, all, report.
 
     `report` runs nothing: it rebuilds DIR/report.md from the NAME.json files in DIR.
+
+    -D, --set and --rate are compiled into every run's graph; where an experiment varies the
+    same constant or parameter itself (rotation: COORDINATED), its own value wins.
     """
     from rich.console import Console
 
@@ -74,7 +89,13 @@ def experiment_command(
     from behgraph.experiments.registry import NAMES as EXPERIMENTS
 
     console = Console(stderr=True)
-    options = Options(seeds=seeds, quick=quick, amplitude_deg=amplitude_deg, actuators=actuators)
+    options = Options(
+        seeds=seeds,
+        quick=quick,
+        amplitude_deg=amplitude_deg,
+        actuators=actuators,
+        overrides=overrides_from(defines, sets, rate_hz),
+    )
     if name == "report":
         _rebuild_report(out_dir, options, console)
         return

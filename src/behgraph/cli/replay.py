@@ -13,7 +13,9 @@ from pathlib import Path
 
 import click
 
-from behgraph.cli.common import Number, text_or_json_option
+from behgraph.cli.common import Number, override_options, overrides_from, text_or_json_option
+from behgraph.compiler.errors import CompileError
+from behgraph.compiler.overrides import Overrides
 from behgraph.compiler.schedule import Schedule
 from behgraph.runtime.executor import BindError
 from behgraph.runtime.faults import BehaviourFault
@@ -24,7 +26,7 @@ EXIT_IDENTICAL, EXIT_DIFFERENT, EXIT_BAD_INPUT = 0, 1, 2
 
 
 class GraphError(Exception):
-    """The graph could not be compiled or read; the message is ready to print."""
+    """The graph or the options for it cannot be used; the message is ready to print."""
 
 
 @click.command(
@@ -53,20 +55,17 @@ Examples:
     show_default=True,
     help="Largest absolute difference of float data that still counts as equal (finite, >= 0).",
 )
-@click.option(
-    "--rate",
-    type=Number(0.0, min_open=True),
-    default=None,
-    help="Run GRAPH at this base rate (Hz, finite, > 0), as `beh run --rate` did for the log.",
-)
 @text_or_json_option("output_format")
+@override_options
 def replay_command(
     log: Path,
     graph: Path | None,
     all_ports: bool,
     tolerance: float,
-    rate: float | None,
     output_format: str,
+    defines: tuple[str, ...],
+    sets: tuple[str, ...],
+    rate_hz: float | None,
 ) -> None:
     """Replay LOG (a recording of `beh run --record`) through GRAPH (.beh or compiled .json).
 
@@ -74,14 +73,21 @@ def replay_command(
     plant (with --all: every port) are compared with the recording. Reports the first cycle and
     the ports that differ, and how GRAPH differs from the schedule that was recorded. Without
     GRAPH, the recorded schedule itself is replayed (a determinism check).
+
+    -D, --set and --rate compile a .beh GRAPH as `beh run` did with them for the log (a run
+    with `--rate 50` is replayed with `--rate 50`).
     """
+    overrides = overrides_from(defines, sets, rate_hz)
     try:
+        if not overrides.empty and (graph is None or graph.suffix == ".json"):
+            raise GraphError(
+                "-D, --set and --rate compile a .beh GRAPH; a compiled schedule already has "
+                "them compiled in (give the .beh graph)"
+            )
         recording = load_recording(log)
-        schedule = load_schedule(graph) if graph is not None else recording.schedule()
+        schedule = load_schedule(graph, overrides) if graph is not None else recording.schedule()
         if schedule is None:
             raise GraphError(f"{log}: the recording holds no schedule; give GRAPH")
-        if rate is not None:
-            schedule.base_rate_hz = rate
         report = replay(
             recording, schedule, scope="all" if all_ports else "commands", tolerance=tolerance
         )
@@ -99,7 +105,7 @@ def replay_command(
     sys.exit(EXIT_IDENTICAL if report.identical else EXIT_DIFFERENT)
 
 
-def load_schedule(graph: Path) -> Schedule:
+def load_schedule(graph: Path, overrides: Overrides | None = None) -> Schedule:
     """A compiled schedule (.json from `beh compile`) or a .beh graph compiled now."""
     if not graph.exists():
         raise GraphError(f"{graph}: no such file")
@@ -108,16 +114,12 @@ def load_schedule(graph: Path) -> Schedule:
             return Schedule.from_json(graph.read_text(encoding="utf-8"))
         except (ValueError, UnicodeDecodeError) as exc:
             raise GraphError(f"{graph}: not a compiled schedule: {_first_line(exc)}") from exc
-    from behgraph.cli.common import known_implementations
-    from behgraph.compiler.pipeline import compile_file
-    from behgraph.compiler.render import render_plain
+    from behgraph.runs.compile import compile_graph
 
-    result = compile_file(str(graph), known_impls=known_implementations())
-    if not result.ok or result.schedule is None:
-        errors = result.errors
-        shown = "\n".join(render_plain(d, result.sources).rstrip() for d in errors)
-        raise GraphError(f"{graph} does not compile ({len(errors)} error(s)):\n{shown}")
-    return result.schedule
+    try:
+        return compile_graph(graph, overrides)
+    except CompileError as error:
+        raise GraphError(str(error)) from error
 
 
 def _first_line(exc: Exception) -> str:

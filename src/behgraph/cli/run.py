@@ -2,16 +2,15 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
-import sys
 from pathlib import Path
 from typing import Any
 
 import click
 
 from behgraph.cli.common import (
-    EXIT_ERRORS,
     EXIT_USAGE,
     Number,
     compile_or_exit,
@@ -19,6 +18,8 @@ from behgraph.cli.common import (
     fail,
     failures_as_messages,
     message_of,
+    override_options,
+    overrides_from,
     parse_numbers,
     prepare_output_dir,
     simulated_seconds_bar,
@@ -31,6 +32,13 @@ Examples:
   beh run graphs/lauron.beh --turn-centre 0,1 --seconds 30 --out results/turn
   beh run graphs/lauron.beh --terrain rough --terrain-param height_range=0.06 --seed 3
   beh run graphs/balance_only.beh --initial-offset 0.03,-0.02,0,0,0,0.1 --seconds 5
+  beh run graphs/lauron.beh --set 'step[*].stride=0.14' -D WAIT_THRESHOLD=0.004
+\b
+Sugar (docs/controller.md): options that change the graph are overrides of constants the
+walking graphs declare, compiled in like any -D:
+  --turn-centre X,Y   = -D TURNING=true -D TURN_X=X -D TURN_Y=Y
+  --uncoordinated     = -D COORDINATED=false
+  --robot FILE        = -D ROBOT="FILE", and the simulated robot is built from FILE
 \b
 Exit status: 0 the run finished (a fall is a result, not an error), 1 GRAPH has errors or
 the run failed (a behaviour fault), 2 a usage error or a file that cannot be read or written.
@@ -125,8 +133,8 @@ def _load_robot(robot: Path | None) -> dict[str, Any] | None:
     return tomllib.loads(robot.read_text(encoding="utf-8"))
 
 
-def _check_graph(graph: Path) -> None:
-    """Compile GRAPH as `beh compile` does: its diagnostics, and exit unless it can run."""
+def _compile_graph(graph: Path, overrides: Any) -> Any:
+    """Compile GRAPH (once) as `beh compile` does: its diagnostics, and exit unless it can run."""
     if graph.suffix == ".json":
         fail(
             f"error: {graph}: `beh run` takes a .beh graph, not a compiled schedule; "
@@ -134,7 +142,8 @@ def _check_graph(graph: Path) -> None:
             f"{graph}`)",
             EXIT_USAGE,
         )
-    compile_or_exit(str(graph), library_hint="; nothing to run")
+    result = compile_or_exit(str(graph), library_hint="; nothing to run", overrides=overrides)
+    return result.schedule
 
 
 @click.command(epilog=EXAMPLE)
@@ -166,13 +175,8 @@ def _check_graph(graph: Path) -> None:
     "--turn-centre",
     "turn_centre",
     metavar="X,Y",
-    help="turn about this point (m, body frame; +y left), not (0,0)",
-)
-@click.option(
-    "--rate",
-    "rate_hz",
-    type=Number(0.0, PHYSICS_HZ, min_open=True),
-    help=f"controller rate (Hz); must divide the physics rate ({PHYSICS_HZ:g} Hz)",
+    help="turn about this point (m, body frame; +y left), not (0,0); "
+    "= -D TURNING=true -D TURN_X=X -D TURN_Y=Y",
 )
 @click.option(
     "--record",
@@ -187,7 +191,11 @@ def _check_graph(graph: Path) -> None:
     metavar="DIR",
     help="write summary.json, plots and the animation here (created if needed)",
 )
-@click.option("--uncoordinated", is_flag=True, help="balance from measured feet, no waiting")
+@click.option(
+    "--uncoordinated",
+    is_flag=True,
+    help="balance from measured feet, no waiting; = -D COORDINATED=false",
+)
 @click.option(
     "--initial-offset",
     metavar="X,Y,Z,R,P,Y",
@@ -196,8 +204,10 @@ def _check_graph(graph: Path) -> None:
 @click.option(
     "--robot",
     type=click.Path(dir_okay=False, path_type=Path),
-    help="robot TOML (a preset and overrides)",
+    help='robot TOML (a preset and overrides): the simulated robot, and -D ROBOT="FILE" '
+    "for the controller",
 )
+@override_options
 @click.option("--no-animation", is_flag=True, help="skip the animation (faster)")
 @click.option("--debug", is_flag=True, help="show the traceback of an unexpected error")
 def run(
@@ -215,6 +225,8 @@ def run(
     robot: Path | None,
     no_animation: bool,
     debug: bool,
+    defines: tuple[str, ...],
+    sets: tuple[str, ...],
 ) -> None:
     """Compile GRAPH and run it on the simulated LAURON III; print a summary table to stdout.
 
@@ -223,31 +235,37 @@ def run(
     Nothing is saved unless --out DIR (or --record) is given: DIR gets summary.json (the
     figures and every option, enough to repeat the run), gait.png, trajectory.png, an
     animation (walk.gif) and, with --record, the port log (ports.npz).
+
+    -D, --set and --rate are compiled into GRAPH (checked like source edits: a misspelt name
+    is a located error, exit 1, before anything runs); so are --turn-centre, --uncoordinated
+    and --robot, which are sugar for -D (below).
     """
-    from behgraph.runs.session import RunOptions
+    from behgraph.runs.session import RunOptions, graph_overrides_of
 
     params = _parse_terrain_params(terrain_params)
     _check_terrain(terrain, params)
     _check_rate(rate_hz)
     centre, offset = _turn_centre(turn_centre), _initial_offset(initial_offset)
     robot_overrides = _load_robot(robot)
-    _check_graph(graph)
-    out_dir = _output_dir(out_dir, record, graph)
     options = RunOptions(
-        graph=graph,
         terrain=terrain,
+        terrain_params=tuple(params.items()),
         seed=seed,
         seconds=seconds,
-        turn_centre=centre,
-        rate_hz=rate_hz,
-        record=out_dir / "ports.npz" if record and out_dir is not None else None,
-        coordinated=False if uncoordinated else None,
-        initial_offset=offset,
         robot=robot,
-        snapshots=not no_animation and out_dir is not None,
-        terrain_params=params,
+        initial_offset=offset,
+        turn_centre=centre,
+        coordinated=False if uncoordinated else None,
+        overrides=overrides_from(defines, sets, rate_hz),
     )
-    result = _run_or_exit(options, debugging(debug))
+    schedule = _compile_graph(graph, graph_overrides_of(options))
+    out_dir = _output_dir(out_dir, record, graph)
+    options = dataclasses.replace(
+        options,
+        record=out_dir / "ports.npz" if record and out_dir is not None else None,
+        snapshots=not no_animation and out_dir is not None,
+    )
+    result = _run_or_exit(schedule, options, debugging(debug))
     result.summary["robot_overrides"] = robot_overrides
     _print_summary(result.summary)
     if out_dir is not None:
@@ -263,28 +281,23 @@ def _output_dir(out_dir: Path | None, record: bool, graph: Path) -> Path | None:
     return out_dir
 
 
-def _run_or_exit(options: Any, debug: bool) -> Any:
+def _run_or_exit(schedule: Any, options: Any, debug: bool) -> Any:
     """Run the session; a failure is a message and exit 1 (with `debug`, the traceback)."""
     from rich.console import Console
 
-    from behgraph.runs.session import GraphError
     from behgraph.runtime.faults import BehaviourFault
 
     console = Console(stderr=True, highlight=False)
     with failures_as_messages("the run", debug, (BehaviourFault, ValueError, OSError)):
-        try:
-            return _run_with_progress(options, console)
-        except GraphError as error:  # checked before; only if the file changed meanwhile
-            sys.stderr.write(error.report.rstrip() + "\n")
-            fail(f"{options.graph}: {error.count} error(s); nothing was run", EXIT_ERRORS)
+        return _run_with_progress(schedule, options, console)
 
 
-def _run_with_progress(options: Any, console: Any) -> Any:
-    from behgraph.runs.session import run_session
+def _run_with_progress(schedule: Any, options: Any, console: Any) -> Any:
+    from behgraph.runs import session
 
-    description = f"running {options.graph.name}"
+    description = f"running {Path(schedule.source).name}"
     with simulated_seconds_bar(console, description, options.seconds, decimals=1) as progress:
-        return run_session(options, progress)
+        return session.run_session(schedule, options, progress)
 
 
 def format_figure(value: Any, template: str) -> str:

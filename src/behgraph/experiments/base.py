@@ -22,6 +22,7 @@ from typing import Any
 
 import numpy as np
 
+from behgraph.compiler.overrides import Overrides
 from behgraph.experiments.runs import Job, Outcome
 
 GRAPHS_DIR = Path(__file__).resolve().parents[3] / "graphs"
@@ -37,6 +38,8 @@ class Options:
     amplitude_deg: float = 15.0  # rotation
     actuators: str = "uneven"  # rotation's actuator setting
     graphs: dict[str, str] = field(default_factory=lambda: dict(CONTROLLERS))
+    # -D / --set / --rate for every run's graph (an experiment's own variations win)
+    overrides: Overrides = field(default_factory=Overrides)
 
 
 @dataclass(frozen=True)
@@ -102,7 +105,7 @@ WALK_KEYS = (
 def walk_figures(outcome: Outcome) -> dict[str, Any]:
     """The `beh run` summary figures of one run that every walking experiment reports."""
     figures = {key: outcome.summary.get(key) for key in WALK_KEYS}
-    figures["seed"] = outcome.job.seed
+    figures["seed"] = outcome.job.options.seed
     return figures
 
 

@@ -26,6 +26,7 @@ from behgraph.experiments.base import (
 )
 from behgraph.experiments.runs import Job, Outcome
 from behgraph.robot.config import RobotConfig
+from behgraph.runs.session import RunOptions
 
 HEIGHTS_M = (0.03, 0.05, 0.07)
 QUICK_HEIGHTS_M = (0.05,)
@@ -39,9 +40,11 @@ def make_jobs(options: Options, graph: str) -> list[Job]:
     return [
         Job(
             graph=graph,
-            seconds=seconds,
-            terrain="obstacle",
-            terrain_params=(("height", h), ("distance", DISTANCE_M), ("depth", DEPTH_M)),
+            options=RunOptions(
+                seconds=seconds,
+                terrain="obstacle",
+                terrain_params=(("height", h), ("distance", DISTANCE_M), ("depth", DEPTH_M)),
+            ),
             label=f"{h:g}",
         )
         for h in heights
@@ -53,7 +56,7 @@ def jobs(options: Options) -> list[Job]:
 
 
 def crossing(outcome: Outcome) -> dict[str, Any]:
-    height = dict(outcome.job.terrain_params)["height"]
+    height = dict(outcome.job.options.terrain_params)["height"]
     trace = outcome.trace
     x = trace.trunk[:, 0]
     far = DISTANCE_M + DEPTH_M
@@ -113,7 +116,7 @@ def plot(outcomes: Sequence[Outcome], result: dict[str, Any], out_dir: Path) -> 
 
     fig, axes = plt.subplots(1, len(outcomes), figsize=(5 * len(outcomes), 3.6), squeeze=False)
     for ax, outcome in zip(axes[0], outcomes, strict=True):
-        height = dict(outcome.job.terrain_params)["height"]
+        height = dict(outcome.job.options.terrain_params)["height"]
         for leg, name in enumerate(("L1", "L2", "L3")):
             feet = outcome.trace.feet[:, leg]
             ax.plot(feet[:, 0], feet[:, 2], lw=0.8, label=name)

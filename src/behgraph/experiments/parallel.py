@@ -7,7 +7,8 @@ deterministic in its Job, and nothing in a worker depends on which worker runs i
 before (each run builds its own world; the compiled schedule cache holds only pure data), so a
 parallel run gives exactly the outcomes of a serial one (tests/test_experiments.py checks it).
 Workers are started with `spawn`, so no state of the parent (a DART world, open files) leaks in;
-each graph is compiled once, in the parent, and its Schedule handed to every worker.
+each distinct (graph, overrides) is compiled once, in the parent, and its Schedule handed to
+every worker.
 
 Progress is counted in simulated seconds over all jobs (a run that stops early is counted as
 finished).
@@ -22,7 +23,8 @@ from collections.abc import Callable, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from typing import Any
 
-from behgraph.experiments.runs import Job, Outcome, compiled, install_schedules, run_job
+from behgraph.experiments.runs import Job, Outcome, run_job
+from behgraph.runs.compile import cache_key, install
 
 Progress = Callable[[float, float], None]  # (simulated seconds done, in total)
 
@@ -72,8 +74,8 @@ def run_jobs(
 def _run_pool(jobs: Sequence[Job], workers: int, tally: _Tally) -> list[Outcome]:
     context = multiprocessing.get_context("spawn")
     results: list[Outcome | None] = [None] * len(jobs)
-    schedules = {graph: compiled(graph) for graph in dict.fromkeys(job.graph for job in jobs)}
-    pool_args = {"mp_context": context, "initializer": install_schedules, "initargs": (schedules,)}
+    schedules = {cache_key(job.graph, job.overrides()): job.schedule() for job in jobs}
+    pool_args = {"mp_context": context, "initializer": install, "initargs": (schedules,)}
     with context.Manager() as manager, ProcessPoolExecutor(workers, **pool_args) as pool:
         updates = manager.Queue()
         pending: dict[Future, int] = {

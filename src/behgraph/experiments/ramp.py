@@ -5,7 +5,8 @@ A run succeeds when the robot did not fall and its trunk got `GOAL_M` up the slo
 shift is where the trunk sits ahead of its feet: the trunk-frame x of the trunk's origin minus
 the mean x of the feet, averaged over the climb (trunk between 0.2 m past the ramp's foot and
 the top). Decentralised runs come in two variants: with the adaptation level's ramp shift
-(`walking.posture` as shipped) and without it (`ramp_shift = 0`), to show what it buys.
+(the `posture` instance as shipped) and without it (`--set posture.ramp_shift=0`), to show
+what it buys.
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ from typing import Any
 
 import numpy as np
 
+from behgraph.compiler.overrides import Overrides
 from behgraph.experiments.base import (
     DECENTRALISED,
     Experiment,
@@ -29,31 +31,34 @@ from behgraph.experiments.base import (
 )
 from behgraph.experiments.runs import Job, Outcome
 from behgraph.runs import metrics
+from behgraph.runs.session import RunOptions
 
 ANGLES_DEG = (5.0, 10.0, 15.0)
 QUICK_ANGLES_DEG = (10.0,)
 START_M = 0.4
 LENGTH_M = 2.0
 GOAL_M = 1.0
-POSTURE_IMPL = "walking.posture"
+NO_SHIFT = Overrides.of(sets={"posture.ramp_shift": 0.0})  # the adaptation level's posture
 
 
 def make_jobs(options: Options, graph: str) -> list[Job]:
     angles, seconds = (QUICK_ANGLES_DEG, 16.0) if options.quick else (ANGLES_DEG, 30.0)
-    variants: list[tuple[str, tuple]] = [("shift", ())]
+    variants: list[tuple[str, Overrides]] = [("shift", Overrides())]
     if graph == DECENTRALISED and not options.quick:
-        variants.append(("no_shift", ((POSTURE_IMPL, "ramp_shift", 0.0),)))
+        variants.append(("no_shift", NO_SHIFT))
     return [
         Job(
             graph=graph,
-            seconds=seconds,
-            terrain="ramp",
-            terrain_params=(("angle_deg", a), ("start", START_M), ("length", LENGTH_M)),
-            params=params,
+            options=RunOptions(
+                seconds=seconds,
+                terrain="ramp",
+                terrain_params=(("angle_deg", a), ("start", START_M), ("length", LENGTH_M)),
+                overrides=overrides,
+            ),
             label=f"{a:g}/{variant}",
         )
         for a in angles
-        for variant, params in variants
+        for variant, overrides in variants
     ]
 
 
@@ -74,7 +79,7 @@ def climb(outcome: Outcome) -> dict[str, Any]:
     figures = walk_figures(outcome)
     figures.update(
         {
-            "angle_deg": dict(outcome.job.terrain_params)["angle_deg"],
+            "angle_deg": dict(outcome.job.options.terrain_params)["angle_deg"],
             "success": (not figures["fell"]) and bool((x >= START_M + GOAL_M).any()),
             "body_shift_m": float(shift[climbing].mean()) if climbing.any() else None,
             "body_shift_flat_m": float(shift[: max(1, round(2.0 / trace.dt))].mean()),

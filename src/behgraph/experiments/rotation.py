@@ -2,8 +2,8 @@
 
 Legs stand at their reference positions; graphs/rotation.beh has the balance level rotate the
 body about the vertical axis, first to −A, then to +A (A = 15° by default). Three variants of
-the balance level, each on the same actuators (`Options.actuators`, default "uneven": see
-behgraph.experiments.runs.ACTUATORS) and seeds (the seed of the per-joint actuator spread):
+the balance level, each on the same actuators (`Options.actuators`, default "uneven": a robot
+preset of behgraph.robot.config.PRESETS) and seeds (the seed of the per-joint actuator spread):
 
 - `coordinated`: the paper's mechanism — new commands from the last *commanded* foot positions,
   and every leg waits while a supporting leg lags its command by more than the threshold;
@@ -25,21 +25,22 @@ from typing import Any
 
 import numpy as np
 
+from behgraph.compiler.overrides import Overrides
 from behgraph.experiments.base import GRAPHS_DIR, Experiment, Options, Table, by_label, fmt
-from behgraph.experiments.runs import ACTUATORS, Job, Outcome
+from behgraph.experiments.runs import Job, Outcome
 from behgraph.experiments.sweep import DONE, SWEEP
-from behgraph.robot.config import LEG_NAMES
+from behgraph.robot.config import LEG_NAMES, PRESETS
+from behgraph.runs.session import RunOptions
 
 GRAPH = str(GRAPHS_DIR / "rotation.beh")
-SWEEP_IMPL = "experiments.body_yaw_sweep"
-LEGS_IMPL = "walking.balance_legs"
 TIMEOUT_S = 30.0  # per phase of the sweep
 PAPER = {"coordinated_max_foot_slip_m": "< 0.01", "fzi_max_foot_slip_m": "0.03 – 0.04"}
 
-VARIANTS: dict[str, tuple[bool, tuple[tuple[str, str, Any], ...]]] = {
-    "coordinated": (True, ()),
-    "uncoordinated": (False, ()),
-    "no_wait": (True, ((LEGS_IMPL, "wait_threshold", 1e9),)),
+# variant -> (coordinated, parameters set in graphs/rotation.beh by instance path)
+VARIANTS: dict[str, tuple[bool, dict[str, float]]] = {
+    "coordinated": (True, {}),
+    "uncoordinated": (False, {}),
+    "no_wait": (True, {"move.wait_threshold": 1e9}),
 }
 
 
@@ -50,21 +51,19 @@ def seed_count(options: Options) -> int:
 def jobs(options: Options) -> list[Job]:
     out = []
     for variant, (coordinated, params) in VARIANTS.items():
+        sets = {"sweep.amplitude_deg": options.amplitude_deg, **params}
         for seed in range(seed_count(options)):
-            out.append(
-                Job(
-                    graph=GRAPH,
-                    seconds=0.5 + 2 * TIMEOUT_S + 1.0,
-                    actuators=options.actuators,
-                    actuator_seed=seed,
-                    coordinated=coordinated,
-                    params=((SWEEP_IMPL, "amplitude_deg", options.amplitude_deg), *params),
-                    probes=("sweep.phase", "move.waiting"),
-                    stop_port="sweep.finished",
-                    stop_delay=1.0,
-                    label=variant,
-                )
+            run = RunOptions(
+                seconds=0.5 + 2 * TIMEOUT_S + 1.0,
+                actuators=options.actuators,
+                actuator_seed=seed,
+                coordinated=coordinated,
+                overrides=Overrides.of(sets=sets),
+                probes=("sweep.phase", "move.waiting"),
+                stop_port="sweep.finished",
+                stop_delay=1.0,
             )
+            out.append(Job(graph=GRAPH, options=run, label=variant))
     return out
 
 
@@ -81,7 +80,7 @@ def foot_slip(outcome: Outcome) -> dict[str, Any]:
     dt = outcome.trace.dt
     sweep_s = (done[0] - start) * dt if len(done) else None
     return {
-        "actuator_seed": outcome.job.actuator_seed,
+        "actuator_seed": outcome.job.options.actuator_seed,
         "max_foot_slip_m": float(slip.max()),
         "foot_slip_m": {LEG_NAMES[leg]: float(slip[leg]) for leg in range(len(slip))},
         "max_foot_slip_whole_run_m": float(whole_slip.max()),
@@ -96,7 +95,10 @@ def foot_slip(outcome: Outcome) -> dict[str, Any]:
 def analyse(outcomes: Sequence[Outcome], options: Options) -> dict[str, Any]:
     result: dict[str, Any] = {
         "amplitude_deg": options.amplitude_deg,
-        "actuators": {"setting": options.actuators, "overrides": ACTUATORS[options.actuators]},
+        "actuators": {
+            "setting": options.actuators,
+            "overrides": PRESETS[options.actuators].get("actuators", {}),
+        },
         "seeds": seed_count(options),
         "paper": PAPER,
     }

@@ -40,9 +40,11 @@ def run_experiment(
     """Run experiment `name`. Jobs found in `cache` (outcomes of identical jobs run before, e.g.
     by another experiment of `beh experiment all`) are not run again; new ones are added."""
     spec = experiment(name)
-    jobs = spec.jobs(options)
+    jobs = [job.with_overrides(options.overrides) for job in spec.jobs(options)]
     cache = {} if cache is None else cache
     missing = list(dict.fromkeys(job for job in jobs if job not in cache))
+    for job in missing:  # every graph variant compiles (or fails) before anything runs
+        job.schedule()
     for job, outcome in zip(missing, run_jobs(missing, workers, progress), strict=True):
         cache[job] = outcome
     outcomes = [cache[job] for job in jobs]
@@ -60,6 +62,7 @@ def run_experiment(
 def _options_record(options: Options) -> dict[str, Any]:
     record = dataclasses.asdict(options)
     record["graphs"] = {k: Path(v).name for k, v in options.graphs.items()}
+    record["overrides"] = options.overrides.model_dump()
     return record
 
 

@@ -25,6 +25,7 @@ from behgraph.experiments.base import (
     walk_figures,
 )
 from behgraph.experiments.runs import Job, Outcome
+from behgraph.runs.session import RunOptions
 
 HEIGHTS_M = (0.02, 0.04, 0.06)
 QUICK_HEIGHTS_M = (0.04,)
@@ -43,10 +44,12 @@ def make_jobs(options: Options, graph: str) -> list[Job]:
     return [
         Job(
             graph=graph,
-            seconds=seconds,
-            terrain="rough",
-            terrain_params=(("height_range", height),),
-            seed=seed,
+            options=RunOptions(
+                seconds=seconds,
+                terrain="rough",
+                terrain_params=(("height_range", height),),
+                seed=seed,
+            ),
             label=f"{height:g}",
         )
         for height in heights

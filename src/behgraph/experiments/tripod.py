@@ -31,6 +31,7 @@ from behgraph.experiments.base import (
 )
 from behgraph.experiments.runs import Job, Outcome
 from behgraph.runs import metrics
+from behgraph.runs.session import RunOptions
 from behgraph.walking.robot_model import kinematics
 
 SPREAD_X = 0.05  # m
@@ -51,7 +52,11 @@ def make_jobs(options: Options, graph: str) -> list[Job]:
     seeds = min(options.seeds, 3) if options.quick else options.seeds
     seconds = 14.0 if options.quick else 25.0
     return [
-        Job(graph=graph, seconds=seconds, seed=seed, initial_feet=random_feet(seed), label="tripod")
+        Job(
+            graph=graph,
+            options=RunOptions(seconds=seconds, seed=seed, initial_feet=random_feet(seed)),
+            label="tripod",
+        )
         for seed in range(seeds)
     ]
 

@@ -25,6 +25,7 @@ from behgraph.experiments.base import (
 )
 from behgraph.experiments.runs import Job, Outcome
 from behgraph.runs.metrics import fitted_turn_radius
+from behgraph.runs.session import RunOptions
 
 CENTRES = ((0.0, 0.6), (0.0, 1.0), (0.0, -1.0), (0.0, 2.0))
 QUICK_CENTRES = ((0.0, 1.0),)
@@ -34,7 +35,11 @@ SETTLE_S = 2.0
 def make_jobs(options: Options, graph: str) -> list[Job]:
     centres, seconds = (QUICK_CENTRES, 15.0) if options.quick else (CENTRES, 30.0)
     return [
-        Job(graph=graph, seconds=seconds, turn_centre=centre, label=f"{centre[0]:g},{centre[1]:g}")
+        Job(
+            graph=graph,
+            options=RunOptions(seconds=seconds, turn_centre=centre),
+            label=f"{centre[0]:g},{centre[1]:g}",
+        )
         for centre in centres
     ]
 
@@ -46,7 +51,7 @@ def jobs(options: Options) -> list[Job]:
 def figures(outcomes: Sequence[Outcome]) -> list[dict[str, Any]]:
     out = []
     for outcome in outcomes:
-        centre = outcome.job.turn_centre or (0.0, 0.0)
+        centre = outcome.job.options.turn_centre or (0.0, 0.0)
         trace = outcome.trace
         start = min(trace.count - 1, round(SETTLE_S / trace.dt))
         fitted = fitted_turn_radius(trace.trunk[start:, :2])
@@ -93,7 +98,7 @@ def plot(outcomes: Sequence[Outcome], result: dict[str, Any], out_dir: Path) -> 
     for outcome in outcomes:
         trunk = outcome.trace.trunk
         ax.plot(trunk[:, 0], trunk[:, 1], label=f"centre {outcome.job.label}")
-        cx, cy = outcome.job.turn_centre or (0.0, 0.0)
+        cx, cy = outcome.job.options.turn_centre or (0.0, 0.0)
         ax.add_patch(plt.Circle((cx, cy), math.hypot(cx, cy), fill=False, ls=":", color="gray"))
     ax.set_aspect("equal", adjustable="datalim")
     ax.set_xlabel("x (m)")

@@ -230,6 +230,15 @@ PRESETS: dict[str, dict[str, Any]] = {
     "weak": {"actuators": {"force_limit": (8.0, 8.0, 8.0), "gain": 10.0}},
     # Unevenly lagging joints: the paper's section 4 rotation effect appears only with these.
     "uneven": {"actuators": {"gain": 10.0, "gain_spread": 0.5, "velocity_feedforward": False}},
+    # The same with a small servo dead band (`beh experiment rotation --actuators ...`).
+    "uneven_dead_band": {
+        "actuators": {
+            "gain": 10.0,
+            "gain_spread": 0.5,
+            "velocity_feedforward": False,
+            "dead_band_deg": 0.5,
+        }
+    },
     # A dead band in the low-level servo: the paper's "gets stuck" problem.
     "stuck": {"actuators": {"gain": 10.0, "dead_band_deg": 0.75, "velocity_feedforward": False}},
 }

@@ -1,20 +1,23 @@
-"""One walking run: compile a graph, bind it to the simulated LAURON, run it, measure it.
+"""One run: a compiled Schedule plus run options in, a measured run out. The one run pipeline.
 
-    from behgraph.runs.session import RunOptions, run_session
-    result = run_session(RunOptions(graph=Path("graphs/lauron.beh"), seconds=20))
-    result.summary["distance_m"]
+    from behgraph.runs.compile import compile_graph
+    from behgraph.runs.session import RunOptions, graph_overrides_of, run_session
+    options = RunOptions(seconds=20, terrain="rough", seed=3)
+    schedule = compile_graph("graphs/lauron.beh", graph_overrides_of(options))
+    result = run_session(schedule, options)
+    result.summary["distance_m"], result.trace.feet, result.probes
 
-This is what `beh run` executes (the CLI adds the progress bar and writes the files). The
-options that change the graph are applied to the compiled Schedule, never to the source:
-
-- `rate_hz` replaces the schedule's base rate (the physics keeps its 1 ms step);
-- `turn_centre` sets `turning`, `turn_x`, `turn_y` of every `walking.drive` instance;
-- `coordinated` (if given) sets `coordinated` of every balance instance;
-- `robot` (a TOML file) sets `robot` of every behaviour that has that parameter, so that the
-  controller's kinematics come from the same configuration as the simulated robot.
+`beh run`, every experiment, the benchmarks and the Python API (`behgraph.run`) call
+`run_session`; it builds the plant (terrain, seed, robot, actuator preset, initial pose or feet),
+binds the executor, samples the ground truth every cycle, samples probes, stops on a stop port,
+optionally records, and summarises. It never edits the Schedule: whatever changes the graph is
+compiled in (`graph_overrides_of(options)`: the options' `overrides` plus the sugar of
+behgraph.runs.sugar). The compiled graph is taken as given; the options' sugar fields are used
+here only for the record (and `turning` for the summary's turn radius).
 
 Metrics come from the simulator's ground truth, sampled once per cycle, never from the
-controller's sensors (behgraph.runs.metrics defines every figure).
+controller's sensors (behgraph.runs.metrics defines every figure). The posture error is
+measured against the reference stance of the robot the run simulates.
 """
 
 from __future__ import annotations
@@ -28,18 +31,19 @@ from typing import Any
 
 import numpy as np
 
+from behgraph.compiler.overrides import Overrides
 from behgraph.compiler.schedule import Schedule
-from behgraph.robot.config import RobotConfig
+from behgraph.robot.config import PRESETS, RobotConfig
+from behgraph.robot.kinematics import HexapodKinematics
 from behgraph.runs import metrics
+from behgraph.runs.sugar import graph_overrides, turning
 from behgraph.runtime.executor import Executor
-from behgraph.runtime.runner import run
+from behgraph.runtime.runner import CycleRecorder, run
 from behgraph.walking.rigid import body_correction, offset_targets
-from behgraph.walking.robot_model import kinematics
 
-DRIVE_IMPL = "walking.drive"
-BALANCE_IMPLS = ("walking.balance_fit", "walking.balance_legs")
 TERRAINS = ("flat", "rough", "ramp", "obstacle")
 SNAPSHOT_EVERY = 10  # cycles between the ground-truth snapshots kept for the animation
+WALL_CLOCK_KEYS = ("wall_seconds", "real_time_factor")
 
 # Progress callback: (simulated seconds done, simulated seconds in total).
 Progress = Callable[[float, float], None]
@@ -47,19 +51,27 @@ Progress = Callable[[float, float], None]
 
 @dataclass(frozen=True)
 class RunOptions:
-    graph: Path
+    """Everything a run depends on besides its graph, in plain (picklable, hashable) values."""
+
     terrain: str = "flat"
-    seed: int = 0
-    seconds: float = 20.0
-    turn_centre: tuple[float, float] | None = None
-    rate_hz: float | None = None
-    record: Path | None = None  # write the port log here
-    coordinated: bool | None = None
+    terrain_params: tuple[tuple[str, float], ...] = ()
+    seed: int = 0  # the terrain's seed
+    seconds: float = 20.0  # simulated; a limit when a stop port is given
+    robot: Path | None = None  # robot description (TOML) the plant is built from
+    actuators: str | None = None  # a robot preset (behgraph.robot.config.PRESETS) over it
+    actuator_seed: int | None = None  # seed of the per-joint actuator spread
     initial_offset: tuple[float, ...] | None = None  # body pose (x, y, z, roll, pitch, yaw)
     initial_feet: tuple[tuple[float, float, float], ...] | None = None  # trunk frame; z: ground
-    snapshots: bool = True  # keep ground-truth snapshots for the animation
-    robot: Path | None = None  # robot TOML overrides
-    terrain_params: dict[str, float] = field(default_factory=dict)
+    # Sugar (behgraph.runs.sugar): compiled into the graph by the caller, recorded here.
+    turn_centre: tuple[float, float] | None = None
+    coordinated: bool | None = None
+    # -D / --set / --rate, compiled into the graph by the caller, recorded here.
+    overrides: Overrides = field(default_factory=Overrides, hash=False)
+    probes: tuple[str, ...] = ()  # port paths sampled every cycle, e.g. "move.waiting"
+    stop_port: str | None = None  # stop `stop_delay` s after this bool port first holds true
+    stop_delay: float = 0.0
+    snapshots: bool = False  # keep ground-truth snapshots (for the animation)
+    record: Path | None = None  # write the port log here
 
 
 @dataclass
@@ -69,66 +81,52 @@ class RunResult:
     schedule: Schedule
     sim: Any  # behgraph.sim.world.Simulation (the world at the end of the run)
     snapshots: list[Any] = field(default_factory=list)  # GroundTruth every SNAPSHOT_EVERY cycles
+    probes: dict[str, np.ndarray] = field(default_factory=dict)  # one value per cycle
 
 
-class GraphError(Exception):
-    """The graph did not compile; `report` holds the rendered diagnostics."""
-
-    def __init__(self, report: str, count: int) -> None:
-        super().__init__(report)
-        self.report = report
-        self.count = count
-
-
-def compile_schedule(graph: Path) -> Schedule:
-    """Compile a .beh graph, or raise GraphError with every diagnostic rendered."""
-    from behgraph.catalogs import implementation_names
-    from behgraph.compiler import compile_file
-    from behgraph.compiler.render import render_plain
-
-    result = compile_file(str(graph), known_impls=implementation_names())
-    if not result.ok or result.schedule is None:
-        report = "".join(render_plain(d, result.sources) for d in result.diagnostics)
-        raise GraphError(report, max(1, len(result.errors)))
-    return result.schedule
+def graph_overrides_of(options: RunOptions) -> Overrides:
+    """What the graph of this run must be compiled with: the overrides and the sugar."""
+    return graph_overrides(
+        options.overrides,
+        turn_centre=options.turn_centre,
+        coordinated=options.coordinated,
+        robot=options.robot,
+    )
 
 
-def apply_options(schedule: Schedule, options: RunOptions) -> Schedule:
-    """A copy of the schedule with the run's overrides applied (see the module docstring)."""
-    schedule = schedule.model_copy(deep=True)
-    if options.rate_hz is not None:
-        schedule.base_rate_hz = float(options.rate_hz)
-    for instance in schedule.instances:
-        if instance.impl == DRIVE_IMPL and options.turn_centre is not None:
-            instance.params["turning"] = True
-            instance.params["turn_x"] = float(options.turn_centre[0])
-            instance.params["turn_y"] = float(options.turn_centre[1])
-        if instance.impl in BALANCE_IMPLS and options.coordinated is not None:
-            instance.params["coordinated"] = options.coordinated
-        if options.robot is not None and "robot" in instance.params:
-            instance.params["robot"] = str(options.robot)
-    return schedule
+def robot_config(options: RunOptions) -> RobotConfig:
+    """The simulated robot: the description file (or the default), preset, actuator seed."""
+    config = RobotConfig.from_toml(options.robot) if options.robot else RobotConfig()
+    if options.actuators is not None:
+        if options.actuators not in PRESETS:
+            known = ", ".join(PRESETS)
+            raise ValueError(f"unknown actuator preset {options.actuators!r}; choose {known}")
+        config = config.with_overrides(PRESETS[options.actuators])
+    if options.actuator_seed is not None:
+        config = config.with_overrides({"actuators": {"seed": options.actuator_seed}})
+    return config
 
 
-def initial_feet(offset: tuple[float, ...] | None, robot: str = "") -> np.ndarray | None:
-    """Trunk-frame feet that put the body at `offset` from its centred pose (None: reference)."""
-    if offset is None:
+def initial_feet(options: RunOptions, robot: RobotConfig) -> np.ndarray | None:
+    """Trunk-frame feet to start from (None: the robot's reference stance)."""
+    if options.initial_feet is not None:
+        return np.array(options.initial_feet, dtype=float)
+    if options.initial_offset is None:
         return None
     pose = np.zeros(6)
-    pose[: len(offset)] = offset
-    return offset_targets(kinematics(robot).reference_feet(), pose)
+    pose[: len(options.initial_offset)] = options.initial_offset
+    return offset_targets(HexapodKinematics(robot).reference_feet(), pose)
 
 
 def make_plant(options: RunOptions) -> Any:
+    """The simulated LAURON for these options (behgraph.sim.plant.LauronPlant)."""
     from behgraph.sim.plant import LauronPlant
     from behgraph.sim.terrain import make_terrain
     from behgraph.sim.world import Simulation
 
-    robot = RobotConfig.from_toml(options.robot) if options.robot else RobotConfig()
-    terrain = make_terrain(options.terrain, **options.terrain_params)
-    feet = initial_feet(options.initial_offset, str(options.robot or ""))
-    if options.initial_feet is not None:
-        feet = np.array(options.initial_feet, dtype=float)
+    robot = robot_config(options)
+    terrain = make_terrain(options.terrain, **dict(options.terrain_params))
+    feet = initial_feet(options, robot)
     sim = Simulation.create(terrain=terrain, robot=robot, seed=options.seed, initial_feet=feet)
     return LauronPlant(sim)
 
@@ -203,36 +201,90 @@ class GroundTruthSampler:
         return not math.isfinite(position[2])  # a broken state ends the run (a fall)
 
 
-def run_session(options: RunOptions, progress: Progress | None = None) -> RunResult:
-    """Compile, bind, run and measure (raises GraphError for a graph that does not compile)."""
-    schedule = apply_options(compile_schedule(options.graph), options)
+class Probes:
+    """Ports sampled every cycle (no message -> NaN)."""
+
+    def __init__(self, executor: Executor, names: tuple[str, ...]) -> None:
+        self.names = names
+        self.ports = [executor.port(name) for name in names]
+        self.values: list[list[Any]] = [[] for _ in names]
+
+    def sample(self) -> None:
+        for column, port in zip(self.values, self.ports, strict=True):
+            column.append(port.value)
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        out = {}
+        for name, column in zip(self.names, self.values, strict=True):
+            filled = [np.nan if v is None else v for v in column]
+            out[name] = np.asarray(filled, dtype=float)
+        return out
+
+
+class StopWhen:
+    """True once the stop port has held true for `delay` seconds (never without a port)."""
+
+    def __init__(self, executor: Executor, port: str | None, delay: float, dt: float) -> None:
+        self.port = None if port is None else executor.port(port)
+        self.delay_cycles = round(delay / dt)
+        self.since: int | None = None
+
+    def __call__(self) -> bool:
+        if self.port is None:
+            return False
+        if self.since is None:
+            if self.port.value:
+                self.since = 0
+            return False
+        self.since += 1
+        return self.since >= self.delay_cycles
+
+
+def run_session(
+    schedule: Schedule, options: RunOptions, progress: Progress | None = None
+) -> RunResult:
+    """Bind `schedule` to the simulated robot of `options`, run it, measure it."""
     plant = make_plant(options)
     executor = Executor(schedule, plant)
     dt = executor.clock.dt
     cycles = max(1, round(options.seconds / dt))
     trace = metrics.Trace(cycles, dt)
     sampler = GroundTruthSampler(plant.sim, trace, cycles, progress, options.snapshots)
-    recorder = None
-    if options.record is not None:
-        from behgraph.runtime.recorder import Recorder
+    probes = Probes(executor, options.probes)
+    stop = StopWhen(executor, options.stop_port, options.stop_delay, dt)
 
-        recorder = Recorder(
-            options.record, executor, meta=run_record(options, schedule.base_rate_hz)
-        )
+    def on_cycle(ex: Executor) -> bool:
+        probes.sample()
+        return sampler(ex) or stop()
+
+    record = run_record(schedule, options)
+    recorder = _recorder(options.record, executor, record)
     started = time.perf_counter()
-    run(executor, plant, cycles, on_cycle=sampler, recorder=recorder)
+    run(executor, plant, cycles, on_cycle=on_cycle, recorder=recorder)
     wall = time.perf_counter() - started
     if recorder is not None:
         recorder.close()
-    summary = summarise_run(trace.view(), options, wall, kinematics().reference_feet())
-    summary.update(run_record(options, schedule.base_rate_hz))
+    view = trace.view()
+    references = plant.sim.kinematics.reference_feet()  # the run's own robot
+    summary = summarise_run(view, wall, references, turning(graph_overrides_of(options)))
+    summary.update(record)
     return RunResult(
         summary=summary,
-        trace=trace.view(),
+        trace=view,
         schedule=schedule,
         sim=plant.sim,
         snapshots=sampler.snapshots,
+        probes=probes.arrays(),
     )
+
+
+def _recorder(path: Path | None, executor: Executor, meta: dict[str, Any]) -> CycleRecorder | None:
+    """The port log of the run (behgraph.runtime.recorder), if asked for."""
+    if path is None:
+        return None
+    from behgraph.runtime.recorder import Recorder
+
+    return Recorder(path, executor, meta=meta)
 
 
 def posture_error(feet_local: np.ndarray, references: np.ndarray) -> dict[str, float]:
@@ -245,9 +297,9 @@ def posture_error(feet_local: np.ndarray, references: np.ndarray) -> dict[str, f
 
 
 def summarise_run(
-    trace: metrics.Trace, options: RunOptions, wall: float, references: np.ndarray
+    trace: metrics.Trace, wall: float, references: np.ndarray, turning: bool = False
 ) -> dict[str, Any]:
-    summary = metrics.summarise(trace, turning=options.turn_centre is not None)
+    summary = metrics.summarise(trace, turning=turning)
     summary.update(
         {
             "wall_seconds": wall,
@@ -259,17 +311,20 @@ def summarise_run(
     return summary
 
 
-def run_record(options: RunOptions, rate_hz: float) -> dict[str, Any]:
+def run_record(schedule: Schedule, options: RunOptions) -> dict[str, Any]:
     """The options of a run beside its figures and in its recording, so it can be repeated."""
+    overrides = options.overrides
     return {
-        "graph": str(options.graph),
+        "graph": schedule.source,
         "terrain": options.terrain,
         "terrain_params": dict(options.terrain_params),
         "seed": options.seed,
         "seconds": options.seconds,
-        "rate_hz": rate_hz,  # the rate the graph ran at (its own, or --rate)
+        "rate_hz": schedule.base_rate_hz,  # the rate the graph ran at (its own, or --rate)
         "turn_centre": list(options.turn_centre) if options.turn_centre else None,
         "robot": None if options.robot is None else str(options.robot),
         "uncoordinated": options.coordinated is False,
         "initial_offset": None if options.initial_offset is None else list(options.initial_offset),
+        "defines": dict(overrides.defines),
+        "sets": dict(overrides.sets),
     }
