@@ -2,12 +2,19 @@
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from behgraph.cli import main
 from behgraph.runs.compile import compile_graph
 from behgraph.runs.session import RunOptions, run_session
 
-GRAPHS = Path(__file__).resolve().parent.parent / "graphs"
+ROOT = Path(__file__).resolve().parent.parent
+GRAPHS = ROOT / "graphs"
 
 
 def test_posture_error_is_measured_against_the_runs_own_robot(tmp_path: Path) -> None:
@@ -15,7 +22,70 @@ def test_posture_error_is_measured_against_the_runs_own_robot(tmp_path: Path) ->
     robot = tmp_path / "low.toml"
     robot.write_text("[stance]\nheight = 0.17\nwidth = 0.22\n")
     schedule = compile_graph(GRAPHS / "balance_only.beh")
-    start = run_session(schedule, RunOptions(seconds=0.05, robot=robot)).summary[
-        "posture_error_start"
-    ]
+    result = run_session(schedule, RunOptions(seconds=0.05, robot=robot))
+    start = result.summary["posture_error_start"]
     assert start["translation_m"] < 0.002 and start["rotation_rad"] < 0.002
+    assert result.sim.robot.stance.height == 0.17  # the plant is the file's robot
+
+
+def test_a_run_never_edits_its_schedule() -> None:
+    schedule = compile_graph(GRAPHS / "balance_only.beh")
+    before = schedule.to_json()
+    run_session(schedule, RunOptions(seconds=0.05, actuators="uneven", actuator_seed=2))
+    assert schedule.to_json() == before
+
+
+def test_actuator_presets_come_from_the_robot_presets() -> None:
+    from behgraph.robot.config import preset
+
+    schedule = compile_graph(GRAPHS / "balance_only.beh")
+    result = run_session(schedule, RunOptions(seconds=0.02, actuators="uneven", actuator_seed=3))
+    actuators = result.sim.robot.actuators
+    assert actuators == preset("uneven").actuators.model_copy(update={"seed": 3})
+    with pytest.raises(ValueError, match="unknown actuator preset 'wobbly'"):
+        run_session(schedule, RunOptions(seconds=0.02, actuators="wobbly"))
+
+
+def test_probes_are_sampled_every_cycle_and_a_stop_port_ends_the_run() -> None:
+    schedule = compile_graph(GRAPHS / "lauron.beh")
+    options = RunOptions(
+        seconds=2.0, probes=("contact[0].loaded",), stop_port="contact[0].loaded", stop_delay=0.1
+    )
+    result = run_session(schedule, options)
+    loaded = result.probes["contact[0].loaded"]
+    assert len(loaded) == result.trace.count
+    first = int(np.argmax(loaded > 0))
+    assert loaded[first] == 1.0
+    assert result.trace.count == first + 1 + round(0.1 * schedule.base_rate_hz)
+
+
+def test_beh_run_compiles_its_graph_once(monkeypatch: pytest.MonkeyPatch) -> None:
+    import behgraph.compiler.pipeline as pipeline
+
+    calls: list[str] = []
+    original = pipeline.compile_file
+
+    def counted(path: str, **kwargs: object) -> object:
+        calls.append(path)
+        return original(path, **kwargs)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(pipeline, "compile_file", counted)
+    result = CliRunner().invoke(
+        main, ["run", str(GRAPHS / "balance_only.beh"), "--seconds", "0.02"]
+    )
+    assert result.exit_code == 0, result.output
+    assert calls == [str(GRAPHS / "balance_only.beh")]
+
+
+def test_nothing_after_the_compiler_names_an_implementation() -> None:
+    """Run options and experiments say what they change as overrides of the graph's own names."""
+    pattern = re.compile(
+        r"""["'](walking|sim|centralised|experiments|builtin)\.(?!beh\b)[a-z_]+["']"""
+    )
+    offending = []
+    for package in ("runs", "experiments", "cli"):
+        for path in sorted((ROOT / "src" / "behgraph" / package).rglob("*.py")):
+            for number, line in enumerate(path.read_text().splitlines(), 1):
+                if pattern.search(line) and "impl " not in line:
+                    offending.append(f"{path.relative_to(ROOT)}:{number}: {line.strip()}")
+    assert not offending, "\n".join(offending)

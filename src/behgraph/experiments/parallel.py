@@ -16,6 +16,7 @@ finished).
 
 from __future__ import annotations
 
+import functools
 import multiprocessing
 import os
 import queue
@@ -65,7 +66,7 @@ def run_jobs(
     if workers == 1 or len(jobs) <= 1:
         outcomes = []
         for index, job in enumerate(jobs):
-            outcomes.append(run_job(job, lambda done, i=index: tally.update(i, done)))
+            outcomes.append(run_job(job, functools.partial(tally.update, index)))
             tally.finish(index, job)
         return outcomes
     return _run_pool(jobs, min(workers, len(jobs)), tally)
@@ -75,8 +76,8 @@ def _run_pool(jobs: Sequence[Job], workers: int, tally: _Tally) -> list[Outcome]
     context = multiprocessing.get_context("spawn")
     results: list[Outcome | None] = [None] * len(jobs)
     schedules = {cache_key(job.graph, job.overrides()): job.schedule() for job in jobs}
-    pool_args = {"mp_context": context, "initializer": install, "initargs": (schedules,)}
-    with context.Manager() as manager, ProcessPoolExecutor(workers, **pool_args) as pool:
+    pool = ProcessPoolExecutor(workers, context, initializer=install, initargs=(schedules,))
+    with context.Manager() as manager, pool:
         updates = manager.Queue()
         pending: dict[Future, int] = {
             pool.submit(_run_in_worker, index, job, updates): index

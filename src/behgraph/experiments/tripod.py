@@ -45,7 +45,7 @@ def random_feet(seed: int) -> tuple[tuple[float, float, float], ...]:
     feet = kinematics().reference_feet().copy()
     feet[:, 0] += rng.uniform(-SPREAD_X, SPREAD_X, size=len(feet))
     feet[:, 1] += rng.uniform(-SPREAD_Y, SPREAD_Y, size=len(feet))
-    return tuple(tuple(float(v) for v in foot) for foot in feet)
+    return tuple((float(x), float(y), float(z)) for x, y, z in feet)
 
 
 def make_jobs(options: Options, graph: str) -> list[Job]:

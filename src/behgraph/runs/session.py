@@ -303,7 +303,7 @@ def summarise_run(
     summary.update(
         {
             "wall_seconds": wall,
-            "real_time_factor": summary["sim_seconds"] / wall if wall > 0 else None,
+            "real_time_factor": trace.count * trace.dt / wall if wall > 0 else None,
             "posture_error_start": posture_error(trace.feet_local[0], references),
             "posture_error_end": posture_error(trace.feet_local[-1], references),
         }

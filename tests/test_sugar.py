@@ -1,0 +1,95 @@
+"""Run-option sugar: --turn-centre, --uncoordinated and --robot are overrides of constants the
+walking graphs declare (behgraph.runs.sugar), the same from the CLI and from Python.
+
+The tests that compile a sugar option need the override application of issue 10 part 1 and the
+constants TURNING, TURN_X, TURN_Y, COORDINATED, ROBOT in the shipped walking graphs.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from click.testing import CliRunner
+
+import behgraph
+from behgraph.cli import main
+from behgraph.compiler.overrides import Overrides
+from behgraph.runs.sugar import combined, graph_overrides, turning
+
+GRAPHS = Path(__file__).resolve().parent.parent / "graphs"
+LAURON = GRAPHS / "lauron.beh"
+
+
+def test_each_sugar_option_is_the_defines_it_stands_for() -> None:
+    assert graph_overrides(turn_centre=(0.0, 1.0)).defines == {
+        "TURNING": "true",
+        "TURN_X": "0.0",
+        "TURN_Y": "1.0",
+    }
+    assert graph_overrides(coordinated=False).defines == {"COORDINATED": "false"}
+    assert graph_overrides(robot=Path("robots/low.toml")).defines == {"ROBOT": '"robots/low.toml"'}
+    assert graph_overrides().empty
+
+
+def test_sugar_joins_the_other_overrides_and_wins_over_the_same_define() -> None:
+    given = Overrides(defines={"COORDINATED": "true", "STRIDE": "0.12"}, rate_hz=50.0)
+    both = graph_overrides(given, coordinated=False)
+    assert both.defines == {"COORDINATED": "false", "STRIDE": "0.12"}
+    assert both.rate_hz == 50.0
+    assert combined(Overrides(rate_hz=50.0), Overrides(sets={"a.b": "1"})).rate_hz == 50.0
+    assert turning(graph_overrides(turn_centre=(0.0, 1.0)))
+    assert not turning(graph_overrides(coordinated=False))
+
+
+def test_turn_centre_compiles_to_the_same_schedule_as_its_defines() -> None:  # needs the merge
+    sugar = behgraph.compile(LAURON, turn_centre=(0.0, 1.0))
+    spelt = behgraph.compile(
+        LAURON, Overrides.of(defines={"TURNING": True, "TURN_X": 0.0, "TURN_Y": 1.0})
+    )
+    assert sugar == spelt
+    assert sugar != behgraph.compile(LAURON)
+    drive = next(inst for inst in sugar.instances if inst.path == "drive")
+    assert (drive.params["turning"], drive.params["turn_x"], drive.params["turn_y"]) == (
+        True,
+        0.0,
+        1.0,
+    )
+
+
+def test_uncoordinated_and_robot_reach_the_controller(tmp_path: Path) -> None:  # needs the merge
+    robot = tmp_path / "robot.toml"
+    robot.write_text("[stance]\nheight = 0.18\n")
+    schedule = behgraph.compile(LAURON, coordinated=False, robot=robot)
+    params = [inst.params for inst in schedule.instances]
+    assert {p["coordinated"] for p in params if "coordinated" in p} == {False}
+    assert {p["robot"] for p in params if "robot" in p} == {str(robot)}
+
+
+def test_beh_run_sugar_and_defines_give_the_same_run(tmp_path: Path) -> None:  # needs the merge
+    def summary(*args: str) -> dict[str, object]:
+        out = tmp_path / str(len(args))
+        result = CliRunner().invoke(
+            main, ["run", str(LAURON), "--seconds", "0.3", "--out", str(out), *args]
+        )
+        assert result.exit_code == 0, result.output
+        return json.loads((out / "summary.json").read_text())
+
+    sugar = summary("--turn-centre", "0,1", "--no-animation")
+    spelt = summary("-D", "TURNING=true", "-D", "TURN_X=0", "-D", "TURN_Y=1", "--no-animation")
+    assert sugar["distance_m"] == spelt["distance_m"]
+    assert sugar["turn_centre"] == [0.0, 1.0]
+
+
+def test_a_misspelt_define_is_a_located_error_before_anything_runs() -> None:  # needs the merge
+    result = CliRunner().invoke(main, ["run", str(LAURON), "-D", "TURNNG=true"])
+    assert result.exit_code == 1, result.output
+    assert "TURNNG" in result.stderr and "Traceback" not in result.output
+    assert "s simulated" not in result.output
+
+
+def test_a_define_without_a_value_is_a_usage_error() -> None:
+    for args in (["-D", "TURNING"], ["--set", "=1"], ["-D", "X="]):
+        result = CliRunner().invoke(main, ["run", str(LAURON), *args])
+        assert result.exit_code == 2, args
+        assert "NAME=VALUE" in result.stderr and "Traceback" not in result.output
