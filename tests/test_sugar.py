@@ -49,7 +49,7 @@ def test_turn_centre_compiles_to_the_same_schedule_as_its_defines() -> None:  # 
     )
     assert sugar == spelt
     assert sugar != behgraph.compile(LAURON)
-    drive = next(inst for inst in sugar.instances if inst.path == "drive")
+    (drive,) = [inst for inst in sugar.instances if "turn_x" in inst.params]
     assert (drive.params["turning"], drive.params["turn_x"], drive.params["turn_y"]) == (
         True,
         0.0,

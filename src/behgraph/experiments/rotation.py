@@ -36,11 +36,11 @@ GRAPH = str(GRAPHS_DIR / "rotation.beh")
 TIMEOUT_S = 30.0  # per phase of the sweep
 PAPER = {"coordinated_max_foot_slip_m": "< 0.01", "fzi_max_foot_slip_m": "0.03 – 0.04"}
 
-# variant -> (coordinated, parameters set in graphs/rotation.beh by instance path)
+# variant -> (coordinated, constants of graphs/rotation.beh set with -D)
 VARIANTS: dict[str, tuple[bool, dict[str, float]]] = {
     "coordinated": (True, {}),
     "uncoordinated": (False, {}),
-    "no_wait": (True, {"move.wait_threshold": 1e9}),
+    "no_wait": (True, {"WAIT_THRESHOLD": 1e9}),  # no lag is ever large enough to wait for
 }
 
 
@@ -50,15 +50,15 @@ def seed_count(options: Options) -> int:
 
 def jobs(options: Options) -> list[Job]:
     out = []
-    for variant, (coordinated, params) in VARIANTS.items():
-        sets = {"sweep.amplitude_deg": options.amplitude_deg, **params}
+    sets = {"sweep.amplitude_deg": options.amplitude_deg}
+    for variant, (coordinated, defines) in VARIANTS.items():
         for seed in range(seed_count(options)):
             run = RunOptions(
                 seconds=0.5 + 2 * TIMEOUT_S + 1.0,
                 actuators=options.actuators,
                 actuator_seed=seed,
                 coordinated=coordinated,
-                overrides=Overrides.of(sets=sets),
+                overrides=Overrides.of(defines=defines, sets=sets),
                 probes=("sweep.phase", "move.waiting"),
                 stop_port="sweep.finished",
                 stop_delay=1.0,
