@@ -166,3 +166,25 @@ def test_cli_reports_a_failing_run_in_one_line_without_the_exception_name(
         CliRunner().invoke(
             main, ["experiment", "turn", "--quick", "--debug"], catch_exceptions=False
         )
+
+
+def test_a_graph_that_does_not_compile_fails_before_any_run(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import behgraph.experiments.session
+    from behgraph.compiler.errors import CompileError
+
+    bad = tmp_path / "bad.beh"
+    bad.write_text("rate 100 Hz;\nlevels a;\nx = Nothing() at a;\n")
+    ran: list[object] = []
+    monkeypatch.setattr(behgraph.experiments.session, "run_jobs", lambda *a: ran.append(a))
+    options = Options(seeds=1, quick=True, graphs={"decentralised": str(bad)})
+    with pytest.raises(CompileError, match="Nothing"):
+        run_experiment("tripod", options, workers=1)
+    assert ran == []
+
+
+def test_cli_a_misspelt_define_is_a_located_error_and_exit_1() -> None:  # needs the merge
+    result = CliRunner().invoke(main, ["experiment", "tripod", "--quick", "-D", "STRDE=0.1"])
+    assert result.exit_code == 1, result.output
+    assert "STRDE" in result.stderr and "Traceback" not in result.output

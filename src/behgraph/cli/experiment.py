@@ -14,8 +14,11 @@ from behgraph.cli.common import (
     failures_as_messages,
     override_options,
     overrides_from,
+    report_compile_error,
     simulated_seconds_bar,
 )
+from behgraph.compiler.errors import CompileError
+from behgraph.robot.config import PRESETS
 
 NAMES = ("rotation", "tripod", "terrain", "turn", "obstacle", "ramp", "compare", "all", "report")
 
@@ -54,10 +57,10 @@ Examples:
 )
 @click.option(
     "--actuators",
-    type=click.Choice(["uneven", "default", "uneven_dead_band"]),
+    type=click.Choice(list(PRESETS)),
     default="uneven",
     show_default=True,
-    help="rotation: actuator setting",
+    help="rotation: actuator setting (a robot preset, docs/robot.md)",
 )
 @click.option("--debug", is_flag=True, help="show the traceback of an unexpected error")
 @override_options
@@ -106,7 +109,10 @@ def experiment_command(
     cache: dict = {}  # identical jobs of several experiments run once
     with failures_as_messages(f"experiment {name}", debugging(debug)):
         for each in names:
-            result = _run_with_progress(each, options, out_dir, workers, console, cache)
+            try:
+                result = _run_with_progress(each, options, out_dir, workers, console, cache)
+            except CompileError as error:  # every graph variant compiles before any run
+                report_compile_error(error, library_hint="; nothing was run")
             _print_table(result.table)
             results.append(result)
     if name == "all" and out_dir is not None:
