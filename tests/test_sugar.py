@@ -92,4 +92,4 @@ def test_a_define_without_a_value_is_a_usage_error() -> None:
     for args in (["-D", "TURNING"], ["--set", "=1"], ["-D", "X="]):
         result = CliRunner().invoke(main, ["run", str(LAURON), *args])
         assert result.exit_code == 2, args
-        assert "NAME=VALUE" in result.stderr and "Traceback" not in result.output
+        assert "=VALUE" in result.stderr and "Traceback" not in result.output

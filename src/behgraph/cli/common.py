@@ -6,13 +6,14 @@ or a file that cannot be read or written.
 
 from __future__ import annotations
 
+import functools
 import math
 import os
 import sys
 from collections.abc import Callable, Iterable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, NoReturn
+from typing import TYPE_CHECKING, Any, NoReturn, TypeVar
 
 import click
 
@@ -21,6 +22,8 @@ if TYPE_CHECKING:
     from behgraph.compiler.errors import CompileError
     from behgraph.compiler.overrides import Overrides
     from behgraph.compiler.pipeline import CompileResult
+
+Command = TypeVar("Command", bound=Callable[..., Any])
 
 EXIT_OK, EXIT_ERRORS, EXIT_USAGE = 0, 1, 2
 STDIN = "-"
@@ -75,6 +78,94 @@ def compile_path(
     return compile_bytes(data, STDIN_NAME, known_impls=known_impls, overrides=overrides)
 
 
+def override_options(command: Command) -> Command:
+    """`-D/--define NAME=VALUE`, `--set PATH.PARAM=VALUE` (both repeatable) and `--rate HZ`,
+    handed to the command as one keyword argument `overrides: Overrides` (docs/language.md,
+    "Overrides"). A malformed NAME=VALUE is a usage error (exit 2); what the names and values
+    mean is checked by the compiler, with located diagnostics (exit 1)."""
+
+    @functools.wraps(command)
+    def with_overrides(
+        *args: Any,
+        defines: tuple[str, ...],
+        sets: tuple[str, ...],
+        rate_hz: float | None,
+        **kwargs: Any,
+    ) -> Any:
+        kwargs["overrides"] = overrides_from_options(defines, sets, rate_hz)
+        return command(*args, **kwargs)
+
+    options = [
+        click.option(
+            "-D",
+            "--define",
+            "defines",
+            multiple=True,
+            metavar="NAME=VALUE",
+            help="Override the constant NAME (declared with `const`) by a .beh value: "
+            "-D STRIDE=0.14, -D ROBOT='\"robots/x.yaml\"'. Repeatable.",
+        ),
+        click.option(
+            "--set",
+            "sets",
+            multiple=True,
+            metavar="PATH.PARAM=VALUE",
+            help="Set a parameter of the instances PATH selects: drive.gain=2, "
+            "'step[*].stride=0.14' (every element), step[2].stride=0.1, walk.step[0].stride=0.1 "
+            "(inside the group instance walk). Beats arguments and defaults. Repeatable.",
+        ),
+        click.option(
+            "--rate",
+            "rate_hz",
+            type=Number(),
+            default=None,
+            metavar="HZ",
+            help="Compile for this base rate instead of the graph's `rate`: level divisors "
+            "and timeouts follow it.",
+        ),
+    ]
+    for option in reversed(options):
+        with_overrides = option(with_overrides)
+    return with_overrides  # type: ignore[return-value]
+
+
+def overrides_from_options(
+    defines: Iterable[str], sets: Iterable[str], rate_hz: float | None
+) -> Overrides:
+    """The option values of `override_options` as an Overrides; click usage error (exit 2)
+    for an entry that is not NAME=VALUE or a name given twice."""
+    from behgraph.compiler.overrides import Overrides
+
+    return Overrides(
+        defines=_assignments(defines, "-D", "NAME=VALUE"),
+        sets=_assignments(sets, "--set", "PATH.PARAM=VALUE"),
+        rate_hz=rate_hz,
+    )
+
+
+def _assignments(entries: Iterable[str], option: str, form: str) -> dict[str, str]:
+    found: dict[str, str] = {}
+    for entry in entries:
+        name, equals, value = entry.partition("=")
+        name = name.strip()
+        if not equals or not name or not value.strip():
+            raise click.BadParameter(
+                f"{entry!r} is not {form}", ctx=_context(), param_hint=f"'{option}'"
+            )
+        if name in found:
+            raise click.BadParameter(
+                f"{name} is given twice ({option} {name}={found[name]}, {option} {entry})",
+                ctx=_context(),
+                param_hint=f"'{option}'",
+            )
+        found[name] = value.strip()
+    return found
+
+
+def _context() -> click.Context | None:
+    return click.get_current_context(silent=True)
+
+
 def print_diagnostics(result: CompileResult, color: bool | None = None) -> None:
     """Diagnostics to stderr, rustc-style; colour only on a terminal (or with `color`), where
     the quoted source lines are highlighted by the .beh lexer.
@@ -120,8 +211,8 @@ def compile_or_exit(
     library_hint: str = "",
     overrides: Overrides | None = None,
 ) -> CompileResult:
-    """Compile `path` (with `overrides`) and print its diagnostics; exit unless it gives a
-    schedule: the compile-and-report of every verb.
+    """Compile `path` (with `overrides`, if any) and print its diagnostics; exit unless it
+    gives a schedule.
 
     Exit 2 if the file cannot be read, 1 on errors or for a library file (no graph). With
     warnings only, a count line follows them and the result is returned. `library_hint`
@@ -152,59 +243,6 @@ def report_compile_error(
     if error.library:
         fail(f"{error.summary}{library_hint}", EXIT_ERRORS)
     fail(f"{error.path}: {counts(error.diagnostics)}", EXIT_ERRORS)
-
-
-def override_options(command: Callable[..., Any]) -> Callable[..., Any]:
-    """`-D NAME=VALUE`, `--set PATH.PARAM=VALUE` (both repeatable) and `--rate HZ`: compiler
-    inputs, passed to the command as `defines`, `sets` and `rate_hz` (see `overrides_from`)."""
-    options = (
-        click.option(
-            "-D",
-            "--define",
-            "defines",
-            multiple=True,
-            metavar="NAME=VALUE",
-            help="set a constant of the graph (a .beh expression, e.g. -D STRIDE=0.14); repeatable",
-        ),
-        click.option(
-            "--set",
-            "sets",
-            multiple=True,
-            metavar="PATH.PARAM=VALUE",
-            help="set an instance parameter (`*` and indices select array elements, e.g. "
-            "--set 'step[*].stride=0.14'); repeatable",
-        ),
-        click.option(
-            "--rate",
-            "rate_hz",
-            type=Number(0.0, min_open=True),
-            help="base rate of the graph (Hz), compiled in instead of its `rate`",
-        ),
-    )
-    for option in reversed(options):
-        command = option(command)
-    return command
-
-
-def overrides_from(
-    defines: tuple[str, ...], sets: tuple[str, ...], rate_hz: float | None
-) -> Overrides:
-    """The `Overrides` of `override_options`' values (NAME=VALUE pairs, exit 2 if malformed)."""
-    from behgraph.compiler.overrides import Overrides
-
-    return Overrides(
-        defines=_pairs(defines, "-D/--define"), sets=_pairs(sets, "--set"), rate_hz=rate_hz
-    )
-
-
-def _pairs(items: tuple[str, ...], option: str) -> dict[str, str]:
-    pairs: dict[str, str] = {}
-    for item in items:
-        name, sep, value = item.partition("=")
-        if not sep or not name.strip() or not value.strip():
-            raise click.BadParameter(f"expected NAME=VALUE, got {item!r}", param_hint=option)
-        pairs[name.strip()] = value.strip()
-    return pairs
 
 
 def expand_paths(paths: Iterable[str]) -> list[str]:

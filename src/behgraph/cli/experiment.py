@@ -13,11 +13,11 @@ from behgraph.cli.common import (
     debugging,
     failures_as_messages,
     override_options,
-    overrides_from,
     report_compile_error,
     simulated_seconds_bar,
 )
 from behgraph.compiler.errors import CompileError
+from behgraph.compiler.overrides import Overrides
 from behgraph.robot.config import PRESETS
 
 NAMES = ("rotation", "tripod", "terrain", "turn", "obstacle", "ramp", "compare", "all", "report")
@@ -73,9 +73,7 @@ def experiment_command(
     amplitude_deg: float,
     actuators: str,
     debug: bool,
-    defines: tuple[str, ...],
-    sets: tuple[str, ...],
-    rate_hz: float | None,
+    overrides: Overrides,
 ) -> None:
     """Run experiment NAME (or all of them), print its table, write NAME.json and plots.
 
@@ -97,7 +95,7 @@ def experiment_command(
         quick=quick,
         amplitude_deg=amplitude_deg,
         actuators=actuators,
-        overrides=overrides_from(defines, sets, rate_hz),
+        overrides=overrides,
     )
     if name == "report":
         _rebuild_report(out_dir, options, console)

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import click
 
-from behgraph.cli.common import Number, override_options, overrides_from, text_or_json_option
+from behgraph.cli.common import Number, override_options, text_or_json_option
 from behgraph.compiler.errors import CompileError
 from behgraph.compiler.overrides import Overrides
 from behgraph.compiler.schedule import Schedule
@@ -63,9 +63,7 @@ def replay_command(
     all_ports: bool,
     tolerance: float,
     output_format: str,
-    defines: tuple[str, ...],
-    sets: tuple[str, ...],
-    rate_hz: float | None,
+    overrides: Overrides,
 ) -> None:
     """Replay LOG (a recording of `beh run --record`) through GRAPH (.beh or compiled .json).
 
@@ -77,7 +75,6 @@ def replay_command(
     -D, --set and --rate compile a .beh GRAPH as `beh run` did with them for the log (a run
     with `--rate 50` is replayed with `--rate 50`).
     """
-    overrides = overrides_from(defines, sets, rate_hz)
     try:
         if not overrides.empty and (graph is None or graph.suffix == ".json"):
             raise GraphError(

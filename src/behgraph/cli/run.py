@@ -6,7 +6,7 @@ import dataclasses
 import json
 import math
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import click
 
@@ -19,11 +19,13 @@ from behgraph.cli.common import (
     failures_as_messages,
     message_of,
     override_options,
-    overrides_from,
     parse_numbers,
     prepare_output_dir,
     simulated_seconds_bar,
 )
+
+if TYPE_CHECKING:
+    from behgraph.compiler.overrides import Overrides
 
 EXAMPLE = """
 \b
@@ -109,6 +111,8 @@ def _initial_offset(text: str | None) -> tuple[float, ...] | None:
 def _check_rate(rate_hz: float | None) -> None:
     if rate_hz is None:
         return
+    if rate_hz <= 0:
+        raise click.BadParameter(f"{rate_hz:g} Hz: a rate must be > 0", param_hint="--rate")
     divisor = PHYSICS_HZ / rate_hz
     if rate_hz > PHYSICS_HZ or abs(divisor - round(divisor)) > 1e-9:
         raise click.BadParameter(
@@ -217,7 +221,6 @@ def run(
     terrain_params: tuple[str, ...],
     seconds: float,
     turn_centre: str | None,
-    rate_hz: float | None,
     record: bool,
     out_dir: Path | None,
     uncoordinated: bool,
@@ -225,8 +228,7 @@ def run(
     robot: Path | None,
     no_animation: bool,
     debug: bool,
-    defines: tuple[str, ...],
-    sets: tuple[str, ...],
+    overrides: Overrides,
 ) -> None:
     """Compile GRAPH and run it on the simulated LAURON III; print a summary table to stdout.
 
@@ -244,7 +246,7 @@ def run(
 
     params = _parse_terrain_params(terrain_params)
     _check_terrain(terrain, params)
-    _check_rate(rate_hz)
+    _check_rate(overrides.rate_hz)
     centre, offset = _turn_centre(turn_centre), _initial_offset(initial_offset)
     robot_overrides = _load_robot(robot)
     options = RunOptions(
@@ -256,7 +258,7 @@ def run(
         initial_offset=offset,
         turn_centre=centre,
         coordinated=False if uncoordinated else None,
-        overrides=overrides_from(defines, sets, rate_hz),
+        overrides=overrides,
     )
     schedule = _compile_graph(graph, graph_overrides_of(options))
     out_dir = _output_dir(out_dir, record, graph)
