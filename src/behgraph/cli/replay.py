@@ -25,8 +25,9 @@ from behgraph.runtime.replay import ReplayError, ReplayReport, replay
 EXIT_IDENTICAL, EXIT_DIFFERENT, EXIT_BAD_INPUT = 0, 1, 2
 
 
-class GraphError(Exception):
-    """The graph or the options for it cannot be used; the message is ready to print."""
+class ReplayInputError(Exception):
+    """GRAPH or the options for it cannot be used (not a file, not a schedule); the message is
+    ready to print. A GRAPH that does not compile raises the one CompileError."""
 
 
 @click.command(
@@ -77,18 +78,18 @@ def replay_command(
     """
     try:
         if not overrides.empty and (graph is None or graph.suffix == ".json"):
-            raise GraphError(
+            raise ReplayInputError(
                 "-D, --set and --rate compile a .beh GRAPH; a compiled schedule already has "
                 "them compiled in (give the .beh graph)"
             )
         recording = load_recording(log)
         schedule = load_schedule(graph, overrides) if graph is not None else recording.schedule()
         if schedule is None:
-            raise GraphError(f"{log}: the recording holds no schedule; give GRAPH")
+            raise ReplayInputError(f"{log}: the recording holds no schedule; give GRAPH")
         report = replay(
             recording, schedule, scope="all" if all_ports else "commands", tolerance=tolerance
         )
-    except (RecordingError, ReplayError, GraphError, BindError) as exc:
+    except (RecordingError, ReplayError, ReplayInputError, CompileError, BindError) as exc:
         click.echo(f"error: {exc}", err=True)
         sys.exit(EXIT_BAD_INPUT)
     except BehaviourFault as fault:  # in setup(): the graph cannot even start
@@ -105,18 +106,15 @@ def replay_command(
 def load_schedule(graph: Path, overrides: Overrides | None = None) -> Schedule:
     """A compiled schedule (.json from `beh compile`) or a .beh graph compiled now."""
     if not graph.exists():
-        raise GraphError(f"{graph}: no such file")
+        raise ReplayInputError(f"{graph}: no such file")
     if graph.suffix == ".json":
         try:
             return Schedule.from_json(graph.read_text(encoding="utf-8"))
         except (ValueError, UnicodeDecodeError) as exc:
-            raise GraphError(f"{graph}: not a compiled schedule: {_first_line(exc)}") from exc
+            raise ReplayInputError(f"{graph}: not a compiled schedule: {_first_line(exc)}") from exc
     from behgraph.runs.compile import compile_graph
 
-    try:
-        return compile_graph(graph, overrides)
-    except CompileError as error:
-        raise GraphError(str(error)) from error
+    return compile_graph(graph, overrides)
 
 
 def _first_line(exc: Exception) -> str:

@@ -223,22 +223,17 @@ class RobotConfig(_Section):
             raise RobotConfigError(_describe(path, error)) from None
 
 
+_UNEVEN = {"gain": 10.0, "gain_spread": 0.5, "velocity_feedforward": False}
+
 # Actuator settings of the experiments (notes/walking-prototype.md): overrides of the defaults.
 PRESETS: dict[str, dict[str, Any]] = {
     "default": {},
     "strong": {"actuators": {"force_limit": (40.0, 40.0, 40.0), "gain": 30.0}},
     "weak": {"actuators": {"force_limit": (8.0, 8.0, 8.0), "gain": 10.0}},
     # Unevenly lagging joints: the paper's section 4 rotation effect appears only with these.
-    "uneven": {"actuators": {"gain": 10.0, "gain_spread": 0.5, "velocity_feedforward": False}},
+    "uneven": {"actuators": _UNEVEN},
     # The same with a small servo dead band (`beh experiment rotation --actuators ...`).
-    "uneven_dead_band": {
-        "actuators": {
-            "gain": 10.0,
-            "gain_spread": 0.5,
-            "velocity_feedforward": False,
-            "dead_band_deg": 0.5,
-        }
-    },
+    "uneven_dead_band": {"actuators": {**_UNEVEN, "dead_band_deg": 0.5}},
     # A dead band in the low-level servo: the paper's "gets stuck" problem.
     "stuck": {"actuators": {"gain": 10.0, "dead_band_deg": 0.75, "velocity_feedforward": False}},
 }
