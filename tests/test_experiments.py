@@ -19,6 +19,7 @@ from behgraph.experiments.base import DECENTRALISED, Options
 from behgraph.experiments.parallel import run_jobs
 from behgraph.experiments.runs import Job
 from behgraph.experiments.session import ExperimentResult, run_experiment
+from behgraph.runs.session import RunOptions
 
 QUICK = Options(seeds=1, quick=True)
 
@@ -84,8 +85,12 @@ def test_climbing_shifts_the_body_forward_of_its_feet() -> None:
 
 def test_parallel_outcomes_are_identical_to_serial() -> None:
     jobs = [
-        Job(graph=DECENTRALISED, seconds=1.0, label="a"),
-        Job(graph=DECENTRALISED, seconds=1.0, terrain="rough", seed=4, label="b"),
+        Job(graph=DECENTRALISED, options=RunOptions(seconds=1.0), label="a"),
+        Job(
+            graph=DECENTRALISED,
+            options=RunOptions(seconds=1.0, terrain="rough", seed=4),
+            label="b",
+        ),
     ]
     seen: list[float] = []
     serial = run_jobs(jobs, workers=1)
@@ -161,3 +166,25 @@ def test_cli_reports_a_failing_run_in_one_line_without_the_exception_name(
         CliRunner().invoke(
             main, ["experiment", "turn", "--quick", "--debug"], catch_exceptions=False
         )
+
+
+def test_a_graph_that_does_not_compile_fails_before_any_run(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import behgraph.experiments.session
+    from behgraph.compiler.errors import CompileError
+
+    bad = tmp_path / "bad.beh"
+    bad.write_text("rate 100 Hz;\nlevels a;\nx = Nothing() at a;\n")
+    ran: list[object] = []
+    monkeypatch.setattr(behgraph.experiments.session, "run_jobs", lambda *a: ran.append(a))
+    options = Options(seeds=1, quick=True, graphs={"decentralised": str(bad)})
+    with pytest.raises(CompileError, match="Nothing"):
+        run_experiment("tripod", options, workers=1)
+    assert ran == []
+
+
+def test_cli_a_misspelt_define_is_a_located_error_and_exit_1() -> None:  # needs the merge
+    result = CliRunner().invoke(main, ["experiment", "tripod", "--quick", "-D", "STRDE=0.1"])
+    assert result.exit_code == 1, result.output
+    assert "STRDE" in result.stderr and "Traceback" not in result.output

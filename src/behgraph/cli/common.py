@@ -19,6 +19,7 @@ import click
 
 if TYPE_CHECKING:
     from behgraph.compiler.diagnostics import Diagnostic
+    from behgraph.compiler.errors import CompileError
     from behgraph.compiler.overrides import Overrides
     from behgraph.compiler.pipeline import CompileResult
 
@@ -217,19 +218,31 @@ def compile_or_exit(
     warnings only, a count line follows them and the result is returned. `library_hint`
     ends the message for a library file (what to do instead).
     """
+    from behgraph.compiler.errors import CompileError, checked
+
     impls = known_implementations() if check_impls else None
     result = compile_path(path, impls, overrides)
-    print_diagnostics(result, color)
     shown = STDIN_NAME if path == STDIN else path
-    if result.unreadable:
-        sys.exit(EXIT_USAGE)
-    if result.errors:
-        fail(f"{shown}: {counts(result.diagnostics)}", EXIT_ERRORS)
-    if result.schedule is None:
-        fail(f"{shown}: a library file (no graph) has no schedule{library_hint}", EXIT_ERRORS)
+    try:
+        checked(result, shown)
+    except CompileError as error:
+        report_compile_error(error, color, library_hint)
+    print_diagnostics(result, color)
     if result.diagnostics:
         click.echo(f"{shown}: {counts(result.diagnostics)}", err=True)
     return result
+
+
+def report_compile_error(
+    error: CompileError, color: bool | None = None, library_hint: str = ""
+) -> NoReturn:
+    """Print a graph's diagnostics and exit: 2 unreadable, 1 errors or a library file."""
+    print_diagnostics(error.result, color)
+    if error.unreadable:
+        sys.exit(EXIT_USAGE)
+    if error.library:
+        fail(f"{error.summary}{library_hint}", EXIT_ERRORS)
+    fail(f"{error.path}: {counts(error.diagnostics)}", EXIT_ERRORS)
 
 
 def expand_paths(paths: Iterable[str]) -> list[str]:

@@ -8,7 +8,17 @@ from typing import Any
 
 import click
 
-from behgraph.cli.common import Number, debugging, failures_as_messages, simulated_seconds_bar
+from behgraph.cli.common import (
+    Number,
+    debugging,
+    failures_as_messages,
+    override_options,
+    report_compile_error,
+    simulated_seconds_bar,
+)
+from behgraph.compiler.errors import CompileError
+from behgraph.compiler.overrides import Overrides
+from behgraph.robot.config import PRESETS
 
 NAMES = ("rotation", "tripod", "terrain", "turn", "obstacle", "ramp", "compare", "all", "report")
 
@@ -20,6 +30,7 @@ Examples:
   beh experiment all --quick --out results/quick      (a few minutes)
   beh experiment all --out results/full               (the full report, results/full/report.md)
   beh experiment report --out results/full            (report.md again from the JSON files)
+  beh experiment turn --quick -D STRIDE=0.12          (every run's graph with STRIDE = 0.12)
 """
 
 
@@ -46,12 +57,13 @@ Examples:
 )
 @click.option(
     "--actuators",
-    type=click.Choice(["uneven", "default", "uneven_dead_band"]),
+    type=click.Choice(list(PRESETS)),
     default="uneven",
     show_default=True,
-    help="rotation: actuator setting",
+    help="rotation: actuator setting (a robot preset, docs/robot.md)",
 )
 @click.option("--debug", is_flag=True, help="show the traceback of an unexpected error")
+@override_options
 def experiment_command(
     name: str,
     out_dir: Path | None,
@@ -61,12 +73,16 @@ def experiment_command(
     amplitude_deg: float,
     actuators: str,
     debug: bool,
+    overrides: Overrides,
 ) -> None:
     """Run experiment NAME (or all of them), print its table, write NAME.json and plots.
 
     NAME is one of: rotation, tripod, terrain, turn, obstacle, ramp, compare, all, report.
 
     `report` runs nothing: it rebuilds DIR/report.md from the NAME.json files in DIR.
+
+    -D, --set and --rate are compiled into every run's graph; where an experiment varies the
+    same constant or parameter itself (rotation: COORDINATED), its own value wins.
     """
     from rich.console import Console
 
@@ -74,7 +90,13 @@ def experiment_command(
     from behgraph.experiments.registry import NAMES as EXPERIMENTS
 
     console = Console(stderr=True)
-    options = Options(seeds=seeds, quick=quick, amplitude_deg=amplitude_deg, actuators=actuators)
+    options = Options(
+        seeds=seeds,
+        quick=quick,
+        amplitude_deg=amplitude_deg,
+        actuators=actuators,
+        overrides=overrides,
+    )
     if name == "report":
         _rebuild_report(out_dir, options, console)
         return
@@ -85,7 +107,10 @@ def experiment_command(
     cache: dict = {}  # identical jobs of several experiments run once
     with failures_as_messages(f"experiment {name}", debugging(debug)):
         for each in names:
-            result = _run_with_progress(each, options, out_dir, workers, console, cache)
+            try:
+                result = _run_with_progress(each, options, out_dir, workers, console, cache)
+            except CompileError as error:  # every graph variant compiles before any run
+                report_compile_error(error, library_hint="; nothing was run")
             _print_table(result.table)
             results.append(result)
     if name == "all" and out_dir is not None:

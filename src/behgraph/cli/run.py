@@ -2,17 +2,16 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
-import sys
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import click
 
 from behgraph import atomic
 from behgraph.cli.common import (
-    EXIT_ERRORS,
     EXIT_USAGE,
     Number,
     compile_or_exit,
@@ -20,11 +19,15 @@ from behgraph.cli.common import (
     fail,
     failures_as_messages,
     message_of,
+    override_options,
     parse_numbers,
     prepare_output_dir,
     simulated_seconds_bar,
 )
 from behgraph.runtime.recording import RECORDING_NAME
+
+if TYPE_CHECKING:
+    from behgraph.compiler.overrides import Overrides
 
 EXAMPLE = """
 \b
@@ -33,6 +36,13 @@ Examples:
   beh run graphs/lauron.beh --turn-centre 0,1 --seconds 30 --out results/turn
   beh run graphs/lauron.beh --terrain rough --terrain-param height_range=0.06 --seed 3
   beh run graphs/balance_only.beh --initial-offset 0.03,-0.02,0,0,0,0.1 --seconds 5
+  beh run graphs/lauron.beh --set 'step[*].stride=0.14' -D WAIT_THRESHOLD=0.004
+\b
+Sugar (docs/controller.md): options that change the graph are overrides of constants the
+walking graphs declare, compiled in like any -D:
+  --turn-centre X,Y   = -D TURNING=true -D TURN_X=X -D TURN_Y=Y
+  --uncoordinated     = -D COORDINATED=false
+  --robot FILE        = -D ROBOT="FILE", and the simulated robot is built from FILE
 \b
 Exit status: 0 the run finished (a fall is a result, not an error), 1 GRAPH has errors or
 the run failed (a behaviour fault), 2 a usage error or a file that cannot be read or written.
@@ -103,6 +113,8 @@ def _initial_offset(text: str | None) -> tuple[float, ...] | None:
 def _check_rate(rate_hz: float | None) -> None:
     if rate_hz is None:
         return
+    if rate_hz <= 0:
+        raise click.BadParameter(f"{rate_hz:g} Hz: a rate must be > 0", param_hint="--rate")
     divisor = PHYSICS_HZ / rate_hz
     if rate_hz > PHYSICS_HZ or abs(divisor - round(divisor)) > 1e-9:
         raise click.BadParameter(
@@ -127,8 +139,8 @@ def _load_robot(robot: Path | None) -> dict[str, Any] | None:
     return tomllib.loads(robot.read_text(encoding="utf-8"))
 
 
-def _check_graph(graph: Path) -> None:
-    """Compile GRAPH as `beh compile` does: its diagnostics, and exit unless it can run."""
+def _compile_graph(graph: Path, overrides: Any) -> Any:
+    """Compile GRAPH (once) as `beh compile` does: its diagnostics, and exit unless it can run."""
     if graph.suffix == ".json":
         fail(
             f"error: {graph}: `beh run` takes a .beh graph, not a compiled schedule; "
@@ -136,7 +148,8 @@ def _check_graph(graph: Path) -> None:
             f"{graph}`)",
             EXIT_USAGE,
         )
-    compile_or_exit(str(graph), library_hint="; nothing to run")
+    result = compile_or_exit(str(graph), library_hint="; nothing to run", overrides=overrides)
+    return result.schedule
 
 
 @click.command(epilog=EXAMPLE)
@@ -168,13 +181,8 @@ def _check_graph(graph: Path) -> None:
     "--turn-centre",
     "turn_centre",
     metavar="X,Y",
-    help="turn about this point (m, body frame; +y left), not (0,0)",
-)
-@click.option(
-    "--rate",
-    "rate_hz",
-    type=Number(0.0, PHYSICS_HZ, min_open=True),
-    help=f"controller rate (Hz); must divide the physics rate ({PHYSICS_HZ:g} Hz)",
+    help="turn about this point (m, body frame; +y left), not (0,0); "
+    "= -D TURNING=true -D TURN_X=X -D TURN_Y=Y",
 )
 @click.option(
     "--record",
@@ -189,7 +197,11 @@ def _check_graph(graph: Path) -> None:
     metavar="DIR",
     help="write summary.json, plots and the animation here (created if needed)",
 )
-@click.option("--uncoordinated", is_flag=True, help="balance from measured feet, no waiting")
+@click.option(
+    "--uncoordinated",
+    is_flag=True,
+    help="balance from measured feet, no waiting; = -D COORDINATED=false",
+)
 @click.option(
     "--initial-offset",
     metavar="X,Y,Z,R,P,Y",
@@ -198,8 +210,10 @@ def _check_graph(graph: Path) -> None:
 @click.option(
     "--robot",
     type=click.Path(dir_okay=False, path_type=Path),
-    help="robot TOML (a preset and overrides)",
+    help='robot TOML (a preset and overrides): the simulated robot, and -D ROBOT="FILE" '
+    "for the controller",
 )
+@override_options
 @click.option("--no-animation", is_flag=True, help="skip the animation (faster)")
 @click.option("--force", is_flag=True, help="replace another run's files in DIR")
 @click.option("--debug", is_flag=True, help="show the traceback of an unexpected error")
@@ -210,7 +224,6 @@ def run(
     terrain_params: tuple[str, ...],
     seconds: float,
     turn_centre: str | None,
-    rate_hz: float | None,
     record: bool,
     out_dir: Path | None,
     uncoordinated: bool,
@@ -218,6 +231,7 @@ def run(
     robot: Path | None,
     no_animation: bool,
     debug: bool,
+    overrides: Overrides,
     force: bool,
 ) -> None:
     """Compile GRAPH and run it on the simulated LAURON III; print a summary table to stdout.
@@ -228,31 +242,37 @@ def run(
     figures and every option, enough to repeat the run), gait.png, trajectory.png, an
     animation (walk.gif) and, with --record, the recording (recording.arrows). A DIR that
     already holds another run's files is refused unless --force (which deletes those files).
+
+    -D, --set and --rate are compiled into GRAPH (checked like source edits: a misspelt name
+    is a located error, exit 1, before anything runs); so are --turn-centre, --uncoordinated
+    and --robot, which are sugar for -D (below).
     """
-    from behgraph.runs.session import RunOptions
+    from behgraph.runs.session import RunOptions, graph_overrides_of
 
     params = _parse_terrain_params(terrain_params)
     _check_terrain(terrain, params)
-    _check_rate(rate_hz)
+    _check_rate(overrides.rate_hz)
     centre, offset = _turn_centre(turn_centre), _initial_offset(initial_offset)
     robot_overrides = _load_robot(robot)
-    _check_graph(graph)
-    out_dir = _output_dir(out_dir, record, graph, force)
     options = RunOptions(
-        graph=graph,
         terrain=terrain,
+        terrain_params=tuple(params.items()),
         seed=seed,
         seconds=seconds,
-        turn_centre=centre,
-        rate_hz=rate_hz,
-        record=out_dir / RECORDING_NAME if record and out_dir is not None else None,
-        coordinated=False if uncoordinated else None,
-        initial_offset=offset,
         robot=robot,
-        snapshots=not no_animation and out_dir is not None,
-        terrain_params=params,
+        initial_offset=offset,
+        turn_centre=centre,
+        coordinated=False if uncoordinated else None,
+        overrides=overrides,
     )
-    result = _run_or_exit(options, debugging(debug))
+    schedule = _compile_graph(graph, graph_overrides_of(options))
+    out_dir = _output_dir(out_dir, record, graph, force)
+    options = dataclasses.replace(
+        options,
+        record=out_dir / RECORDING_NAME if record and out_dir is not None else None,
+        snapshots=not no_animation and out_dir is not None,
+    )
+    result = _run_or_exit(schedule, options, debugging(debug))
     result.summary["robot_overrides"] = robot_overrides
     _print_summary(result.summary)
     if out_dir is not None:
@@ -272,28 +292,23 @@ def _output_dir(out_dir: Path | None, record: bool, graph: Path, force: bool) ->
     return out_dir
 
 
-def _run_or_exit(options: Any, debug: bool) -> Any:
+def _run_or_exit(schedule: Any, options: Any, debug: bool) -> Any:
     """Run the session; a failure is a message and exit 1 (with `debug`, the traceback)."""
     from rich.console import Console
 
-    from behgraph.runs.session import GraphError
     from behgraph.runtime.faults import BehaviourFault
 
     console = Console(stderr=True, highlight=False)
     with failures_as_messages("the run", debug, (BehaviourFault, ValueError, OSError)):
-        try:
-            return _run_with_progress(options, console)
-        except GraphError as error:  # checked before; only if the file changed meanwhile
-            sys.stderr.write(error.report.rstrip() + "\n")
-            fail(f"{options.graph}: {error.count} error(s); nothing was run", EXIT_ERRORS)
+        return _run_with_progress(schedule, options, console)
 
 
-def _run_with_progress(options: Any, console: Any) -> Any:
-    from behgraph.runs.session import run_session
+def _run_with_progress(schedule: Any, options: Any, console: Any) -> Any:
+    from behgraph.runs import session
 
-    description = f"running {options.graph.name}"
+    description = f"running {Path(schedule.source).name}"
     with simulated_seconds_bar(console, description, options.seconds, decimals=1) as progress:
-        return run_session(options, progress)
+        return session.run_session(schedule, options, progress)
 
 
 def format_figure(value: Any, template: str) -> str:

@@ -7,7 +7,8 @@ deterministic in its Job, and nothing in a worker depends on which worker runs i
 before (each run builds its own world; the compiled schedule cache holds only pure data), so a
 parallel run gives exactly the outcomes of a serial one (tests/test_experiments.py checks it).
 Workers are started with `spawn`, so no state of the parent (a DART world, open files) leaks in;
-each graph is compiled once, in the parent, and its Schedule handed to every worker.
+each distinct (graph, overrides) is compiled once, in the parent, and its Schedule handed to
+every worker.
 
 Progress is counted in simulated seconds over all jobs (a run that stops early is counted as
 finished).
@@ -15,15 +16,16 @@ finished).
 
 from __future__ import annotations
 
+import functools
 import multiprocessing
 import os
 import queue
 from collections.abc import Callable, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
-from functools import partial
 from typing import Any
 
-from behgraph.experiments.runs import Job, Outcome, compiled, install_schedules, run_job
+from behgraph.experiments.runs import Job, Outcome, run_job
+from behgraph.runs.compile import cache_key, install
 
 Progress = Callable[[float, float], None]  # (simulated seconds done, in total)
 
@@ -64,7 +66,7 @@ def run_jobs(
     if workers == 1 or len(jobs) <= 1:
         outcomes = []
         for index, job in enumerate(jobs):
-            outcomes.append(run_job(job, partial(tally.update, index)))
+            outcomes.append(run_job(job, functools.partial(tally.update, index)))
             tally.finish(index, job)
         return outcomes
     return _run_pool(jobs, min(workers, len(jobs)), tally)
@@ -73,9 +75,9 @@ def run_jobs(
 def _run_pool(jobs: Sequence[Job], workers: int, tally: _Tally) -> list[Outcome]:
     context = multiprocessing.get_context("spawn")
     results: list[Outcome | None] = [None] * len(jobs)
-    schedules = {graph: compiled(graph) for graph in dict.fromkeys(job.graph for job in jobs)}
+    schedules = {cache_key(job.graph, job.overrides()): job.schedule() for job in jobs}
     pool = ProcessPoolExecutor(
-        workers, mp_context=context, initializer=install_schedules, initargs=(schedules,)
+        workers, mp_context=context, initializer=install, initargs=(schedules,)
     )
     with context.Manager() as manager, pool:
         updates = manager.Queue()
