@@ -98,15 +98,15 @@ def test_a_graph_just_within_the_limit_is_built() -> None:
 
 
 def test_syntax_hints_say_what_is_wrong() -> None:
-    def hint(text: str) -> str:
+    def hint(text: str, code: str = "E001") -> str:  # E001: a token of the language misplaced
         (diag,) = compile_text(text, "t.beh").diagnostics
-        assert diag.code == "E002"
+        assert diag.code == code
         return diag.hint or ""
 
     assert "positive" in hint("rate -5 Hz;")
     assert "timeout is a positive" in hint("a.o -> b.i suppressed by c.o for -3 cycles;")
     assert "export" in hint("l[*].h.out -> plant.targets[*];")
-    assert "ASCII" in hint("const Ä = 1;")
+    assert "ASCII" in hint("const Ä = 1;", "E002")
 
 
 def test_an_error_in_an_imported_file_notes_the_import(tmp_path: Path) -> None:
@@ -180,3 +180,118 @@ def test_an_imported_file_that_is_not_text_notes_the_import(tmp_path: Path) -> N
     (tmp_path / "main.beh").write_text('import "lib.beh";\n')
     (diag,) = compile_file(str(tmp_path / "main.beh")).diagnostics
     assert diag.code == "E004" and diag.notes == [f"imported from {tmp_path / 'main.beh'}:1"]
+
+
+# ---- one diagnostic per mistake, while the text is half typed (issue 13) ------------------
+def test_a_rejected_source_endpoint_draws_no_w301_on_its_port() -> None:
+    text = GOOD.replace("relay[*].out -> plant.targets[*];", "relay.out -> plant.targets[*];")
+    assert codes(text) == ["E205"]
+
+
+def test_a_second_writer_draws_no_w301_on_its_source() -> None:
+    text = GOOD + "other = Hold(value = STAND) at posture;\nother.out -> relay[0].inp;\n"
+    assert codes(text) == ["E304"]
+
+
+def test_a_delayed_and_suppressed_edge_draws_no_w301_on_the_suppressor() -> None:
+    text = GOOD.replace(
+        "relay[*].out -> plant.targets[*];",
+        "boss[6] = Relay() at joints;\nstand.out -> boss[*].inp;\n"
+        "relay[*].out -> plant.targets[*] delayed suppressed by boss[*].out;",
+    )
+    assert codes(text) == ["E313"]
+
+
+def test_a_doubly_starred_endpoint_draws_no_w301() -> None:
+    text = GOOD + (
+        "multi[2] = Multi() at joints;\nstand.out -> multi[*].inp;\n"
+        "multi[*].outs[*] -> relay[0].inp;\n"
+    )
+    header = HEADER + (
+        'behaviour Multi { impl "t.multi"; control in inp: vec3 (rad); '
+        "control out outs[2]: vec3 (rad); }\n"
+    )
+    diags = compile_text(header + text, "t.beh").diagnostics
+    assert [d.code for d in diags] == ["E316"]
+
+
+GROUPED = """\
+group Pair {
+    a = Relay() at joints;
+    b = Relay() at joints;
+    c = Hold(value = STAND) at posture;
+    export inp = a.inp, b.inp, EXTRA;
+    export out = a.out;
+    export out2 = b.out;
+    export held = c.out;
+}
+stand = Hold(value = STAND) at posture;
+pair = Pair();
+stand.out -> pair.inp;
+pair.out -> plant.targets[0];
+pair.out2 -> plant.targets[1];
+pair.held -> plant.targets[2];
+relay[3] = Relay() at joints;
+stand.out -> relay[*].inp;
+relay[0].out -> plant.targets[3];
+relay[1].out -> plant.targets[4];
+relay[2].out -> plant.targets[5];
+"""
+
+
+def test_the_grouped_graph_is_clean() -> None:
+    assert codes(GROUPED.replace(", EXTRA", "")) == []
+
+
+def test_an_export_whose_targets_differ_in_type_gives_only_e201() -> None:
+    assert codes(GROUPED.replace("EXTRA", "c.out")) == ["E201"]
+
+
+def test_an_output_export_with_two_targets_draws_no_w301_on_its_targets() -> None:
+    text = GOOD + "group Two { a = Hold(value = STAND) at posture; b = Hold(value = STAND) at " + (
+        "posture;\n export out = a.out, b.out; }\ntwo = Two();\ntwo.out -> relay[0].inp;\n"
+    )
+    assert codes(text.replace("stand.out -> relay[*].inp;", "stand.out -> relay[1].inp;")) == [
+        "E305",  # relay[2..5].inp really are unconnected
+        "E320",
+    ]
+
+
+def test_a_misspelt_port_type_gives_only_e101() -> None:
+    header = HEADER.replace(
+        "control out out: vec3 (rad); }\nbehaviour Relay",
+        "control out out: vec4 (rad); }\nbehaviour Relay",
+    )
+    diags = compile_text(header + GOOD, "t.beh").diagnostics
+    assert [d.code for d in diags] == ["E101"]
+
+
+def test_a_missing_levels_statement_gives_only_e307() -> None:
+    header = HEADER.replace("levels joints, posture;\n", "")
+    diags = compile_text(header + GOOD, "t.beh").diagnostics
+    assert [d.code for d in diags] == ["E307"]
+
+
+def test_a_number_where_none_fits_is_an_unexpected_token() -> None:
+    (diag,) = compile_text("const K = 1 2;\n", "t.beh").diagnostics
+    assert diag.code == "E001" and "`2`" in diag.message
+    assert (diag.span.line, diag.span.col) == (1, 13)  # type: ignore[union-attr]
+
+
+def test_an_operator_in_an_index_is_an_unexpected_token() -> None:
+    diags = compile_text(HEADER + GOOD + "relay[3 + 0].out -> plant.targets[0];\n", "t.beh")
+    assert [(d.code, d.message) for d in diags.diagnostics] == [("E001", "unexpected `+`")]
+
+
+def test_a_stray_character_is_still_an_unexpected_character() -> None:
+    (diag,) = compile_text("const K = 1 @;\n", "t.beh").diagnostics
+    assert diag.code == "E002"
+
+
+def test_the_end_of_a_behaviour_body_offers_only_what_fits_there() -> None:
+    text = 'behaviour A { impl "x"; param p: float = 1;'
+    (diag,) = compile_text(text, "t.beh").diagnostics
+    assert diag.code == "E003"
+    assert diag.hint is not None and "`param`" in diag.hint and "`}`" in diag.hint
+    for misplaced in ("`export`", "`plant`", "`priority`", "a name"):
+        assert misplaced not in diag.hint

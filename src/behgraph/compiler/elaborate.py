@@ -60,6 +60,7 @@ class Elaborator:
         self.evaluating: list[str] = []
         self.used_names: set[str] = set()  # types, groups and constants referred to
         self.port_infos: dict[str, dict[str, PortInfo] | None] = {}
+        self.rejected_ports: set[tuple[str, str]] = set()  # (type, port): endpoints stay silent
         self.param_types: dict[int, PortType | str | None] = {}  # by id() of the ParamDecl
         self.levels: dict[str, int] = {}
         self.level_divisors: list[int] = []
@@ -323,6 +324,7 @@ class Elaborator:
                 size = self.size(port.size) if port.size is not None else None
             except EvalError as exc:
                 self.report(exc)
+                self.rejected_ports.add((decl.name, port.name))
                 continue
             assert isinstance(port_type, PortType)
             if port.optional and not port.port_class.is_input:
@@ -585,6 +587,8 @@ class Elaborator:
             )
             return 0, 1
         level = self.levels.get(stmt.level)
+        if level is None and not self.root.levels:
+            return 0, 1  # no `levels` statement at all: E307 says so once
         if level is None:
             self.diags.error(
                 "E104",
@@ -742,7 +746,11 @@ class Elaborator:
             if export.name in exports:
                 self.diags.error("E106", f"export `{export.name}` is declared twice", export.span)
                 continue
-            exports[export.name] = self._export_selection(export, inner)
+            selection = self._export_selection(export, inner)
+            if selection is None:
+                for target in export.targets:
+                    self.wiring.excuse_endpoint(target, inner)
+            exports[export.name] = selection
         return exports
 
     def _export_selection(self, export: ast.ExportStmt, inner: Scope) -> PortSel | None:

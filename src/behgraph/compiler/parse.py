@@ -682,7 +682,7 @@ def _blank(text: str, start: int, end: int) -> str:
 def _syntax_error(exc: UnexpectedInput, text: str, path: str, parser: Lark) -> Diagnostic:
     if isinstance(exc, UnexpectedToken) and exc.token.type == "$END":
         line, col = _end_position(text)
-        expected = _expected(exc.expected, parser)
+        expected = _expected(_acceptable(exc), parser)
         return error(
             "E003",
             "unexpected end of file",
@@ -691,28 +691,59 @@ def _syntax_error(exc: UnexpectedInput, text: str, path: str, parser: Lark) -> D
             hint=f"expected {expected}",
         )
     if isinstance(exc, UnexpectedToken) and exc.token.type == "UNIT" and "UNIT" not in exc.expected:
-        # the lexer's fallback matched the permissive unit pattern: really a bad character
+        # the lexer's fallback matched the permissive unit pattern: a token of the language
+        # where none fits, or really a bad character
         tok = exc.token
-        return _bad_character(text, tok.start_pos or 0, path, tok.line, tok.column)
+        word = _LANGUAGE_TOKEN.match(text, tok.start_pos or 0)
+        if word is None or text.startswith("/*", tok.start_pos or 0):
+            return _bad_character(text, tok.start_pos or 0, path, tok.line, tok.column)
+        kind = "NAME" if word.group()[0].isalpha() or word.group()[0] == "_" else "OTHER"
+        tok = Token(kind, word.group(), tok.start_pos, tok.line, tok.column)
+        tok.end_line, tok.end_column = tok.line, tok.column + len(word.group())
+        start = tok.start_pos or 0
+        meant = _character_hint(word.group()[0], text[max(0, start - 40) : start])
+        return _unexpected_token(
+            tok, exc.expected, path, parser, None if meant == _GENERIC_HINT else meant
+        )
     if isinstance(exc, UnexpectedToken):
-        tok = exc.token
-        span = Span(
-            file=path,
-            line=tok.line,
-            col=tok.column,
-            end_line=tok.end_line or tok.line,
-            end_col=tok.end_column or tok.column + 1,
-        )
-        shown = _shorten(str(tok))
-        return error(
-            "E001",
-            f"unexpected `{shown}`",
-            span,
-            label=f"expected {_expected(exc.expected, parser)}",
-            hint=_token_hint(tok, exc.expected),
-        )
+        return _unexpected_token(exc.token, exc.expected, path, parser)
     assert isinstance(exc, UnexpectedCharacters)
     return _bad_character(text, exc.pos_in_stream, path, exc.line, exc.column)
+
+
+# What can start a token of the language (the rest is E002, "not part of the language").
+_LANGUAGE_TOKEN = re.compile(r"[A-Za-z_]\w*|\d[\w.]*|->|[-+*/=>.,:\[\]{}$]")
+
+
+def _acceptable(exc: UnexpectedToken) -> set[str]:
+    """The terminals the parser really accepts here: the LALR tables merge the lookaheads of
+    states shared by several bodies (a `param` ends a behaviour's or a group's member), so
+    `exc.expected` may name terminals that fail one reduction later."""
+    try:
+        accepted = set(exc.interactive_parser.accepts())
+    except Exception:  # the interactive parser is a refinement; the plain set is correct too
+        return set(exc.expected)
+    return accepted - {"$END"} or set(exc.expected)
+
+
+def _unexpected_token(
+    tok: Token, expected: set[str], path: str, parser: Lark, hint: str | None = None
+) -> Diagnostic:
+    span = Span(
+        file=path,
+        line=tok.line,
+        col=tok.column,
+        end_line=tok.end_line or tok.line,
+        end_col=tok.end_column or tok.column + 1,
+    )
+    shown = _shorten(str(tok))
+    return error(
+        "E001",
+        f"unexpected `{shown}`",
+        span,
+        label=f"expected {_expected(expected, parser)}",
+        hint=hint or _token_hint(tok, expected),
+    )
 
 
 def _bad_character(text: str, pos: int, path: str, line: int, col: int) -> Diagnostic:
@@ -769,7 +800,10 @@ def _character_hint(char: str, before: str) -> str:
         )
     if char.isalpha() and not char.isascii():
         return "names are ASCII letters (a-z, A-Z), digits and `_`"
-    return "names are letters, digits and `_`; statements end with `;`"
+    return _GENERIC_HINT
+
+
+_GENERIC_HINT = "names are letters, digits and `_`; statements end with `;`"
 
 
 def _token_hint(tok: Token, expected: set[str]) -> str:

@@ -32,6 +32,7 @@ class Elaboration(Protocol):
     diags: Diagnostics
     graph: Graph
     port_infos: dict[str, dict[str, PortInfo] | None]
+    rejected_ports: set[tuple[str, str]]  # (type, port) whose declaration was rejected
 
     def lookup_global(self, name: str, span: Span) -> Value: ...
 
@@ -67,8 +68,23 @@ class Wiring:
             return None
         return resolved  # type: ignore[return-value]
 
+    def excuse_endpoint(self, ep: ast.Endpoint, scope: Scope) -> None:
+        """The port `ep` names belongs to a rejected statement: the connection lints pass
+        over it (its being unconnected follows from the error already reported)."""
+        member = scope.members.get(ep.instance)
+        if member is not None:
+            self._excuse_meant(member, ep.port)
+
     def _resolve(
         self, ep: ast.Endpoint, scope: Scope, allow_port_array: bool = False
+    ) -> Resolved | PortSel | None:
+        resolved = self._resolve_member(ep, scope, allow_port_array)
+        if resolved is None:
+            self.excuse_endpoint(ep, scope)
+        return resolved
+
+    def _resolve_member(
+        self, ep: ast.Endpoint, scope: Scope, allow_port_array: bool
     ) -> Resolved | PortSel | None:
         member = scope.members.get(ep.instance)
         if member is None:
@@ -213,6 +229,8 @@ class Wiring:
             instance = self.graph.instances[element]  # type: ignore[index]
             infos = self.port_infos.get(instance.type_name) or {}
             info = infos.get(ep.port)
+            if info is None and (instance.type_name, ep.port) in self.elaboration.rejected_ports:
+                return None  # its declaration was rejected, and reported
             if info is None:
                 self._excuse_meant(member, close_match(ep.port, infos))
                 self._unknown_port(f"`{instance.type_name}` has no port", ep, infos)
@@ -393,6 +411,8 @@ class Wiring:
             if isinstance(resolved, Resolved):
                 for entry in resolved.entries:
                     self.graph.excused.update(entry)
+        for clause in edge.arbitrations:
+            self.excuse_endpoint(clause.by, scope)
 
     def _connect(
         self,
@@ -620,6 +640,7 @@ class Wiring:
                 "or a suppression (`... suppressed by ...`)",
             )
             previous.append(span)
+            self.graph.excused.add(src)  # its being unread follows from this error
             return
         self.writers[dst] = [span]
         self.graph.copies.append(Copy(src=src, dst=dst, delayed=delayed, span=span))
