@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import errno
+import hashlib
 import os
+from collections import OrderedDict
 
 from behgraph.compiler import ast
 from behgraph.compiler.diagnostics import Diagnostic, Diagnostics, Label, error
@@ -58,11 +60,41 @@ def _unreadable(path: str, exc: OSError, span: Span | None) -> Diagnostic:
     return error("E108", f"cannot read `{path}`: {reason}", where)
 
 
+class ParseCache:
+    """What an editor keeps between compilations: the parsed files by path and content hash
+    (a re-check after an edit parses only the changed file) and the texts of unsaved buffers,
+    read instead of the files on disk. The cached modules are shared: the compiler never
+    changes an AST."""
+
+    def __init__(self, max_files: int = 256) -> None:
+        self.buffers: dict[str, str] = {}  # normalised path -> the editor's text
+        self._parsed: OrderedDict[tuple[str, bytes], tuple[ast.Module | None, list[Diagnostic]]]
+        self._parsed = OrderedDict()
+        self._max_files = max_files
+
+    def buffer(self, path: str) -> str | None:
+        return self.buffers.get(os.path.normpath(path)) if self.buffers else None
+
+    def parse(self, text: str, path: str) -> tuple[ast.Module | None, list[Diagnostic]]:
+        key = (path, hashlib.blake2b(text.encode(), digest_size=16).digest())
+        found = self._parsed.get(key)
+        if found is None:
+            found = parse_text(text, path)
+            self._parsed[key] = found
+            if len(self._parsed) > self._max_files:
+                self._parsed.popitem(last=False)
+        else:
+            self._parsed.move_to_end(key)
+        module, problems = found
+        return module, [problem.model_copy(deep=True) for problem in problems]
+
+
 class Loader:
     """Parses a root text and every file it imports, transitively, each file once."""
 
-    def __init__(self, diags: Diagnostics) -> None:
+    def __init__(self, diags: Diagnostics, cache: ParseCache | None = None) -> None:
         self.diags = diags
+        self.cache = cache
         self.sources: dict[str, str] = {}
         self.imported: list[ast.Module] = []
         self.imported_from: dict[str, Span] = {}  # an imported file -> the import that read it
@@ -79,7 +111,7 @@ class Loader:
         return module
 
     def _parse(self, text: str, path: str) -> ast.Module | None:
-        module, problems = parse_text(text, path)
+        module, problems = (self.cache or _NO_CACHE).parse(text, path)
         self.diags.items.extend(problems)
         return module
 
@@ -107,6 +139,10 @@ class Loader:
 
     def _load_file(self, path: str, imp: ast.Import) -> ast.Module | None:
         self.imported_from[path] = imp.span
+        buffer = self.cache.buffer(path) if self.cache is not None else None
+        if buffer is not None:
+            self.sources[path] = buffer
+            return self._parse(buffer, path)
         try:
             with open(path, "rb") as handle:
                 data = handle.read(MAX_FILE_BYTES + 1)  # bounded: the path may be a device
@@ -121,6 +157,14 @@ class Loader:
         assert text is not None
         self.sources[path] = text
         return self._parse(text, path)
+
+
+class _Uncached:
+    def parse(self, text: str, path: str) -> tuple[ast.Module | None, list[Diagnostic]]:
+        return parse_text(text, path)
+
+
+_NO_CACHE = _Uncached()
 
 
 def _missing_file_hint(path: str) -> str:

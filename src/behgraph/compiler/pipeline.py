@@ -10,9 +10,10 @@ from dataclasses import dataclass, field
 from behgraph.compiler import ast
 from behgraph.compiler.diagnostics import Diagnostic, Diagnostics
 from behgraph.compiler.elaborate import Elaborator
+from behgraph.compiler.expressions import Value
 from behgraph.compiler.graph import Graph
 from behgraph.compiler.lints import check_connections, check_priorities, check_unused
-from behgraph.compiler.loader import Loader, read_bytes
+from behgraph.compiler.loader import Loader, ParseCache, read_bytes
 from behgraph.compiler.overrides import Overrides
 from behgraph.compiler.parse import decode_source
 from behgraph.compiler.passes import check_cycles, check_directions, dependencies
@@ -29,6 +30,8 @@ class CompileResult:
     module: ast.Module | None = None  # the root file's AST (None on a syntax error)
     graph: Graph | None = None
     unreadable: bool = False  # the root file itself could not be read (not: was not text)
+    imported: list[ast.Module] = field(default_factory=list)  # the imports' ASTs, as loaded
+    constants: dict[str, Value | None] = field(default_factory=dict)  # None: did not evaluate
 
     @property
     def ok(self) -> bool:
@@ -45,12 +48,14 @@ def compile_text(
     *,
     known_impls: Iterable[str] | None = None,
     overrides: Overrides | None = None,
+    cache: ParseCache | None = None,
 ) -> CompileResult:
-    """Check and plan a graph given as text; imports are relative to `path`'s directory."""
+    """Check and plan a graph given as text; imports are relative to `path`'s directory.
+    `cache` (an editor's) reuses the parses of unchanged files and supplies unsaved buffers."""
     if overrides is not None and not overrides.empty:
         raise NotImplementedError("overrides are being implemented (issue 10, part 1)")
     diags = Diagnostics()
-    loader = Loader(diags)
+    loader = Loader(diags, cache)
     impls = frozenset(known_impls) if known_impls is not None else None
     try:
         with _no_garbage_collection():
@@ -100,7 +105,7 @@ def _compile(
     if root is None:
         return CompileResult(None, _finish(diags, loader), loader.sources)
     if diags.has_errors and not loader.imported:
-        return CompileResult(None, _finish(diags, loader), loader.sources, root)
+        return CompileResult(None, _finish(diags, loader), loader.sources, root, imported=[])
     if _is_empty(root):
         diags.warning(
             "W001",
@@ -111,7 +116,14 @@ def _compile(
     elaborator = Elaborator(root, loader.imported, diags, impls)
     graph = elaborator.run()
     if elaborator.too_large:  # nothing was built: the lints would only repeat that
-        return CompileResult(None, _finish(diags, loader), loader.sources, root)
+        return CompileResult(
+            None,
+            _finish(diags, loader),
+            loader.sources,
+            root,
+            imported=loader.imported,
+            constants=elaborator.const_values,
+        )
     check_connections(graph, diags)
     check_priorities(graph, diags)
     check_unused(root, elaborator.used_names, diags, elaborator.is_graph)
@@ -121,7 +133,15 @@ def _compile(
     schedule = None
     if not diags.has_errors and elaborator.is_graph:
         schedule = build_schedule(graph, orders)
-    return CompileResult(schedule, _finish(diags, loader), loader.sources, root, graph)
+    return CompileResult(
+        schedule,
+        _finish(diags, loader),
+        loader.sources,
+        root,
+        graph,
+        imported=loader.imported,
+        constants=elaborator.const_values,
+    )
 
 
 @contextmanager
