@@ -20,6 +20,7 @@ ALLOWED: dict[str, set[str]] = {
     "centralised": {"runtime", "robot", "walking", "compiler"},
     "runs": {"compiler", "catalogs", "runtime", "robot", "sim", "walking"},
     "authoring": {"compiler", "grammar", "catalogs"},
+    "lsp": {"compiler", "authoring", "catalogs"},
 }
 # runtime, sim, walking and centralised may use only the compiler's data models
 COMPILER_MODELS = {"behgraph.compiler.schedule", "behgraph.compiler.span"}
@@ -51,7 +52,7 @@ def test_package_imports_only_the_stages_below_it(package: str) -> None:
             if target == package:
                 continue
             allowed = target in ALLOWED[package]
-            if allowed and target == "compiler" and package not in {"runs", "authoring"}:
+            if allowed and target == "compiler" and package not in {"runs", "authoring", "lsp"}:
                 allowed = module in COMPILER_MODELS
             if not allowed:
                 offending.append(f"{path.relative_to(PACKAGE)} imports {module}")

@@ -12,6 +12,7 @@ COMMANDS: dict[str, str] = {
     "compile": "behgraph.cli.compile:compile_command",
     "experiment": "behgraph.cli.experiment:experiment_command",
     "lint": "behgraph.cli.lint:lint",
+    "lsp": "behgraph.cli.lsp:lsp",
     "plan": "behgraph.cli.plan:plan",
     "schema": "behgraph.cli.schema:schema",
     "fmt": "behgraph.cli.fmt:fmt",

@@ -174,8 +174,8 @@ class _Indexer:
                 self._define(
                     symbol, self._after("export", export.span, export.name), export, group.name
                 )
-                for target in export.targets:
-                    self._endpoint(target, members)
+                for endpoint in export.targets:
+                    self._endpoint(endpoint, members)
         self._body(module, module.file, set(), None)
 
     def _type_members(self, decl: ast.BehaviourDecl) -> None:

@@ -1,0 +1,34 @@
+"""`beh lsp`: the language server for editors (diagnostics, hover, navigation, completion,
+formatting, quick fixes), over stdio; `--tcp PORT` for debugging."""
+
+from __future__ import annotations
+
+import importlib.util
+
+import click
+
+from behgraph.cli.common import fail
+
+INSTALL_HINT = (
+    "`beh lsp` needs pygls and lsprotocol: install them with "
+    "`pip install 'behgraph[lsp]'` (or `pip install pygls lsprotocol`)"
+)
+
+
+@click.command("lsp")
+@click.option("--tcp", "tcp_port", type=click.IntRange(1, 65535), default=None,
+              help="Listen on 127.0.0.1:PORT instead of stdio (to debug the server).")  # fmt: skip
+@click.option("--stdio", is_flag=True, help="Talk over stdin/stdout (the default).")
+def lsp(tcp_port: int | None, stdio: bool) -> None:
+    """Run the language server for .beh files; editors start it over stdio.
+
+    Example (VS Code, Neovim, Helix and Emacs settings are in docs/authoring.md):
+
+        beh lsp            # an editor talks to it over stdin/stdout
+        beh lsp --tcp 2087 # or connect a client to 127.0.0.1:2087
+    """
+    if not all(importlib.util.find_spec(name) for name in ("pygls", "lsprotocol")):
+        fail(f"error: {INSTALL_HINT}", 2)
+    from behgraph.lsp.server import serve
+
+    serve(tcp_port=None if stdio else tcp_port)

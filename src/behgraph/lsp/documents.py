@@ -1,0 +1,85 @@
+"""The server's state: the open files' texts, one analysis (a compilation and its symbol
+table) per open file, and the parse cache that makes a re-check after an edit cheap: only the
+changed file is parsed again, unchanged imports are reused, unsaved buffers are read instead of
+the files on disk."""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Iterable
+from dataclasses import dataclass
+
+from behgraph.compiler import ast
+from behgraph.compiler.loader import ParseCache
+from behgraph.compiler.pipeline import CompileResult, compile_text
+from behgraph.compiler.symbols import SymbolIndex, build_index
+
+
+@dataclass
+class Analysis:
+    path: str
+    text: str
+    result: CompileResult
+    index: SymbolIndex
+
+    @property
+    def modules(self) -> list[ast.Module]:
+        root = self.result.module
+        return [root, *self.result.imported] if root is not None else []
+
+    def module_of(self, path: str) -> ast.Module | None:
+        return next((m for m in self.modules if m.file == path), None)
+
+    @property
+    def files(self) -> set[str]:
+        return set(self.result.sources)
+
+
+class OpenFiles:
+    def __init__(self, known_impls: Iterable[str] | None = None) -> None:
+        self.cache = ParseCache()
+        self.known_impls = frozenset(known_impls) if known_impls is not None else None
+        self.analyses: dict[str, Analysis] = {}  # the latest, per open file
+        self.parsed: dict[str, Analysis] = {}  # the latest whose root parsed: for queries
+
+    @property
+    def texts(self) -> dict[str, str]:
+        return self.cache.buffers
+
+    def open(self, path: str, text: str) -> None:
+        self.texts[os.path.normpath(path)] = text
+
+    def close(self, path: str) -> None:
+        path = os.path.normpath(path)
+        self.texts.pop(path, None)
+        self.analyses.pop(path, None)
+        self.parsed.pop(path, None)
+
+    def check(self, path: str) -> Analysis:
+        path = os.path.normpath(path)
+        text = self.texts.get(path, "")
+        result = compile_text(text, path, known_impls=self.known_impls, cache=self.cache)
+        modules = [result.module, *result.imported] if result.module is not None else []
+        analysis = Analysis(path, text, result, build_index(modules, result.sources))
+        self.analyses[path] = analysis
+        if result.module is not None:
+            self.parsed[path] = analysis
+        return analysis
+
+    def affected_by(self, path: str) -> list[str]:
+        """`path` (if open) and every open file whose last check read it."""
+        path = os.path.normpath(path)
+        found = [path] if path in self.texts else []
+        for other, analysis in self.analyses.items():
+            if other != path and other in self.texts and path in analysis.files:
+                found.append(other)
+        return found
+
+    def for_queries(self, path: str) -> Analysis | None:
+        """The latest analysis of `path` with a syntax tree: while a line is half typed, the
+        names, types and ports of the last version that parsed."""
+        path = os.path.normpath(path)
+        return self.parsed.get(path) or self.analyses.get(path)
+
+    def all_indexes(self) -> list[SymbolIndex]:
+        return [analysis.index for analysis in self.parsed.values()]
