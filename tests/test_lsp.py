@@ -265,7 +265,8 @@ async def test_formatting_is_beh_fmt(client: LanguageClient, workspace: Path) ->
 
 async def test_a_cycle_offers_to_delay_an_edge(client: LanguageClient, workspace: Path) -> None:
     text = SMALL + (
-        'behaviour Loop { impl "walking.balance_dof"; control in i: float; control out o: float; }\n'
+        'behaviour Loop { impl "walking.balance_dof"; control in i: float; '
+        "control out o: float; }\n"
         "a = Loop() at low;\nb = Loop() at low;\na.o -> b.i;\nb.o -> a.i;\n"
     )
     uri, diags = await open_file(client, workspace / "cycle.beh", text)
