@@ -3,11 +3,11 @@ formatting, quick fixes), over stdio; `--tcp PORT` for debugging."""
 
 from __future__ import annotations
 
-import importlib.util
-
 import click
 
-from behgraph.cli.common import fail
+from behgraph.cli.common import EXIT_USAGE, fail
+
+SERVER_LIBRARIES = ("pygls", "lsprotocol")
 
 INSTALL_HINT = (
     "`beh lsp` needs pygls and lsprotocol: install them with "
@@ -27,8 +27,10 @@ def lsp(tcp_port: int | None, stdio: bool) -> None:
         beh lsp            # an editor talks to it over stdin/stdout
         beh lsp --tcp 2087 # or connect a client to 127.0.0.1:2087
     """
-    if not all(importlib.util.find_spec(name) for name in ("pygls", "lsprotocol")):
-        fail(f"error: {INSTALL_HINT}", 2)
-    from behgraph.lsp.server import serve
-
+    try:
+        from behgraph.lsp.server import serve
+    except ImportError as missing:
+        if (missing.name or "").split(".")[0] not in SERVER_LIBRARIES:
+            raise
+        fail(f"error: {INSTALL_HINT}", EXIT_USAGE)
     serve(tcp_port=None if stdio else tcp_port)

@@ -8,6 +8,7 @@ from __future__ import annotations
 import os
 from collections.abc import Iterable
 from dataclasses import dataclass
+from functools import cached_property
 
 from behgraph.compiler import ast
 from behgraph.compiler.loader import ParseCache
@@ -20,7 +21,11 @@ class Analysis:
     path: str
     text: str
     result: CompileResult
-    index: SymbolIndex
+
+    @cached_property
+    def index(self) -> SymbolIndex:
+        """Built on the first query, not for diagnostics: a check after an edit skips it."""
+        return build_index(self.modules, self.result.sources)
 
     @property
     def modules(self) -> list[ast.Module]:
@@ -59,8 +64,7 @@ class OpenFiles:
         path = os.path.normpath(path)
         text = self.texts.get(path, "")
         result = compile_text(text, path, known_impls=self.known_impls, cache=self.cache)
-        modules = [result.module, *result.imported] if result.module is not None else []
-        analysis = Analysis(path, text, result, build_index(modules, result.sources))
+        analysis = Analysis(path, text, result)
         self.analyses[path] = analysis
         if result.module is not None:
             self.parsed[path] = analysis
