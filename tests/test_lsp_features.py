@@ -236,3 +236,19 @@ def test_quick_fix_positions_are_lsp_ranges() -> None:
     assert span_range(Span(file="f", line=3, col=5, end_line=3, end_col=9)) == types.Range(
         start=types.Position(line=2, character=4), end=types.Position(line=2, character=8)
     )
+
+
+def test_a_file_with_a_syntax_error_still_gets_the_semantic_errors_of_the_rest(
+    files: OpenFiles, tmp_path: Path
+) -> None:
+    text = GRAPH.replace("plant.angle -> fast.angle;", "plant.angle -> fast.angle") + (
+        "fast.target -> plant.target;\n"  # a second writer: E304 whatever the broken line was
+    )
+    files.open(str(tmp_path / "graph.beh"), text)
+    analysis = graph(files, tmp_path)
+    codes = [d.code for d in diagnostics_for(analysis)]
+    assert codes[0] == "E001"  # the missing `;`
+    assert "E304" in codes
+    assert "E305" not in codes  # `fast.angle` is unconnected only because its edge is broken
+    assert analysis.result.module is not None  # hover and completion keep working
+    assert hover_text(analysis, *at(text, "winner:")) is not None

@@ -475,6 +475,19 @@ def parse_text(text: str, path: str) -> tuple[ast.Module | None, list[Diagnostic
                 Span(file=path, line=1, col=1, end_line=1, end_col=1),
             )
         ]
+    module, problems, _ = parse_recovering(text, path)
+    return module, problems
+
+
+def parse_recovering(
+    text: str, path: str
+) -> tuple[ast.Module | None, list[Diagnostic], str | None]:
+    """`parse_text`, and for a file with syntax errors the text with its broken statements
+    blanked out (every position kept) if the rest parses: what can still be checked while a
+    line is half typed (an editor's diagnostics); else None."""
+    if len(text) > MAX_FILE_BYTES:
+        module, problems = parse_text(text, path)
+        return module, problems, None
     with _PARSER_LOCK:  # one parser, one transformer holding the file being parsed
         return _parse_locked(text, path)
 
@@ -488,13 +501,16 @@ class _Failure(NamedTuple):
     recoverable: bool
 
 
-def _parse_locked(text: str, path: str) -> tuple[ast.Module | None, list[Diagnostic]]:
+def _parse_locked(
+    text: str, path: str
+) -> tuple[ast.Module | None, list[Diagnostic], str | None]:
     parser, builder = _parser()
     builder.file = path
     outcome = _attempt(parser, builder, text, text, path)
     if not isinstance(outcome, _Failure):
-        return outcome, []
-    return None, _recover(parser, builder, text, path, outcome)
+        return outcome, [], None
+    found, rest = _recover(parser, builder, text, path, outcome)
+    return None, found, rest
 
 
 def _attempt(
@@ -559,7 +575,7 @@ class _Region(NamedTuple):
 
 def _recover(
     parser: Lark, builder: AstBuilder, text: str, path: str, first: _Failure
-) -> list[Diagnostic]:
+) -> tuple[list[Diagnostic], str | None]:
     """The first syntax error and those after it in independent statements.
 
     Each broken statement (from the previous `;`, `{` or `}` to its own `;`, or through its
@@ -569,12 +585,14 @@ def _recover(
     token after it, is a follow-on and not reported. Statement boundaries cannot be trusted,
     and recovery stops, with unbalanced braces, a `{` where none fits (or none where one must
     be), or a member (`param`, `sensor`, …) outside any body (a `}` closed a body too early).
+    Also returns the text with every broken statement blanked if that parses, else None.
     """
     found = [first.diagnostic]
     delimiters = _delimiters(text)
     if not first.recoverable or not _balanced(delimiters):
-        return found
+        return found, None
     source, failure = text, first
+    rest = text  # only the broken statements blanked
     while failure.recoverable:
         region = _broken_statement(delimiters, failure.offset)
         if region is None or _member_outside_body(text, region):
@@ -584,10 +602,11 @@ def _recover(
             region = region._replace(end=rest.end) if rest else region
         source = _blank(source, 0, region.top_start)
         source = _blank(source, region.start, region.end)
+        rest = _blank(rest, region.start, region.end)
         outcome = _attempt(parser, builder, source, text, path)
-        if not isinstance(outcome, _Failure) or outcome.offset < max(
-            region.end, failure.offset + 1
-        ):
+        if not isinstance(outcome, _Failure):
+            return found, rest
+        if outcome.offset < max(region.end, failure.offset + 1):
             break
         failure = outcome
         if outcome.offset == _first_token(text, region.end):
@@ -601,7 +620,7 @@ def _recover(
             found[-1] = last.model_copy(update={"notes": [*last.notes, note]})
             break
         found.append(outcome.diagnostic)
-    return found
+    return found, None
 
 
 _MEMBER = re.compile(r"(?:impl|param|sensor|control|optional|export)\b")

@@ -5,6 +5,7 @@ the files on disk."""
 
 from __future__ import annotations
 
+import dataclasses
 import os
 from collections.abc import Iterable
 from dataclasses import dataclass
@@ -12,8 +13,32 @@ from functools import cached_property
 
 from behgraph.compiler import ast
 from behgraph.compiler.loader import ParseCache
+from behgraph.compiler.parse import parse_recovering
 from behgraph.compiler.pipeline import CompileResult, compile_text
 from behgraph.compiler.symbols import SymbolIndex, build_index
+
+# With syntax errors, the broken statements are missing from what is checked: these may only
+# say so (an unknown name declared there, an input wired there left unconnected, …).
+MAYBE_FROM_MISSING_STATEMENTS = frozenset(
+    [
+        "W001",
+        "E101",
+        "E102",
+        "E103",
+        "E104",
+        "E105",
+        "E107",
+        "E111",
+        "E305",
+        "E307",
+        "E311",
+        "W101",
+        "W102",
+        "W103",
+        "W301",
+        "W303",
+    ]
+)
 
 
 @dataclass
@@ -64,11 +89,28 @@ class OpenFiles:
         path = os.path.normpath(path)
         text = self.texts.get(path, "")
         result = compile_text(text, path, known_impls=self.known_impls, cache=self.cache)
+        if result.module is None and not result.unreadable:
+            result = self._check_the_rest(text, path, result)
         analysis = Analysis(path, text, result)
         self.analyses[path] = analysis
         if result.module is not None:
             self.parsed[path] = analysis
         return analysis
+
+    def _check_the_rest(self, text: str, path: str, broken: CompileResult) -> CompileResult:
+        """A file with syntax errors: its syntax errors, and what checking the statements that
+        parse can still find, except what may follow from the broken ones being missing."""
+        _, _, rest = parse_recovering(text, path)
+        if rest is None:
+            return broken
+        checked = compile_text(rest, path, known_impls=self.known_impls, cache=self.cache)
+        if checked.module is None:
+            return broken
+        kept = [d for d in checked.diagnostics if d.code not in MAYBE_FROM_MISSING_STATEMENTS]
+        sources = {**checked.sources, path: text}
+        return dataclasses.replace(
+            checked, schedule=None, diagnostics=[*broken.diagnostics, *kept], sources=sources
+        )
 
     def affected_by(self, path: str) -> list[str]:
         """`path` (if open) and every open file whose last check read it."""
