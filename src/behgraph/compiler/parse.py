@@ -592,7 +592,7 @@ def _recover(
     if not first.recoverable or not _balanced(delimiters):
         return found, None
     source, failure = text, first
-    rest = text  # only the broken statements blanked
+    kept = text  # only the broken statements blanked
     while failure.recoverable:
         region = _broken_statement(delimiters, failure.offset)
         if region is None or _member_outside_body(text, region):
@@ -602,10 +602,10 @@ def _recover(
             region = region._replace(end=rest.end) if rest else region
         source = _blank(source, 0, region.top_start)
         source = _blank(source, region.start, region.end)
-        rest = _blank(rest, region.start, region.end)
+        kept = _blank(kept, region.start, region.end)
         outcome = _attempt(parser, builder, source, text, path)
         if not isinstance(outcome, _Failure):
-            return found, rest
+            return found, kept
         if outcome.offset < max(region.end, failure.offset + 1):
             break
         failure = outcome
