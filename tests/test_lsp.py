@@ -323,3 +323,25 @@ async def test_a_misspelt_port_in_lauron_is_fixed_by_its_quick_fix(
     fixed = apply_edits(typo, action.edit.changes[uri])
     assert fixed == text
     assert list(await replace_text(client, uri, fixed)) == list(before)
+
+
+async def test_editing_an_import_rechecks_the_open_files_importing_it(
+    client: LanguageClient, workspace: Path
+) -> None:
+    types_part, graph_part = SMALL.split("plant = Robot();\n")
+    header = "rate 100 Hz;\nlevels low, high;\nconst GAIN = 2 * 0.5;\n"
+    library = types_part.removeprefix(header)
+    (workspace / "types.beh").write_text(library)
+    main_text = 'import "types.beh";\n' + header + "plant = Robot();\n" + graph_part
+    main_uri, clean = await open_file(client, workspace / "main.beh", main_text)
+    assert list(clean) == []
+    lib_uri, _ = await open_file(client, workspace / "types.beh", library)
+    found = await client.text_document_definition_async(
+        types.DefinitionParams(text_document=doc(main_uri), position=position(main_text, "types"))
+    )
+    assert isinstance(found, types.Location) and found.uri == lib_uri  # an import's file
+    client.diagnostics.pop(main_uri, None)
+    await replace_text(client, lib_uri, library.replace("control out target", "control out tagret"))
+    diags = await _published(client, main_uri)  # unsaved: read from the editor's buffer
+    (diag,) = diags
+    assert diag.code == "E103" and diag.range.start == position(main_text, "follow.target")

@@ -717,9 +717,9 @@ def _syntax_error(exc: UnexpectedInput, text: str, path: str, parser: Lark) -> D
         if word is None or text.startswith("/*", tok.start_pos or 0):
             return _bad_character(text, tok.start_pos or 0, path, tok.line, tok.column)
         kind = "NAME" if word.group()[0].isalpha() or word.group()[0] == "_" else "OTHER"
-        tok = Token(kind, word.group(), tok.start_pos, tok.line, tok.column)
-        tok.end_line, tok.end_column = tok.line, tok.column + len(word.group())
-        start = tok.start_pos or 0
+        start, line, column = tok.start_pos or 0, tok.line or 1, tok.column or 1
+        end = column + len(word.group())
+        tok = Token(kind, word.group(), start, line, column, line, end, start + len(word.group()))
         meant = _character_hint(word.group()[0], text[max(0, start - 40) : start])
         return _unexpected_token(
             tok, exc.expected, path, parser, None if meant == _GENERIC_HINT else meant
