@@ -6,6 +6,8 @@ from __future__ import annotations
 
 import math
 import re
+from collections.abc import Callable
+from typing import Any
 
 from behgraph.compiler import ast
 from behgraph.compiler.graph import FlatInstance, Graph
@@ -33,47 +35,41 @@ def hover_text(analysis: Analysis, line: int, col: int) -> str | None:
 def _describe(
     analysis: Analysis, occurrence: Occurrence, definition: Occurrence | None, node: object
 ) -> str | None:
-    kind = occurrence.symbol.kind
-    name = occurrence.symbol.name
-    comment = _comment(analysis, definition)
     owner = definition.owner if definition is not None else ""
-    text: str | None = None
-    if isinstance(node, ast.PortDecl):
-        text = _port_text(node, owner)
-    elif isinstance(node, ast.InstanceStmt):
-        text = _instance_text(analysis, node)
-    elif isinstance(node, ast.ConstDecl):
-        value = analysis.result.constants.get(name)
-        shown = "could not be evaluated" if value is None else f"`{_value_text(value)}`"
-        text = f"```beh\nconst {name}\n```\nvalue: {shown}"
-    elif isinstance(node, ast.PriorityDecl):
-        text = _priority_text(node)
-    elif isinstance(node, ast.BehaviourDecl):
-        text = _type_text(node)
-    elif isinstance(node, ast.GroupDecl):
-        exports = ", ".join(f"`{e.name}`" for e in node.exports) or "nothing"
-        params = ", ".join(f"`{p.name}`" for p in node.params) or "none"
-        text = f"```beh\ngroup {node.name}\n```\nparameters: {params}; exports: {exports}"
-    elif isinstance(node, ast.ExportStmt):
-        targets = ", ".join(f"`{t}`" for t in node.targets)
-        text = f"```beh\nexport {node.name}\n```\nof group `{owner}`: aliases {targets}"
-    elif isinstance(node, ast.ParamDecl):
-        default = f" = {_expr_text(analysis, node.default)}" if node.default is not None else ""
-        text = f"```beh\nparam {node.name}: {_type_text_of(node.type)}{default}\n```\nof `{owner}`"
-    elif isinstance(node, ast.LevelDecl):
-        text = _level_text(analysis, node)
-    elif isinstance(node, ast.Slot):
-        text = f"slot `{node.name}`"
-    elif kind == "import":
+    describe = _TEXT_OF.get(type(node))
+    if describe is not None:
+        text = describe(analysis, node, owner)
+    elif occurrence.symbol.kind == "import":
         text = f"imports `{occurrence.owner}`"
-    elif kind == "slot" and name == "out":
-        text = "`out`: the priority module's output"
-    if text is None:
+    else:
         return None
+    comment = _comment(analysis, definition)
     return text + (f"\n\n{comment}" if comment else "")
 
 
-def _port_text(port: ast.PortDecl, owner: str) -> str:
+def _const_text(analysis: Analysis, const: ast.ConstDecl, owner: str) -> str:
+    value = analysis.result.constants.get(const.name)
+    shown = "could not be evaluated" if value is None else f"`{_value_text(value)}`"
+    return f"```beh\nconst {const.name}\n```\nvalue: {shown}"
+
+
+def _group_text(analysis: Analysis, group: ast.GroupDecl, owner: str) -> str:
+    exports = ", ".join(f"`{e.name}`" for e in group.exports) or "nothing"
+    params = ", ".join(f"`{p.name}`" for p in group.params) or "none"
+    return f"```beh\ngroup {group.name}\n```\nparameters: {params}; exports: {exports}"
+
+
+def _export_text(analysis: Analysis, export: ast.ExportStmt, owner: str) -> str:
+    targets = ", ".join(f"`{t}`" for t in export.targets)
+    return f"```beh\nexport {export.name}\n```\nof group `{owner}`: aliases {targets}"
+
+
+def _param_text(analysis: Analysis, param: ast.ParamDecl, owner: str) -> str:
+    default = f" = {_expr_text(analysis, param.default)}" if param.default is not None else ""
+    return f"```beh\nparam {param.name}: {_type_text_of(param.type)}{default}\n```\nof `{owner}`"
+
+
+def _port_text(analysis: Analysis, port: ast.PortDecl, owner: str) -> str:
     optional = "optional " if port.optional else ""
     size = f"[{port.size.value}]" if port.size is not None else ""
     port_class = port.port_class.value.replace("_", " ")
@@ -90,7 +86,7 @@ def _port_text(port: ast.PortDecl, owner: str) -> str:
     )
 
 
-def _instance_text(analysis: Analysis, stmt: ast.InstanceStmt) -> str:
+def _instance_text(analysis: Analysis, stmt: ast.InstanceStmt, owner: str) -> str:
     size = f"[{stmt.size.value}]" if stmt.size is not None else ""
     head = f"```beh\n{stmt.name}{size} = {stmt.type_name}(…)\n```\n"
     graph = analysis.result.graph
@@ -131,7 +127,7 @@ def _param_lines(flats: list[FlatInstance]) -> list[str]:
     return ["\n".join(rows)]
 
 
-def _priority_text(decl: ast.PriorityDecl) -> str:
+def _priority_text(analysis: Analysis, decl: ast.PriorityDecl, owner: str) -> str:
     order = " > ".join(f"`{slot.name}`" for slot in decl.slots)
     size = f"[{decl.size.value}]" if decl.size is not None else ""
     return (
@@ -142,7 +138,7 @@ def _priority_text(decl: ast.PriorityDecl) -> str:
     )
 
 
-def _type_text(decl: ast.BehaviourDecl) -> str:
+def _type_text(analysis: Analysis, decl: ast.BehaviourDecl, owner: str) -> str:
     keyword = "plant" if decl.is_plant else "behaviour"
     impl = decl.impls[0].name if decl.impls else "(none)"
     ports = "\n".join(
@@ -154,7 +150,7 @@ def _type_text(decl: ast.BehaviourDecl) -> str:
     return head + f"implementation `{impl}`; parameters: {params}\n\n{ports}"
 
 
-def _level_text(analysis: Analysis, level: ast.LevelDecl) -> str:
+def _level_text(analysis: Analysis, level: ast.LevelDecl, owner: str) -> str:
     graph = analysis.result.graph
     base = graph.base_rate_hz if graph is not None else 100.0
     rate = base
@@ -166,6 +162,24 @@ def _level_text(analysis: Analysis, level: ast.LevelDecl) -> str:
             f" (level {graph.levels.index(level.name) + 1} of {len(graph.levels)}, bottom up)"
         )
     return f"level `{level.name}`{position}: {number_text(rate)} Hz"
+
+
+def _slot_text(analysis: Analysis, slot: ast.Slot, owner: str) -> str:
+    return f"slot `{slot.name}`"
+
+
+_TEXT_OF: dict[type, Callable[[Analysis, Any, str], str]] = {
+    ast.PortDecl: _port_text,
+    ast.InstanceStmt: _instance_text,
+    ast.ConstDecl: _const_text,
+    ast.PriorityDecl: _priority_text,
+    ast.BehaviourDecl: _type_text,
+    ast.GroupDecl: _group_text,
+    ast.ExportStmt: _export_text,
+    ast.ParamDecl: _param_text,
+    ast.LevelDecl: _level_text,
+    ast.Slot: _slot_text,
+}
 
 
 def _clause_at(
