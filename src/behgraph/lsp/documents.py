@@ -20,25 +20,9 @@ from behgraph.compiler.symbols import SymbolIndex, build_index
 # With syntax errors, the broken statements are missing from what is checked: these may only
 # say so (an unknown name declared there, an input wired there left unconnected, …).
 MAYBE_FROM_MISSING_STATEMENTS = frozenset(
-    [
-        "W001",
-        "E101",
-        "E102",
-        "E103",
-        "E104",
-        "E105",
-        "E107",
-        "E111",
-        "E305",
-        "E307",
-        "E311",
-        "W101",
-        "W102",
-        "W103",
-        "W301",
-        "W303",
-    ]
-)
+    ("W001", "E101", "E102", "E103", "E104", "E105", "E107", "E111", "E305", "E307", "E311",
+     "W101", "W102", "W103", "W301", "W303")
+)  # fmt: skip
 
 
 @dataclass
