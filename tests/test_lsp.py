@@ -198,7 +198,10 @@ async def test_definition_and_references_cross_the_imports(
             context=types.ReferenceContext(include_declaration=True),
         )
     )
-    assert {Path(r.uri.removeprefix("file://")).name for r in refs} == {"lauron.beh", "legs.beh"}
+    files = {Path(r.uri.removeprefix("file://")) for r in refs}
+    assert {"lauron.beh", "legs.beh"} <= {f.name for f in files}
+    # the other graphs of the workspace reading legs.beh, open or not, that use the type too
+    assert all("LegKinematics" in f.read_text() for f in files)
 
 
 async def test_completion_after_a_dot_offers_the_ports_of_that_side(

@@ -252,3 +252,18 @@ def test_a_file_with_a_syntax_error_still_gets_the_semantic_errors_of_the_rest(
     assert "E305" not in codes  # `fast.angle` is unconnected only because its edge is broken
     assert analysis.result.module is not None  # hover and completion keep working
     assert hover_text(analysis, *at(text, "winner:")) is not None
+
+
+def test_a_rename_of_an_imported_name_reaches_the_files_that_are_not_open(
+    files: OpenFiles, tmp_path: Path
+) -> None:
+    other = 'import "lib.beh";\nbehaviour Mine { impl "walking.step"; }\nx = Follow();\n'
+    (tmp_path / "sub").mkdir()
+    (tmp_path / "sub" / "other.beh").write_text(other.replace('"lib.beh"', '"../lib.beh"'))
+    (tmp_path / "unrelated.beh").write_text('behaviour Follow { impl "walking.step"; }\n')
+    analysis = graph(files, tmp_path)
+    follow = analysis.index.at(str(tmp_path / "graph.beh"), *at(GRAPH, "Follow()"))
+    assert follow is not None and follow.symbol.kind == "type"
+    readers = files.readers_of(str(tmp_path / "lib.beh"), [str(tmp_path)])
+    places = {Path(o.span.file).name for o in references(follow.symbol, [analysis.index, *readers])}
+    assert places == {"graph.beh", "lib.beh", "other.beh"}  # not unrelated.beh's own Follow

@@ -10,6 +10,7 @@ import os
 from collections.abc import Iterable
 from dataclasses import dataclass
 from functools import cached_property
+from pathlib import Path
 
 from behgraph.compiler import ast
 from behgraph.compiler.loader import ParseCache
@@ -113,3 +114,35 @@ class OpenFiles:
 
     def all_indexes(self) -> list[SymbolIndex]:
         return [analysis.index for analysis in self.parsed.values()]
+
+    def readers_of(self, declared_in: str, roots: Iterable[str]) -> list[SymbolIndex]:
+        """The symbol tables of the .beh files below `roots` (open or not) that read
+        `declared_in`: what a rename of a name declared there must edit too."""
+        found: list[SymbolIndex] = []
+        for path in _beh_files(roots):
+            analysis = self.for_queries(path)
+            if analysis is None:
+                try:
+                    text = Path(path).read_text(encoding="utf-8")
+                except (OSError, UnicodeDecodeError):
+                    continue
+                result = compile_text(text, path, known_impls=self.known_impls, cache=self.cache)
+                analysis = Analysis(path, text, result)
+            if declared_in in analysis.files:
+                found.append(analysis.index)
+        return found
+
+
+_SKIPPED_FOLDERS = frozenset({".git", ".venv", "node_modules", "__pycache__", "results", "build"})
+MAX_WORKSPACE_FILES = 500
+
+
+def _beh_files(roots: Iterable[str]) -> list[str]:
+    found: list[str] = []
+    for root in roots:
+        for folder, subfolders, names in os.walk(root):
+            subfolders[:] = sorted(d for d in subfolders if d not in _SKIPPED_FOLDERS)
+            found += [os.path.join(folder, n) for n in sorted(names) if n.endswith(".beh")]
+            if len(found) >= MAX_WORKSPACE_FILES:
+                return found[:MAX_WORKSPACE_FILES]
+    return found

@@ -6,13 +6,14 @@ newer edit replaces the pending check."""
 from __future__ import annotations
 
 import asyncio
+import os
 from collections.abc import Iterable
 
 from lsprotocol import types
 from pygls.exceptions import JsonRpcInvalidRequest
 from pygls.lsp.server import LanguageServer
 
-from behgraph.compiler.symbols import Occurrence
+from behgraph.compiler.symbols import Occurrence, SymbolIndex
 from behgraph.lsp.completion import complete
 from behgraph.lsp.diagnostics import diagnostics_for
 from behgraph.lsp.documents import Analysis, OpenFiles
@@ -28,6 +29,7 @@ from behgraph.lsp.outline import LEGEND, document_symbols, semantic_tokens
 from behgraph.lsp.positions import line_col, location, path_uri, span_range, start_of, uri_path
 from behgraph.lsp.quickfix import quick_fixes
 
+GLOBAL_KINDS = frozenset({"type", "group", "const", "port", "param", "export"})
 DEBOUNCE_S = 0.015  # a burst of keystrokes is checked once, after its last edit
 
 
@@ -72,6 +74,21 @@ class BehServer(LanguageServer):
         line, col = line_col(position)
         found = analysis.index.at(analysis.path, line, col)
         return (analysis, found) if found is not None else None
+
+    def indexes_for(self, analysis: Analysis, occurrence: Occurrence) -> list[SymbolIndex]:
+        """Where `occurrence`'s symbol may be used: the analysed file and its imports, every
+        open file, and for a name declared in a file others import, every .beh file of the
+        workspace reading that file."""
+        indexes = [analysis.index, *self.files.all_indexes()]
+        definition = definition_of(analysis, occurrence)
+        if definition is not None and occurrence.symbol.kind in GLOBAL_KINDS:
+            indexes += self.files.readers_of(definition.span.file, self.roots(analysis.path))
+        return indexes
+
+    def roots(self, path: str) -> list[str]:
+        folders = [uri_path(folder.uri) for folder in self.workspace.folders.values()]
+        root = self.workspace.root_path
+        return folders or ([root] if root else [os.path.dirname(path)])
 
 
 def _version() -> str:
@@ -160,7 +177,7 @@ def _register(server: BehServer) -> None:
         if found is None:
             return []
         analysis, occurrence = found
-        indexes = [analysis.index, *ls.files.all_indexes()]
+        indexes = ls.indexes_for(analysis, occurrence)
         include = params.context.include_declaration
         return [location(o.span) for o in references(occurrence.symbol, indexes, include)]
 
@@ -191,7 +208,7 @@ def _register(server: BehServer) -> None:
         except RenameRefused as refused:
             raise JsonRpcInvalidRequest(str(refused)) from None
         changes: dict[str, list[types.TextEdit]] = {}
-        indexes = [analysis.index, *ls.files.all_indexes()]
+        indexes = ls.indexes_for(analysis, occurrence)
         for place in references(occurrence.symbol, indexes):
             edit = types.TextEdit(range=span_range(place.span), new_text=params.new_name)
             changes.setdefault(path_uri(place.span.file), []).append(edit)
