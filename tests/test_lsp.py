@@ -325,7 +325,9 @@ async def test_a_misspelt_port_in_lauron_is_fixed_by_its_quick_fix(
     assert action.edit is not None and action.edit.changes is not None
     fixed = apply_edits(typo, action.edit.changes[uri])
     assert fixed == text
-    assert list(await replace_text(client, uri, fixed)) == list(before)
+    after = list(await replace_text(client, uri, fixed))
+    assert after == list(before)
+    assert [d for d in after if d.severity == types.DiagnosticSeverity.Error] == []
 
 
 async def test_editing_an_import_rechecks_the_open_files_importing_it(
