@@ -22,6 +22,7 @@ ALLOWED: dict[str, set[str]] = {
     "runs": {"compiler", "catalogs", "runtime", "robot", "sim", "walking", "atomic"},
     "authoring": {"compiler", "grammar", "catalogs"},
     "api": {"compiler", "catalogs", "runtime", "robot", "sim", "walking", "runs"},
+    "lsp": {"compiler", "authoring", "catalogs"},
 }
 # runtime, sim, walking and centralised may use only the compiler's data models
 COMPILER_MODELS = {"behgraph.compiler.schedule", "behgraph.compiler.span"}
@@ -53,7 +54,8 @@ def test_package_imports_only_the_stages_below_it(package: str) -> None:
             if target == package:
                 continue
             allowed = target in ALLOWED[package]
-            if allowed and target == "compiler" and package not in {"runs", "authoring", "api"}:
+            trusted = {"runs", "authoring", "api", "lsp"}  # may use the compiler's internals
+            if allowed and target == "compiler" and package not in trusted:
                 allowed = module in COMPILER_MODELS
             if not allowed:
                 offending.append(f"{path.relative_to(PACKAGE)} imports {module}")

@@ -13,6 +13,7 @@ COMMANDS: dict[str, str] = {
     "experiment": "behgraph.cli.experiment:experiment_command",
     "export": "behgraph.cli.export:export_command",
     "lint": "behgraph.cli.lint:lint",
+    "lsp": "behgraph.cli.lsp:lsp",
     "plan": "behgraph.cli.plan:plan",
     "schema": "behgraph.cli.schema:schema",
     "fmt": "behgraph.cli.fmt:fmt",

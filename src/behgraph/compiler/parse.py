@@ -530,6 +530,19 @@ def parse_text(text: str, path: str) -> tuple[ast.Module | None, list[Diagnostic
                 Span(file=path, line=1, col=1, end_line=1, end_col=1),
             )
         ]
+    module, problems, _ = parse_recovering(text, path)
+    return module, problems
+
+
+def parse_recovering(
+    text: str, path: str
+) -> tuple[ast.Module | None, list[Diagnostic], str | None]:
+    """`parse_text`, and for a file with syntax errors the text with its broken statements
+    blanked out (every position kept) if the rest parses: what can still be checked while a
+    line is half typed (an editor's diagnostics); else None."""
+    if len(text) > MAX_FILE_BYTES:
+        module, problems = parse_text(text, path)
+        return module, problems, None
     with _PARSER_LOCK:  # one parser, one transformer holding the file being parsed
         return _parse_locked(text, path)
 
@@ -543,13 +556,16 @@ class _Failure(NamedTuple):
     recoverable: bool
 
 
-def _parse_locked(text: str, path: str) -> tuple[ast.Module | None, list[Diagnostic]]:
+def _parse_locked(
+    text: str, path: str
+) -> tuple[ast.Module | None, list[Diagnostic], str | None]:
     parser, builder = _parser()
     builder.file = path
     outcome = _attempt(parser, builder, text, text, path)
     if not isinstance(outcome, _Failure):
-        return outcome, []
-    return None, _recover(parser, builder, text, path, outcome)
+        return outcome, [], None
+    found, rest = _recover(parser, builder, text, path, outcome)
+    return None, found, rest
 
 
 def _attempt(
@@ -616,7 +632,7 @@ class _Region(NamedTuple):
 
 def _recover(
     parser: Lark, builder: AstBuilder, text: str, path: str, first: _Failure
-) -> list[Diagnostic]:
+) -> tuple[list[Diagnostic], str | None]:
     """The first syntax error and those after it in independent statements.
 
     Each broken statement (from the previous `;`, `{` or `}` to its own `;`, or through its
@@ -626,12 +642,14 @@ def _recover(
     token after it, is a follow-on and not reported. Statement boundaries cannot be trusted,
     and recovery stops, with unbalanced braces, a `{` where none fits (or none where one must
     be), or a member (`param`, `sensor`, …) outside any body (a `}` closed a body too early).
+    Also returns the text with every broken statement blanked if that parses, else None.
     """
     found = [first.diagnostic]
     delimiters = _delimiters(text)
     if not first.recoverable or not _balanced(delimiters):
-        return found
+        return found, None
     source, failure = text, first
+    kept = text  # only the broken statements blanked
     while failure.recoverable:
         region = _broken_statement(delimiters, failure.offset)
         if region is None or _member_outside_body(text, region):
@@ -641,10 +659,11 @@ def _recover(
             region = region._replace(end=rest.end) if rest else region
         source = _blank(source, 0, region.top_start)
         source = _blank(source, region.start, region.end)
+        kept = _blank(kept, region.start, region.end)
         outcome = _attempt(parser, builder, source, text, path)
-        if not isinstance(outcome, _Failure) or outcome.offset < max(
-            region.end, failure.offset + 1
-        ):
+        if not isinstance(outcome, _Failure):
+            return found, kept
+        if outcome.offset < max(region.end, failure.offset + 1):
             break
         failure = outcome
         if outcome.offset == _first_token(text, region.end):
@@ -658,7 +677,7 @@ def _recover(
             found[-1] = last.model_copy(update={"notes": [*last.notes, note]})
             break
         found.append(outcome.diagnostic)
-    return found
+    return found, None
 
 
 _MEMBER = re.compile(r"(?:impl|param|sensor|control|optional|export)\b")
@@ -739,7 +758,7 @@ def _blank(text: str, start: int, end: int) -> str:
 def _syntax_error(exc: UnexpectedInput, text: str, path: str, parser: Lark) -> Diagnostic:
     if isinstance(exc, UnexpectedToken) and exc.token.type == "$END":
         line, col = _end_position(text)
-        expected = _expected(exc.expected, parser)
+        expected = _expected(_acceptable(exc), parser)
         return error(
             "E003",
             "unexpected end of file",
@@ -748,28 +767,55 @@ def _syntax_error(exc: UnexpectedInput, text: str, path: str, parser: Lark) -> D
             hint=f"expected {expected}",
         )
     if isinstance(exc, UnexpectedToken) and exc.token.type == "UNIT" and "UNIT" not in exc.expected:
-        # the lexer's fallback matched the permissive unit pattern: really a bad character
+        # the lexer's fallback matched the permissive unit pattern: a token of the language
+        # where none fits, or really a bad character
         tok = exc.token
-        return _bad_character(text, tok.start_pos or 0, path, tok.line, tok.column)
+        word = _LANGUAGE_TOKEN.match(text, tok.start_pos or 0)
+        if word is None or text.startswith("/*", tok.start_pos or 0):
+            return _bad_character(text, tok.start_pos or 0, path, tok.line, tok.column)
+        kind = "NAME" if word.group()[0].isalpha() or word.group()[0] == "_" else "OTHER"
+        start, line, column = tok.start_pos or 0, tok.line or 1, tok.column or 1
+        end = column + len(word.group())
+        tok = Token(kind, word.group(), start, line, column, line, end, start + len(word.group()))
+        meant = _character_hint(word.group()[0], text[max(0, start - 40) : start])
+        return _unexpected_token(
+            tok, exc.expected, path, parser, None if meant == _GENERIC_HINT else meant
+        )
     if isinstance(exc, UnexpectedToken):
-        tok = exc.token
-        span = Span(
-            file=path,
-            line=tok.line,
-            col=tok.column,
-            end_line=tok.end_line or tok.line,
-            end_col=tok.end_column or tok.column + 1,
-        )
-        shown = _shorten(str(tok))
-        return error(
-            "E001",
-            f"unexpected `{shown}`",
-            span,
-            label=f"expected {_expected(exc.expected, parser)}",
-            hint=_token_hint(tok, exc.expected),
-        )
+        return _unexpected_token(exc.token, exc.expected, path, parser)
     assert isinstance(exc, UnexpectedCharacters) and exc.pos_in_stream is not None
     return _bad_character(text, exc.pos_in_stream, path, exc.line, exc.column)
+
+
+# What can start a token of the language (the rest is E002, "not part of the language").
+_LANGUAGE_TOKEN = re.compile(r"[A-Za-z_]\w*|\d[\w.]*|->|[-+*/=>.,:\[\]{}$]")
+
+
+def _acceptable(exc: UnexpectedToken) -> set[str]:
+    """The terminals the parser really accepts here: the LALR tables merge the lookaheads of
+    states shared by several bodies (a `param` ends a behaviour's or a group's member), so
+    `exc.expected` may name terminals that fail one reduction later."""
+    try:
+        accepted = set(exc.interactive_parser.accepts())
+    except Exception:  # the interactive parser is a refinement; the plain set is correct too
+        return set(exc.expected)
+    return accepted - {"$END"} or set(exc.expected)
+
+
+def _unexpected_token(
+    tok: Token, expected: set[str], path: str, parser: Lark, hint: str | None = None
+) -> Diagnostic:
+    line, col = tok.line or 1, tok.column or 1  # lark leaves them unset only on $END
+    end_line, end_col = tok.end_line or line, tok.end_column or col + 1
+    span = Span(file=path, line=line, col=col, end_line=end_line, end_col=end_col)
+    shown = _shorten(str(tok))
+    return error(
+        "E001",
+        f"unexpected `{shown}`",
+        span,
+        label=f"expected {_expected(expected, parser)}",
+        hint=hint or _token_hint(tok, expected),
+    )
 
 
 def _bad_character(text: str, pos: int, path: str, line: int, col: int) -> Diagnostic:
@@ -826,7 +872,10 @@ def _character_hint(char: str, before: str) -> str:
         )
     if char.isalpha() and not char.isascii():
         return "names are ASCII letters (a-z, A-Z), digits and `_`"
-    return "names are letters, digits and `_`; statements end with `;`"
+    return _GENERIC_HINT
+
+
+_GENERIC_HINT = "names are letters, digits and `_`; statements end with `;`"
 
 
 def _token_hint(tok: Token, expected: set[str]) -> str:
