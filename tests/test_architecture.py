@@ -14,15 +14,20 @@ ALLOWED: dict[str, set[str]] = {
     "compiler": {"grammar"},
     "catalogs": set(),
     "runtime": {"compiler", "catalogs"},
-    "robot": set(),
+    "robot": {"compiler"},  # the file-access policy only (robot files are read like imports)
     "sim": {"runtime", "robot", "compiler"},
     "walking": {"runtime", "robot", "compiler"},
     "centralised": {"runtime", "robot", "walking", "compiler"},
     "runs": {"compiler", "catalogs", "runtime", "robot", "sim", "walking"},
     "authoring": {"compiler", "grammar", "catalogs"},
 }
-# runtime, sim, walking and centralised may use only the compiler's data models
-COMPILER_MODELS = {"behgraph.compiler.schedule", "behgraph.compiler.span"}
+# runtime, sim, walking, centralised and robot may use only the compiler's data models and its
+# file-access policy (a leaf module: it imports nothing of behgraph)
+COMPILER_MODELS = {
+    "behgraph.compiler.schedule",
+    "behgraph.compiler.span",
+    "behgraph.compiler.file_access",
+}
 
 
 def _behgraph_imports(path: Path) -> set[str]:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import shutil
 from pathlib import Path
 from typing import Any
 
@@ -78,9 +79,10 @@ def test_turn_centre_sets_the_drive_and_fits_a_radius(tmp_path: Path) -> None:
 
 
 def test_a_bad_graph_gives_diagnostics_and_exit_1_not_a_traceback(tmp_path: Path) -> None:
-    bad = tmp_path / "bad.beh"
+    shutil.copytree(GRAPHS, tmp_path / "graphs")  # imports stay inside the graph's directory
+    bad = tmp_path / "graphs" / "bad.beh"
     text = (GRAPHS / "balance_only.beh").read_text().replace("BalanceDof(", "BalanceDoff(")
-    bad.write_text(text.replace('import "', f'import "{GRAPHS}/'))
+    bad.write_text(text)
     result = CliRunner().invoke(main, ["run", str(bad), "--seconds", "1"])
     assert result.exit_code == 1
     assert "E101" in result.output and "BalanceDoff" in result.output

@@ -6,6 +6,7 @@ or a file that cannot be read or written.
 
 from __future__ import annotations
 
+import functools
 import math
 import os
 import sys
@@ -18,6 +19,7 @@ import click
 
 if TYPE_CHECKING:
     from behgraph.compiler.diagnostics import Diagnostic
+    from behgraph.compiler.file_access import FileAccess
     from behgraph.compiler.pipeline import CompileResult
 
 EXIT_OK, EXIT_ERRORS, EXIT_USAGE = 0, 1, 2
@@ -60,15 +62,46 @@ def read_stdin(name: str = STDIN_NAME) -> tuple[str | None, Diagnostic | None]:
     return decode_source(sys.stdin.buffer.read(MAX_FILE_BYTES + 1), name)
 
 
-def compile_path(path: str, known_impls: Iterable[str] | None) -> CompileResult:
-    """Compile a file, or standard input for `-` (shown as `<stdin>`; imports from the cwd)."""
+def compile_path(
+    path: str, known_impls: Iterable[str] | None, access: FileAccess | None = None
+) -> CompileResult:
+    """Compile a file, or standard input for `-` (shown as `<stdin>`; imports from the cwd);
+    `access`: what imports may read (`file_access_options`)."""
     from behgraph.compiler.parse import MAX_FILE_BYTES
     from behgraph.compiler.pipeline import compile_bytes, compile_file
 
     if path != STDIN:
-        return compile_file(path, known_impls=known_impls)
+        return compile_file(path, known_impls=known_impls, access=access)
     data = sys.stdin.buffer.read(MAX_FILE_BYTES + 1)  # bounded: E006 beyond the limit
-    return compile_bytes(data, STDIN_NAME, known_impls=known_impls)
+    return compile_bytes(data, STDIN_NAME, known_impls=known_impls, access=access)
+
+
+def file_access_options(command: Callable[..., Any]) -> Callable[..., Any]:
+    """`-I/--include DIR` (repeatable) and `--allow-outside`, handed to the command as one
+    `access: FileAccess` argument (the file-access policy of compiler/file_access.py)."""
+
+    @functools.wraps(command)
+    def with_access(
+        *args: Any, include: tuple[str, ...], allow_outside: bool, **kwargs: Any
+    ) -> Any:
+        from behgraph.compiler.file_access import FileAccess
+
+        return command(*args, access=FileAccess(tuple(include), allow_outside), **kwargs)
+
+    with_access = click.option(
+        "--allow-outside",
+        is_flag=True,
+        help="Let imports read absolute paths and files outside the graph's directory and -I.",
+    )(with_access)
+    return click.option(
+        "-I",
+        "--include",
+        "include",
+        multiple=True,
+        metavar="DIR",
+        type=click.Path(exists=True, file_okay=False),
+        help="Also look for imports in DIR (repeatable; after the importing file's directory).",
+    )(with_access)
 
 
 def print_diagnostics(result: CompileResult, color: bool | None = None) -> None:
@@ -109,7 +142,12 @@ def counts(diagnostics: Iterable[Diagnostic]) -> str:
 
 
 def compile_or_exit(
-    path: str, *, check_impls: bool = True, color: bool | None = None, library_hint: str = ""
+    path: str,
+    *,
+    check_impls: bool = True,
+    color: bool | None = None,
+    library_hint: str = "",
+    access: FileAccess | None = None,
 ) -> CompileResult:
     """Compile `path` and print its diagnostics; exit unless it gives a schedule.
 
@@ -118,7 +156,7 @@ def compile_or_exit(
     ends the message for a library file (what to do instead).
     """
     impls = known_implementations() if check_impls else None
-    result = compile_path(path, impls)
+    result = compile_path(path, impls, access)
     print_diagnostics(result, color)
     shown = STDIN_NAME if path == STDIN else path
     if result.unreadable:

@@ -4,7 +4,14 @@ from __future__ import annotations
 
 import click
 
-from behgraph.cli.common import EXIT_USAGE, compile_or_exit, fail, output_file
+from behgraph.cli.common import (
+    EXIT_USAGE,
+    compile_or_exit,
+    fail,
+    file_access_options,
+    output_file,
+)
+from behgraph.compiler.file_access import FileAccess
 
 
 @click.command(
@@ -20,14 +27,15 @@ Examples:
     "--output",
     help="Where to write the schedule (a file; default: stdout).",
 )
-def compile_command(file: str, output: str | None) -> None:
+@file_access_options
+def compile_command(file: str, output: str | None, access: FileAccess) -> None:
     """Compile FILE (`-`: stdin) into a flat, deterministic schedule (docs/schedule.md).
 
     The same source always gives byte-identical JSON. Diagnostics go to stderr. Exit status:
     0 written, 1 errors (nothing written), 2 usage error or unreadable/unwritable file.
     """
     target = output_file(output) if output is not None else None
-    text = compile_or_exit(file).schedule.to_json()  # type: ignore[union-attr]
+    text = compile_or_exit(file, access=access).schedule.to_json()  # type: ignore[union-attr]
     if target is None:
         click.echo(text, nl=False)
         return

@@ -10,7 +10,15 @@ import click
 from behgraph.authoring.draw_dot import to_dot
 from behgraph.authoring.drawing import Drawing, UnknownLevel, build_drawing
 from behgraph.authoring.graphviz import GraphvizFailed, GraphvizMissing, render
-from behgraph.cli.common import EXIT_ERRORS, EXIT_USAGE, compile_or_exit, fail, output_file
+from behgraph.cli.common import (
+    EXIT_ERRORS,
+    EXIT_USAGE,
+    compile_or_exit,
+    fail,
+    file_access_options,
+    output_file,
+)
+from behgraph.compiler.file_access import FileAccess
 
 FORMATS = ("dot", "svg", "png", "html")
 
@@ -38,6 +46,7 @@ Examples:
     help="Collapse instances nested deeper than N path components into their group.",
 )
 @click.option("--expand", is_flag=True, help="Draw every element of instance and port arrays.")
+@file_access_options
 def graph(
     file: str,
     output_name: str | None,
@@ -45,6 +54,7 @@ def graph(
     level: str | None,
     depth: int | None,
     expand: bool,
+    access: FileAccess,
 ) -> None:
     """Draw FILE: levels as bands from the plant (bottom) to the top level, behaviours with their
     sensor ports left and control ports right, priority modules with numbered slots,
@@ -56,7 +66,7 @@ def graph(
     """
     output = output_file(output_name) if output_name is not None else None
     chosen = output_format or _format_from_suffix(output)
-    drawing = _drawing(file, level=level, depth=depth, expand=expand)
+    drawing = _drawing(file, level=level, depth=depth, expand=expand, access=access)
     try:
         content = _render(drawing, chosen)
     except (GraphvizMissing, GraphvizFailed) as problem:
@@ -85,10 +95,15 @@ def _format_from_suffix(output: Path | None) -> str:
     return suffix
 
 
-def _drawing(file: str, *, level: str | None, depth: int | None, expand: bool) -> Drawing:
+def _drawing(
+    file: str, *, level: str | None, depth: int | None, expand: bool, access: FileAccess
+) -> Drawing:
     # Implementation names are not checked: a graph can be drawn before its behaviours exist.
     schedule = compile_or_exit(
-        file, check_impls=False, library_hint="; nothing to draw: draw a graph that imports it"
+        file,
+        check_impls=False,
+        library_hint="; nothing to draw: draw a graph that imports it",
+        access=access,
     ).schedule
     assert schedule is not None
     try:

@@ -15,11 +15,13 @@ from behgraph.cli.common import (
     counts,
     expand_paths,
     fail,
+    file_access_options,
     known_implementations,
     print_diagnostics,
     text_or_json_option,
 )
 from behgraph.compiler.diagnostics import Diagnostic
+from behgraph.compiler.file_access import FileAccess
 from behgraph.compiler.pipeline import CompileResult
 
 __all__ = ["EXIT_ERRORS", "EXIT_OK", "EXIT_USAGE", "lint", "summary"]
@@ -46,7 +48,15 @@ Examples:
     "--color/--no-color", default=None, help="Colour the text output (default: only on a terminal)."
 )
 @click.option("-q", "--quiet", is_flag=True, help="No summary line.")
-def lint(paths: tuple[str, ...], strict: bool, fmt: str, color: bool | None, quiet: bool) -> None:
+@file_access_options
+def lint(
+    paths: tuple[str, ...],
+    strict: bool,
+    fmt: str,
+    color: bool | None,
+    quiet: bool,
+    access: FileAccess,
+) -> None:
     """Check .beh files: syntax, names, types, pass rules and lints, all in one pass.
 
     PATHS are files, directories (every .beh file below them, hidden directories skipped) or
@@ -63,7 +73,7 @@ def lint(paths: tuple[str, ...], strict: bool, fmt: str, color: bool | None, qui
     everything: list[Diagnostic] = []
     status = EXIT_OK
     for path in files:
-        result = compile_path(path, impls)
+        result = compile_path(path, impls, access)
         everything.extend(result.diagnostics)
         if fmt == "json":
             records.extend(d.to_record() for d in result.diagnostics)

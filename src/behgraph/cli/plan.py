@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import click
 
-from behgraph.cli.common import compile_or_exit
+from behgraph.cli.common import compile_or_exit, file_access_options
 from behgraph.compiler import schedule as s
+from behgraph.compiler.file_access import FileAccess
 
 
 def step_line(schedule: s.Schedule, number: int, step: s.Step) -> str:
@@ -47,11 +48,12 @@ Examples:
   beh plan - < draft.beh                (stdin, shown as <stdin>)""",
 )
 @click.argument("file", type=click.Path(dir_okay=False, allow_dash=True))
-def plan(file: str) -> None:
+@file_access_options
+def plan(file: str, access: FileAccess) -> None:
     """Print the schedule of FILE (`-`: stdin): one step a line with its pass, level and path.
 
     Exit status: 0 printed, 1 errors, 2 usage error or unreadable file.
     """
-    schedule = compile_or_exit(file).schedule
+    schedule = compile_or_exit(file, access=access).schedule
     assert schedule is not None
     click.echo(plan_text(schedule), nl=False)

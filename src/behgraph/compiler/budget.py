@@ -14,6 +14,10 @@ from behgraph.compiler import ast
 
 MAX_INSTANCES = 100_000  # behaviour and group instances after expansion
 MAX_PORTS = 500_000  # instance and priority-module ports after expansion
+MAX_ARRAY_SIZE = 100_000  # elements of one array dimension (instances, ports, types)
+MAX_TYPE_ELEMENTS = 100_000  # numbers in one value of a port or parameter type, all dims
+MAX_GROUP_DEPTH = 100  # groups inside groups (E005 at the instance statement going deeper)
+MAX_CONST_DEPTH = 100  # constants defined through constants (E005 at the reference)
 
 
 @dataclass(frozen=True)
@@ -66,8 +70,8 @@ class SizeCounter:
         if ports is not None:
             return Size(1, ports)
         group = self.groups.get(stmt.type_name)
-        if group is None or group.name in self._open:
-            return Size(1, 0)
+        if group is None or group.name in self._open or len(self._open) >= MAX_GROUP_DEPTH:
+            return Size(1, 0)  # the elaboration reports the loop (E317) or the depth (E005)
         if group.name not in self._group_sizes:
             self._open.add(group.name)
             self._group_sizes[group.name] = Size(1, 0) + self.body(group)

@@ -10,10 +10,19 @@ from __future__ import annotations
 import contextlib
 
 from behgraph.compiler import ast
-from behgraph.compiler.budget import MAX_INSTANCES, MAX_PORTS, SizeCounter
+from behgraph.compiler.budget import (
+    MAX_ARRAY_SIZE,
+    MAX_CONST_DEPTH,
+    MAX_GROUP_DEPTH,
+    MAX_INSTANCES,
+    MAX_PORTS,
+    SizeCounter,
+)
 from behgraph.compiler.diagnostics import Diagnostics, Label
 from behgraph.compiler.expressions import (
+    INT_MAX,
     Env,
+    EvalCost,
     EvalError,
     Value,
     close_match,
@@ -67,7 +76,7 @@ class Elaborator:
         self.rate = DEFAULT_RATE_HZ
         self.graph = Graph(source=root.file, base_rate_hz=self.rate, levels=[])
         self.wiring = Wiring(self)
-        self.root_env = Env(self.lookup_global, self._global_names)
+        self.root_env = Env(self.lookup_global, self._global_names, cost=EvalCost())
         self.plant_instances: list[FlatInstance] = []
         self.too_large = False  # beyond the limits of budget.py: not built (E321)
         self.is_graph = bool(
@@ -374,12 +383,12 @@ class Elaborator:
             raise EvalError(
                 "E208", f"an array size must be a positive integer, found {value!r}", bracket.span
             )
-        if value > 100_000:
+        if value > MAX_ARRAY_SIZE:
             raise EvalError(
                 "E208",
-                f"array size {value} is too large",
+                f"array size {value if value <= INT_MAX else 'beyond 64 bits'} is too large",
                 bracket.span,
-                hint="at most 100000 elements",
+                hint=f"at most {MAX_ARRAY_SIZE} elements",
             )
         return value
 
@@ -425,6 +434,15 @@ class Elaborator:
             )
             self.const_values[name] = None
             return None
+        if len(self.evaluating) >= MAX_CONST_DEPTH:
+            self.diags.error(
+                "E005",
+                f"constants defined through more than {MAX_CONST_DEPTH} other constants",
+                reference or decl.span,
+                hint="define some of them with literal values",
+            )
+            self.const_values[name] = None
+            return None
         self.evaluating.append(name)
         try:
             value: Value | None = evaluate(decl.value, self.root_env)
@@ -454,10 +472,10 @@ class Elaborator:
                 or "inside a group, expressions may use the group's parameters and constants",
             )
 
-        return Env(lookup, lambda: [*scope.params, *self.consts])
+        return Env(lookup, lambda: [*scope.params, *self.consts], cost=self.root_env.cost)
 
     def report(self, exc: EvalError) -> None:
-        if isinstance(exc, Poisoned):
+        if isinstance(exc, Poisoned) or exc.silent:
             return
         self.diags.error(exc.code, exc.message, exc.span, hint=exc.hint or EVAL_HINTS.get(exc.code))
 
@@ -709,6 +727,14 @@ class Elaborator:
                 f"group `{group.name}` contains itself ({chain})",
                 stmt.span,
                 hint="a group cannot instantiate itself, directly or through other groups",
+            )
+            return
+        if len(self.group_stack) >= MAX_GROUP_DEPTH:
+            self.diags.error(
+                "E005",
+                f"groups nested too deeply (more than {MAX_GROUP_DEPTH} inside one another)",
+                stmt.span,
+                hint="flatten some of the groups into their parent",
             )
             return
         self._check_arg_names(stmt, group.params, env)

@@ -1,10 +1,19 @@
-"""Evaluation of .beh expressions (constants, parameter defaults, instance arguments)."""
+"""Evaluation of .beh expressions (constants, parameter defaults, instance arguments).
+
+Bounded (docs/language.md, "Limits"; tests/test_budgets.py): integers stay within int64 (what
+the runtime and the recorder store), a list value holds at most MAX_LIST_ELEMENTS numbers, and
+one compilation evaluates at most MAX_EVAL_STEPS expression nodes; beyond any of them an
+expression is E209 at its own span.
+"""
 
 from __future__ import annotations
 
+import heapq
 import math
-from collections.abc import Callable
-from difflib import get_close_matches
+from collections import Counter
+from collections.abc import Callable, Iterable
+from difflib import SequenceMatcher
+from functools import lru_cache
 
 from behgraph.compiler import ast
 from behgraph.compiler.schedule import ParamValue
@@ -12,25 +21,125 @@ from behgraph.compiler.span import Span
 
 Value = ParamValue
 
+INT_MIN, INT_MAX = -(2**63), 2**63 - 1  # int64: what the runtime and the recorder can hold
+MAX_LIST_ELEMENTS = 100_000  # numbers (leaves) in one list value, nested lists included
+MAX_EVAL_STEPS = 2_000_000  # expression nodes evaluated in one compilation
+
 
 class EvalError(Exception):
-    """An expression that cannot be evaluated; carries its diagnostic code and span."""
+    """An expression that cannot be evaluated; carries its diagnostic code and span.
+    `silent`: already reported once (the evaluation budget ran out earlier)."""
 
-    def __init__(self, code: str, message: str, span: Span, hint: str | None = None) -> None:
+    def __init__(
+        self, code: str, message: str, span: Span, hint: str | None = None, silent: bool = False
+    ) -> None:
         super().__init__(message)
         self.code = code
         self.message = message
         self.span = span
         self.hint = hint
+        self.silent = silent
 
 
-def close_match(name: str, candidates: object) -> str | None:
-    """The candidate `name` is most likely a misspelling of, if any."""
-    matches = get_close_matches(name, sorted(candidates), n=1, cutoff=0.6)  # type: ignore[arg-type]
-    return matches[0] if matches else None
+class EvalCost:
+    """The expression nodes one compilation has evaluated, shared by all its environments."""
+
+    def __init__(self, limit: int = MAX_EVAL_STEPS) -> None:
+        self.limit = limit
+        self.steps = 0
+        self.exhausted = False
+
+    def spend(self, steps: int, span: Span) -> None:
+        self.steps += steps
+        if self.steps <= self.limit:
+            return
+        silent, self.exhausted = self.exhausted, True
+        raise EvalError(
+            "E209",
+            f"evaluating the graph's expressions takes too long (more than {self.limit} steps)",
+            span,
+            hint="large instance arrays evaluate their arguments once per element; "
+            "compute shared values once, in constants",
+            silent=silent,
+        )
 
 
-def did_you_mean(name: str, candidates: object) -> str | None:
+def close_match(name: str, candidates: Iterable[str]) -> str | None:
+    """The candidate `name` is most likely a misspelling of, if any: difflib's best match
+    (ratio >= 0.6), looked for among a shortlist from a trigram index of the candidates, so
+    thousands of unknown names against thousands of candidates stay near-linear."""
+    shortlist = _suggestion_index(tuple(candidates)).shortlist(name)  # one index per set
+    return _best_match(name, shortlist, cutoff=0.6)
+
+
+def _best_match(name: str, candidates: list[str], cutoff: float) -> str | None:
+    """`difflib.get_close_matches(name, candidates, n=1, cutoff)[0]`: the highest ratio, ties
+    to the greatest candidate; the exact ratio is computed only for candidates whose upper bound
+    (`quick_ratio`) can still win."""
+    matcher = SequenceMatcher()
+    matcher.set_seq2(name)
+    bounded: list[tuple[float, str]] = []
+    for candidate in candidates:
+        matcher.set_seq1(candidate)
+        if matcher.real_quick_ratio() >= cutoff and matcher.quick_ratio() >= cutoff:
+            bounded.append((matcher.quick_ratio(), candidate))
+    best: tuple[float, str] | None = None
+    for bound, candidate in sorted(bounded, reverse=True):
+        if best is not None and bound < best[0]:
+            break
+        matcher.set_seq1(candidate)
+        score = matcher.ratio()
+        if score >= cutoff and (best is None or (score, candidate) > best):
+            best = (score, candidate)
+    return best[1] if best else None
+
+
+SHORTLIST = 24  # candidates compared exactly (difflib) per unknown name
+MAX_SCANNED = 1024  # index entries read per unknown name
+
+
+class _SuggestionIndex:
+    """Candidates by the trigrams of `^name$`; an unknown name is compared with the candidates
+    sharing most of its trigrams (rarest trigrams first, a bounded number of entries read)."""
+
+    def __init__(self, candidates: tuple[str, ...]) -> None:
+        self.candidates = sorted(set(candidates))
+        self.postings: dict[str, list[str]] = {}
+        if len(self.candidates) > SHORTLIST:
+            for candidate in self.candidates:
+                for gram in set(_trigrams(candidate)):
+                    self.postings.setdefault(gram, []).append(candidate)
+
+    def shortlist(self, name: str) -> list[str]:
+        if len(self.candidates) <= SHORTLIST:
+            return self.candidates
+        grams = sorted(
+            {g for g in _trigrams(name) if g in self.postings},
+            key=lambda g: (len(self.postings[g]), g),
+        )
+        shared: Counter[str] = Counter()
+        budget = MAX_SCANNED
+        for gram in grams:
+            entries = self.postings[gram][:budget]
+            shared.update(entries)
+            budget -= len(entries)
+            if budget <= 0:
+                break
+        ranked = heapq.nsmallest(SHORTLIST, shared.items(), key=lambda item: (-item[1], item[0]))
+        return [candidate for candidate, _ in ranked]
+
+
+def _trigrams(name: str) -> list[str]:
+    padded = f"^{name}$"
+    return [padded[k : k + 3] for k in range(len(padded) - 2)]
+
+
+@lru_cache(maxsize=16)
+def _suggestion_index(candidates: tuple[str, ...]) -> _SuggestionIndex:
+    return _SuggestionIndex(candidates)
+
+
+def did_you_mean(name: str, candidates: Iterable[str]) -> str | None:
     match = close_match(name, candidates)
     return f"did you mean `{match}`?" if match else None
 
@@ -43,20 +152,26 @@ class Env:
         lookup: Callable[[str, Span], Value],
         names: Callable[[], list[str]],
         index: int | None = None,
+        cost: EvalCost | None = None,
     ) -> None:
         self.lookup = lookup
         self.names = names
         self.index = index
+        self.cost = cost if cost is not None else EvalCost()
 
     def with_index(self, index: int | None) -> Env:
-        return Env(self.lookup, self.names, index)
+        return Env(self.lookup, self.names, index, self.cost)
 
 
 def evaluate(expr: ast.Expr, env: Env) -> Value:
+    env.cost.spend(1, expr.span)
     kind = expr.kind
     if kind in ("number", "string", "bool"):
-        if kind == "number" and not math.isfinite(expr.value):
-            raise EvalError("E207", "number out of range", expr.span)
+        if kind == "number":
+            if isinstance(expr.value, int):
+                return _in_range(expr.value, expr.span)
+            if not math.isfinite(expr.value):
+                raise EvalError("E207", "number out of range", expr.span)
         return expr.value
     if kind == "ref":
         return env.lookup(expr.name, expr.span)
@@ -70,9 +185,12 @@ def evaluate(expr: ast.Expr, env: Env) -> Value:
             )
         return env.index
     if kind == "list":
-        return [evaluate(item, env) for item in expr.items]
+        items = [evaluate(item, env) for item in expr.items]
+        env.cost.spend(_elements(items, expr.span), expr.span)
+        return items
     if kind == "neg":
-        return -_number(evaluate(expr.operand, env), expr.operand.span)
+        value = -_number(evaluate(expr.operand, env), expr.operand.span)
+        return _in_range(value, expr.span) if isinstance(value, int) else value
     if kind == "binop":
         return _binop(expr, env)
     if kind == "subscript":
@@ -101,7 +219,40 @@ def _binop(expr: ast.BinOp, env: Env) -> Value:
         result = left / right
     if isinstance(result, float) and not math.isfinite(result):
         raise EvalError("E207", "result out of range", expr.span)
+    if isinstance(result, int):
+        return _in_range(result, expr.span)
     return result
+
+
+def _in_range(value: int, span: Span) -> int:
+    if INT_MIN <= value <= INT_MAX:
+        return value
+    raise EvalError(
+        "E209",
+        "integer out of range (beyond 64 bits)",
+        span,
+        hint=f"integers lie between {INT_MIN} and {INT_MAX}; use a float (`1e30`) for more",
+    )
+
+
+def _elements(items: list[Value], span: Span) -> int:
+    """The elements (numbers and nested lists) of a list value, counted (and refused) up to
+    MAX_LIST_ELEMENTS; lists are shared between constants, so `[L, L]` is counted, not copied."""
+    total = 0
+    pending: list[Value] = list(items)
+    while pending:
+        item = pending.pop()
+        total += 1  # a nested list counts too: `[[], []]` cannot grow for free
+        if isinstance(item, list):
+            pending.extend(item)
+        if total > MAX_LIST_ELEMENTS:
+            raise EvalError(
+                "E209",
+                f"list too large (more than {MAX_LIST_ELEMENTS} elements)",
+                span,
+                hint="a parameter value holds at most as many numbers as an array has elements",
+            )
+    return total
 
 
 def _subscript(expr: ast.Subscript, env: Env) -> Value:

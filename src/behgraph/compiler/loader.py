@@ -1,12 +1,15 @@
-"""Reading .beh files and following their imports (relative to the importing file)."""
+"""Reading .beh files and following their imports (relative to the importing file, then the
+search path; the file-access policy of compiler/file_access.py decides what may be read)."""
 
 from __future__ import annotations
 
 import errno
 import os
+from collections.abc import Iterator
 
 from behgraph.compiler import ast
 from behgraph.compiler.diagnostics import Diagnostic, Diagnostics, Label, error
+from behgraph.compiler.file_access import FileAccess, Refused, TooLarge
 from behgraph.compiler.parse import MAX_FILE_BYTES, decode_source, parse_text
 from behgraph.compiler.span import Span
 
@@ -58,24 +61,33 @@ def _unreadable(path: str, exc: OSError, span: Span | None) -> Diagnostic:
     return error("E108", f"cannot read `{path}`: {reason}", where)
 
 
-class Loader:
-    """Parses a root text and every file it imports, transitively, each file once."""
+MAX_IMPORT_DEPTH = 100  # a chain of imports deeper than this is refused (E005) where it goes on
 
-    def __init__(self, diags: Diagnostics) -> None:
+
+class Loader:
+    """Parses a root text and every file it imports, transitively, each file once.
+
+    Imports are followed depth first without recursion (an explicit stack), so a chain of
+    thousands of files is one located E005, never a RecursionError; every path goes through the
+    file-access policy (compiler/file_access.py)."""
+
+    def __init__(self, diags: Diagnostics, access: FileAccess | None = None) -> None:
         self.diags = diags
+        self.access = access or FileAccess()
         self.sources: dict[str, str] = {}
         self.imported: list[ast.Module] = []
         self.imported_from: dict[str, Span] = {}  # an imported file -> the import that read it
         self._loaded: set[str] = set()
 
     def load_root(self, text: str, path: str) -> ast.Module | None:
+        self.access = self.access.rooted_at(path)
         self.sources[path] = text
         module = self._parse(text, path)
         if module is None:
             return None
         real = _real(path)
         self._loaded.add(real)
-        self._follow(module, [real], [path])
+        self._follow(module, real, path)
         return module
 
     def _parse(self, text: str, path: str) -> ast.Module | None:
@@ -83,33 +95,77 @@ class Loader:
         self.diags.items.extend(problems)
         return module
 
-    def _follow(self, module: ast.Module, stack: list[str], shown: list[str]) -> None:
-        base = os.path.dirname(module.file) if not module.file.startswith("<") else ""
-        for imp in module.imports:
-            path = os.path.normpath(os.path.join(base, imp.path))
-            real = _real(path)
-            if real in stack:
-                chain = " -> ".join(f"`{p}`" for p in [*shown[stack.index(real) :], path])
-                self.diags.error(
-                    "E109",
-                    f"import cycle: {chain}",
-                    imp.span,
-                    hint="move the shared declarations into a file both import",
-                )
+    def _follow(self, root: ast.Module, real: str, path: str) -> None:
+        # Each frame: a module, the imports still to follow, and the chain (real, shown) to it.
+        frames: list[tuple[ast.Module, Iterator[ast.Import], list[str], list[str]]] = [
+            (root, iter(root.imports), [real], [path])
+        ]
+        while frames:
+            module, pending, stack, shown = frames[-1]
+            imp = next(pending, None)
+            if imp is None:
+                frames.pop()
                 continue
-            if real in self._loaded:
-                continue
-            self._loaded.add(real)
-            child = self._load_file(path, imp)
+            child = self._import(module, imp, stack, shown)
             if child is not None:
-                self.imported.append(child)
-                self._follow(child, [*stack, real], [*shown, path])
+                module_path, child_real = child.file, _real(child.file)
+                frames.append(
+                    (child, iter(child.imports), [*stack, child_real], [*shown, module_path])
+                )
+
+    def _import(
+        self, module: ast.Module, imp: ast.Import, stack: list[str], shown: list[str]
+    ) -> ast.Module | None:
+        base = os.path.dirname(module.file) if not module.file.startswith("<") else ""
+        path = self.access.resolve(imp.path, base)
+        real = _real(path)
+        if real in stack:
+            chain = " -> ".join(f"`{p}`" for p in [*shown[stack.index(real) :], path])
+            self.diags.error(
+                "E109",
+                f"import cycle: {chain}",
+                imp.span,
+                hint="move the shared declarations into a file both import",
+            )
+            return None
+        if real in self._loaded:
+            return None
+        if len(stack) > MAX_IMPORT_DEPTH:
+            self.diags.error(
+                "E005",
+                f"imports nested too deeply (more than {MAX_IMPORT_DEPTH} files in a chain)",
+                imp.span,
+                hint="import the shared files from one place instead of each from the last",
+            )
+            return None
+        self._loaded.add(real)
+        child = self._load_file(path, imp)
+        if child is not None:
+            self.imported.append(child)
+        return child
 
     def _load_file(self, path: str, imp: ast.Import) -> ast.Module | None:
         self.imported_from[path] = imp.span
         try:
-            with open(path, "rb") as handle:
-                data = handle.read(MAX_FILE_BYTES + 1)  # bounded: the path may be a device
+            data = self.access.read(imp.path, path, MAX_FILE_BYTES)
+        except TooLarge:
+            self.diags.error(
+                "E006",
+                f"`{path}` is too large (more than {MAX_FILE_BYTES} bytes)",
+                imp.span,
+                label="imported here",
+                hint=f"a .beh file may hold at most {MAX_FILE_BYTES} bytes",
+            )
+            return None
+        except Refused as exc:
+            self.diags.error(
+                "E113",
+                f"import of `{imp.path}` refused: {exc}",
+                imp.span,
+                label="imported here",
+                hint=_refused_hint(str(exc)),
+            )
+            return None
         except OSError as exc:
             self.diags.items.append(_unreadable(path, exc, imp.span))
             return None
@@ -121,6 +177,15 @@ class Loader:
         assert text is not None
         self.sources[path] = text
         return self._parse(text, path)
+
+
+def _refused_hint(reason: str) -> str:
+    if "regular file" in reason:
+        return "an import names a .beh file (not a directory, FIFO or device)"
+    return (
+        "imports stay inside the graph's directory; add a library directory with `-I DIR`, "
+        "or pass `--allow-outside` to read files anywhere"
+    )
 
 
 def _missing_file_hint(path: str) -> str:

@@ -55,6 +55,16 @@ class NestingTooDeep(Exception):
         self.span = span
 
 
+MAX_INT_DIGITS = 19  # int64 has 19 digits; a longer literal is refused where it is evaluated
+
+
+def _integer(tok: Token) -> int:
+    """An INT token's value; beyond MAX_INT_DIGITS digits, the first integer past int64 (the
+    evaluator refuses it, E209, at the token): converting 10^10000 digits is slow or fails."""
+    digits = str(tok).lstrip("0")
+    return int(digits or "0") if len(digits) <= MAX_INT_DIGITS else 2**63
+
+
 def grammar_text() -> str:
     return files("behgraph.grammar").joinpath("beh.lark").read_text(encoding="utf-8")
 
@@ -104,7 +114,7 @@ class AstBuilder(Transformer):
 
     def number(self, c: list[Any]) -> ast.Number:
         tok = c[0]
-        value: int | float = int(tok) if tok.type == "INT" else float(tok)
+        value: int | float = _integer(tok) if tok.type == "INT" else float(tok)
         return trusted(
             ast.Number, {"kind": "number", "value": value, "span": self._token_span(tok)}
         )
@@ -149,7 +159,7 @@ class AstBuilder(Transformer):
     # -- small pieces -------------------------------------------------------------------
     def bracket(self, c: list[Any]) -> ast.Bracket:
         tok = c[1]
-        value: int | str = int(tok) if tok.type == "INT" else str(tok)
+        value: int | str = _integer(tok) if tok.type == "INT" else str(tok)
         return trusted(ast.Bracket, {"value": value, "span": self._span(c[0], c[2])})
 
     def unit(self, c: list[Any]) -> _Unit:
@@ -488,7 +498,12 @@ class _Failure(NamedTuple):
     recoverable: bool
 
 
+_LONE_CR = re.compile(r"\r(?!\n)")
+
+
 def _parse_locked(text: str, path: str) -> tuple[ast.Module | None, list[Diagnostic]]:
+    # A lone `\r` ends a line as `\n` and `\r\n` do; replaced one for one, offsets are kept.
+    text = _LONE_CR.sub("\n", text)
     parser, builder = _parser()
     builder.file = path
     outcome = _attempt(parser, builder, text, text, path)

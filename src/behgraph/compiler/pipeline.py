@@ -10,6 +10,7 @@ from dataclasses import dataclass, field
 from behgraph.compiler import ast
 from behgraph.compiler.diagnostics import Diagnostic, Diagnostics
 from behgraph.compiler.elaborate import Elaborator
+from behgraph.compiler.file_access import FileAccess
 from behgraph.compiler.graph import Graph
 from behgraph.compiler.lints import check_connections, check_priorities, check_unused
 from behgraph.compiler.loader import Loader, read_bytes
@@ -45,12 +46,14 @@ def compile_text(
     *,
     known_impls: Iterable[str] | None = None,
     overrides: Overrides | None = None,
+    access: FileAccess | None = None,
 ) -> CompileResult:
-    """Check and plan a graph given as text; imports are relative to `path`'s directory."""
+    """Check and plan a graph given as text; imports are relative to `path`'s directory, and
+    `access` (default: the graph's directory only) says which files imports may read."""
     if overrides is not None and not overrides.empty:
         raise NotImplementedError("overrides are being implemented (issue 10, part 1)")
     diags = Diagnostics()
-    loader = Loader(diags)
+    loader = Loader(diags, access)
     impls = frozenset(known_impls) if known_impls is not None else None
     try:
         with _no_garbage_collection():
@@ -68,12 +71,18 @@ def compile_text(
 
 
 def compile_file(
-    path: str, *, known_impls: Iterable[str] | None = None, overrides: Overrides | None = None
+    path: str,
+    *,
+    known_impls: Iterable[str] | None = None,
+    overrides: Overrides | None = None,
+    access: FileAccess | None = None,
 ) -> CompileResult:
+    """Compile the file `path`; `access` is the file-access policy of its imports (`-I DIR`,
+    `--allow-outside`: compiler/file_access.py)."""
     data, problem = read_bytes(path)
     if data is None:
         return CompileResult(None, [problem] if problem else [], unreadable=True)
-    return compile_bytes(data, path, known_impls=known_impls, overrides=overrides)
+    return compile_bytes(data, path, known_impls=known_impls, overrides=overrides, access=access)
 
 
 def compile_bytes(
@@ -82,6 +91,7 @@ def compile_bytes(
     *,
     known_impls: Iterable[str] | None = None,
     overrides: Overrides | None = None,
+    access: FileAccess | None = None,
 ) -> CompileResult:
     """Compile raw bytes shown as `name` (a file's path, or `<stdin>`): invalid UTF-8 or a NUL
     byte is E004 and too much is E006; imports are relative to `name`'s directory (for
@@ -90,7 +100,7 @@ def compile_bytes(
     if problem is not None:
         return CompileResult(None, [problem])
     assert text is not None
-    return compile_text(text, name, known_impls=known_impls, overrides=overrides)
+    return compile_text(text, name, known_impls=known_impls, overrides=overrides, access=access)
 
 
 def _compile(

@@ -70,8 +70,9 @@ def render(diag: Diagnostic, sources: dict[str, str], highlight: Highlighter | N
 
 @lru_cache(maxsize=16)
 def _lines(text: str) -> list[str]:
-    """A file split into lines once, not once per diagnostic (str hashes are cached)."""
-    return text.split("\n")
+    """A file split into lines once, not once per diagnostic (str hashes are cached); `\n`,
+    `\r\n` and a lone `\r` each end a line, as in the parser."""
+    return [part for line in text.split("\n") for part in line.removesuffix("\r").split("\r")]
 
 
 def render_plain(diag: Diagnostic, sources: dict[str, str]) -> str:

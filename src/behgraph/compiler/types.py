@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 
 from behgraph.compiler import ast
+from behgraph.compiler.budget import MAX_TYPE_ELEMENTS
 from behgraph.compiler.expressions import EvalError, Value, describe, did_you_mean
 from behgraph.compiler.schedule import PortType
 
@@ -21,6 +23,15 @@ def resolve_type(ref: ast.TypeRef, bases: tuple[str, ...], size: SizeResolver) -
         hint = did_you_mean(ref.name, bases) or "types are " + ", ".join(bases)
         raise EvalError("E101", f"unknown type `{ref.name}`", ref.span, hint=hint)
     shape = tuple(size(dim) for dim in ref.dims)
+    elements = math.prod(shape) * _ELEMENT_LENGTH.get(ref.name, 1)
+    if elements > MAX_TYPE_ELEMENTS:
+        raise EvalError(
+            "E209",
+            f"type too large: one value would hold {elements} numbers",
+            ref.span,
+            hint=f"a port or parameter value holds at most {MAX_TYPE_ELEMENTS} numbers "
+            "(each dimension multiplies the others)",
+        )
     if ref.name == "string":
         if shape:
             raise EvalError("E201", "a string parameter cannot be an array", ref.span)

@@ -19,8 +19,11 @@ A TOML file overrides any subset of the fields, by section:
     height = 0.18
 
 Load it with `RobotConfig.from_toml(path)`; bad keys or values raise `RobotConfigError`, whose
-message names the file and the offending field. A file may start from a named preset
-(`preset = "uneven"`, see `PRESETS`) and override fields of it.
+message names the file and the offending field. Every number must be finite (NaN and ±inf are
+refused), masses, lengths and gains positive; the file is read as the file-access policy reads
+imports (a regular file, at most MAX_ROBOT_FILE_BYTES, never blocking) and must be UTF-8.
+A file may start from a named preset (`preset = "uneven"`, see `PRESETS`) and override fields
+of it.
 """
 
 from __future__ import annotations
@@ -32,17 +35,21 @@ from typing import Any, Self
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
+from behgraph.compiler.file_access import Refused, read_regular
+
 Triple = tuple[float, float, float]
 Limits = tuple[float, float]
 
 LEG_NAMES: tuple[str, ...] = ("L1", "L2", "L3", "R1", "R2", "R3")
 JOINT_NAMES: tuple[str, ...] = ("alpha", "beta", "gamma")
+MAX_ROBOT_FILE_BYTES = 1024 * 1024
 LEG_COUNT = 6
 JOINTS_PER_LEG = 3
 
 
 class _Section(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    # NaN and ±inf are refused in every float (DART would only warn and simulate garbage).
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
 
 class TrunkConfig(_Section):
@@ -205,10 +212,18 @@ class RobotConfig(_Section):
     def from_toml(cls, path: str | Path, base: RobotConfig | None = None) -> RobotConfig:
         """Load overrides from a TOML file on top of `base` (default: the LAURON placeholders)."""
         path = Path(path)
-        try:
-            overrides = tomllib.loads(path.read_text(encoding="utf-8"))
+        try:  # a regular file only, never blocking, bounded (compiler/file_access.py)
+            data = read_regular(str(path), MAX_ROBOT_FILE_BYTES)
         except OSError as error:
             raise RobotConfigError(f"{path}: cannot read: {error.strerror}") from None
+        except Refused as error:
+            raise RobotConfigError(f"{path}: cannot read: {error}") from None
+        try:
+            overrides = tomllib.loads(data.decode("utf-8"))
+        except UnicodeDecodeError as error:
+            raise RobotConfigError(
+                f"{path}: not UTF-8 text (byte {error.start}); a robot file is UTF-8 TOML"
+            ) from None
         except tomllib.TOMLDecodeError as error:
             raise RobotConfigError(f"{path}: invalid TOML: {error}") from None
         name = overrides.pop("preset", None)
