@@ -148,7 +148,8 @@ def _count_ratios(monkeypatch: pytest.MonkeyPatch) -> list[int]:
 
 def test_suggestions_are_near_linear(monkeypatch: pytest.MonkeyPatch) -> None:
     """3,000 unknown names took 13 s, 21x the time of 750: each was compared with every
-    candidate (benchmarks/hostile_inputs.py times the 3,000). Counted in exact comparisons (difflib ratios), not seconds."""
+    candidate (benchmarks/hostile_inputs.py times the 3,000). Counted in exact comparisons
+    (difflib ratios), not seconds."""
     calls = _count_ratios(monkeypatch)
     work = {}
     for n in (500, 2000):
