@@ -88,3 +88,61 @@ def test_presets_and_a_file_starting_from_one(tmp_path: Path) -> None:
     path.write_text('preset = "lazy"\n')
     with pytest.raises(RobotConfigError, match=r"mine\.toml: preset: unknown preset 'lazy'"):
         RobotConfig.from_toml(path)
+
+
+@pytest.mark.parametrize(
+    ("toml", "field"),
+    [
+        ("[actuators]\nforce_limit = [nan, 20.0, 20.0]\n", "actuators.force_limit.0"),
+        ("[actuators]\ngain = inf\n", "actuators.gain"),
+        ("[trunk]\nmass = inf\n", "trunk.mass"),
+        ("[leg]\nfemur_length = nan\n", "leg.femur_length"),
+        ("[limits]\nbeta_deg = [-inf, 90.0]\n", "limits.beta_deg.0"),
+        ("[mount]\nz = nan\n", "mount.z"),
+        ("[trunk]\nmass = -9.0\n", "trunk.mass"),
+        ("[leg]\ntibia_length = 0.0\n", "leg.tibia_length"),
+    ],
+)
+def test_non_finite_and_unphysical_values_are_refused(
+    tmp_path: Path, toml: str, field: str
+) -> None:
+    """NaN force limits, infinite masses or gains passed and were simulated (DART warned)."""
+    path = tmp_path / "robot.toml"
+    path.write_text(toml)
+    with pytest.raises(RobotConfigError) as caught:
+        RobotConfig.from_toml(path)
+    message = str(caught.value)
+    assert message.startswith(str(path)) and f"  {field}:" in message
+
+
+def test_a_robot_file_that_is_not_utf8_is_a_config_error(tmp_path: Path) -> None:
+    """It was a UnicodeDecodeError traceback."""
+    path = tmp_path / "robot.toml"
+    path.write_bytes(b"[trunk]\nmass = 9.0  # \xff\xfe\n")
+    with pytest.raises(RobotConfigError, match=r"not UTF-8 text \(byte 21\)"):
+        RobotConfig.from_toml(path)
+
+
+def test_a_bad_robot_file_fails_beh_run_the_same_way_every_time_before_compiling(
+    tmp_path: Path,
+) -> None:
+    """Ten identical runs with a NaN `mount.z` gave different exit codes; the NaN was reported
+    only after compiling. Now: exit 2, the field named, the graph (broken here) never compiled."""
+    from click.testing import CliRunner
+
+    from behgraph.cli import main
+
+    robot = tmp_path / "robot.toml"
+    robot.write_text("[mount]\nz = nan\n")
+    graph = tmp_path / "broken.beh"
+    graph.write_text("this is not a graph\n")
+    outcomes = set()
+    for _ in range(10):
+        result = CliRunner().invoke(main, ["run", str(graph), "--robot", str(robot)])
+        assert "Traceback" not in result.output and "mount.z" in result.output
+        assert "E00" not in result.output  # refused before the graph was read
+        outcomes.add(result.exit_code)
+    assert outcomes == {2}
+    robot.write_bytes(b"\xff\n")
+    result = CliRunner().invoke(main, ["run", str(graph), "--robot", str(robot)])
+    assert result.exit_code == 2 and "not UTF-8" in result.output
