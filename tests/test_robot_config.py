@@ -119,7 +119,7 @@ def test_a_robot_file_that_is_not_utf8_is_a_config_error(tmp_path: Path) -> None
     """It was a UnicodeDecodeError traceback."""
     path = tmp_path / "robot.toml"
     path.write_bytes(b"[trunk]\nmass = 9.0  # \xff\xfe\n")
-    with pytest.raises(RobotConfigError, match=r"not UTF-8 text \(byte 21\)"):
+    with pytest.raises(RobotConfigError, match=r"not UTF-8 text \(byte 22\)"):
         RobotConfig.from_toml(path)
 
 
