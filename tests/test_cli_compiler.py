@@ -45,10 +45,10 @@ def test_lint_errors_exit_1_with_headed_diagnostics_on_stderr() -> None:
 
 def test_warnings_pass_unless_strict(tmp_path: Path) -> None:
     path = tmp_path / "warn.beh"
-    path.write_text(Path(HELLO).read_text().replace("../graphs/", str(ROOT / "graphs") + "/")
-                    + "const UNUSED = 1;\n")
-    assert beh("lint", str(path))[0] == 0
-    assert beh("lint", "--strict", str(path))[0] == 1
+    path.write_text(Path(HELLO).read_text().replace("../graphs/", "") + "const UNUSED = 1;\n")
+    graphs = str(ROOT / "graphs")  # the imports are found on the search path
+    assert beh("lint", "-I", graphs, str(path))[0] == 0
+    assert beh("lint", "-I", graphs, "--strict", str(path))[0] == 1
 
 
 def test_unreadable_file_and_usage_errors_exit_2(tmp_path: Path) -> None:

@@ -165,17 +165,17 @@ class Env:
 
 def evaluate(expr: ast.Expr, env: Env) -> Value:
     env.cost.spend(1, expr.span)
-    kind = expr.kind
-    if kind in ("number", "string", "bool"):
-        if kind == "number":
-            if isinstance(expr.value, int):
-                return _in_range(expr.value, expr.span)
-            if not math.isfinite(expr.value):
-                raise EvalError("E207", "number out of range", expr.span)
+    if isinstance(expr, ast.Number):
+        if isinstance(expr.value, int):
+            return _in_range(expr.value, expr.span)
+        if not math.isfinite(expr.value):
+            raise EvalError("E207", "number out of range", expr.span)
         return expr.value
-    if kind == "ref":
+    if isinstance(expr, ast.String | ast.Bool):
+        return expr.value
+    if isinstance(expr, ast.Ref):
         return env.lookup(expr.name, expr.span)
-    if kind == "index_var":
+    if isinstance(expr, ast.IndexVar):
         if env.index is None:
             raise EvalError(
                 "E112",
@@ -184,18 +184,18 @@ def evaluate(expr: ast.Expr, env: Env) -> Value:
                 hint="`$i` is the index of the array being created: `x[6] = T(i = $i)`",
             )
         return env.index
-    if kind == "list":
+    if isinstance(expr, ast.ListExpr):
         items = [evaluate(item, env) for item in expr.items]
         env.cost.spend(_elements(items, expr.span), expr.span)
         return items
-    if kind == "neg":
+    if isinstance(expr, ast.Neg):
         value = -_number(evaluate(expr.operand, env), expr.operand.span)
         return _in_range(value, expr.span) if isinstance(value, int) else value
-    if kind == "binop":
+    if isinstance(expr, ast.BinOp):
         return _binop(expr, env)
-    if kind == "subscript":
+    if isinstance(expr, ast.Subscript):
         return _subscript(expr, env)
-    raise AssertionError(kind)
+    raise AssertionError(expr)
 
 
 def _number(value: Value, span: Span) -> int | float:
