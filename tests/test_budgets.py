@@ -29,12 +29,12 @@ def located(text: str, path: str = "t.beh") -> list[tuple[str, int, int]]:
 def test_squaring_constants_stops_at_64_bits() -> None:
     """27 lines of `const A1 = A0 * A0;` kept `beh lint` busy for more than 20 s."""
     text = "const A0 = 3;\n" + "".join(f"const A{k} = A{k - 1} * A{k - 1};\n" for k in range(1, 27))
-    assert located(text) == [("E209", 7, 12)]  # A6 = 3^64: the first beyond int64
+    assert located(text) == [("E220", 7, 12)]  # A6 = 3^64: the first beyond int64
 
 
 def test_a_literal_of_ten_thousand_digits_is_located() -> None:
     """10**10000 written as digits was an internal error (E999: int() refuses 4300+ digits)."""
-    assert located("const X = 1" + "0" * 10000 + ";\n") == [("E209", 1, 11)]
+    assert located("const X = 1" + "0" * 10000 + ";\n") == [("E220", 1, 11)]
     assert ("E208", 5, 2) in located(HEADER + "x[1" + "0" * 10000 + "] = P();\n")
 
 
@@ -49,7 +49,7 @@ def test_a_literal_of_ten_thousand_digits_is_located() -> None:
 )
 def test_integers_beyond_int64_are_refused(expr: str, col: int) -> None:
     """They were accepted and failed later, in the recorder."""
-    assert located(f"const X = {expr};\n") == [("E209", 1, col)]
+    assert located(f"const X = {expr};\n") == [("E220", 1, col)]
 
 
 def test_integers_within_int64_and_big_floats_are_fine() -> None:
@@ -63,12 +63,12 @@ def test_doubling_lists_stops_at_the_element_limit() -> None:
     found = located("\n".join(lines) + "\n")
     errors = [f for f in found if f[0].startswith("E")]
     beyond = next(k for k in range(40) if 2 ** (k + 2) - 2 > MAX_LIST_ELEMENTS)  # elements of L_k
-    assert errors == [("E209", beyond + 1, 11 + len(str(beyond)))]
+    assert errors == [("E220", beyond + 1, 11 + len(str(beyond)))]
 
 
 def test_doubling_empty_lists_is_bounded_too() -> None:
     lines = ["const L0 = [];"] + [f"const L{k} = [L{k - 1}, L{k - 1}];" for k in range(1, 60)]
-    assert [f[0] for f in located("\n".join(lines) + "\n") if f[0].startswith("E")] == ["E209"]
+    assert [f[0] for f in located("\n".join(lines) + "\n") if f[0].startswith("E")] == ["E220"]
 
 
 def test_the_evaluation_budget_stops_a_costly_graph() -> None:
@@ -79,7 +79,7 @@ def test_the_evaluation_budget_stops_a_costly_graph() -> None:
         + 'behaviour T { impl "t.x"; param a: int[1000]; }\n'
         + f"t[3000] = T(a = [{items}]) at low;\n"
     )
-    errors = [f for f in located(text) if f[0] == "E209"]
+    errors = [f for f in located(text) if f[0] == "E220"]
     assert len(errors) == 1 and errors[0][1] == 6  # reported once, on the instance line
 
 
@@ -87,9 +87,9 @@ def test_a_port_type_is_capped_as_a_whole() -> None:
     """Each dimension is capped at 100000; their product was not (`--record` then tried to
     allocate exabytes)."""
     big = 'behaviour B { impl "t.x"; sensor in a: float[100000][100000][100000][100000]; }\n'
-    assert ("E209", 1, 40) in located(big)
+    assert ("E220", 1, 40) in located(big)
     vectors = 'behaviour B { impl "t.x"; sensor in a: vec3[40000]; }\n'  # 120000 numbers
-    assert ("E209", 1, 40) in located(vectors)
+    assert ("E220", 1, 40) in located(vectors)
     fine = 'behaviour B { impl "t.x"; sensor in a: float[300][300]; }\n'
     assert [f for f in located(fine) if f[0].startswith("E")] == []
 

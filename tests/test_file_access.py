@@ -50,14 +50,14 @@ def codes(path: Path, access: FileAccess | None = None) -> list[tuple[str, int]]
 def test_an_escaping_import_is_refused_and_not_quoted(project: Path) -> None:
     """`import "../../../../etc/shadow";` was read and its line 1 quoted in the diagnostic."""
     code, output = lint(project, 'import "../../outside/secret.beh";\n')
-    assert code == 1 and "E113" in output and "secret.beh" in output
+    assert code == 1 and "E120" in output and "secret.beh" in output
     assert SECRET not in output
 
 
 def test_an_absolute_import_is_refused(project: Path) -> None:
     target = project.parent.parent / "outside" / "lib.beh"
     code, output = lint(project, f'import "{target}";\nconst A = FROM_LIB;\n')
-    assert code == 1 and "E113" in output and "absolute" in output
+    assert code == 1 and "E120" in output and "absolute" in output
 
 
 def test_allow_outside_reads_anywhere(project: Path) -> None:
@@ -75,7 +75,7 @@ def test_the_search_path_is_looked_in_after_the_importing_files_directory(projec
     assert code == 1 and "E108" in output  # without -I: not found
     # inside a search-path directory, `..` may not leave it either
     code, output = lint(project, 'import "../secret.beh";\n', "-I", str(library / "."))
-    assert code == 1 and "E113" in output and SECRET not in output
+    assert code == 1 and "E120" in output and SECRET not in output
 
 
 def test_compile_file_takes_the_policy_as_a_parameter(project: Path) -> None:
@@ -89,26 +89,26 @@ def test_compile_file_takes_the_policy_as_a_parameter(project: Path) -> None:
 def test_a_symlink_out_of_the_root_is_refused(project: Path) -> None:
     os.symlink(project.parent.parent / "outside" / "secret.beh", project / "link.beh")
     code, output = lint(project, 'import "link.beh";\n')
-    assert code == 1 and "E113" in output and SECRET not in output
+    assert code == 1 and "E120" in output and SECRET not in output
 
 
 def test_a_fifo_import_is_refused_without_blocking(project: Path) -> None:
     """Importing a FIFO (or `/dev/stdin`) hung forever."""
     os.mkfifo(project / "pipe.beh")
     (project / "main.beh").write_text('import "pipe.beh";\n')
-    assert codes(project / "main.beh") == [("E113", 1)]
+    assert codes(project / "main.beh") == [("E120", 1)]
 
 
 @pytest.mark.parametrize("device", ["/dev/zero", "/dev/stdin", "/dev/null"])
 def test_devices_are_refused_even_when_outside_is_allowed(project: Path, device: str) -> None:
     (project / "main.beh").write_text(f'import "{device}";\n')
-    assert codes(project / "main.beh", FileAccess(allow_outside=True)) == [("E113", 1)]
+    assert codes(project / "main.beh", FileAccess(allow_outside=True)) == [("E120", 1)]
 
 
 def test_a_directory_import_is_refused(project: Path) -> None:
     (project / "sub.beh").mkdir()
     (project / "main.beh").write_text('import "sub.beh";\n')
-    assert codes(project / "main.beh") == [("E113", 1)]
+    assert codes(project / "main.beh") == [("E120", 1)]
 
 
 def test_an_oversized_import_is_refused_after_a_bounded_read(project: Path) -> None:

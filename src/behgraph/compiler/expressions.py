@@ -3,7 +3,7 @@
 Bounded (docs/language.md, "Limits"; tests/test_budgets.py): integers stay within int64 (what
 the runtime and the recorder store), a list value holds at most MAX_LIST_ELEMENTS numbers, and
 one compilation evaluates at most MAX_EVAL_STEPS expression nodes; beyond any of them an
-expression is E209 at its own span.
+expression is E220 at its own span.
 """
 
 from __future__ import annotations
@@ -55,7 +55,7 @@ class EvalCost:
             return
         silent, self.exhausted = self.exhausted, True
         raise EvalError(
-            "E209",
+            "E220",
             f"evaluating the graph's expressions takes too long (more than {self.limit} steps)",
             span,
             hint="large instance arrays evaluate their arguments once per element; "
@@ -228,7 +228,7 @@ def _in_range(value: int, span: Span) -> int:
     if INT_MIN <= value <= INT_MAX:
         return value
     raise EvalError(
-        "E209",
+        "E220",
         "integer out of range (beyond 64 bits)",
         span,
         hint=f"integers lie between {INT_MIN} and {INT_MAX}; use a float (`1e30`) for more",
@@ -247,7 +247,7 @@ def _elements(items: list[Value], span: Span) -> int:
             pending.extend(item)
         if total > MAX_LIST_ELEMENTS:
             raise EvalError(
-                "E209",
+                "E220",
                 f"list too large (more than {MAX_LIST_ELEMENTS} elements)",
                 span,
                 hint="a parameter value holds at most as many numbers as an array has elements",

@@ -159,7 +159,7 @@ class Loader:
             return None
         except Refused as exc:
             self.diags.error(
-                "E113",
+                "E120",
                 f"import of `{imp.path}` refused: {exc}",
                 imp.span,
                 label="imported here",

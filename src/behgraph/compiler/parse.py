@@ -60,7 +60,7 @@ MAX_INT_DIGITS = 19  # int64 has 19 digits; a longer literal is refused where it
 
 def _integer(tok: Token) -> int:
     """An INT token's value; beyond MAX_INT_DIGITS digits, the first integer past int64 (the
-    evaluator refuses it, E209, at the token): converting 10^10000 digits is slow or fails."""
+    evaluator refuses it, E220, at the token): converting 10^10000 digits is slow or fails."""
     digits = str(tok).lstrip("0")
     return int(digits or "0") if len(digits) <= MAX_INT_DIGITS else 2**63
 

@@ -26,7 +26,7 @@ def resolve_type(ref: ast.TypeRef, bases: tuple[str, ...], size: SizeResolver) -
     elements = math.prod(shape) * _ELEMENT_LENGTH.get(ref.name, 1)
     if elements > MAX_TYPE_ELEMENTS:
         raise EvalError(
-            "E209",
+            "E220",
             f"type too large: one value would hold {elements} numbers",
             ref.span,
             hint=f"a port or parameter value holds at most {MAX_TYPE_ELEMENTS} numbers "
