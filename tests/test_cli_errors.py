@@ -120,9 +120,9 @@ def test_lint_reports_a_broken_catalog_instead_of_silently_skipping_e110(
 
 def test_compile_prints_a_count_line_with_warnings(tmp_path: Path) -> None:
     path = tmp_path / "warn.beh"
-    text = Path(HELLO).read_text().replace('"../graphs/', f'"{ROOT}/graphs/')
+    text = Path(HELLO).read_text().replace('"../graphs/', '"')
     path.write_text(text + "const UNUSED = 1;\n")
-    code, out, err = beh("compile", str(path))
+    code, out, err = beh("compile", "-I", str(ROOT / "graphs"), str(path))
     assert code == 0 and out.startswith("{")
     assert err.splitlines()[-1] == f"{path}: 1 warning"
 

@@ -6,11 +6,11 @@ Imports, and string parameters used as paths (the `robot` file), go through here
   a descriptor opened with O_NONBLOCK, so a FIFO, a device or a directory is refused and never
   blocks;
 - read with a size bound (the caller's limit; one byte more is read to tell "too large");
-- inside the graph's root directory or a directory of the search path (`-I DIR`); an absolute
-  path, or a `..` that leaves those directories, is refused unless `allow_outside`
-  (`--allow-outside`). The root is the project the graph belongs to: the nearest directory
-  holding the graph file, or above it, that has one of ROOT_MARKERS (a checkout: `.git`,
-  `pyproject.toml`); without one, the graph file's own directory.
+- inside the graph's root directory or a directory of the search path (`-I DIR`), symlinks
+  followed; an absolute path or a `..` that leads out of those directories is refused unless
+  `allow_outside` (`--allow-outside`). The root is the project the graph belongs to: the
+  nearest directory holding the graph file, or above it, that has one of ROOT_MARKERS (a
+  checkout: `.git`, `pyproject.toml`); without one, the graph file's own directory.
 
 A refused file is named, never quoted: nothing of its content reaches a message.
 docs/language.md ("Limits" and "Imports") states the rules; tests/test_file_access.py pins them.
@@ -68,11 +68,10 @@ class FileAccess:
         """Refused if `path` (what `name` resolved to) lies outside every root."""
         if self.allow_outside:
             return
-        if os.path.isabs(name):
-            raise Refused("an absolute path is outside the graph's directory")
         real = _real(path)
         if not any(_inside(real, root) for root in self.roots):
-            raise Refused("the path leads outside the graph's directory and the search path")
+            what = "an absolute path" if os.path.isabs(name) else "the path"
+            raise Refused(f"{what} leads outside the graph's directory and the search path")
 
     def read(self, name: str, path: str, limit: int) -> bytes:
         """The bytes of `path` (checked as above), at most `limit` (TooLarge beyond)."""
