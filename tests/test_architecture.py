@@ -15,7 +15,7 @@ ALLOWED: dict[str, set[str]] = {
     "catalogs": set(),
     "atomic": set(),
     "runtime": {"compiler", "catalogs"},
-    "robot": set(),
+    "robot": {"compiler"},  # the file-access policy only (robot files are read like imports)
     "sim": {"runtime", "robot", "compiler"},
     "walking": {"runtime", "robot", "compiler"},
     "centralised": {"runtime", "robot", "walking", "compiler"},
@@ -24,8 +24,13 @@ ALLOWED: dict[str, set[str]] = {
     "api": {"compiler", "catalogs", "runtime", "robot", "sim", "walking", "runs"},
     "lsp": {"compiler", "authoring", "catalogs"},
 }
-# runtime, sim, walking and centralised may use only the compiler's data models
-COMPILER_MODELS = {"behgraph.compiler.schedule", "behgraph.compiler.span"}
+# runtime, sim, walking, centralised and robot may use only the compiler's data models and its
+# file-access policy (a leaf module: it imports nothing of behgraph)
+COMPILER_MODELS = {
+    "behgraph.compiler.schedule",
+    "behgraph.compiler.span",
+    "behgraph.compiler.file_access",
+}
 
 
 def _behgraph_imports(path: Path) -> set[str]:

@@ -20,6 +20,7 @@ import click
 if TYPE_CHECKING:
     from behgraph.compiler.diagnostics import Diagnostic
     from behgraph.compiler.errors import CompileError
+    from behgraph.compiler.file_access import FileAccess
     from behgraph.compiler.overrides import Overrides
     from behgraph.compiler.pipeline import CompileResult
 
@@ -66,16 +67,22 @@ def read_stdin(name: str = STDIN_NAME) -> tuple[str | None, Diagnostic | None]:
 
 
 def compile_path(
-    path: str, known_impls: Iterable[str] | None, overrides: Overrides | None = None
+    path: str,
+    known_impls: Iterable[str] | None,
+    overrides: Overrides | None = None,
+    access: FileAccess | None = None,
 ) -> CompileResult:
-    """Compile a file, or standard input for `-` (shown as `<stdin>`; imports from the cwd)."""
+    """Compile a file, or standard input for `-` (shown as `<stdin>`; imports from the cwd);
+    `access`: what imports may read (`file_access_options`)."""
     from behgraph.compiler.parse import MAX_FILE_BYTES
     from behgraph.compiler.pipeline import compile_bytes, compile_file
 
     if path != STDIN:
-        return compile_file(path, known_impls=known_impls, overrides=overrides)
+        return compile_file(path, known_impls=known_impls, overrides=overrides, access=access)
     data = sys.stdin.buffer.read(MAX_FILE_BYTES + 1)  # bounded: E006 beyond the limit
-    return compile_bytes(data, STDIN_NAME, known_impls=known_impls, overrides=overrides)
+    return compile_bytes(
+        data, STDIN_NAME, known_impls=known_impls, overrides=overrides, access=access
+    )
 
 
 def override_options(command: Command) -> Command:
@@ -166,6 +173,34 @@ def _context() -> click.Context | None:
     return click.get_current_context(silent=True)
 
 
+def file_access_options(command: Callable[..., Any]) -> Callable[..., Any]:
+    """`-I/--include DIR` (repeatable) and `--allow-outside`, handed to the command as one
+    `access: FileAccess` argument (the file-access policy of compiler/file_access.py)."""
+
+    @functools.wraps(command)
+    def with_access(
+        *args: Any, include: tuple[str, ...], allow_outside: bool, **kwargs: Any
+    ) -> Any:
+        from behgraph.compiler.file_access import FileAccess
+
+        return command(*args, access=FileAccess(tuple(include), allow_outside), **kwargs)
+
+    with_access = click.option(
+        "--allow-outside",
+        is_flag=True,
+        help="Let imports read absolute paths and files outside the graph's directory and -I.",
+    )(with_access)
+    return click.option(
+        "-I",
+        "--include",
+        "include",
+        multiple=True,
+        metavar="DIR",
+        type=click.Path(exists=True, file_okay=False),
+        help="Also look for imports in DIR (repeatable; after the importing file's directory).",
+    )(with_access)
+
+
 def print_diagnostics(result: CompileResult, color: bool | None = None) -> None:
     """Diagnostics to stderr, rustc-style; colour only on a terminal (or with `color`), where
     the quoted source lines are highlighted by the .beh lexer.
@@ -210,6 +245,7 @@ def compile_or_exit(
     color: bool | None = None,
     library_hint: str = "",
     overrides: Overrides | None = None,
+    access: FileAccess | None = None,
 ) -> CompileResult:
     """Compile `path` (with `overrides`, if any) and print its diagnostics; exit unless it
     gives a schedule.
@@ -221,7 +257,7 @@ def compile_or_exit(
     from behgraph.compiler.errors import CompileError, checked
 
     impls = known_implementations() if check_impls else None
-    result = compile_path(path, impls, overrides)
+    result = compile_path(path, impls, overrides, access)
     shown = STDIN_NAME if path == STDIN else path
     try:
         checked(result, shown)

@@ -5,7 +5,15 @@ from __future__ import annotations
 import click
 
 from behgraph import atomic
-from behgraph.cli.common import EXIT_USAGE, compile_or_exit, fail, output_file, override_options
+from behgraph.cli.common import (
+    EXIT_USAGE,
+    compile_or_exit,
+    fail,
+    file_access_options,
+    output_file,
+    override_options,
+)
+from behgraph.compiler.file_access import FileAccess
 from behgraph.compiler.overrides import Overrides
 
 
@@ -24,7 +32,10 @@ Examples:
     help="Where to write the schedule (a file; default: stdout).",
 )
 @override_options
-def compile_command(file: str, output: str | None, overrides: Overrides) -> None:
+@file_access_options
+def compile_command(
+    file: str, output: str | None, overrides: Overrides, access: FileAccess
+) -> None:
     """Compile FILE (`-`: stdin) into a flat, deterministic schedule (docs/schedule.md).
 
     The same source and overrides always give byte-identical JSON; the overrides applied are
@@ -32,7 +43,7 @@ def compile_command(file: str, output: str | None, overrides: Overrides) -> None
     (nothing written), 2 usage error or unreadable/unwritable file.
     """
     target = output_file(output) if output is not None else None
-    schedule = compile_or_exit(file, overrides=overrides).schedule
+    schedule = compile_or_exit(file, overrides=overrides, access=access).schedule
     assert schedule is not None
     text = schedule.to_json()
     if target is None:

@@ -15,12 +15,14 @@ from behgraph.cli.common import (
     counts,
     expand_paths,
     fail,
+    file_access_options,
     known_implementations,
     override_options,
     print_diagnostics,
     text_or_json_option,
 )
 from behgraph.compiler.diagnostics import Diagnostic
+from behgraph.compiler.file_access import FileAccess
 from behgraph.compiler.overrides import Overrides
 from behgraph.compiler.pipeline import CompileResult
 
@@ -50,6 +52,7 @@ Examples:
 )
 @click.option("-q", "--quiet", is_flag=True, help="No summary line.")
 @override_options
+@file_access_options
 def lint(
     paths: tuple[str, ...],
     strict: bool,
@@ -57,6 +60,7 @@ def lint(
     color: bool | None,
     quiet: bool,
     overrides: Overrides,
+    access: FileAccess,
 ) -> None:
     """Check .beh files: syntax, names, types, pass rules and lints, all in one pass.
 
@@ -75,7 +79,7 @@ def lint(
     everything: list[Diagnostic] = []
     status = EXIT_OK
     for path in files:
-        result = compile_path(path, impls, overrides)
+        result = compile_path(path, impls, overrides, access)
         everything.extend(result.diagnostics)
         if fmt == "json":
             records.extend(d.to_record() for d in result.diagnostics)

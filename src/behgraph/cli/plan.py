@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import click
 
-from behgraph.cli.common import compile_or_exit, override_options
+from behgraph.cli.common import compile_or_exit, file_access_options, override_options
 from behgraph.compiler import schedule as s
+from behgraph.compiler.file_access import FileAccess
 from behgraph.compiler.overrides import Overrides
 
 
@@ -57,12 +58,13 @@ Examples:
 )
 @click.argument("file", type=click.Path(dir_okay=False, allow_dash=True))
 @override_options
-def plan(file: str, overrides: Overrides) -> None:
+@file_access_options
+def plan(file: str, overrides: Overrides, access: FileAccess) -> None:
     """Print the schedule of FILE (`-`: stdin): one step a line with its pass, level and path.
     The header names the overrides applied (-D, --set, --rate).
 
     Exit status: 0 printed, 1 errors, 2 usage error or unreadable file.
     """
-    schedule = compile_or_exit(file, overrides=overrides).schedule
+    schedule = compile_or_exit(file, overrides=overrides, access=access).schedule
     assert schedule is not None
     click.echo(plan_text(schedule), nl=False)

@@ -11,6 +11,7 @@ from behgraph.compiler import ast
 from behgraph.compiler.diagnostics import Diagnostic, Diagnostics
 from behgraph.compiler.elaborate import Elaborator
 from behgraph.compiler.expressions import Value
+from behgraph.compiler.file_access import FileAccess
 from behgraph.compiler.graph import Graph
 from behgraph.compiler.lints import check_connections, check_priorities, check_unused
 from behgraph.compiler.loader import Loader, ParseCache, read_bytes
@@ -50,11 +51,13 @@ def compile_text(
     known_impls: Iterable[str] | None = None,
     overrides: Overrides | None = None,
     cache: ParseCache | None = None,
+    access: FileAccess | None = None,
 ) -> CompileResult:
-    """Check and plan a graph given as text; imports are relative to `path`'s directory.
-    `cache` (an editor's) reuses the parses of unchanged files and supplies unsaved buffers."""
+    """Check and plan a graph given as text; imports are relative to `path`'s directory, and
+    `access` (default: the graph's directory only) says which files imports may read. `cache`
+    (an editor's) reuses the parses of unchanged files and supplies unsaved buffers."""
     diags = Diagnostics()
-    loader = Loader(diags, cache)
+    loader = Loader(diags, cache, access)
     impls = frozenset(known_impls) if known_impls is not None else None
     try:
         with _no_garbage_collection():
@@ -72,12 +75,18 @@ def compile_text(
 
 
 def compile_file(
-    path: str, *, known_impls: Iterable[str] | None = None, overrides: Overrides | None = None
+    path: str,
+    *,
+    known_impls: Iterable[str] | None = None,
+    overrides: Overrides | None = None,
+    access: FileAccess | None = None,
 ) -> CompileResult:
+    """Compile the file `path`; `access` is the file-access policy of its imports (`-I DIR`,
+    `--allow-outside`: compiler/file_access.py)."""
     data, problem = read_bytes(path)
     if data is None:
         return CompileResult(None, [problem] if problem else [], unreadable=True)
-    return compile_bytes(data, path, known_impls=known_impls, overrides=overrides)
+    return compile_bytes(data, path, known_impls=known_impls, overrides=overrides, access=access)
 
 
 def compile_bytes(
@@ -86,6 +95,7 @@ def compile_bytes(
     *,
     known_impls: Iterable[str] | None = None,
     overrides: Overrides | None = None,
+    access: FileAccess | None = None,
 ) -> CompileResult:
     """Compile raw bytes shown as `name` (a file's path, or `<stdin>`): invalid UTF-8 or a NUL
     byte is E004 and too much is E006; imports are relative to `name`'s directory (for
@@ -94,7 +104,7 @@ def compile_bytes(
     if problem is not None:
         return CompileResult(None, [problem])
     assert text is not None
-    return compile_text(text, name, known_impls=known_impls, overrides=overrides)
+    return compile_text(text, name, known_impls=known_impls, overrides=overrides, access=access)
 
 
 def _compile(

@@ -13,6 +13,7 @@ from functools import cached_property
 from pathlib import Path
 
 from behgraph.compiler import ast
+from behgraph.compiler.file_access import FileAccess
 from behgraph.compiler.loader import ParseCache
 from behgraph.compiler.parse import parse_recovering
 from behgraph.compiler.pipeline import CompileResult, compile_text
@@ -119,14 +120,18 @@ class OpenFiles:
         """The symbol tables of the .beh files below `roots` (open or not) that read
         `declared_in`: what a rename of a name declared there must edit too."""
         found: list[SymbolIndex] = []
-        for path in _beh_files(roots):
+        folders = tuple(roots)
+        workspace = FileAccess(search_path=folders)  # imports may reach across the workspace
+        for path in _beh_files(folders):
             analysis = self.for_queries(path)
             if analysis is None:
                 try:
                     text = Path(path).read_text(encoding="utf-8")
                 except (OSError, UnicodeDecodeError):
                     continue
-                result = compile_text(text, path, known_impls=self.known_impls, cache=self.cache)
+                result = compile_text(
+                    text, path, known_impls=self.known_impls, cache=self.cache, access=workspace
+                )
                 analysis = Analysis(path, text, result)
             if declared_in in analysis.files:
                 found.append(analysis.index)
