@@ -126,7 +126,7 @@ def test_depth_collapses_groups_to_their_exported_wires() -> None:
 
 def test_html_page_is_self_contained_and_describes_every_node() -> None:
     drawing = build_drawing(_schedule("tests/golden/groups.beh"))
-    page = to_html(drawing, '<?xml version="1.0"?>\n<svg viewBox="0 0 10 10"><g id="n0"/></svg>')
+    page = to_html(drawing)
     assert page.startswith("<!DOCTYPE html>") and "<svg" in page and "<?xml" not in page
     assert "<script src" not in page and "http://" not in page.replace("http://www.w3.org", "")
     data = json.loads(re.search(r'id="behgraph-data">(.*?)</script>', page, re.S)[1])
@@ -134,6 +134,10 @@ def test_html_page_is_self_contained_and_describes_every_node() -> None:
     servo = next(n for n in data["nodes"].values() if n["label"] == "joint[2].servo")
     assert servo["params"]["gain"] == "0.5" and servo["type"] == "Servo"
     assert {p["name"] for p in servo["ports"]} == {"angle", "torque"}
+    for node_id in data["nodes"]:  # every node drawn under the id the script looks up
+        assert f'<g id="{node_id}" class="node' in page
+    for edge_id in data["edges"]:
+        assert f'<g id="{edge_id}" class="edge' in page
 
 
 def _graph(*args: str) -> object:
@@ -167,15 +171,13 @@ def test_cli_svg_needs_graphviz_and_says_so(
     assert not (tmp_path / "missing.png").exists()
 
 
-def test_cli_html_page(tmp_path: Path) -> None:
+def test_cli_html_page_needs_no_graphviz(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv("PATH", str(tmp_path))  # no `dot` here: the page is laid out in Python
     out = tmp_path / "lauron.html"
     result = _graph("graphs/lauron.beh", "-o", str(out))
-    if not HAS_DOT:  # the page inlines Graphviz's SVG: without `dot`, a clear error
-        assert result.exit_code == 1 and "Graphviz" in result.stderr
-        return
     assert result.exit_code == 0, result.output
     page = out.read_text(encoding="utf-8")
-    assert '<g id="n0" class="node">' in page and "behgraph-data" in page
+    assert '<g id="n0" class="node' in page and "behgraph-data" in page
 
 
 def test_cli_refuses_a_graph_with_errors(tmp_path: Path) -> None:

@@ -63,6 +63,7 @@ class NodeView:
     divisor: int = 1
     source: str = ""  # "file:line:col" of the declaration
     context: bool = False  # drawn only because it touches the selected level
+    elements: list[str] = field(default_factory=list)  # the schedule paths it stands for, in order
 
     @property
     def label(self) -> str:
@@ -81,6 +82,7 @@ class EdgeView:
     pass_name: PassName
     delayed: bool = False
     count: int = 1
+    sources: tuple[int, ...] = ()  # the schedule port ids whose messages the wires carry
 
 
 @dataclass
@@ -207,7 +209,10 @@ class _Builder:
 
     def _count(self, key: str, element: str) -> None:
         self.elements.setdefault(key, set()).add(element)
-        self.nodes[key].count = len(self.elements[key])
+        node = self.nodes[key]
+        node.count = len(self.elements[key])
+        if element not in node.elements:
+            node.elements.append(element)
 
     def add_instance(self, instance: Instance) -> None:
         group = self._group(instance.path)
@@ -276,7 +281,7 @@ class _Builder:
         self.endpoint[arbiter.output] = (key, "out")
 
     def edges(self, copies: Iterable[CopyStep]) -> list[EdgeView]:
-        counts: dict[tuple[tuple[str, str], tuple[str, str], PassName, bool], int] = {}
+        sources: dict[tuple[tuple[str, str], tuple[str, str], PassName, bool], list[int]] = {}
         for copy in copies:
             src, dst = self.endpoint.get(copy.src), self.endpoint.get(copy.dst)
             if src is None or dst is None or self._inside_one_group(src[0], dst[0]):
@@ -285,10 +290,17 @@ class _Builder:
                 "sensor" if self.schedule.ports[copy.src].port_class.is_sensor else "control"
             )
             edge_key = (src, dst, pass_name, copy.delayed)
-            counts[edge_key] = counts.get(edge_key, 0) + 1
+            sources.setdefault(edge_key, []).append(copy.src)
         return [
-            EdgeView(src=src, dst=dst, pass_name=pass_name, delayed=delayed, count=count)
-            for (src, dst, pass_name, delayed), count in counts.items()
+            EdgeView(
+                src=src,
+                dst=dst,
+                pass_name=pass_name,
+                delayed=delayed,
+                count=len(ports),
+                sources=tuple(ports),
+            )
+            for (src, dst, pass_name, delayed), ports in sources.items()
         ]
 
     def _inside_one_group(self, src_key: str, dst_key: str) -> bool:

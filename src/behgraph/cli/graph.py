@@ -1,4 +1,5 @@
-"""`beh graph FILE [-o OUT.dot|.svg|.png|.html]`: draw a behaviour graph as the paper draws it."""
+"""`beh graph FILE [-o OUT.dot|.svg|.png|.html] [--replay LOG]`: draw a behaviour graph as the
+paper draws it; the HTML page, optionally a player over a recorded run."""
 
 from __future__ import annotations
 
@@ -11,6 +12,7 @@ from behgraph.authoring.draw_dot import to_dot
 from behgraph.authoring.drawing import Drawing, UnknownLevel, build_drawing
 from behgraph.authoring.graphviz import GraphvizFailed, GraphvizMissing, render
 from behgraph.cli.common import EXIT_ERRORS, EXIT_USAGE, compile_or_exit, fail, output_file
+from behgraph.compiler.schedule import Schedule
 
 FORMATS = ("dot", "svg", "png", "html")
 
@@ -21,6 +23,7 @@ FORMATS = ("dot", "svg", "png", "html")
 Examples:
   beh graph graphs/lauron.beh -o lauron.svg
   beh graph graphs/lauron.beh --level balance --expand -o balance.html
+  beh graph graphs/lauron.beh --replay results/walk/ports.npz -o replay.html
   beh graph examples/hello.beh | dot -Tpng > hello.png""",
 )
 @click.argument("file", type=click.Path(dir_okay=False, allow_dash=True))
@@ -38,6 +41,12 @@ Examples:
     help="Collapse instances nested deeper than N path components into their group.",
 )
 @click.option("--expand", is_flag=True, help="Draw every element of instance and port arrays.")
+@click.option(
+    "--replay",
+    "replay_log",
+    type=click.Path(dir_okay=False),
+    help="A recording (`beh run --record`): the HTML page becomes a player over its cycles.",
+)
 def graph(
     file: str,
     output_name: str | None,
@@ -45,20 +54,28 @@ def graph(
     level: str | None,
     depth: int | None,
     expand: bool,
+    replay_log: str | None,
 ) -> None:
     """Draw FILE: levels as bands from the plant (bottom) to the top level, behaviours with their
     sensor ports left and control ports right, priority modules with numbered slots,
     suppression and inhibition as circled S and I with their timeouts, arrays folded as `leg[6]`.
 
-    DOT needs nothing else; SVG, PNG and HTML need Graphviz's `dot` program. FILE `-` reads
-    stdin. Exit status: 0 drawn, 1 errors in FILE (or Graphviz failed), 2 usage error or
-    unreadable/unwritable file.
+    DOT and HTML need nothing else (the page is laid out in Python); SVG and PNG need
+    Graphviz's `dot` program. With --replay LOG the HTML page is a player: a slider over the
+    recorded cycles, wires that carried a message solid, each arbiter's winning input lit, each
+    node's port values on hover. FILE `-` reads stdin. Exit status: 0 drawn, 1 errors in FILE
+    (or Graphviz failed), 2 usage error or unreadable/unwritable file.
     """
     output = output_file(output_name) if output_name is not None else None
     chosen = output_format or _format_from_suffix(output)
-    drawing = _drawing(file, level=level, depth=depth, expand=expand)
+    if replay_log is not None and chosen != "html":
+        fail(f"error: --replay draws an HTML page; give an .html output, not {chosen}")
+    schedule, drawing = _drawing(file, level=level, depth=depth, expand=expand)
     try:
-        content = _render(drawing, chosen)
+        if replay_log is not None:
+            content = _player(drawing, schedule, replay_log)
+        else:
+            content = _render(drawing, chosen)
     except (GraphvizMissing, GraphvizFailed) as problem:
         fail(f"error: {problem}", EXIT_ERRORS)
     if output is None:
@@ -85,14 +102,16 @@ def _format_from_suffix(output: Path | None) -> str:
     return suffix
 
 
-def _drawing(file: str, *, level: str | None, depth: int | None, expand: bool) -> Drawing:
+def _drawing(
+    file: str, *, level: str | None, depth: int | None, expand: bool
+) -> tuple[Schedule, Drawing]:
     # Implementation names are not checked: a graph can be drawn before its behaviours exist.
     schedule = compile_or_exit(
         file, check_impls=False, library_hint="; nothing to draw: draw a graph that imports it"
     ).schedule
     assert schedule is not None
     try:
-        return build_drawing(schedule, expand=expand, level=level, depth=depth)
+        return schedule, build_drawing(schedule, expand=expand, level=level, depth=depth)
     except UnknownLevel as problem:
         fail(f"error: --level: {problem}", EXIT_USAGE)
 
@@ -103,9 +122,22 @@ def _render(drawing: Drawing, output_format: str) -> bytes:
     if output_format == "html":
         from behgraph.authoring.draw_html import to_html
 
-        svg = render(to_dot(drawing, tooltips=False), "svg").decode("utf-8")
-        return to_html(drawing, svg).encode("utf-8")
+        return to_html(drawing).encode("utf-8")
     return render(to_dot(drawing), output_format)
+
+
+def _player(drawing: Drawing, schedule: Schedule, log: str) -> bytes:
+    from behgraph.authoring.draw_html import to_html
+    from behgraph.authoring.replay_frames import replay_frames
+    from behgraph.cli.recorded_run import NpzRunRecording
+    from behgraph.runtime.recorder import RecordingError, load_recording
+
+    try:
+        recording = load_recording(log)
+    except RecordingError as problem:
+        fail(f"error: --replay: {problem}", EXIT_USAGE)
+    frames = replay_frames(schedule, NpzRunRecording(recording, schedule))
+    return to_html(drawing, schedule=schedule, frames=frames).encode("utf-8")
 
 
 def _write_stdout(content: bytes) -> None:
