@@ -1,4 +1,4 @@
-"""The headless renderer writes a GIF and PNG stills of recorded ground truth."""
+"""The headless renderer writes a GIF and PNG stills of robot poses (from ground truth here)."""
 
 from __future__ import annotations
 
@@ -8,13 +8,19 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from behgraph.sim.render import render_animation, render_still
+from behgraph.sim.render import (
+    RobotPose,
+    pose_of,
+    render_animation,
+    render_still,
+    view_half_width,
+)
 from behgraph.sim.terrain import ObstacleTerrain
 from behgraph.sim.world import Simulation
 
 
 @pytest.fixture(scope="module")
-def recorded() -> tuple[Simulation, list]:
+def recorded() -> tuple[Simulation, list[RobotPose]]:
     sim = Simulation.create(terrain=ObstacleTerrain(distance=0.3), settle_time=0.1)
     q = sim.kinematics.reference_joint_angles()
     snapshots = []
@@ -22,7 +28,7 @@ def recorded() -> tuple[Simulation, list]:
         q[3, 1] = q[0, 1] + 0.03 * cycle  # lift R1 gradually
         sim.set_joint_targets(q)
         sim.advance(0.02)
-        snapshots.append(sim.ground_truth())
+        snapshots.append(pose_of(sim.ground_truth(), sim.robot))
     return sim, snapshots
 
 
@@ -45,5 +51,24 @@ def test_still_shows_the_robot(recorded, tmp_path: Path) -> None:
 
 def test_no_snapshots_is_an_error(recorded, tmp_path: Path) -> None:
     sim, _ = recorded
-    with pytest.raises(ValueError, match="no snapshots"):
+    with pytest.raises(ValueError, match="no poses"):
         render_animation([], sim.geometry, tmp_path / "empty.gif")
+
+
+def test_the_view_is_sized_to_the_robot(recorded) -> None:
+    _, poses = recorded
+    half = view_half_width(poses)
+    reach = max(np.abs(p.joint_points[..., :2] - p.trunk_position[:2]).max() for p in poses)
+    assert reach < half < reach + 0.1  # the robot fills the frame, with a small margin
+    assert all(p.loaded.shape == (6,) for p in poses) and poses[0].loaded.any()
+
+
+def test_the_title_heads_the_frame(recorded, tmp_path: Path) -> None:
+    sim, poses = recorded
+
+    def top_strip(title: str) -> int:
+        path = render_still(poses[-1], sim.geometry, tmp_path / "t.png", title=title, dpi=50)
+        pixels = np.asarray(Image.open(path).convert("L")).astype(int)
+        return int((pixels[: pixels.shape[0] // 20] < 100).sum())  # dark pixels along the top
+
+    assert top_strip("graphs/lauron.beh · flat terrain · seed 0") > 30 + top_strip("")

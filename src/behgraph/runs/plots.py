@@ -61,7 +61,13 @@ def trajectory_plot(trace: metrics.Trace, path: Path, title: str = "") -> None:
 
 
 def animation(result: Any, path: Path) -> Path:
-    """A GIF of the run from its ground-truth snapshots (the simulator's headless renderer)."""
-    from behgraph.sim.render import render_animation
+    """A GIF of the run from its ground-truth snapshots (the simulator's headless renderer),
+    headed by the graph, terrain and seed."""
+    from behgraph.sim.render import pose_of, render_animation
 
-    return render_animation(result.snapshots, result.sim.geometry, path, robot=result.sim.robot)
+    robot = result.sim.robot
+    poses = [pose_of(snapshot, robot) for snapshot in result.snapshots]
+    summary = result.summary
+    title = f"{summary.get('graph', '')} · {summary.get('terrain', '')} terrain · seed "
+    title += str(summary.get("seed", ""))
+    return render_animation(poses, result.sim.geometry, path, robot=robot, title=title)

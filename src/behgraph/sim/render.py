@@ -1,20 +1,25 @@
-"""Headless pictures of a run: stick-figure robot on its terrain, from ground-truth snapshots.
+"""Headless pictures of a run: stick-figure robot on its terrain, from a sequence of poses.
 
-    from behgraph.sim.render import render_animation, render_still
+    from behgraph.sim.render import pose_of, render_animation, render_still
 
-    snapshots = []                       # e.g. one sim.ground_truth() every 5 cycles
-    ...
-    render_animation(snapshots, sim.geometry, "run.gif")       # GIF (Pillow), <= max_frames
-    render_still(snapshots[-1], sim.geometry, "end.png", trail=snapshots)
+    poses = [pose_of(s, robot) for s in snapshots]    # or RobotPose(...) from a recording
+    render_animation(poses, sim.geometry, "run.gif", title="graphs/lauron.beh · flat · seed 0")
+    render_still(poses[-1], sim.geometry, "end.png", trail=poses)
 
-Matplotlib with the Agg canvas only (no pyplot, no display). The view follows the trunk. Feet
-loaded above the contact threshold are drawn filled, lifted feet hollow; the trunk's path so
-far is drawn as a trail on the ground.
+The renderer reads only `RobotPose`: time, trunk pose, the joint points of each leg, the feet
+and which of them are loaded. `pose_of` makes one from a simulator GroundTruth; a recording
+that holds the trunk pose and the joint points (or the joint angles, through the kinematics)
+makes the same, so a GIF can be drawn after the fact.
+
+Matplotlib with the Agg canvas only (no pyplot, no display). The view follows the trunk and is
+sized to the robot (its widest leg span over the run). A legend names the legs (left blue, right
+red), the trunk, loaded (filled green) and lifted (hollow orange) feet and the trunk's path.
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -31,12 +36,46 @@ from behgraph.sim.world import GroundTruth
 
 FloatArray = NDArray[np.float64]
 
-VIEW_HALF_WIDTH = 0.6  # m around the trunk
-VIEW_HEIGHT = 0.6
+VIEW_MARGIN = 0.06  # m around the robot's widest leg span
 LEG_COLOURS = ("tab:blue", "tab:blue", "tab:blue", "tab:red", "tab:red", "tab:red")
 # Box edges by corner index (corners ordered by the bits of x, y, z).
 _BOX_EDGES = [(0, 1), (2, 3), (4, 5), (6, 7), (0, 2), (1, 3), (4, 6), (5, 7),
               (0, 4), (1, 5), (2, 6), (3, 7)]  # fmt: skip
+
+
+@dataclass(frozen=True)
+class RobotPose:
+    """What one frame draws: the robot's pose at `time` (world frame, metres)."""
+
+    time: float
+    trunk_position: FloatArray  # (3,)
+    trunk_rotation: FloatArray  # (3, 3), trunk frame -> world
+    joint_points: FloatArray  # (6, k, 3): each leg's joints from the trunk out to the foot
+    loaded: NDArray[np.bool_]  # (6,) the foot carries load
+    trunk_contact: bool = False  # the trunk touches something
+
+    @property
+    def feet(self) -> FloatArray:
+        return self.joint_points[:, -1, :]
+
+
+def pose_of(snapshot: GroundTruth, robot: RobotConfig | None = None) -> RobotPose:
+    """A simulator snapshot as a pose; a foot is loaded above the contact threshold."""
+    threshold = (robot or RobotConfig()).sensors.contact_threshold
+    return RobotPose(
+        time=snapshot.time,
+        trunk_position=snapshot.trunk_position,
+        trunk_rotation=snapshot.trunk_rotation,
+        joint_points=snapshot.joint_points,
+        loaded=snapshot.foot_forces[:, 2] > threshold,
+        trunk_contact=snapshot.trunk_contact,
+    )
+
+
+def view_half_width(poses: Sequence[RobotPose]) -> float:
+    """Half the side of the square the view shows: the robot's widest reach from its trunk."""
+    reach = max(float(np.abs(p.joint_points[..., :2] - p.trunk_position[:2]).max()) for p in poses)
+    return reach + VIEW_MARGIN
 
 
 def _box_corners(center: FloatArray, size: FloatArray, rotation: FloatArray) -> FloatArray:
@@ -92,19 +131,27 @@ class _Scene:
         geometry: GroundGeometry,
         robot: RobotConfig,
         size: tuple[float, float],
+        half_width: float,
+        title: str,
     ) -> None:
         self.robot = robot
+        self.half_width = half_width
+        self.height = max(robot.stance.height + 0.12, 0.6 * half_width)
         self.figure = Figure(figsize=size)
         FigureCanvasAgg(self.figure)
+        self.figure.subplots_adjust(left=0.0, right=1.0, bottom=0.02, top=0.9)
         self.geometry = geometry
         self.axes = self.figure.add_subplot(projection="3d", computed_zorder=False)
+        self.axes.view_init(elev=24, azim=-62)
         self.terrain: Poly3DCollection | None = None
-        self.axes.set_box_aspect((1.0, 1.0, VIEW_HEIGHT / (2 * VIEW_HALF_WIDTH)))
-        self.axes.set_xlabel("x (m)")
-        self.axes.set_ylabel("y (m)")
-        self.axes.set_zlabel("z (m)")
+        self.axes.set_box_aspect((1.0, 1.0, self.height / (2 * half_width)), zoom=1.25)
+        self.axes.set_xlabel("x (m)", labelpad=-6, fontsize=8)
+        self.axes.set_ylabel("y (m)", labelpad=-6, fontsize=8)
+        self.axes.set_zlabel("z (m)", labelpad=-6, fontsize=8)
         for axis in (self.axes.xaxis, self.axes.yaxis, self.axes.zaxis):
             axis.set_major_locator(MaxNLocator(3))  # tick labels are half the drawing time
+            axis.set_tick_params(labelsize=7, pad=-2)
+            axis.set_pane_color((1.0, 1.0, 1.0, 0.0))
         self.legs = [
             self.axes.plot([], [], [], "-o", color=colour, markersize=2, linewidth=2, zorder=3)[0]
             for colour in LEG_COLOURS
@@ -115,7 +162,25 @@ class _Scene:
         self.loaded = self.axes.plot([], [], [], "o", color="tab:green", markersize=6, zorder=4)[0]
         self.lifted = self.axes.plot([], [], [], "o", mfc="none", color="tab:orange", zorder=4)[0]
         self.trail = self.axes.plot([], [], [], color="tab:purple", linewidth=1, zorder=2)[0]
-        self.title = self.axes.set_title("")
+        if title:
+            self.figure.suptitle(title, fontsize=11, fontweight="bold", y=0.985)
+        self.title = self.figure.text(0.5, 0.905, "", ha="center", fontsize=9)
+        self._legend()
+
+    def _legend(self) -> None:
+        handles = [
+            self.legs[0],
+            self.legs[LEG_COUNT - 1],
+            self.trunk[0],
+            self.loaded,
+            self.lifted,
+            self.trail,
+        ]
+        labels = ["left legs", "right legs", "trunk", "foot loaded", "foot lifted", "trunk path"]
+        self.figure.legend(
+            handles, labels, loc="upper left", fontsize=7, frameon=False,
+            bbox_to_anchor=(0.0, 0.93),
+        )  # fmt: skip
 
     def _draw_terrain(self, window: Window) -> None:
         if self.terrain is not None:
@@ -129,23 +194,23 @@ class _Scene:
         )
         self.axes.add_collection3d(self.terrain)
 
-    def draw(self, snapshot: GroundTruth, trail: Sequence[GroundTruth]) -> None:
-        x, y, _ = snapshot.trunk_position
-        w = VIEW_HALF_WIDTH
+    def draw(self, pose: RobotPose, trail: Sequence[RobotPose]) -> None:
+        x, y, _ = pose.trunk_position
+        w = self.half_width
         self._draw_terrain((x - w, x + w, y - w, y + w))
         for leg in range(LEG_COUNT):
-            points = snapshot.joint_points[leg]
+            points = pose.joint_points[leg]
             self.legs[leg].set_data_3d(points[:, 0], points[:, 1], points[:, 2])
         trunk = self.robot.trunk
         corners = _box_corners(
-            snapshot.trunk_position,
+            pose.trunk_position,
             np.array((trunk.length, trunk.width, trunk.height)),
-            snapshot.trunk_rotation,
+            pose.trunk_rotation,
         )
         for line, (a, b) in zip(self.trunk, _BOX_EDGES, strict=True):
             line.set_data_3d(*corners[[a, b]].T)
-        loaded = snapshot.foot_forces[:, 2] > self.robot.sensors.contact_threshold
-        feet = snapshot.foot_positions
+        loaded = pose.loaded
+        feet = pose.feet
         self.loaded.set_data_3d(*feet[loaded].T)
         self.lifted.set_data_3d(*feet[~loaded].T)
         path = np.array([s.trunk_position for s in trail]) if trail else np.zeros((0, 3))
@@ -153,10 +218,10 @@ class _Scene:
         self.trail.set_data_3d(path[inside, 0], path[inside, 1], np.full(inside.sum(), 0.001))
         self.axes.set_xlim(x - w, x + w)
         self.axes.set_ylim(y - w, y + w)
-        ground = float(snapshot.trunk_position[2] - self.robot.stance.height)
-        self.axes.set_zlim(ground - 0.1, ground - 0.1 + VIEW_HEIGHT)
-        flags = " TRUNK CONTACT" if snapshot.trunk_contact else ""
-        self.title.set_text(f"t = {snapshot.time:6.2f} s{flags}")
+        ground = float(pose.trunk_position[2] - self.robot.stance.height)
+        self.axes.set_zlim(ground - 0.05, ground - 0.05 + self.height)
+        flags = "   TRUNK CONTACT" if pose.trunk_contact else ""
+        self.title.set_text(f"t = {pose.time:5.2f} s{flags}")
 
 
 def _frame_indices(count: int, max_frames: int) -> list[int]:
@@ -166,42 +231,45 @@ def _frame_indices(count: int, max_frames: int) -> list[int]:
 
 
 def render_animation(
-    snapshots: Sequence[GroundTruth],
+    poses: Sequence[RobotPose],
     geometry: GroundGeometry,
     path: str | Path,
     *,
     robot: RobotConfig | None = None,
+    title: str = "",
     fps: int = 10,
     max_frames: int = 80,
     size: tuple[float, float] = (6.0, 4.5),
-    dpi: int = 80,
+    dpi: int = 100,
 ) -> Path:
-    """Write a GIF of the snapshots (evenly subsampled to at most `max_frames`); its path."""
-    if not snapshots:
-        raise ValueError("render_animation: no snapshots to draw")
+    """Write a GIF of the poses (evenly subsampled to at most `max_frames`); its path.
+    `title` heads every frame (e.g. the graph, terrain and seed)."""
+    if not poses:
+        raise ValueError("render_animation: no poses to draw")
     path = Path(path)
-    scene = _Scene(geometry, robot or RobotConfig(), size)
+    scene = _Scene(geometry, robot or RobotConfig(), size, view_half_width(poses), title)
     writer = PillowWriter(fps=fps)
     with writer.saving(scene.figure, str(path), dpi):
-        for index in _frame_indices(len(snapshots), max_frames):
-            scene.draw(snapshots[index], snapshots[: index + 1])
+        for index in _frame_indices(len(poses), max_frames):
+            scene.draw(poses[index], poses[: index + 1])
             writer.grab_frame()
     return path
 
 
 def render_still(
-    snapshot: GroundTruth,
+    pose: RobotPose,
     geometry: GroundGeometry,
     path: str | Path,
     *,
-    trail: Sequence[GroundTruth] = (),
+    trail: Sequence[RobotPose] = (),
     robot: RobotConfig | None = None,
+    title: str = "",
     size: tuple[float, float] = (6.0, 4.5),
     dpi: int = 100,
 ) -> Path:
-    """Write one PNG frame of `snapshot` (with the trunk's path from `trail`); its path."""
+    """Write one PNG frame of `pose` (with the trunk's path from `trail`); its path."""
     path = Path(path)
-    scene = _Scene(geometry, robot or RobotConfig(), size)
-    scene.draw(snapshot, trail)
+    scene = _Scene(geometry, robot or RobotConfig(), size, view_half_width([pose]), title)
+    scene.draw(pose, trail)
     scene.figure.savefig(path, dpi=dpi)
     return path
