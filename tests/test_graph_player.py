@@ -23,7 +23,8 @@ from click.testing import CliRunner
 from behgraph.authoring.replay_frames import changes, compact, replay_frames
 from behgraph.cli import main
 from behgraph.cli.recorded_run import NpzRunRecording
-from behgraph.runtime.recorder import Recording, load_recording
+from behgraph.compiler.pipeline import compile_file
+from behgraph.runtime.recorder import Recording, load_recording, port_header
 
 ROOT = Path(__file__).resolve().parents[1]
 LEGS = 6
@@ -235,3 +236,34 @@ def test_the_page_without_graphviz_loads_cleanly(
     assert _open(browser, page, tmp_path / "static.png") == []
     nodes = browser.find_elements("css selector", "g.node")
     assert len(nodes) == 12 and browser.find_element("id", "player").get_attribute("hidden")
+
+
+def test_suppressor_winners_read_the_hold_off_the_recorded_output(tmp_path: Path) -> None:
+    """Controlling input present: it won; absent, output present: the subsumed input won;
+    subsumed input present but not passed on: held by the timeout; nothing: none."""
+    cwd = Path.cwd()
+    os.chdir(ROOT)
+    try:
+        schedule = compile_file("examples/suppression.beh").schedule
+    finally:
+        os.chdir(cwd)
+    assert schedule is not None
+    arbiter = schedule.arbiters[0]
+    assert arbiter.kind == "suppress"
+    suppressor, subsumed = (schedule.ports[i] for i in arbiter.inputs)
+    output = schedule.ports[arbiter.output]
+    present = {
+        suppressor.path: [True, False, False, False, False],
+        subsumed.path: [True, True, True, True, False],
+        output.path: [True, False, False, True, False],
+    }
+    recording = Recording(
+        tmp_path / "synthetic.npz",
+        {"ports": [port_header(p) for p in (suppressor, subsumed, output)]},
+        np.arange(5),
+        np.arange(5) / 100,
+        {path: np.zeros((5, 3)) for path in present},
+        {path: np.array(flags) for path, flags in present.items()},
+    )
+    won = NpzRunRecording(recording, schedule).winner(arbiter.path)
+    assert won == ["suppressor", "held", "held", "subsumed", None]

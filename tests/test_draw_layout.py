@@ -1,0 +1,114 @@
+"""The pure-Python layered layout the HTML page draws (no Graphviz): bands, rows, wires."""
+
+from __future__ import annotations
+
+import os
+import re
+from pathlib import Path
+
+import pytest
+
+from behgraph.authoring.draw_html import to_html
+from behgraph.authoring.drawing import Drawing, build_drawing
+from behgraph.authoring.layout import Box, Layout, layout
+from behgraph.authoring.layout_svg import to_svg
+from behgraph.compiler.pipeline import compile_file
+
+ROOT = Path(__file__).resolve().parents[1]
+GRAPHS = ["graphs/lauron.beh", "tests/golden/groups.beh", "examples/suppression.beh"]
+
+
+def _drawing(relative: str, *, expand: bool = False) -> Drawing:
+    cwd = Path.cwd()
+    os.chdir(ROOT)
+    try:
+        result = compile_file(relative)
+    finally:
+        os.chdir(cwd)
+    assert result.schedule is not None, result.diagnostics
+    return build_drawing(result.schedule, expand=expand)
+
+
+def _overlap(a: Box, b: Box) -> bool:
+    return (
+        a.x < b.x + b.width
+        and b.x < a.x + a.width
+        and a.y < b.y + b.height
+        and b.y < a.y + a.height
+    )
+
+
+@pytest.fixture(params=[(g, e) for g in GRAPHS for e in (False, True)], ids=str)
+def placed(request: pytest.FixtureRequest) -> tuple[Drawing, Layout]:
+    relative, expand = request.param
+    drawing = _drawing(relative, expand=expand)
+    return drawing, layout(drawing)
+
+
+def test_every_node_sits_inside_its_levels_band_and_bands_rise_to_the_top(
+    placed: tuple[Drawing, Layout],
+) -> None:
+    drawing, result = placed
+    bands = {band.level: band for band in result.bands}
+    assert [band.level for band in result.bands] == drawing.levels
+    tops = [band.y for band in result.bands]
+    assert tops == sorted(tops, reverse=True)  # the first level (the plant) lowest on the page
+    for box in result.boxes:
+        band = bands[box.node.level]
+        assert band.y <= box.y and box.y + box.height <= band.y + band.height, box.node.key
+        assert 0 <= box.x and box.x + box.width <= result.width
+
+
+def test_no_two_nodes_overlap(placed: tuple[Drawing, Layout]) -> None:
+    _, result = placed
+    boxes = result.boxes
+    clashes = [
+        (a.node.key, b.node.key)
+        for i, a in enumerate(boxes)
+        for b in boxes[i + 1 :]
+        if _overlap(a, b)
+    ]
+    assert clashes == []
+
+
+def test_inside_a_band_sensor_data_rises_and_commands_descend(
+    placed: tuple[Drawing, Layout],
+) -> None:
+    drawing, result = placed
+    box = {b.node.key: b for b in result.boxes}
+    for edge in drawing.edges:
+        src, dst = box[edge.src[0]], box[edge.dst[0]]
+        if edge.delayed or src is dst or src.node.level != dst.node.level:
+            continue
+        if edge.pass_name == "sensor":
+            assert dst.y + dst.height <= src.y, (edge.src, edge.dst)  # receiver above
+        else:
+            assert src.y + src.height <= dst.y, (edge.src, edge.dst)  # receiver below
+
+
+def test_wires_leave_and_enter_at_their_ports(placed: tuple[Drawing, Layout]) -> None:
+    drawing, result = placed
+    box = {b.node.key: b for b in result.boxes}
+    for wire in result.wires:
+        start = [float(v) for v in re.match(r"M([-\d.]+),([-\d.]+)", wire.path).groups()]
+        cell = box[wire.edge.src[0]].cell(wire.edge.src[1])
+        if cell is not None and box[wire.edge.src[0]].node.kind not in ("suppress", "inhibit"):
+            assert start == pytest.approx(cell.anchor, abs=0.06)
+
+
+def test_lauron_folded_has_every_level_and_a_priority_module_with_three_slots() -> None:
+    drawing = _drawing("graphs/lauron.beh")
+    svg = to_svg(drawing)
+    assert len(re.findall(r'<g id="n\d+" class="node', svg)) == len(drawing.nodes) == 12
+    assert len(re.findall(r'<g id="e\d+" class="edge', svg)) == len(drawing.edges)
+    priority = drawing.position("foot_target[*]")
+    module = re.search(rf'<g id="n{priority}" class="node priority".*?</g></g>', svg, re.S)
+    assert module is not None
+    assert re.findall(r'data-slot="(\d)"', module[0]) == ["1", "2", "3"]
+    for level in drawing.levels:
+        assert f">{level}</text>" in svg
+
+
+def test_the_page_is_the_same_bytes_for_the_same_graph() -> None:
+    first = to_html(_drawing("graphs/lauron.beh", expand=True))
+    assert first == to_html(_drawing("graphs/lauron.beh", expand=True))
