@@ -167,6 +167,7 @@ def test_cli_svg_needs_graphviz_and_says_so(
     result = _graph("tests/golden/groups.beh", "-o", str(tmp_path / "missing.png"))
     assert result.exit_code == 1
     assert "Graphviz" in result.stderr and "`dot`" in result.stderr
+    assert "-o graph.html" in result.stderr  # the page that needs no Graphviz
     assert "Traceback" not in result.output
     assert not (tmp_path / "missing.png").exists()
 

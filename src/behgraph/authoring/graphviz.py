@@ -20,7 +20,8 @@ class GraphvizMissing(RuntimeError):
         super().__init__(
             f"rendering {output_format.upper()} needs Graphviz's `dot` program, which is not on "
             "PATH; install Graphviz (Debian/Ubuntu: `sudo apt install graphviz`, macOS: "
-            "`brew install graphviz`) or write DOT instead (`-o graph.dot`)"
+            "`brew install graphviz`), or write DOT (`-o graph.dot`) or the HTML page, which needs "
+            "no Graphviz (`-o graph.html`)"
         )
 
 
