@@ -56,7 +56,7 @@ def test_every_node_sits_inside_its_levels_band_and_bands_rise_to_the_top(
     for box in result.boxes:
         band = bands[box.node.level]
         assert band.y <= box.y and box.y + box.height <= band.y + band.height, box.node.key
-        assert 0 <= box.x and box.x + box.width <= result.width
+        assert box.x >= 0 and box.x + box.width <= result.width
 
 
 def test_no_two_nodes_overlap(placed: tuple[Drawing, Layout]) -> None:
@@ -87,13 +87,19 @@ def test_inside_a_band_sensor_data_rises_and_commands_descend(
 
 
 def test_wires_leave_and_enter_at_their_ports(placed: tuple[Drawing, Layout]) -> None:
-    drawing, result = placed
+    _, result = placed
     box = {b.node.key: b for b in result.boxes}
     for wire in result.wires:
-        start = [float(v) for v in re.match(r"M([-\d.]+),([-\d.]+)", wire.path).groups()]
-        cell = box[wire.edge.src[0]].cell(wire.edge.src[1])
-        if cell is not None and box[wire.edge.src[0]].node.kind not in ("suppress", "inhibit"):
-            assert start == pytest.approx(cell.anchor, abs=0.06)
+        points = [float(v) for v in re.findall(r"-?[\d.]+", wire.path)]
+        for (node, port), point in ((wire.edge.src, points[:2]), (wire.edge.dst, points[-2:])):
+            cell = box[node].cell(port)
+            if box[node].node.kind in ("suppress", "inhibit"):  # on the circle's rim
+                centre = (box[node].x + box[node].width / 2, box[node].y + box[node].height / 2)
+                distance = abs(point[0] - centre[0]) + abs(point[1] - centre[1])
+                assert distance == pytest.approx(box[node].width / 2, abs=0.06)
+            else:
+                assert cell is not None, (node, port)
+                assert point == pytest.approx(cell.anchor, abs=0.06)
 
 
 def test_lauron_folded_has_every_level_and_a_priority_module_with_three_slots() -> None:

@@ -186,6 +186,8 @@ def _node_id(page: Path, label: str) -> str:
 def test_the_player_shows_a_stepping_leg_winning_its_priority_module(
     browser: Any, recording_path: Path, recording: Recording, tmp_path: Path
 ) -> None:
+    from selenium.webdriver.common.action_chains import ActionChains
+
     page = tmp_path / "g.html"
     result = _beh("graph", "graphs/lauron.beh", "--replay", str(recording_path), "-o", str(page))
     assert result.exit_code == 0, result.output
@@ -199,6 +201,10 @@ def test_the_player_shows_a_stepping_leg_winning_its_priority_module(
         )
         won = _won(browser, priority, 1)
         assert won is not None and str(leg) in won.split(","), (cycle, won)
+        ActionChains(browser).move_to_element(
+            browser.find_element("css selector", f"#{priority} rect.frame")
+        ).perform()  # hovering the module lists who won each element in this cycle
+        assert f"foot_target[{leg}] won by step" in browser.find_element("id", "panel").text
         browser.save_screenshot(str(tmp_path / f"leg{leg}-steps-cycle{cycle}.png"))
     idle = next(c for c in range(recording.cycles) if not any(
         recording.present(f"foot_target[{k}].step")[c] for k in range(LEGS)))  # fmt: skip

@@ -111,9 +111,12 @@
       const ports = element("table");
       info.ports.forEach(function (p) {
         const cells = [p.class, p.name, p.type];
-        if (live && live.ports[p.key]) {
-          cells.push(live.ports[p.key].map(function (i) { return describe(portValue(i, cycle)); })
-            .join("  |  "));
+        const sources = live && live.ports[p.key];
+        if (sources) {  // one port: its value; an array: one line per element, by path
+          cells.push(sources.length === 1 ? describe(portValue(sources[0], cycle)) :
+            sources.map(function (i) {
+              return replay.ports[i] + " = " + describe(portValue(i, cycle));
+            }).join("\n"));
         }
         row(ports, cells, live ? "value" : "");
       });
