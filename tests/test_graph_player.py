@@ -114,6 +114,17 @@ def test_replay_needs_an_html_output_and_a_readable_recording(tmp_path: Path) ->
     assert "Traceback" not in result.output
 
 
+def test_a_recording_of_another_graph_is_drawn_with_a_warning(
+    recording_path: Path, tmp_path: Path
+) -> None:
+    page = tmp_path / "other.html"
+    result = _beh(
+        "graph", "examples/suppression.beh", "--replay", str(recording_path), "-o", str(page)
+    )
+    assert result.exit_code == 0, result.output
+    assert "are not in the recording" in result.stderr and page.stat().st_size > 1000
+
+
 # --- in a real browser -----------------------------------------------------------------------
 
 CHROMIUM = next(

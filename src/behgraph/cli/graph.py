@@ -136,7 +136,16 @@ def _player(drawing: Drawing, schedule: Schedule, log: str) -> bytes:
         recording = load_recording(log)
     except RecordingError as problem:
         fail(f"error: --replay: {problem}", EXIT_USAGE)
+    if recording.cycles == 0:
+        fail(f"error: --replay: {log}: the recording holds no complete cycle", EXIT_ERRORS)
     frames = replay_frames(schedule, NpzRunRecording(recording, schedule))
+    missing = len(schedule.ports) - len(frames["ports"])
+    if missing:
+        click.echo(
+            f"warning: {log}: {missing} of the graph's {len(schedule.ports)} ports are not in "
+            "the recording (was it made by another graph?); the page shows them as not recorded",
+            err=True,
+        )
     return to_html(drawing, schedule=schedule, frames=frames).encode("utf-8")
 
 
