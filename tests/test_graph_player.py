@@ -217,6 +217,14 @@ def test_the_player_shows_a_stepping_leg_winning_its_priority_module(
         ).perform()  # hovering the module lists who won each element in this cycle
         assert f"foot_target[{leg}] won by step" in browser.find_element("id", "panel").text
         browser.save_screenshot(str(tmp_path / f"leg{leg}-steps-cycle{cycle}.png"))
+    step = browser.find_element("css selector", f"#{_node_id(page, 'step[6]')} rect.frame")
+    ActionChains(browser).move_to_element(step).perform()
+    panel = browser.find_element("id", "panel").text  # in leg 1's step; leg 0 stepped before
+    target = recording.present("step[0].target")[: cycle + 1]
+    assert not target[-1] and target.any()
+    latest = int(np.flatnonzero(target)[-1])
+    assert re.search(r"step\[1\]\.target = \[", panel)
+    assert re.search(rf"step\[0\]\.target = no message \(latest \[.*\] in cycle {latest}\)", panel)
     idle = next(c for c in range(recording.cycles) if not any(
         recording.present(f"foot_target[{k}].step")[c] for k in range(LEGS)))  # fmt: skip
     _slide_to(browser, idle)

@@ -78,20 +78,28 @@
   }
 
   // --- the recording: values and winners as lists of changes [[cycle, value], ...]
-  function at(changes, c) {
-    if (!changes || !changes.length || changes[0][0] > c) return undefined;
+  function find(changes, c) {  // the index of the change in force at cycle c, or -1
+    if (!changes || !changes.length || changes[0][0] > c) return -1;
     let lo = 0, hi = changes.length - 1;
     while (lo < hi) {
       const mid = (lo + hi + 1) >> 1;
       if (changes[mid][0] <= c) lo = mid; else hi = mid - 1;
     }
-    return changes[lo][1];
+    return lo;
+  }
+  function at(changes, c) {
+    const i = find(changes, c);
+    return i < 0 ? undefined : changes[i][1];
   }
   function portValue(index, c) { return at(replay.values[index], c); }
-  function describe(value) {
-    if (value === undefined) return "not recorded";
-    if (value === null) return "no message";
-    return JSON.stringify(value);
+  function describePort(index, c) {  // this cycle's message, else the latest one before it
+    const changes = replay.values[index];
+    const i = find(changes, c);
+    if (i < 0) return "not recorded";
+    if (changes[i][1] !== null) return JSON.stringify(changes[i][1]);
+    if (i === 0) return "no message yet";
+    return "no message (latest " + JSON.stringify(changes[i - 1][1]) + " in cycle " +
+      (changes[i][0] - 1) + ")";
   }
 
   function show(id) {
@@ -113,9 +121,9 @@
         const cells = [p.class, p.name, p.type];
         const sources = live && live.ports[p.key];
         if (sources) {  // one port: its value; an array: one line per element, by path
-          cells.push(sources.length === 1 ? describe(portValue(sources[0], cycle)) :
+          cells.push(sources.length === 1 ? describePort(sources[0], cycle) :
             sources.map(function (i) {
-              return replay.ports[i] + " = " + describe(portValue(i, cycle));
+              return replay.ports[i] + " = " + describePort(i, cycle);
             }).join("\n"));
         }
         row(ports, cells, live ? "value" : "");
