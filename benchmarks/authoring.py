@@ -3,10 +3,11 @@
     .venv/bin/python benchmarks/authoring.py                 # lauron.beh + 100/1000-instance graphs
     .venv/bin/python benchmarks/authoring.py --repeat 9
 
-For graphs/lauron.beh: compiling, folding the Schedule into a Drawing, writing DOT, and Graphviz
-laying it out as SVG (when `dot` is installed). For generated graphs of N instances: the bare lark
-parse of the text (plain parse tree), `format_text` (parse keeping all tokens + comments, layout,
-re-parse to check the result), their ratio, and build+DOT of the drawing. Medians, side by side.
+For graphs/lauron.beh: compiling, folding the Schedule into a Drawing, writing DOT, Graphviz
+laying it out as SVG (when `dot` is installed), and the HTML page with its own Python layout.
+For generated graphs of N instances: the bare lark parse of the text (plain parse tree),
+`format_text` (parse keeping all tokens + comments, layout, re-parse to check the result), their
+ratio, build+DOT of the drawing, and the HTML page. Medians, side by side.
 
 Goals (issue 7): lauron.beh draws in under a second.
 """
@@ -20,6 +21,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 from behgraph.authoring.draw_dot import to_dot
+from behgraph.authoring.draw_html import to_html
 from behgraph.authoring.drawing import build_drawing
 from behgraph.authoring.formatter import format_text
 from behgraph.authoring.graphviz import find_dot, render
@@ -83,6 +85,8 @@ def lauron(repeat: int) -> None:
     print(f"  compile          {compile_s * 1e3:8.2f} ms")
     print(f"  fold (Drawing)   {drawing_s * 1e3:8.2f} ms")
     print(f"  DOT text         {dot_s * 1e3:8.2f} ms")
+    html_s = median_seconds(lambda: to_html(drawing), repeat)
+    print(f"  HTML page        {html_s * 1e3:8.2f} ms   (own layout, no Graphviz)")
     if find_dot() is None:
         print("  SVG              (Graphviz `dot` not installed)")
         return
@@ -93,7 +97,7 @@ def lauron(repeat: int) -> None:
 
 
 def scaling(sizes: list[int], repeat: int) -> None:
-    print("\nsize  bare-parse   format_text  ratio   build+DOT")
+    print("\nsize  bare-parse   format_text  ratio   build+DOT    HTML page")
     parser = tree_parser()
     for size in sizes:
         text = generated_graph(size)
@@ -102,9 +106,10 @@ def scaling(sizes: list[int], repeat: int) -> None:
         schedule = compile_text(text, "generated.beh").schedule
         assert schedule is not None
         draw_s = median_seconds(lambda s=schedule: to_dot(build_drawing(s)), repeat)
+        page_s = median_seconds(lambda s=schedule: to_html(build_drawing(s)), repeat)
         print(
             f"{size:5d} {parse_s * 1e3:9.2f} ms {format_s * 1e3:9.2f} ms "
-            f"{format_s / parse_s:5.2f}x {draw_s * 1e3:9.2f} ms"
+            f"{format_s / parse_s:5.2f}x {draw_s * 1e3:9.2f} ms {page_s * 1e3:9.2f} ms"
         )
 
 

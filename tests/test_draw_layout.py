@@ -12,7 +12,7 @@ from behgraph.authoring.draw_html import to_html
 from behgraph.authoring.drawing import Drawing, build_drawing
 from behgraph.authoring.layout import Box, Layout, layout
 from behgraph.authoring.layout_svg import to_svg
-from behgraph.compiler.pipeline import compile_file
+from behgraph.compiler.pipeline import compile_file, compile_text
 
 ROOT = Path(__file__).resolve().parents[1]
 GRAPHS = ["graphs/lauron.beh", "tests/golden/groups.beh", "examples/suppression.beh"]
@@ -118,3 +118,22 @@ def test_lauron_folded_has_every_level_and_a_priority_module_with_three_slots() 
 def test_the_page_is_the_same_bytes_for_the_same_graph() -> None:
     first = to_html(_drawing("graphs/lauron.beh", expand=True))
     assert first == to_html(_drawing("graphs/lauron.beh", expand=True))
+
+
+def test_a_chain_longer_than_pythons_recursion_limit_gets_one_row_per_link() -> None:
+    links = 1100  # above sys.getrecursionlimit()'s default of 1000
+    lines = [
+        "rate 100 Hz;",
+        "levels a;",
+        'plant P { impl "sim.p"; sensor out x: float; }',
+        'behaviour S { impl "b.s"; sensor in x: float; sensor out y: float; }',
+        "plant = P();",
+        *(f"s{i} = S() at a;" for i in reversed(range(links))),  # the top of the chain first
+        "plant.x -> s0.x;",
+        *(f"s{i - 1}.y -> s{i}.x;" for i in range(1, links)),
+    ]
+    schedule = compile_text("\n".join(lines) + "\n", "chain.beh").schedule
+    assert schedule is not None
+    placed = layout(build_drawing(schedule))
+    heights = sorted({box.y for box in placed.boxes if box.node.level == "a"})
+    assert len(heights) == links  # sensor data rises: each link one row above the one before

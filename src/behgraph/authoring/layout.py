@@ -192,24 +192,38 @@ def _rows_in_band(drawing: Drawing, level: str) -> list[list[str]]:
         lower, upper = (a, b) if edge.pass_name == "sensor" else (b, a)
         if lower not in below[upper]:
             below[upper].append(lower)
-    row: dict[str, int] = {}
-    visiting: set[str] = set()
-
-    def place(key: str) -> int:
-        if key in row:
-            return row[key]
-        visiting.add(key)
-        lower_rows = [place(k) for k in below[key] if k not in visiting]
-        visiting.discard(key)
-        row[key] = 1 + max(lower_rows, default=-1)
-        return row[key]
-
-    for key in keys:
-        place(key)
+    row = _longest_paths(keys, below)
     rows: list[list[str]] = [[] for _ in range(max(row.values(), default=-1) + 1)]
     for key in keys:
         rows[row[key]].append(key)
     return rows
+
+
+def _longest_paths(keys: list[str], below: dict[str, list[str]]) -> dict[str, int]:
+    """Each node's row: one above the highest node it must sit above (0 if none). Iterative, so
+    a chain of any length fits; an edge closing a cycle is ignored."""
+    row: dict[str, int] = {}
+    on_path: set[str] = set()
+    for root in keys:
+        stack: list[tuple[str, int]] = [(root, 0)]
+        while stack:
+            key, next_child = stack.pop()
+            if next_child == 0:
+                if key in row:
+                    continue
+                on_path.add(key)
+            children = below[key]
+            while next_child < len(children) and (
+                children[next_child] in row or children[next_child] in on_path
+            ):
+                next_child += 1
+            if next_child < len(children):
+                stack.append((key, next_child + 1))
+                stack.append((children[next_child], 0))
+                continue
+            on_path.discard(key)
+            row[key] = 1 + max((row[k] for k in children if k in row), default=-1)
+    return row
 
 
 def layout(drawing: Drawing, heading: str = "") -> Layout:
@@ -271,6 +285,7 @@ def _order_rows(drawing: Drawing, rows: list[list[str]]) -> None:
             neighbours[a].append(b)
             neighbours[b].append(a)
     position = {key: float(i) for row in rows for i, key in enumerate(row)}
+    row_centre = {key: (len(row) - 1) / 2 for row in rows for key in row}
     for sweep in range(SWEEPS):
         order = rows if sweep % 2 == 0 else list(reversed(rows))
         for row in order:
@@ -280,18 +295,11 @@ def _order_rows(drawing: Drawing, rows: list[list[str]]) -> None:
                 near = neighbours[key]
                 if not near:
                     return position[key]
-                return sum(position[k] - _row_centre(rows, k) for k in near) / len(near) + centre
+                return sum(position[k] - row_centre[k] for k in near) / len(near) + centre
 
             row.sort(key=lambda k: (barycentre(k), position[k]))
             for i, key in enumerate(row):
                 position[key] = float(i)
-
-
-def _row_centre(rows: list[list[str]], key: str) -> float:
-    for row in rows:
-        if key in row:
-            return (len(row) - 1) / 2
-    return 0.0
 
 
 _DIRECTION = {"left": (-1, 0), "right": (1, 0), "top": (0, -1), "bottom": (0, 1), "centre": (0, 0)}
