@@ -13,7 +13,7 @@ from behgraph.robot.config import RobotConfig
 from behgraph.robot.kinematics import HexapodKinematics, UnreachableError
 
 KIN = HexapodKinematics(RobotConfig())
-ALPHA, BETA, GAMMA = (tuple(limits) for limits in KIN.limits)
+ALPHA, BETA, GAMMA = (tuple(limits) for limits in KIN.limits[0])
 
 
 def angles(low: float, high: float) -> st.SearchStrategy[float]:
@@ -69,7 +69,7 @@ def test_ik_inverts_fk_for_knee_up_poses(leg: int, alpha: float, beta: float, ga
 
 def test_vectorised_forward_kinematics_equals_per_leg() -> None:
     rng = np.random.default_rng(1)
-    q = rng.uniform(KIN.limits[:, 0], KIN.limits[:, 1], size=(6, 3))
+    q = rng.uniform(KIN.limits[..., 0], KIN.limits[..., 1], size=(6, 3))
     single = np.array([KIN.foot_position(leg, q[leg]) for leg in range(6)])
     assert KIN.foot_positions(q) == pytest.approx(single, abs=1e-12)
     _, reachable = KIN.joint_angles_all(single)
@@ -86,7 +86,7 @@ def test_joint_points_end_at_the_foot() -> None:
 
 
 def test_vectorised_joint_points_equal_per_leg() -> None:
-    q = np.random.default_rng(2).uniform(KIN.limits[:, 0], KIN.limits[:, 1], size=(6, 3))
+    q = np.random.default_rng(2).uniform(KIN.limits[..., 0], KIN.limits[..., 1], size=(6, 3))
     single = np.array([KIN.joint_points(leg, q[leg]) for leg in range(6)])
     assert KIN.joint_points_all(q) == pytest.approx(single, abs=1e-12)
 
@@ -113,7 +113,7 @@ def test_joint_limit_violation_is_unreachable_and_clamped() -> None:
     target = np.array((0.20 - 0.20, 0.15, -0.15))
     q, reason = KIN.solve(0, target)
     assert reason is not None and "alpha" in reason
-    assert KIN.limits[0, 0] <= q[0] <= KIN.limits[0, 1]
+    assert KIN.limits[0, 0, 0] <= q[0] <= KIN.limits[0, 0, 1]
     with pytest.raises(UnreachableError):
         KIN.joint_angles(0, target)
 
@@ -128,7 +128,7 @@ def test_unreachable_legs_are_flagged_in_the_vectorised_call() -> None:
 
 def test_vectorised_foot_velocities_are_jacobian_times_joint_speeds() -> None:
     rng = np.random.default_rng(3)
-    q = rng.uniform(KIN.limits[:, 0], KIN.limits[:, 1], size=(6, 3))
+    q = rng.uniform(KIN.limits[..., 0], KIN.limits[..., 1], size=(6, 3))
     dq = rng.normal(size=(6, 3))
     expected = np.array([KIN.jacobian(leg, q[leg]) @ dq[leg] for leg in range(6)])
     assert KIN.foot_velocities(q, dq) == pytest.approx(expected, abs=1e-12)

@@ -24,7 +24,7 @@ def test_forward_kinematics_matches_dart(config: RobotConfig) -> None:
     model = build_hexapod(config)
     rng = np.random.default_rng(0)
     for _ in range(5):
-        q = rng.uniform(kin.limits[:, 0], kin.limits[:, 1], size=(6, 3))
+        q = rng.uniform(kin.limits[..., 0], kin.limits[..., 1], size=(6, 3))
         positions = np.zeros(model.skeleton.getNumDofs())
         positions[model.leg_dofs] = q.ravel()
         model.skeleton.setPositions(positions)

@@ -116,12 +116,15 @@ def _load_robot(robot: Path | None) -> dict[str, Any] | None:
         return None
     import tomllib
 
-    from behgraph.robot.config import RobotConfig, RobotConfigError
+    from behgraph.robot.config import RobotConfigError
+    from behgraph.robot.description import load_robot
 
     try:
-        RobotConfig.from_toml(robot)
+        load_robot(robot)
     except RobotConfigError as error:
         fail(f"error: --robot: {error}", EXIT_USAGE)
+    if robot.suffix.lower() == ".urdf":
+        return {"urdf": str(robot)}
     return tomllib.loads(robot.read_text(encoding="utf-8"))
 
 
@@ -196,7 +199,7 @@ def _check_graph(graph: Path) -> None:
 @click.option(
     "--robot",
     type=click.Path(dir_okay=False, path_type=Path),
-    help="robot TOML (a preset and overrides)",
+    help="robot file: a .urdf, or a robot TOML (a preset and overrides, or urdf = FILE)",
 )
 @click.option("--no-animation", is_flag=True, help="skip the animation (faster)")
 @click.option("--debug", is_flag=True, help="show the traceback of an unexpected error")

@@ -29,7 +29,7 @@ from typing import Any
 import numpy as np
 
 from behgraph.compiler.schedule import Schedule
-from behgraph.robot.config import RobotConfig
+from behgraph.robot.description import default_robot, load_robot
 from behgraph.runs import metrics
 from behgraph.runtime.executor import Executor
 from behgraph.runtime.runner import run
@@ -124,7 +124,7 @@ def make_plant(options: RunOptions) -> Any:
     from behgraph.sim.terrain import make_terrain
     from behgraph.sim.world import Simulation
 
-    robot = RobotConfig.from_toml(options.robot) if options.robot else RobotConfig()
+    robot = load_robot(options.robot) if options.robot else default_robot()
     terrain = make_terrain(options.terrain, **options.terrain_params)
     feet = initial_feet(options.initial_offset, str(options.robot or ""))
     if options.initial_feet is not None:

@@ -34,13 +34,23 @@ def actuator_spread(config: ActuatorConfig) -> tuple[FloatArray, FloatArray]:
 class ServoBank:
     """The 18 leg servos of one hexapod. `apply()` must be called before every physics step."""
 
-    def __init__(self, model: HexapodModel, config: ActuatorConfig) -> None:
+    def __init__(
+        self,
+        model: HexapodModel,
+        config: ActuatorConfig,
+        force_limits: FloatArray | None = None,
+        velocity_limits: FloatArray | None = None,
+    ) -> None:
+        """`force_limits`, `velocity_limits`: (6, 3) per joint (a URDF robot's), else the
+        config's per joint kind."""
         self._skeleton = model.skeleton
         self._dofs = model.leg_dofs
         gain_factor, strength_factor = actuator_spread(config)
         self.gains: FloatArray = (config.gain * gain_factor).ravel()
-        self.force_limits: FloatArray = (np.array(config.force_limit) * strength_factor).ravel()
-        self.velocity_limit = config.velocity_limit
+        force = np.array(config.force_limit) if force_limits is None else force_limits
+        self.force_limits: FloatArray = (force * strength_factor).ravel()
+        speed = config.velocity_limit if velocity_limits is None else velocity_limits
+        self.velocity_limit: FloatArray = np.broadcast_to(speed, (LEG_COUNT, 3)).ravel().copy()
         self.dead_band = np.radians(config.dead_band_deg)
         self.feedforward = config.velocity_feedforward
         self.targets: FloatArray = np.zeros(JOINT_COUNT)
@@ -50,6 +60,8 @@ class ServoBank:
         self._next_expiry = np.inf
         self._commands: FloatArray = np.zeros(model.skeleton.getNumDofs())
         self._error: FloatArray = np.zeros(JOINT_COUNT)
+        self._velocity: FloatArray = np.zeros(JOINT_COUNT)
+        self._negative_limit: FloatArray = -self.velocity_limit
         self._configure_joints(model, config)
 
     def _configure_joints(self, model: HexapodModel, config: ActuatorConfig) -> None:
@@ -104,8 +116,9 @@ class ServoBank:
         np.subtract(self.targets, self._skeleton.getPositions()[self._dofs], out=error)
         if self.dead_band > 0.0:
             error[np.abs(error) < self.dead_band] = 0.0
-        velocity = self._commands[self._dofs]
+        velocity = self._velocity
         np.multiply(self.gains, error, out=velocity)
         velocity += self.target_velocities
-        np.clip(velocity, -self.velocity_limit, self.velocity_limit, out=velocity)
+        np.clip(velocity, self._negative_limit, self.velocity_limit, out=velocity)
+        self._commands[self._dofs] = velocity
         self._skeleton.setCommands(self._commands)

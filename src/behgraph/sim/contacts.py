@@ -12,7 +12,7 @@ import dartpy as dart
 import numpy as np
 from numpy.typing import NDArray
 
-from behgraph.robot.config import LEG_COUNT, LEG_NAMES
+from behgraph.robot.config import LEG_COUNT
 
 FloatArray = NDArray[np.float64]
 
@@ -27,17 +27,13 @@ RobotContact = tuple[int, FloatArray, FloatArray]
 class ContactReader:
     """Reads DART's last collision result into per-foot forces and robot-contact flags.
 
-    Robot shapes are recognised by the names behgraph.sim.model gives them (`L1_foot`, ...).
+    Robot shapes are recognised by name: `shape_parts` (the model's, behgraph.sim.model) maps
+    each robot shape name to its part.
     """
 
-    def __init__(self, world: dart.simulation.World) -> None:
+    def __init__(self, world: dart.simulation.World, shape_parts: dict[str, int]) -> None:
         self._world = world
-        self._part_of_name: dict[str, int] = {"trunk_box": TRUNK}
-        for leg in range(LEG_COUNT):
-            name = LEG_NAMES[leg]
-            self._part_of_name[f"{name}_foot"] = foot_part(leg)
-            self._part_of_name[f"{name}_tibia"] = tibia_part(leg)
-            self._part_of_name[f"{name}_femur"] = femur_part(leg)
+        self._part_of_name = dict(shape_parts)
         self._part_of_object: dict[int, tuple[object, int]] = {}
         self.foot_force: FloatArray = np.zeros((LEG_COUNT, 3))  # world frame, on the foot
         self.leg_touch = np.zeros(LEG_COUNT, dtype=bool)  # femur or tibia (not foot) touching

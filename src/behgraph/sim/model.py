@@ -1,4 +1,7 @@
-"""The hexapod as a DART skeleton, built from a `RobotConfig`.
+"""The hexapod as a DART skeleton, built from a `RobotConfig` (or loaded from a URDF file).
+
+`build_model(description)` is the entry point: the built-in LAURON is built here, a URDF robot
+is loaded by `behgraph.sim.urdf_model` from the file its description was read from.
 
 Bodies: the trunk (free joint), and per leg a coxa, femur and tibia (revolute joints alpha, beta,
 gamma with the axes and zero pose of behgraph.robot.kinematics). Collision shapes: the trunk box,
@@ -13,14 +16,16 @@ then `6 + 3 * leg + j` for joint j of leg `leg` (legs L1 L2 L3 R1 R2 R3).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import dartpy as dart
 import numpy as np
 from numpy.typing import NDArray
 
 from behgraph.robot.config import JOINT_NAMES, LEG_COUNT, LEG_NAMES, RobotConfig
+from behgraph.robot.description import RobotDescription
 from behgraph.robot.kinematics import HexapodKinematics
+from behgraph.sim.contacts import TRUNK, femur_part, foot_part, tibia_part
 
 FloatArray = NDArray[np.float64]
 
@@ -36,20 +41,45 @@ class LegBodies:
     tibia: dart.dynamics.BodyNode
     joints: tuple[dart.dynamics.RevoluteJoint, ...]
     foot_shape: dart.dynamics.ShapeNode
+    foot_offset: FloatArray  # foot centre in the tibia body's frame
+
+
+def part_names() -> dict[str, int]:
+    """Contact part of each robot shape name (behgraph.sim.contacts): feet, tibias, femurs."""
+    parts = {"trunk_box": TRUNK}
+    for leg, name in enumerate(LEG_NAMES):
+        parts[f"{name}_foot"] = foot_part(leg)
+        parts[f"{name}_tibia"] = tibia_part(leg)
+        parts[f"{name}_femur"] = femur_part(leg)
+    return parts
 
 
 @dataclass(frozen=True)
 class HexapodModel:
-    """The built skeleton and handles to the parts the simulation needs every step."""
+    """The built skeleton and handles to the parts the simulation needs every step.
+
+    `leg_dofs` indexes the 18 leg DOFs (legs L1..R3, joints from the trunk outwards) in the
+    skeleton's DOF vector: a slice for the built-in model, an index array for a URDF model.
+    `shape_parts` maps the robot's collision shape names to contact parts.
+    """
 
     skeleton: dart.dynamics.Skeleton
     trunk: dart.dynamics.BodyNode
     legs: tuple[LegBodies, ...]
-    foot_offset: FloatArray  # foot centre in the tibia body's frame
+    foot_offset: FloatArray  # foot centre in the tibia body's frame (leg L1's)
+    leg_dofs: slice | NDArray[np.intp] = field(
+        default_factory=lambda: slice(LEG_DOF_OFFSET, LEG_DOF_OFFSET + 3 * LEG_COUNT)
+    )
+    shape_parts: dict[str, int] = field(default_factory=part_names)
 
-    @property
-    def leg_dofs(self) -> slice:
-        return slice(LEG_DOF_OFFSET, LEG_DOF_OFFSET + 3 * LEG_COUNT)
+
+def build_model(robot: RobotDescription) -> HexapodModel:
+    """The DART model of a robot description: the built-in LAURON, or its URDF file loaded."""
+    if robot.urdf is None:
+        return build_hexapod(robot.config)
+    from behgraph.sim.urdf_model import load_urdf_model
+
+    return load_urdf_model(robot)
 
 
 def _translation(x: float, y: float, z: float) -> dart.math.Isometry3:
@@ -284,5 +314,10 @@ def _build_leg(
     for joint, joint_name in zip(joints, JOINT_NAMES, strict=True):
         joint.setDofName(0, f"{LEG_NAMES[leg]}_{joint_name}", False)
     return LegBodies(
-        coxa=bodies[0], femur=bodies[1], tibia=bodies[2], joints=tuple(joints), foot_shape=foot
+        coxa=bodies[0],
+        femur=bodies[1],
+        tibia=bodies[2],
+        joints=tuple(joints),
+        foot_shape=foot,
+        foot_offset=np.array((0.0, 0.0, -config.leg.tibia_length)),
     )

@@ -99,7 +99,7 @@ class SensorSuite:
         self._kinematics = kinematics
         self._skeleton = model.skeleton
         self._config = config
-        self.contacts = ContactReader(world)
+        self.contacts = ContactReader(world, model.shape_parts)
         self.ir_forward = InfraredSensor(
             environment, config.ir_forward_origin, (1.0, 0.0, 0.0), config.ir_forward_range
         )
@@ -146,9 +146,10 @@ class SensorSuite:
         """
         transform = self._model.trunk.getWorldTransform()
         rotation, translation = transform.rotation().tolist(), transform.translation().tolist()
-        q = self._skeleton.getPositions()[self._model.leg_dofs].tolist()
+        q = self._skeleton.getPositions()[self._model.leg_dofs].reshape(LEG_COUNT, 3)
         kin = self._kinematics
         torques = np.zeros((LEG_COUNT, JOINTS_PER_LEG))
+        frames: dict[int, tuple[FloatArray, FloatArray]] = {}
         for part, point, force in self._robot_contacts:
             if part == TRUNK:
                 continue
@@ -158,24 +159,18 @@ class SensorSuite:
                 [point[0] - translation[0], point[1] - translation[1], point[2] - translation[2]],
             )
             f = _to_trunk(rotation, force.tolist())
-            alpha, beta = q[3 * leg], q[3 * leg + 1]
-            heading = kin.base_heading[leg] + alpha
-            c, s = math.cos(heading), math.sin(heading)
-            mount = kin.mounts[leg]
-            # Lever from the alpha axis, then the joint origins along the leg's plane.
-            lx, ly, lz = p[0] - mount[0], p[1] - mount[1], p[2] - mount[2]
-            torques[leg, 0] += lx * f[1] - ly * f[0]
-            r = kin.coxa
-            height = 0.0
-            for j in range(1, joints):
-                # Lever in the leg plane: (radial, up) offsets from the joint origin.
-                radial = c * lx + s * ly - r
-                up = lz - height
-                # axis w = u × z: w · (lever × f) = (u·lever)(z·f) − (u·f)(z·lever)
-                f_radial = c * f[0] + s * f[1]
-                torques[leg, j] += radial * f[2] - f_radial * up
-                r += kin.femur * math.cos(beta)
-                height += kin.femur * math.sin(beta)
+            if leg not in frames:
+                frames[leg] = kin.joint_axes(leg, q[leg])
+            origins, axes = frames[leg]
+            for j in range(joints):
+                # axis · ((p − o) × f)
+                lx, ly, lz = p[0] - origins[j, 0], p[1] - origins[j, 1], p[2] - origins[j, 2]
+                ax, ay, az = axes[j]
+                torques[leg, j] += (
+                    ax * (ly * f[2] - lz * f[1])
+                    + ay * (lz * f[0] - lx * f[2])
+                    + az * (lx * f[1] - ly * f[0])
+                )
         return torques
 
     def _add_noise(self, readings: SensorReadings) -> None:

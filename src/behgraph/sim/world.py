@@ -24,9 +24,10 @@ import numpy as np
 from numpy.typing import NDArray
 
 from behgraph.robot.config import JOINTS_PER_LEG, LEG_COUNT, LEG_NAMES, RobotConfig
+from behgraph.robot.description import RobotDescription, describe_config
 from behgraph.robot.kinematics import HexapodKinematics
 from behgraph.sim.actuators import ServoBank
-from behgraph.sim.model import HexapodModel, build_hexapod
+from behgraph.sim.model import HexapodModel, build_model
 from behgraph.sim.sensors import SensorReadings, SensorSuite, roll_pitch
 from behgraph.sim.terrain import FlatTerrain, GroundGeometry, Terrain, build_ground
 
@@ -37,6 +38,7 @@ DETECTORS = {
     "bullet": dart.simulation.CollisionDetectorType.BULLET,
 }
 DROP_HEIGHT = 0.001  # m, gap between the lowest foot and the ground at placement
+FREE_Z_DOF = 5  # the free joint's DOFs: rotation vector, then translation x, y, z
 
 
 @dataclass(frozen=True)
@@ -70,7 +72,7 @@ class Simulation:
         self,
         world: dart.simulation.World,
         model: HexapodModel,
-        robot: RobotConfig,
+        robot: RobotDescription,
         terrain: Terrain,
         seed: int,
         geometry: GroundGeometry,
@@ -78,13 +80,16 @@ class Simulation:
     ) -> None:
         self.world = world
         self.model = model
-        self.robot = robot
+        self.description = robot
+        self.robot = robot.config
         self.terrain = terrain
         self.seed = seed
         self.geometry = geometry
         self.kinematics = HexapodKinematics(robot)
-        self.servos = ServoBank(model, robot.actuators)
-        self.sensors = SensorSuite(world, model, environment, self.kinematics, robot.sensors)
+        self.servos = ServoBank(
+            model, self.robot.actuators, robot.effort_limits, robot.velocity_limits
+        )
+        self.sensors = SensorSuite(world, model, environment, self.kinematics, self.robot.sensors)
         self.time_step = world.getTimeStep()
         self._time_origin = 0.0
         self._owed = 0.0  # simulated seconds asked for but not yet stepped
@@ -93,7 +98,7 @@ class Simulation:
     def create(
         cls,
         terrain: Terrain | None = None,
-        robot: RobotConfig | None = None,
+        robot: RobotDescription | RobotConfig | None = None,
         seed: int = 0,
         *,
         time_step: float = 0.001,
@@ -111,18 +116,19 @@ class Simulation:
         them; default the reference stance.
         """
         terrain = terrain or FlatTerrain()
-        robot = robot or RobotConfig()
+        description = _description(robot)
+        contact = description.config.contact
         if detector == "auto":
             detector = terrain.preferred_detector
         world = _make_world(time_step, detector)
         geometry = terrain.geometry(seed)
-        ground = build_ground(geometry, robot.contact.friction, robot.contact.restitution)
-        model = build_hexapod(robot)
+        ground = build_ground(geometry, contact.friction, contact.restitution)
+        model = build_model(description)
         world.addSkeleton(ground)
         world.addSkeleton(model.skeleton)
         environment = world.getCollisionDetector().createCollisionGroup()
         environment.addShapeFramesOf(ground.getBodyNode(0))
-        sim = cls(world, model, robot, terrain, seed, geometry, environment)
+        sim = cls(world, model, description, terrain, seed, geometry, environment)
         sim.place(initial_joint_angles, initial_feet)
         sim.settle(settle_time)
         return sim
@@ -135,11 +141,11 @@ class Simulation:
         With foot positions (default: the reference stance), the trunk stands at the stance
         height above the mean ground under the feet, and each foot is put on its ground.
         """
-        radius = self.robot.leg.foot_radius
+        radius = self.description.foot_radius
         if joint_angles is None:
             feet = self.kinematics.reference_feet() if feet is None else _pose_array(feet, "feet")
             rest = np.array([self._rest_height(x, y) for x, y, _ in feet])
-            trunk_z = float(rest.mean()) - radius + self.robot.stance.height
+            trunk_z = float(rest.mean()) - radius + self.description.stance_height
             feet = feet.copy()
             feet[:, 2] = rest - trunk_z
             joint_angles, reachable = self.kinematics.joint_angles_all(feet)
@@ -150,7 +156,7 @@ class Simulation:
         feet_trunk = self.kinematics.foot_positions(joint_angles)
         clearance = [self._rest_height(x, y) - z for x, y, z in feet_trunk]
         positions = np.zeros(self.model.skeleton.getNumDofs())
-        positions[5] = max(clearance) + DROP_HEIGHT
+        positions[FREE_Z_DOF] = max(clearance) + DROP_HEIGHT
         positions[self.model.leg_dofs] = joint_angles.ravel()
         self.model.skeleton.setPositions(positions)
         self.model.skeleton.setVelocities(np.zeros_like(positions))
@@ -158,7 +164,7 @@ class Simulation:
 
     def _rest_height(self, x: float, y: float) -> float:
         """Height of a foot centre resting on the ground at (x, y), world frame."""
-        return self.terrain.foot_rest_height(x, y, self.robot.leg.foot_radius, self.seed)
+        return self.terrain.foot_rest_height(x, y, self.description.foot_radius, self.seed)
 
     def settle(self, seconds: float) -> None:
         """Step with the servos holding their targets, then restart the clock at zero."""
@@ -268,6 +274,14 @@ def _pose_array(values: FloatArray, what: str) -> FloatArray:
     if array.shape != (LEG_COUNT, JOINTS_PER_LEG) or not np.isfinite(array).all():
         raise ValueError(f"initial {what}: expected a finite (6, 3) array, got shape {array.shape}")
     return array
+
+
+def _description(robot: RobotDescription | RobotConfig | None) -> RobotDescription:
+    if robot is None:
+        return describe_config(RobotConfig())
+    if isinstance(robot, RobotConfig):
+        return describe_config(robot)
+    return robot
 
 
 def _make_world(time_step: float, detector: str) -> dart.simulation.World:

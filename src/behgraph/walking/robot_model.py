@@ -1,15 +1,20 @@
-"""The robot geometry the controller's behaviours share (one kinematics object per config)."""
+"""The robot geometry the controller's behaviours share (one kinematics object per robot file).
+
+Every behaviour with a `robot` param (the graph's constant ROBOT) reaches the robot's geometry
+through `kinematics(robot)`: its leg chains, its reference stance. "" is the built-in LAURON;
+any other value is a robot file (`.urdf` or robot `.toml`) read by
+`behgraph.robot.description.load_robot`, the one entry point for robot files.
+"""
 
 from __future__ import annotations
 
 from functools import cache
 
-from behgraph.robot.config import RobotConfig
+from behgraph.robot.description import default_robot, load_robot
 from behgraph.robot.kinematics import HexapodKinematics
 
 
 @cache
-def kinematics(config_path: str = "") -> HexapodKinematics:
-    """Kinematics of the default robot, or of the robot a TOML override file describes."""
-    config = RobotConfig.from_toml(config_path) if config_path else RobotConfig()
-    return HexapodKinematics(config)
+def kinematics(robot: str = "") -> HexapodKinematics:
+    """Kinematics of the built-in robot (""), or of a `.urdf` / robot `.toml` file's robot."""
+    return HexapodKinematics(load_robot(robot) if robot else default_robot())

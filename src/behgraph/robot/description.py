@@ -1,0 +1,362 @@
+"""A robot description from a file: the one entry point `load_robot(path)`.
+
+    from behgraph.robot.description import load_robot
+    robot = load_robot("robots/lauron/lauron.toml")   # or a .urdf file, or today's robot TOML
+    robot.legs[0]            # LegChain of L1 (joints from the trunk outwards, foot)
+    robot.reference_feet     # (6, 3) trunk frame
+    robot.config             # RobotConfig: actuators, contact, sensors (and LAURON's figures)
+
+Three kinds of file:
+
+- a robot TOML without `urdf` (a preset plus overrides of the LAURON figures, sensors,
+  actuators): the built-in LAURON placeholder, exactly as `RobotConfig.from_toml` reads it;
+- a `.urdf` file: its six legs found, ordered and read (`behgraph.robot.urdf_robot`), the
+  stance derived from the leg geometry, actuators from the joints' effort and velocity limits;
+- a robot TOML with `urdf = "file.urdf"` (relative to the TOML), which may add what the model
+  does not say: `package_paths`, `mesh_collision`, `[feet]` (foot links, a foot radius), and
+  the override sections `[actuators]`, `[contact]`, `[sensors]`, `[stance]` (and `preset`).
+
+Every problem is a `RobotDescriptionError` (a `RobotConfigError`, a ValueError) with one message
+that names the file and what is wrong.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+from pydantic import BaseModel, ConfigDict, Field, ValidationError
+
+from behgraph.robot.config import (
+    LEG_COUNT,
+    LEG_NAMES,
+    PRESETS,
+    RobotConfig,
+    RobotConfigError,
+    _deep_merge,
+    _describe,
+)
+from behgraph.robot.lauron import lauron_chains, leg_pair, rectangular_feet
+from behgraph.robot.leg_chain import LegChain, PlanarLeg, leg_solver
+
+FloatArray = NDArray[np.float64]
+
+# The derived stance: each foot this fraction of the leg's reach from the beta axis, this far
+# below the horizontal (LAURON's hand-set stance is 0.62 of its reach, 65 degrees down).
+STANCE_REACH_FRACTION = 0.65
+STANCE_ANGLE_DEG = 60.0
+
+
+class RobotDescriptionError(RobotConfigError):
+    """A robot file that cannot be used; the message names the file and the problem."""
+
+
+@dataclass(frozen=True)
+class LegLinks:
+    """Where a leg is in the URDF model (for the simulation, which loads the same file)."""
+
+    segments: tuple[tuple[str, ...], ...]  # links moved by each joint (its child + welded ones)
+    foot_link: str
+    foot_point: FloatArray  # (3,) foot centre in the foot link's frame
+    foot_shape: bool  # the foot link has a sphere collision there (else the simulation adds one)
+
+
+@dataclass(frozen=True)
+class UrdfSource:
+    """What the simulation needs to build the physics model from the URDF file."""
+
+    path: Path
+    packages: dict[str, Path]
+    base_links: tuple[str, ...]
+    legs: tuple[LegLinks, ...]  # in leg order L1 L2 L3 R1 R2 R3
+    mesh_collision: str  # "box", "sphere" or "mesh"
+
+
+@dataclass(frozen=True)
+class RobotDescription:
+    """A hexapod: six leg chains (L1 L2 L3 R1 R2 R3), its reference stance, its settings."""
+
+    name: str
+    config: RobotConfig
+    legs: tuple[LegChain, ...]
+    reference_feet: FloatArray  # (6, 3) trunk frame, foot centres
+    stance_height: float  # trunk origin above flat ground in the reference stance (m)
+    urdf: UrdfSource | None = None  # None: the built-in LAURON model from `config`
+    source: Path | None = None
+    trunk_size: tuple[float, float, float] = field(default=(0.5, 0.2, 0.1))
+
+    @property
+    def foot_radius(self) -> float:
+        return max(leg.foot_radius for leg in self.legs)
+
+    @property
+    def effort_limits(self) -> FloatArray:
+        """(6, 3) servo torque limits (N*m)."""
+        return np.array([leg.effort for leg in self.legs])
+
+    @property
+    def velocity_limits(self) -> FloatArray:
+        """(6, 3) servo speed limits (rad/s)."""
+        return np.array([leg.velocity for leg in self.legs])
+
+    @property
+    def body_length(self) -> float:
+        return self.trunk_size[0]
+
+
+def describe_config(config: RobotConfig, source: Path | None = None) -> RobotDescription:
+    """The built-in LAURON placeholder with the figures of `config`."""
+    legs = lauron_chains(config)
+    stance = config.stance
+    yaw_origins = np.array([leg.origins[0][:3, 3] for leg in legs])
+    feet = rectangular_feet(
+        yaw_origins, stance.height, stance.width, stance.x_offset, config.leg.foot_radius
+    )
+    trunk = config.trunk
+    return RobotDescription(
+        name="lauron",
+        config=config,
+        legs=legs,
+        reference_feet=feet,
+        stance_height=stance.height,
+        source=source,
+        trunk_size=(trunk.length, trunk.width, trunk.height),
+    )
+
+
+def default_robot() -> RobotDescription:
+    return describe_config(RobotConfig())
+
+
+def load_robot(path: str | Path, package_paths: tuple[str | Path, ...] = ()) -> RobotDescription:
+    """The robot a `.urdf` file or a robot `.toml` describes (see the module docstring).
+
+    `package_paths`: extra directories searched for `package://` meshes (after the TOML's).
+    """
+    path = Path(path)
+    extra = tuple(Path(p) for p in package_paths)
+    if path.suffix.lower() == ".urdf":
+        return _urdf_robot(path, {}, extra, source=path)
+    try:
+        table = tomllib.loads(path.read_text(encoding="utf-8"))
+    except OSError as error:
+        raise RobotDescriptionError(f"{path}: cannot read: {error.strerror}") from None
+    except tomllib.TOMLDecodeError as error:
+        raise RobotDescriptionError(f"{path}: invalid TOML: {error}") from None
+    if "urdf" not in table:
+        try:
+            return describe_config(RobotConfig.from_toml(path), source=path)
+        except RobotConfigError as error:
+            raise RobotDescriptionError(str(error)) from None
+    urdf = table.pop("urdf")
+    if not isinstance(urdf, str):
+        raise RobotDescriptionError(f"{path}: urdf: expected a file name (a string)")
+    return _urdf_robot(path.parent / urdf, table, extra, source=path)
+
+
+# ------------------------------------------------------------------ URDF robots
+
+
+class _Feet(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+    links: tuple[str, ...] | None = Field(None, description="the six foot links, any order")
+    radius: float | None = Field(None, gt=0, description="sphere for feet without one (m)")
+
+
+class _Stance(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+    height: float | None = Field(None, gt=0, description="trunk origin above the ground (m)")
+    spread: float | None = Field(
+        None, gt=0, description="foot from its alpha axis along the leg's neutral direction (m)"
+    )
+    width: float | None = Field(None, gt=0, description="feet at y = ±width (LAURON's rule) (m)")
+    x_offset: tuple[float, float, float] = (0.0, 0.0, 0.0)
+
+
+class _UrdfToml(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+    preset: str | None = None
+    package_paths: tuple[str, ...] = ()
+    mesh_collision: str = Field("box", pattern="^(box|sphere|mesh)$")
+    feet: _Feet = _Feet()
+    stance: _Stance = _Stance()
+    actuators: dict[str, Any] = {}
+    contact: dict[str, Any] = {}
+    sensors: dict[str, Any] = {}
+
+
+GEOMETRY_SECTIONS = ("trunk", "leg", "mount", "limits")
+
+
+def _urdf_robot(
+    urdf_path: Path, table: dict[str, Any], extra: tuple[Path, ...], source: Path
+) -> RobotDescription:
+    from behgraph.robot.urdf import UrdfError, read_urdf
+    from behgraph.robot.urdf_robot import find_legs
+
+    for section in GEOMETRY_SECTIONS:
+        if section in table:
+            raise RobotDescriptionError(
+                f"{source}: [{section}]: a URDF robot's geometry comes from {urdf_path.name}; "
+                "remove this section (it describes the built-in LAURON)"
+            )
+    try:
+        options = _UrdfToml.model_validate(table)
+    except ValidationError as error:
+        raise RobotDescriptionError(_describe(source, error)) from None
+    if options.preset is not None and options.preset not in PRESETS:
+        known = ", ".join(PRESETS)
+        raise RobotDescriptionError(f"{source}: preset: unknown preset {options.preset!r}; {known}")
+    search = tuple(source.parent / p for p in options.package_paths) + extra
+    try:
+        model = read_urdf(urdf_path, search)
+        found = find_legs(model, options.feet.links, options.feet.radius)
+    except UrdfError as error:
+        raise RobotDescriptionError(str(error)) from None
+    chains = _with_actuator_overrides(found.chains, options.actuators, source)
+    config = _settings(options, found.foot_radius, found.trunk_size, found.trunk_mass, source)
+    height, feet = _stance(chains, options.stance, source)
+    description = RobotDescription(
+        name=model.name,
+        config=config,
+        legs=chains,
+        reference_feet=feet,
+        stance_height=height,
+        urdf=UrdfSource(
+            path=urdf_path,
+            packages=found.packages,
+            base_links=found.base_links,
+            legs=found.links,
+            mesh_collision=options.mesh_collision,
+        ),
+        source=source,
+        trunk_size=found.trunk_size,
+    )
+    _check_stance(description, source)
+    return description
+
+
+def _with_actuator_overrides(
+    chains: tuple[LegChain, ...], actuators: dict[str, Any], source: Path
+) -> tuple[LegChain, ...]:
+    """The URDF's effort and velocity limits, replaced by the TOML's where it gives them."""
+    import dataclasses
+
+    force = actuators.get("force_limit")
+    speed = actuators.get("velocity_limit")
+    missing = [
+        f"{leg.name} {name}"
+        for leg in chains
+        for name, effort, velocity in zip(leg.joint_names, leg.effort, leg.velocity, strict=True)
+        if ((force is None and not math.isfinite(effort)) or effort <= 0)
+        or ((speed is None and not math.isfinite(velocity)) or velocity <= 0)
+    ]
+    if missing:
+        raise RobotDescriptionError(
+            f"{source}: joints without a positive effort or velocity limit in the URDF: "
+            f"{', '.join(missing[:4])}{' ...' if len(missing) > 4 else ''}; give them in the "
+            "URDF's <limit effort=.. velocity=..> or as [actuators] force_limit / velocity_limit"
+        )
+    updated = []
+    for leg in chains:
+        effort = leg.effort if force is None else np.array(force, dtype=float)
+        velocity = leg.velocity if speed is None else np.full(3, float(speed))
+        updated.append(dataclasses.replace(leg, effort=effort, velocity=velocity))
+    return tuple(updated)
+
+
+def _settings(
+    options: _UrdfToml,
+    foot_radius: float,
+    trunk_size: tuple[float, float, float],
+    trunk_mass: float,
+    source: Path,
+) -> RobotConfig:
+    """A RobotConfig holding the TOML's actuator, contact and sensor settings.
+
+    Its trunk box and foot radius are the URDF robot's (for drawings and ground clearance); its
+    leg, mount, limits and stance sections are unused (the chains and the stance rule).
+    """
+    length, width, height = trunk_size
+    sensors = {
+        "ir_forward_origin": (length / 2, 0.0, 0.0),
+        "ir_down_origin": (length / 2, 0.0, -height / 2),
+    }
+    overrides: dict[str, Any] = {
+        "trunk": {"length": length, "width": width, "height": height, "mass": trunk_mass},
+        "leg": {"foot_radius": foot_radius},
+        "sensors": sensors,
+    }
+    if options.preset is not None:
+        overrides = _deep_merge(overrides, PRESETS[options.preset])
+    overrides = _deep_merge(
+        overrides,
+        {"actuators": options.actuators, "contact": options.contact, "sensors": options.sensors},
+    )
+    try:
+        return RobotConfig().with_overrides(overrides)
+    except ValidationError as error:
+        raise RobotDescriptionError(_describe(source, error)) from None
+
+
+def _stance(
+    chains: tuple[LegChain, ...], stance: _Stance, source: Path
+) -> tuple[float, FloatArray]:
+    """Trunk height and the six feet of the reference stance: derived, then overridden."""
+    solvers = [leg_solver(chain) for chain in chains]
+    radius = max(chain.foot_radius for chain in chains)
+    yaw_origins = np.array([s.yaw_origin for s in solvers])
+    planar = [s for s in solvers if isinstance(s, PlanarLeg)]
+    complete = stance.height is not None and (stance.spread or stance.width) is not None
+    if len(planar) < len(solvers) and not complete:
+        raise RobotDescriptionError(
+            f"{source}: [stance]: legs that are not yaw-pitch-pitch have no derived stance; "
+            "give [stance] height and spread (or width)"
+        )
+    angle = math.radians(STANCE_ANGLE_DEG)
+    if stance.height is not None:
+        foot_z = radius - stance.height
+    else:
+        drops = [
+            s.o0[2] + s.z1 - STANCE_REACH_FRACTION * (s.femur + s.tibia) * math.sin(angle)
+            for s in planar
+        ]
+        foot_z = float(np.mean(drops))
+    height = radius - foot_z
+    if stance.width is not None:
+        return height, rectangular_feet(yaw_origins, height, stance.width, stance.x_offset, radius)
+    feet = np.empty((LEG_COUNT, 3))
+    for leg, solver in enumerate(solvers):
+        spread = stance.spread
+        if spread is None and isinstance(solver, PlanarLeg):
+            reach = STANCE_REACH_FRACTION * (solver.femur + solver.tibia)
+            down = solver.o0[2] + solver.z1 - foot_z
+            spread = solver.u1 + math.sqrt(max(reach * reach - down * down, 0.0))
+        assert spread is not None
+        heading = solver.neutral_heading
+        sideways = solver.wp if isinstance(solver, PlanarLeg) else 0.0
+        c, s = math.cos(heading), math.sin(heading)
+        feet[leg] = (
+            yaw_origins[leg, 0] + spread * c - sideways * s + stance.x_offset[leg_pair(leg)],
+            yaw_origins[leg, 1] + spread * s + sideways * c,
+            foot_z,
+        )
+    return height, feet
+
+
+def _check_stance(description: RobotDescription, source: Path) -> None:
+    for leg, (chain, foot) in enumerate(
+        zip(description.legs, description.reference_feet, strict=True)
+    ):
+        _, reason = leg_solver(chain).solve(foot)
+        if reason is not None:
+            p = ", ".join(f"{c:.4f}" for c in foot)
+            raise RobotDescriptionError(
+                f"{source}: the reference stance is not reachable: leg {LEG_NAMES[leg]}: "
+                f"foot ({p}) m: {reason}; set [stance] height / spread in the robot TOML"
+            )

@@ -1,0 +1,317 @@
+"""One leg as a chain of revolute joints, and its forward and inverse kinematics.
+
+A `LegChain` is the leg as loaded: for each joint (from the trunk outwards) its frame in the
+previous link's frame (the first in the trunk frame), its axis in that frame, its limits; and
+the foot point in the last link's frame. Any axes and offsets.
+
+`leg_solver(chain)` picks the kinematics:
+
+- `PlanarLeg` when the chain is yaw-pitch-pitch (the second and third axes parallel, both
+  perpendicular to the first): closed-form FK and IK in the leg's plane, plain floats (cheap in
+  a 100 Hz loop). The knee bends the way it bends in the zero pose; the foot stays on the
+  outer side of the first axis.
+- `NumericLeg` otherwise: FK by composing the transforms, IK by damped least squares from a few
+  fixed seeds, clamped to the joint limits (deterministic: no warm start).
+
+Both report an unreachable target with the reason (`solve` returns the closest configuration).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Protocol
+
+import numpy as np
+from numpy.typing import NDArray
+
+FloatArray = NDArray[np.float64]
+
+_REACH_EPS = 1e-9
+_PARALLEL_EPS = 1e-9
+JOINT_LABELS = ("alpha", "beta", "gamma")
+
+
+@dataclass(frozen=True)
+class LegChain:
+    """A leg's joints from the trunk outwards and its foot (SI units, radians)."""
+
+    name: str
+    joint_names: tuple[str, ...]
+    origins: tuple[FloatArray, ...]  # (4, 4) each: joint frame in the previous link's frame
+    axes: FloatArray  # (n, 3) unit axes, each in its joint frame
+    limits: FloatArray  # (n, 2) radians
+    effort: FloatArray  # (n,) N*m
+    velocity: FloatArray  # (n,) rad/s
+    foot: FloatArray  # (3,) foot point (sphere centre) in the last link's frame
+    foot_radius: float
+
+    @property
+    def joint_count(self) -> int:
+        return len(self.joint_names)
+
+    def zero_pose_frames(self) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """Joint origins (n, 3), axes (n, 3) in the trunk frame at q = 0, and the foot (3,)."""
+        origins, axes = [], []
+        frame = np.eye(4)
+        for origin, axis in zip(self.origins, self.axes, strict=True):
+            frame = frame @ origin
+            origins.append(frame[:3, 3].copy())
+            axes.append(frame[:3, :3] @ axis)
+        foot = frame[:3, :3] @ self.foot + frame[:3, 3]
+        return np.array(origins), np.array(axes), foot
+
+
+class LegSolver(Protocol):
+    chain: LegChain
+    yaw_origin: FloatArray
+    neutral_heading: float
+
+    def foot_position(self, q: FloatArray) -> FloatArray: ...
+    def joint_points(self, q: FloatArray) -> FloatArray: ...
+    def joint_axes(self, q: FloatArray) -> tuple[FloatArray, FloatArray]: ...
+    def jacobian(self, q: FloatArray) -> FloatArray: ...
+    def solve(self, position: FloatArray) -> tuple[FloatArray, str | None]: ...
+
+
+def leg_solver(chain: LegChain) -> LegSolver:
+    """The closed-form solver for a yaw-pitch-pitch chain, else the numerical one."""
+    if chain.joint_count == 3 and is_yaw_pitch_pitch(chain):
+        return PlanarLeg(chain)
+    return NumericLeg(chain)
+
+
+def is_yaw_pitch_pitch(chain: LegChain) -> bool:
+    _, axes, _ = chain.zero_pose_frames()
+    parallel = float(np.linalg.norm(np.cross(axes[1], axes[2]))) < _PARALLEL_EPS
+    perpendicular = abs(float(axes[0] @ axes[1])) < _PARALLEL_EPS
+    return parallel and perpendicular
+
+
+def _wrap(angle: float) -> float:
+    return (angle + math.pi) % (2 * math.pi) - math.pi
+
+
+def _limit_reason(q: FloatArray, limits: FloatArray) -> str | None:
+    outside = (q < limits[:, 0] - _REACH_EPS) | (q > limits[:, 1] + _REACH_EPS)
+    if not outside.any():
+        return None
+    names = ", ".join(
+        f"{JOINT_LABELS[j] if j < 3 else f'joint {j}'} {math.degrees(q[j]):.1f} deg"
+        for j in np.flatnonzero(outside)
+    )
+    return f"joint limits exceeded ({names})"
+
+
+class PlanarLeg:
+    """Yaw-pitch-pitch leg: the pitch joints move the foot in a plane the yaw joint turns.
+
+    Leg-plane coordinates about the first joint's origin o0: e_z along the yaw axis, e_w along
+    the pitch axes (signed so that the zero-pose foot lies at +u), e_u = e_w × e_z. Under pitch
+    the w coordinate of every point is constant; (u, z) angles decrease by the rotation.
+    """
+
+    def __init__(self, chain: LegChain) -> None:
+        self.chain = chain
+        origins, axes, foot = chain.zero_pose_frames()
+        o0 = origins[0]
+        e_z = axes[0] / np.linalg.norm(axes[0])
+        e_w = axes[1] / np.linalg.norm(axes[1])
+        e_u = np.cross(e_w, e_z)
+        if float((foot - o0) @ e_u) < 0.0:
+            e_w, e_u = -e_w, -e_u
+        self.s1 = 1.0 if float(axes[1] @ e_w) > 0 else -1.0
+        self.s2 = 1.0 if float(axes[2] @ e_w) > 0 else -1.0
+        basis = np.stack((e_u, e_w, e_z))  # rows
+        u1, w1, z1 = basis @ (origins[1] - o0)
+        u2, w2, z2 = basis @ (origins[2] - o0)
+        up, wp, zp = basis @ (foot - o0)
+        self.o0, self.e_u, self.e_w, self.e_z = o0, e_u, e_w, e_z
+        self.u1, self.w1, self.z1 = float(u1), float(w1), float(z1)
+        self.w2, self.wp = float(w2), float(wp)
+        self.femur = math.hypot(u2 - u1, z2 - z1)
+        self.tibia = math.hypot(up - u2, zp - z2)
+        self.femur0 = math.atan2(z2 - z1, u2 - u1)
+        self.tibia0 = math.atan2(zp - z2, up - u2)
+        bend = _wrap(self.tibia0 - self.femur0)
+        self.knee_sign = 1.0 if bend > 0 else -1.0
+        self.yaw_origin = o0
+        self.neutral_heading = math.atan2(float(e_u[1]), float(e_u[0]))
+        self.limits = chain.limits
+        self._e = tuple(tuple(float(c) for c in v) for v in (o0, e_u, e_w, e_z))
+
+    def _angles(self, beta: float, gamma: float) -> tuple[float, float]:
+        femur = self.femur0 - self.s1 * beta
+        return femur, self.tibia0 - self.s1 * beta - self.s2 * gamma
+
+    def _to_trunk(self, alpha: float, u: float, w: float, z: float) -> FloatArray:
+        c, s = math.cos(alpha), math.sin(alpha)
+        x, y = u * c - w * s, u * s + w * c
+        (ox, oy, oz), (ux, uy, uz), (wx, wy, wz), (zx, zy, zz) = self._e
+        return np.array(
+            (
+                ox + x * ux + y * wx + z * zx,
+                oy + x * uy + y * wy + z * zy,
+                oz + x * uz + y * wz + z * zz,
+            )
+        )
+
+    def planar(self, q: FloatArray) -> tuple[float, float, float, float]:
+        """(u, z) of the knee and of the foot in the leg plane."""
+        femur, tibia = self._angles(float(q[1]), float(q[2]))
+        ku = self.u1 + self.femur * math.cos(femur)
+        kz = self.z1 + self.femur * math.sin(femur)
+        return ku, kz, ku + self.tibia * math.cos(tibia), kz + self.tibia * math.sin(tibia)
+
+    def foot_position(self, q: FloatArray) -> FloatArray:
+        _, _, fu, fz = self.planar(q)
+        return self._to_trunk(float(q[0]), fu, self.wp, fz)
+
+    def joint_points(self, q: FloatArray) -> FloatArray:
+        alpha = float(q[0])
+        ku, kz, fu, fz = self.planar(q)
+        return np.stack(
+            (
+                self.o0,
+                self._to_trunk(alpha, self.u1, self.w1, self.z1),
+                self._to_trunk(alpha, ku, self.w2, kz),
+                self._to_trunk(alpha, fu, self.wp, fz),
+            )
+        )
+
+    def joint_axes(self, q: FloatArray) -> tuple[FloatArray, FloatArray]:
+        points = self.joint_points(q)
+        alpha = float(q[0])
+        c, s = math.cos(alpha), math.sin(alpha)
+        pitch = -s * self.e_u + c * self.e_w  # e_w turned by alpha about e_z
+        axes = np.stack((self.e_z, self.s1 * pitch, self.s2 * pitch))
+        return points[:3], axes
+
+    def jacobian(self, q: FloatArray) -> FloatArray:
+        return _jacobian_from_axes(self, q)
+
+    def solve(self, position: FloatArray) -> tuple[FloatArray, str | None]:
+        d = np.asarray(position, dtype=float) - self.o0
+        hu, hw, zt = float(d @ self.e_u), float(d @ self.e_w), float(d @ self.e_z)
+        rho2 = hu * hu + hw * hw
+        reason = None
+        if rho2 < self.wp * self.wp:
+            reason = (
+                f"{math.sqrt(rho2):.4f} m from the alpha axis, closer than the leg's sideways "
+                f"offset {abs(self.wp):.4f} m"
+            )
+        u = math.sqrt(max(rho2 - self.wp * self.wp, 0.0))
+        alpha = _wrap(math.atan2(hw, hu) - math.atan2(self.wp, u))
+        du, dz = u - self.u1, zt - self.z1
+        reach = math.hypot(du, dz)
+        cos_bend = (reach * reach - self.femur**2 - self.tibia**2) / (2 * self.femur * self.tibia)
+        if reason is None and cos_bend > 1 + _REACH_EPS:
+            reason = f"{reach:.4f} m from the beta axis, more than the leg's reach"
+        elif reason is None and cos_bend < -1 - _REACH_EPS:
+            reason = f"{reach:.4f} m from the beta axis, closer than the folded leg"
+        bend = self.knee_sign * math.acos(min(1.0, max(-1.0, cos_bend)))
+        femur = math.atan2(dz, du) - math.atan2(
+            self.tibia * math.sin(bend), self.femur + self.tibia * math.cos(bend)
+        )
+        tibia = femur + bend
+        beta = _wrap(self.s1 * (self.femur0 - femur))
+        gamma = _wrap(self.s2 * (self.tibia0 - self.s1 * beta - tibia))
+        q = np.array((alpha, beta, gamma))
+        if reason is None:
+            reason = _limit_reason(q, self.limits)
+        return np.clip(q, self.limits[:, 0], self.limits[:, 1]), reason
+
+
+def _rotation(axis: FloatArray, angle: float) -> FloatArray:
+    x, y, z = axis
+    c, s = math.cos(angle), math.sin(angle)
+    t = 1.0 - c
+    return np.array(
+        (
+            (t * x * x + c, t * x * y - s * z, t * x * z + s * y),
+            (t * x * y + s * z, t * y * y + c, t * y * z - s * x),
+            (t * x * z - s * y, t * y * z + s * x, t * z * z + c),
+        )
+    )
+
+
+def _jacobian_from_axes(solver: LegSolver, q: FloatArray) -> FloatArray:
+    """Columns a_j × (foot − o_j): the foot's velocity per unit joint speed."""
+    origins, axes = solver.joint_axes(q)
+    foot = solver.foot_position(q)
+    return np.cross(axes, foot - origins).T
+
+
+class NumericLeg:
+    """Any chain of revolute joints: composed transforms, damped-least-squares IK."""
+
+    DAMPING = 1e-3  # m: the damping of the least-squares step
+    ITERATIONS = 100
+    TOLERANCE = 1e-10  # m
+
+    def __init__(self, chain: LegChain) -> None:
+        self.chain = chain
+        origins, _, foot = chain.zero_pose_frames()
+        self.yaw_origin = origins[0]
+        outward = foot - origins[0]
+        self.neutral_heading = math.atan2(float(outward[1]), float(outward[0]))
+        self.limits = chain.limits
+        low, high = chain.limits[:, 0], chain.limits[:, 1]
+        middle = np.where(np.isfinite(low + high), (low + high) / 2, 0.0)
+        self.seeds = (np.clip(np.zeros(chain.joint_count), low, high), middle)
+
+    def _frames(self, q: FloatArray) -> tuple[list[FloatArray], FloatArray]:
+        frame = np.eye(4)
+        frames = []
+        for origin, axis, angle in zip(self.chain.origins, self.chain.axes, q, strict=True):
+            frame = frame @ origin
+            frames.append(frame)
+            moved = np.eye(4)
+            moved[:3, :3] = _rotation(axis, float(angle))
+            frame = frame @ moved
+        return frames, frame[:3, :3] @ self.chain.foot + frame[:3, 3]
+
+    def foot_position(self, q: FloatArray) -> FloatArray:
+        return self._frames(q)[1]
+
+    def joint_points(self, q: FloatArray) -> FloatArray:
+        frames, foot = self._frames(q)
+        return np.array([*(f[:3, 3] for f in frames[:3]), foot])
+
+    def joint_axes(self, q: FloatArray) -> tuple[FloatArray, FloatArray]:
+        frames, _ = self._frames(q)
+        origins = np.array([f[:3, 3] for f in frames])
+        axes = np.array([f[:3, :3] @ a for f, a in zip(frames, self.chain.axes, strict=True)])
+        return origins, axes
+
+    def jacobian(self, q: FloatArray) -> FloatArray:
+        return _jacobian_from_axes(self, q)
+
+    def solve(self, position: FloatArray) -> tuple[FloatArray, str | None]:
+        target = np.asarray(position, dtype=float)
+        low, high = self.limits[:, 0], self.limits[:, 1]
+        best_q, best_error = self.seeds[0], math.inf
+        for seed in self.seeds:
+            q = seed.copy()
+            for _ in range(self.ITERATIONS):
+                error = target - self.foot_position(q)
+                size = float(np.linalg.norm(error))
+                if size < self.TOLERANCE:
+                    break
+                jacobian = self.jacobian(q)
+                step = jacobian.T @ np.linalg.solve(
+                    jacobian @ jacobian.T + self.DAMPING**2 * np.eye(3), error
+                )
+                q = np.clip(q + step, low, high)
+            size = float(np.linalg.norm(target - self.foot_position(q)))
+            if size < best_error:
+                best_q, best_error = q, size
+            if size < self.TOLERANCE:
+                break
+        reason = None
+        if best_error > 1e-6:
+            reason = (
+                f"out of reach or beyond the joint limits (numerical IK: the closest foot "
+                f"position is {best_error * 1000:.1f} mm away)"
+            )
+        return best_q, reason
