@@ -42,7 +42,7 @@ from behgraph.robot.config import (
     _describe,
 )
 from behgraph.robot.lauron import lauron_chains, leg_pair, rectangular_feet
-from behgraph.robot.leg_chain import LegChain, PlanarLeg, leg_solver
+from behgraph.robot.leg_chain import LegChain, NumericLeg, PlanarLeg, leg_solver
 
 FloatArray = NDArray[np.float64]
 
@@ -304,43 +304,46 @@ def _settings(
         raise RobotDescriptionError(_describe(source, error)) from None
 
 
+def _leg_plane(solver: PlanarLeg | NumericLeg) -> tuple[float, float, float, float]:
+    """(beta axis out from the alpha axis, beta axis height, reach, sideways offset of the foot)."""
+    if isinstance(solver, PlanarLeg):
+        reach = solver.femur + solver.tibia
+        return solver.u1, float(solver.o0[2]) + solver.z1, reach, solver.wp
+    points = solver.joint_points(np.zeros(solver.chain.joint_count))
+    heading = np.array((math.cos(solver.neutral_heading), math.sin(solver.neutral_heading)))
+    reach = float(np.linalg.norm(np.diff(points[1:], axis=0), axis=1).sum())
+    return float((points[1, :2] - points[0, :2]) @ heading), float(points[1, 2]), reach, 0.0
+
+
 def _stance(
     chains: tuple[LegChain, ...], stance: _Stance, source: Path
 ) -> tuple[float, FloatArray]:
-    """Trunk height and the six feet of the reference stance: derived, then overridden."""
+    """Trunk height and the six feet of the reference stance: derived, then overridden.
+
+    Derived: each foot STANCE_REACH_FRACTION of its leg's reach from the beta axis,
+    STANCE_ANGLE_DEG below it, along the leg's neutral direction; the height the mean of the
+    legs'. `height`, `spread` (or LAURON's `width`) and `x_offset` override it.
+    """
     solvers = [leg_solver(chain) for chain in chains]
+    planes = [_leg_plane(solver) for solver in solvers]  # type: ignore[arg-type]
     radius = max(chain.foot_radius for chain in chains)
     yaw_origins = np.array([s.yaw_origin for s in solvers])
-    planar = [s for s in solvers if isinstance(s, PlanarLeg)]
-    complete = stance.height is not None and (stance.spread or stance.width) is not None
-    if len(planar) < len(solvers) and not complete:
-        raise RobotDescriptionError(
-            f"{source}: [stance]: legs that are not yaw-pitch-pitch have no derived stance; "
-            "give [stance] height and spread (or width)"
-        )
     angle = math.radians(STANCE_ANGLE_DEG)
     if stance.height is not None:
         foot_z = radius - stance.height
     else:
-        drops = [
-            s.o0[2] + s.z1 - STANCE_REACH_FRACTION * (s.femur + s.tibia) * math.sin(angle)
-            for s in planar
-        ]
+        drops = [z1 - STANCE_REACH_FRACTION * reach * math.sin(angle) for _, z1, reach, _ in planes]
         foot_z = float(np.mean(drops))
     height = radius - foot_z
     if stance.width is not None:
         return height, rectangular_feet(yaw_origins, height, stance.width, stance.x_offset, radius)
     feet = np.empty((LEG_COUNT, 3))
-    for leg, solver in enumerate(solvers):
+    for leg, (solver, (u1, z1, reach, sideways)) in enumerate(zip(solvers, planes, strict=True)):
         spread = stance.spread
-        if spread is None and isinstance(solver, PlanarLeg):
-            reach = STANCE_REACH_FRACTION * (solver.femur + solver.tibia)
-            down = solver.o0[2] + solver.z1 - foot_z
-            spread = solver.u1 + math.sqrt(max(reach * reach - down * down, 0.0))
-        assert spread is not None
-        heading = solver.neutral_heading
-        sideways = solver.wp if isinstance(solver, PlanarLeg) else 0.0
-        c, s = math.cos(heading), math.sin(heading)
+        if spread is None:
+            distance, down = STANCE_REACH_FRACTION * reach, z1 - foot_z
+            spread = u1 + math.sqrt(max(distance * distance - down * down, 0.0))
+        c, s = math.cos(solver.neutral_heading), math.sin(solver.neutral_heading)
         feet[leg] = (
             yaw_origins[leg, 0] + spread * c - sideways * s + stance.x_offset[leg_pair(leg)],
             yaw_origins[leg, 1] + spread * s + sideways * c,

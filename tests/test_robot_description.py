@@ -1,0 +1,350 @@
+"""Robot descriptions from files: URDF loading, leg finding and ordering, refusals with their
+messages, FK of the loaded chains against the analytic LAURON and against DART, IK round trips
+(closed form and the numerical fallback), package:// meshes, the mesh collision fallback."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from behgraph.cli import main
+from behgraph.robot.config import RobotConfig
+from behgraph.robot.description import RobotDescriptionError, default_robot, load_robot
+from behgraph.robot.export_urdf import lauron_urdf
+from behgraph.robot.kinematics import HexapodKinematics, UnreachableError
+from behgraph.robot.leg_chain import NumericLeg, PlanarLeg
+from behgraph.sim.world import Simulation
+
+ROOT = Path(__file__).parent.parent
+LAURON_URDF = ROOT / "robots" / "lauron" / "lauron.urdf"
+LAURON_TOML = ROOT / "robots" / "lauron" / "lauron.toml"
+ARACHNE = ROOT / "robots" / "arachne" / "arachne.toml"
+
+CUBE_OBJ = "\n".join(
+    [f"v {x} {y} {z}" for x in (-0.01, 0.01) for y in (-0.01, 0.01) for z in (-0.01, 0.01)]
+    + ["f 1 2 4", "f 1 4 3", "f 5 6 8", "f 5 8 7", "f 1 2 6", "f 1 6 5"]
+)
+
+
+def radial_urdf(
+    angles: tuple[float, ...] = (30, 90, 150, -30, -90, -150),
+    joints: dict[int, int] | None = None,
+    tilt: float = 0.0,
+    coxa_collision: str = "",
+) -> str:
+    """A small radial hexapod; `joints` gives some legs (index) another joint count."""
+    joints = joints or {}
+    parts = [
+        '<robot name="test">',
+        '<link name="base"><inertial><mass value="1"/>'
+        '<inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial>'
+        '<collision><geometry><box size="0.2 0.2 0.04"/></geometry></collision></link>',
+    ]
+    inertia = (
+        '<inertial><mass value="0.05"/><origin xyz="0.02 0 0"/><inertia ixx="1e-5" '
+        'iyy="1e-5" izz="1e-5" ixy="0" ixz="0" iyz="0"/></inertial>'
+    )
+    for leg, degrees in enumerate(angles):
+        a = math.radians(degrees)
+        count = joints.get(leg, 3)
+        parent = "base"
+        origins = [f"{0.1 * math.cos(a)} {0.1 * math.sin(a)} 0", "0.05 0 0", "0.07 0 0"]
+        rpys = [f"0 0 {a}", f"{tilt} 0 0", "0 0 0"]
+        axes = ["0 0 1", "0 -1 0", "0 -1 0"]
+        for j in range(count):
+            child = f"leg{leg}_link{j}"
+            extra = coxa_collision if j == 0 else ""
+            parts.append(f'<link name="{child}">{inertia}{extra}</link>')
+            parts.append(
+                f'<joint name="leg{leg}_j{j}" type="revolute"><parent link="{parent}"/>'
+                f'<child link="{child}"/><origin xyz="{origins[j % 3]}" rpy="{rpys[j % 3]}"/>'
+                f'<axis xyz="{axes[j % 3]}"/><limit lower="-2" upper="2" effort="2" '
+                'velocity="6"/></joint>'
+            )
+            parent = child
+        parts.append(
+            f'<link name="leg{leg}_foot"><collision><geometry><sphere radius="0.01"/>'
+            "</geometry></collision></link>"
+        )
+        parts.append(
+            f'<joint name="leg{leg}_foot_joint" type="fixed"><parent link="{parent}"/>'
+            f'<child link="leg{leg}_foot"/><origin xyz="0 0 -0.12"/></joint>'
+        )
+    parts.append("</robot>")
+    return "\n".join(parts)
+
+
+def write(tmp_path: Path, text: str, name: str = "robot.urdf") -> Path:
+    path = tmp_path / name
+    path.write_text(text, encoding="utf-8")
+    return path
+
+
+def lauron_analytic(config: RobotConfig, leg: int, q: np.ndarray) -> np.ndarray:
+    """Today's closed-form LAURON FK (docs/robot.md), written out independently."""
+    g = config.leg
+    alpha, beta, gamma = q
+    r = g.coxa_length + g.femur_length * math.cos(beta) + g.tibia_length * math.sin(beta + gamma)
+    z = g.femur_length * math.sin(beta) - g.tibia_length * math.cos(beta + gamma)
+    side = 1.0 if leg < 3 else -1.0
+    heading = side * math.pi / 2 + alpha
+    mount = (config.mount.x[leg % 3], side * config.mount.y, config.mount.z)
+    return np.array(
+        (mount[0] + r * math.cos(heading), mount[1] + r * math.sin(heading), mount[2] + z)
+    )
+
+
+# ------------------------------------------------------------------ LAURON as a file
+
+
+def test_the_shipped_lauron_urdf_is_what_the_exporter_writes() -> None:
+    assert LAURON_URDF.read_bytes() == lauron_urdf(RobotConfig()).encode("utf-8")
+
+
+def test_lauron_from_its_urdf_has_the_analytic_forward_kinematics() -> None:
+    config = RobotConfig()
+    kin = HexapodKinematics(load_robot(LAURON_TOML))
+    rng = np.random.default_rng(3)
+    q = rng.uniform(kin.limits[..., 0], kin.limits[..., 1], size=(200, 6, 3))
+    worst = max(
+        float(np.abs(kin.foot_position(leg, qi[leg]) - lauron_analytic(config, leg, qi[leg])).max())
+        for qi in q
+        for leg in range(6)
+    )
+    assert worst < 1e-9
+    assert all(isinstance(leg, PlanarLeg) for leg in kin.legs)
+
+
+def test_lauron_from_its_urdf_stands_like_the_built_in_model() -> None:
+    built_in = Simulation.create(settle_time=0.3)
+    from_file = Simulation.create(robot=load_robot(LAURON_TOML), settle_time=0.3)
+    assert from_file.model.skeleton.getMass() == pytest.approx(RobotConfig().total_mass)
+    assert load_robot(LAURON_TOML).reference_feet == pytest.approx(default_robot().reference_feet)
+    forces = [sim.read_sensors().foot_force[:, 2] for sim in (built_in, from_file)]
+    assert forces[1] == pytest.approx(forces[0], abs=0.05)
+    assert from_file.ground_truth().trunk_position == pytest.approx(
+        built_in.ground_truth().trunk_position, abs=1e-6
+    )
+
+
+@pytest.mark.parametrize("robot", [LAURON_TOML, ARACHNE])
+def test_kinematics_of_a_loaded_robot_match_dart(robot: Path) -> None:
+    description = load_robot(robot)
+    sim = Simulation.create(robot=description, settle_time=0.0)
+    kin = sim.kinematics
+    rng = np.random.default_rng(5)
+    q = rng.uniform(kin.limits[..., 0], kin.limits[..., 1])
+    positions = np.zeros(sim.model.skeleton.getNumDofs())
+    positions[sim.model.leg_dofs] = q.ravel()
+    sim.model.skeleton.setPositions(positions)
+    for leg, bodies in enumerate(sim.model.legs):
+        points = kin.joint_points(leg, q[leg])
+        for j, joint in enumerate(bodies.joints):
+            assert joint.getChildBodyNode().getWorldTransform().translation() == pytest.approx(
+                points[j], abs=1e-12
+            )
+        foot = bodies.foot_shape.getWorldTransform().translation()
+        assert foot == pytest.approx(points[3], abs=1e-12)
+
+
+# ------------------------------------------------------------------ finding and ordering
+
+
+def test_legs_are_ordered_by_position_whatever_the_file_order(tmp_path: Path) -> None:
+    path = write(tmp_path, radial_urdf(angles=(-90, 150, 30, -150, 90, -30)))
+    robot = load_robot(path)
+    mounts = np.array([leg.origins[0][:3, 3] for leg in robot.legs])
+    assert (mounts[:3, 1] > 0).all() and (mounts[3:, 1] < 0).all()
+    assert list(mounts[:3, 0]) == sorted(mounts[:3, 0], reverse=True)
+    assert list(mounts[3:, 0]) == sorted(mounts[3:, 0], reverse=True)
+    assert robot.legs[0].joint_names[0] == "leg2_j0"  # +30 deg: left front
+    assert robot.legs[5].joint_names[0] == "leg3_j0"  # -150 deg: right hind
+
+
+def test_joint_limits_effort_and_velocity_come_from_the_urdf(tmp_path: Path) -> None:
+    robot = load_robot(write(tmp_path, radial_urdf()))
+    assert robot.effort_limits == pytest.approx(np.full((6, 3), 2.0))
+    assert robot.velocity_limits == pytest.approx(np.full((6, 3), 6.0))
+    assert robot.legs[0].limits == pytest.approx(np.array([[-2.0, 2.0]] * 3))
+    sim = Simulation.create(robot=robot, settle_time=0.0)
+    joint = sim.model.legs[0].joints[1]
+    assert joint.areLimitsEnforced()
+    assert joint.getForceUpperLimit(0) == pytest.approx(2.0)
+
+
+def test_actuator_and_stance_sections_apply_on_top_of_a_urdf(tmp_path: Path) -> None:
+    write(tmp_path, radial_urdf())
+    toml = write(
+        tmp_path,
+        'urdf = "robot.urdf"\npreset = "weak"\n[actuators]\nforce_limit = [1.0, 1.5, 1.5]\n'
+        "[stance]\nheight = 0.1\n",
+        "robot.toml",
+    )
+    robot = load_robot(toml)
+    assert robot.effort_limits[2] == pytest.approx((1.0, 1.5, 1.5))
+    assert robot.config.actuators.gain == 10.0  # from the preset
+    assert robot.stance_height == pytest.approx(0.1)
+    assert robot.reference_feet[:, 2] == pytest.approx(0.01 - 0.1)
+
+
+def test_the_derived_stance_is_reachable_and_symmetric(tmp_path: Path) -> None:
+    robot = load_robot(write(tmp_path, radial_urdf()))
+    kin = HexapodKinematics(robot)
+    kin.reference_joint_angles()  # raises if unreachable
+    feet = robot.reference_feet
+    assert feet[:3, 1] == pytest.approx(-feet[3:, 1])
+    assert feet[:, 2] == pytest.approx(feet[0, 2])
+    assert 0.05 < robot.stance_height < 0.2
+
+
+# ------------------------------------------------------------------ refusals
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        (radial_urdf(angles=(30, 150, -30, -150)), "found 4 legs"),
+        (radial_urdf(joints={3: 2}), "leg 4 has 2 revolute joints: leg3_j0, leg3_j1"),
+        (radial_urdf(angles=(30, 60, 90, 150, -30, -90)), "found 4 legs on the left (+y), 2"),
+        ("<robot><link name='a'></robot>", "not well-formed XML"),
+        ("<model/>", "the root element is <model>"),
+        (radial_urdf().replace('type="revolute"', 'type="prismatic"', 1), "is prismatic"),
+        (
+            radial_urdf().replace('<parent link="base"/>', '<parent link="nowhere"/>', 1),
+            "an unknown link 'nowhere'",
+        ),
+    ],
+)
+def test_a_robot_that_is_not_a_hexapod_is_refused_with_what_was_found(
+    tmp_path: Path, text: str, message: str
+) -> None:
+    with pytest.raises(RobotDescriptionError) as error:
+        load_robot(write(tmp_path, text))
+    assert message in str(error.value)
+    assert str(tmp_path / "robot.urdf") in str(error.value)
+
+
+def test_a_foot_list_of_the_wrong_length_says_how_many_feet(tmp_path: Path) -> None:
+    write(tmp_path, radial_urdf())
+    toml = write(
+        tmp_path,
+        'urdf = "robot.urdf"\n[feet]\nlinks = ["leg0_foot", "leg1_foot", '
+        '"leg2_foot", "leg3_foot"]\n',
+        "robot.toml",
+    )
+    with pytest.raises(RobotDescriptionError, match="found 4 feet"):
+        load_robot(toml)
+
+
+def test_geometry_sections_are_refused_on_a_urdf_robot(tmp_path: Path) -> None:
+    write(tmp_path, radial_urdf())
+    toml = write(tmp_path, 'urdf = "robot.urdf"\n[leg]\nfemur_length = 0.2\n', "robot.toml")
+    with pytest.raises(RobotDescriptionError, match=r"\[leg\]: a URDF robot's geometry"):
+        load_robot(toml)
+
+
+def test_the_cli_refuses_a_bad_robot_file_with_exit_2_and_no_traceback(tmp_path: Path) -> None:
+    path = write(tmp_path, radial_urdf(joints={3: 2}))
+    result = CliRunner().invoke(
+        main, ["run", str(ROOT / "graphs" / "lauron.beh"), "--robot", str(path), "--seconds", "0.1"]
+    )
+    assert result.exit_code == 2
+    assert "leg 4 has 2 revolute joints" in result.output
+    assert "Traceback" not in result.output
+
+
+# ------------------------------------------------------------------ inverse kinematics
+
+
+def test_closed_form_ik_round_trips_on_a_radial_robot() -> None:
+    kin = HexapodKinematics(load_robot(ARACHNE))
+    rng = np.random.default_rng(7)
+    solved = 0
+    for _ in range(300):
+        leg = int(rng.integers(6))
+        q = rng.uniform(kin.limits[leg, :, 0], kin.limits[leg, :, 1])
+        foot = kin.foot_position(leg, q)
+        result, reason = kin.solve(leg, foot)
+        if reason is None:
+            assert kin.foot_position(leg, result) == pytest.approx(foot, abs=1e-9)
+            solved += 1
+    assert solved > 100
+
+
+def test_a_chain_that_is_not_yaw_pitch_pitch_uses_the_numerical_ik(tmp_path: Path) -> None:
+    robot = load_robot(
+        write(tmp_path, radial_urdf(tilt=0.3)),
+    )
+    kin = HexapodKinematics(robot)
+    assert all(isinstance(leg, NumericLeg) for leg in kin.legs)
+    rng = np.random.default_rng(11)
+    for _ in range(40):
+        leg = int(rng.integers(6))
+        q = rng.uniform(-0.6, 0.6, size=3)
+        foot = kin.foot_position(leg, q)
+        result, reason = kin.solve(leg, foot)
+        assert reason is None
+        assert kin.foot_position(leg, result) == pytest.approx(foot, abs=1e-8)
+        jacobian = kin.jacobian(leg, q)
+        step = 1e-6
+        numeric = np.array(
+            [(kin.foot_position(leg, q + step * e) - foot) / step for e in np.eye(3)]
+        ).T
+        assert jacobian == pytest.approx(numeric, abs=1e-5)
+
+
+def test_an_unreachable_target_names_leg_and_target() -> None:
+    kin = HexapodKinematics(load_robot(ARACHNE))
+    with pytest.raises(UnreachableError, match=r"leg R2 \(4\): foot position .* more than the"):
+        kin.joint_angles(4, np.array((0.0, -0.6, -0.05)))
+
+
+def test_numerical_ik_reports_an_unreachable_target(tmp_path: Path) -> None:
+    kin = HexapodKinematics(load_robot(write(tmp_path, radial_urdf(tilt=0.3))))
+    _, reason = kin.solve(0, np.array((1.0, 1.0, 0.0)))
+    assert reason is not None and "numerical IK" in reason
+
+
+# ------------------------------------------------------------------ meshes
+
+
+def test_package_meshes_resolve_and_collide_by_a_box(tmp_path: Path) -> None:
+    package = tmp_path / "share" / "testbot"
+    (package / "meshes").mkdir(parents=True)
+    (package / "meshes" / "cube.obj").write_text(CUBE_OBJ, encoding="utf-8")
+    mesh = (
+        '<collision><geometry><mesh filename="package://testbot/meshes/cube.obj"/>'
+        "</geometry></collision>"
+    )
+    write(tmp_path, radial_urdf(coxa_collision=mesh))
+    toml = write(tmp_path, 'urdf = "robot.urdf"\npackage_paths = ["share"]\n', "robot.toml")
+    robot = load_robot(toml)
+    assert robot.urdf is not None and robot.urdf.packages == {"testbot": package}
+    sim = Simulation.create(robot=robot, settle_time=0.0)
+    coxa = sim.model.legs[0].coxa
+    shapes = [n.getShape().getType() for n in coxa.getShapeNodes() if n.hasCollisionAspect()]
+    assert shapes == ["BoxShape"]
+    kept = write(
+        tmp_path,
+        'urdf = "robot.urdf"\npackage_paths = ["share"]\nmesh_collision = "mesh"\n',
+        "kept.toml",
+    )
+    sim = Simulation.create(robot=load_robot(kept), settle_time=0.0)
+    coxa = sim.model.legs[0].coxa
+    shapes = [n.getShape().getType() for n in coxa.getShapeNodes() if n.hasCollisionAspect()]
+    assert shapes == ["MeshShape"]
+
+
+def test_a_missing_package_or_mesh_is_one_clear_error(tmp_path: Path) -> None:
+    mesh = '<collision><geometry><mesh filename="package://nobot/cube.obj"/></geometry></collision>'
+    path = write(tmp_path, radial_urdf(coxa_collision=mesh))
+    with pytest.raises(RobotDescriptionError, match="package 'nobot' not found"):
+        load_robot(path)
+    relative = mesh.replace("package://nobot/cube.obj", "meshes/none.stl")
+    path = write(tmp_path, radial_urdf(coxa_collision=relative))
+    with pytest.raises(RobotDescriptionError, match="file not found"):
+        load_robot(path)
