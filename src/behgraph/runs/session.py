@@ -224,7 +224,8 @@ def run_session(options: RunOptions, progress: Progress | None = None) -> RunRes
     wall = time.perf_counter() - started
     if recorder is not None:
         recorder.close()
-    summary = summarise_run(trace.view(), options, wall, kinematics().reference_feet())
+    references = kinematics(str(options.robot or "")).reference_feet()
+    summary = summarise_run(trace.view(), options, wall, references)
     summary.update(run_record(options, schedule.base_rate_hz))
     return RunResult(
         summary=summary,

@@ -4,7 +4,8 @@ The description (behgraph.robot.description) has already read and checked the fi
 its legs; DART loads the same file (meshes by relative path or `package://`, the packages the
 description resolved). Then:
 
-- the root joint is a free joint (the floating base); joint limits are enforced;
+- the root joint is a free joint (the floating base); position limits are enforced; DART's
+  velocity limits are lifted (the servos clip the speed, behgraph.sim.actuators);
 - a link without <inertial> gets a negligible mass (1 g) instead of DART's default 1 kg;
 - mesh collision geometry is replaced by its bounding box (`mesh_collision = "box"`, the
   default) or bounding sphere (`"sphere"`), or kept (`"mesh"`, slower contacts); visuals stay;
@@ -17,6 +18,7 @@ description resolved). Then:
 from __future__ import annotations
 
 import contextlib
+import math
 import os
 import tempfile
 from collections.abc import Iterator
@@ -81,6 +83,10 @@ def load_urdf_model(robot: RobotDescription) -> HexapodModel:
         for j, name in enumerate(chain.joint_names):
             joint = skeleton.getJoint(name)
             joint.setLimitEnforcement(True)
+            # The servo bank clips the speed itself: DART's velocity limits (the loader sets the
+            # URDF's) would keep a SERVO joint that reached them at full speed (DART 6.20).
+            joint.setVelocityLowerLimit(0, -math.inf)
+            joint.setVelocityUpperLimit(0, math.inf)
             joint.setDofName(0, f"{LEG_NAMES[leg]}_{JOINT_NAMES[j]}", False)
             dofs.append(joint.getIndexInSkeleton(0))
             joints.append(joint)
