@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from behgraph.runtime.behaviour import Behaviour
+from behgraph.walking.robot_model import kinematics
 
 
 def clamp(value: float, limit: float) -> float:
@@ -22,7 +23,9 @@ class Posture(Behaviour):
     """sensor in  inclination: float[2] (roll, pitch, rad); ir_down: float (m)
     control out offset: pose (the body's target relative to the reference stance)
     params     level_rate (1/s), max_tilt (rad), ramp_shift (m per rad of pitch), max_shift (m),
-               ir_nominal (m, the downward range on flat ground), clearance (m), max_raise (m)
+               ir_nominal (m, the downward range on flat ground; < 0: the robot's own, its
+               stance height less the ranger's depth below the trunk origin), clearance (m),
+               max_raise (m), robot (robot file, "" = the built-in LAURON)
     """
 
     def setup(self) -> None:
@@ -32,6 +35,9 @@ class Posture(Behaviour):
         self.ramp_shift = float(p.ramp_shift)
         self.max_shift = float(p.max_shift)
         self.ir_nominal = float(p.ir_nominal)
+        if self.ir_nominal < 0.0:
+            robot = kinematics(getattr(p, "robot", "")).description
+            self.ir_nominal = robot.stance_height + robot.config.sensors.ir_down_origin[2]
         self.clearance = float(p.clearance)
         self.max_raise = float(p.max_raise)
         self.offset = np.zeros(6)
