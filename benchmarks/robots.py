@@ -69,8 +69,12 @@ def lauron_side_by_side(seeds: int) -> None:
     cases += [
         (
             f"rough 4 cm seed {seed}",
-            {"seconds": 20.0, "terrain": "rough", "seed": seed,
-             "terrain_params": {"height_range": 0.04}},
+            {
+                "seconds": 20.0,
+                "terrain": "rough",
+                "seed": seed,
+                "terrain_params": {"height_range": 0.04},
+            },
         )
         for seed in range(1, seeds + 1)
     ]
@@ -92,7 +96,10 @@ def arachne(seeds: int) -> None:
     blocks = round(0.2 * height, 4)
     for seed in range(1, seeds + 1):
         summary = run(
-            path, seconds=20.0, terrain="rough", seed=seed,
+            path,
+            seconds=20.0,
+            terrain="rough",
+            seed=seed,
             terrain_params={"height_range": blocks},
         )
         print(f"| rough {blocks * 100:.1f} cm seed {seed} | {_figures(summary)} |")
