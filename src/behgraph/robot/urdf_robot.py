@@ -18,6 +18,7 @@ say "six": other leg counts need those and the port arrays (a later issue).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 from numpy.typing import NDArray
@@ -38,7 +39,7 @@ class FoundLegs:
     chains: tuple[LegChain, ...]
     links: tuple[LegLinks, ...]
     base_links: tuple[str, ...]
-    packages: dict[str, object]
+    packages: dict[str, Path]
     foot_radius: float
     trunk_size: tuple[float, float, float]
     trunk_mass: float
