@@ -348,3 +348,32 @@ def test_a_missing_package_or_mesh_is_one_clear_error(tmp_path: Path) -> None:
     path = write(tmp_path, radial_urdf(coxa_collision=relative))
     with pytest.raises(RobotDescriptionError, match="file not found"):
         load_robot(path)
+
+
+def test_a_branching_leg_a_foot_without_sphere_and_missing_limits_are_refused(
+    tmp_path: Path,
+) -> None:
+    branch = radial_urdf().replace(
+        "</robot>",
+        '<link name="extra"/><joint name="extra_j" type="revolute"><parent link="leg0_link1"/>'
+        '<child link="extra"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>'
+        "</robot>",
+    )
+    with pytest.raises(RobotDescriptionError, match="branches after joint 'leg0_j1'"):
+        load_robot(write(tmp_path, branch))
+    no_sphere = radial_urdf().replace('<sphere radius="0.01"/>', '<box size="0.01 0.01 0.01"/>')
+    with pytest.raises(RobotDescriptionError, match="has no sphere collision"):
+        load_robot(write(tmp_path, no_sphere))
+    write(tmp_path, no_sphere)
+    toml = write(tmp_path, 'urdf = "robot.urdf"\n[feet]\nradius = 0.015\n', "robot.toml")
+    assert load_robot(toml).foot_radius == pytest.approx(0.015)
+    no_effort = radial_urdf().replace('effort="2" ', "", 1)
+    with pytest.raises(RobotDescriptionError, match="without a positive effort"):
+        load_robot(write(tmp_path, no_effort))
+
+
+def test_an_unreachable_stance_names_the_leg(tmp_path: Path) -> None:
+    write(tmp_path, radial_urdf())
+    toml = write(tmp_path, 'urdf = "robot.urdf"\n[stance]\nheight = 0.5\n', "robot.toml")
+    with pytest.raises(RobotDescriptionError, match="stance is not reachable: leg L1"):
+        load_robot(toml)
