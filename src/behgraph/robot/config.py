@@ -213,20 +213,7 @@ class RobotConfig(_Section):
     def from_toml(cls, path: str | Path, base: RobotConfig | None = None) -> RobotConfig:
         """Load overrides from a TOML file on top of `base` (default: the LAURON placeholders)."""
         path = Path(path)
-        try:  # a regular file only, never blocking, bounded (compiler/file_access.py)
-            data = read_regular(str(path), MAX_ROBOT_FILE_BYTES)
-        except OSError as error:
-            raise RobotConfigError(f"{path}: cannot read: {error.strerror}") from None
-        except Refused as error:
-            raise RobotConfigError(f"{path}: cannot read: {error}") from None
-        try:
-            overrides = tomllib.loads(data.decode("utf-8"))
-        except UnicodeDecodeError as error:
-            raise RobotConfigError(
-                f"{path}: not UTF-8 text (byte {error.start}); a robot file is UTF-8 TOML"
-            ) from None
-        except tomllib.TOMLDecodeError as error:
-            raise RobotConfigError(f"{path}: invalid TOML: {error}") from None
+        overrides = read_robot_toml(path)
         name = overrides.pop("preset", None)
         if name is not None:
             if not isinstance(name, str) or name not in PRESETS:
@@ -254,6 +241,25 @@ PRESETS: dict[str, dict[str, Any]] = {
     # A dead band in the low-level servo: the paper's "gets stuck" problem.
     "stuck": {"actuators": {"gain": 10.0, "dead_band_deg": 0.75, "velocity_feedforward": False}},
 }
+
+
+def read_robot_toml(path: Path) -> dict[str, Any]:
+    """A robot TOML file's table: a regular file only, read without blocking and bounded
+    (compiler/file_access.py), UTF-8, valid TOML; else RobotConfigError naming the file."""
+    try:
+        data = read_regular(str(path), MAX_ROBOT_FILE_BYTES)
+    except OSError as error:
+        raise RobotConfigError(f"{path}: cannot read: {error.strerror}") from None
+    except Refused as error:
+        raise RobotConfigError(f"{path}: cannot read: {error}") from None
+    try:
+        return tomllib.loads(data.decode("utf-8"))
+    except UnicodeDecodeError as error:
+        raise RobotConfigError(
+            f"{path}: not UTF-8 text (byte {error.start}); a robot file is UTF-8 TOML"
+        ) from None
+    except tomllib.TOMLDecodeError as error:
+        raise RobotConfigError(f"{path}: invalid TOML: {error}") from None
 
 
 def preset(name: str) -> RobotConfig:

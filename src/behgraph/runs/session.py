@@ -22,6 +22,7 @@ measured against the reference stance of the robot the run simulates.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from collections.abc import Callable
@@ -33,8 +34,8 @@ import numpy as np
 
 from behgraph.compiler.overrides import Overrides
 from behgraph.compiler.schedule import Schedule
-from behgraph.robot.config import PRESETS, RobotConfig
-from behgraph.robot.kinematics import HexapodKinematics
+from behgraph.robot.config import PRESETS
+from behgraph.robot.description import RobotDescription, default_robot, load_robot
 from behgraph.runs import metrics
 from behgraph.runs.sugar import graph_overrides, turning
 from behgraph.runtime.executor import Executor
@@ -94,9 +95,10 @@ def graph_overrides_of(options: RunOptions) -> Overrides:
     )
 
 
-def robot_config(options: RunOptions) -> RobotConfig:
+def robot_description(options: RunOptions) -> RobotDescription:
     """The simulated robot: the description file (or the default), preset, actuator seed."""
-    config = RobotConfig.from_toml(options.robot) if options.robot else RobotConfig()
+    robot = load_robot(options.robot) if options.robot else default_robot()
+    config = robot.config
     if options.actuators is not None:
         if options.actuators not in PRESETS:
             known = ", ".join(PRESETS)
@@ -104,10 +106,10 @@ def robot_config(options: RunOptions) -> RobotConfig:
         config = config.with_overrides(PRESETS[options.actuators])
     if options.actuator_seed is not None:
         config = config.with_overrides({"actuators": {"seed": options.actuator_seed}})
-    return config
+    return dataclasses.replace(robot, config=config) if config is not robot.config else robot
 
 
-def initial_feet(options: RunOptions, robot: RobotConfig) -> np.ndarray | None:
+def initial_feet(options: RunOptions, robot: RobotDescription) -> np.ndarray | None:
     """Trunk-frame feet to start from (None: the robot's reference stance)."""
     if options.initial_feet is not None:
         return np.array(options.initial_feet, dtype=float)
@@ -115,7 +117,7 @@ def initial_feet(options: RunOptions, robot: RobotConfig) -> np.ndarray | None:
         return None
     pose = np.zeros(6)
     pose[: len(options.initial_offset)] = options.initial_offset
-    return offset_targets(HexapodKinematics(robot).reference_feet(), pose)
+    return offset_targets(robot.reference_feet, pose)
 
 
 def make_plant(options: RunOptions) -> Any:
@@ -124,7 +126,7 @@ def make_plant(options: RunOptions) -> Any:
     from behgraph.sim.terrain import make_terrain
     from behgraph.sim.world import Simulation
 
-    robot = robot_config(options)
+    robot = robot_description(options)
     terrain = make_terrain(options.terrain, **dict(options.terrain_params))
     feet = initial_feet(options, robot)
     sim = Simulation.create(terrain=terrain, robot=robot, seed=options.seed, initial_feet=feet)
