@@ -1,7 +1,13 @@
 """Closed-loop cost of `beh run` and the walking acceptance figures.
 
     .venv/bin/python benchmarks/closed_loop.py              # timing: flat and rough, 3 runs each
-    .venv/bin/python benchmarks/closed_loop.py --acceptance # the issue's long walking runs
+    .venv/bin/python benchmarks/closed_loop.py --baseline main --runs 5   # side by side
+    .venv/bin/python benchmarks/closed_loop.py --acceptance --seeds 21 22 23
+
+Side by side (`--baseline REV`): the tree at git revision REV (or a directory holding `src/`)
+and this tree are timed alternately, one run per subprocess (each with its own `src` on
+PYTHONPATH and its own graphs), in the same invocation; the report gives both medians and
+their ratio, so a loaded machine slows both alike.
 
 Timing: the real-time factor of the whole closed loop (compile excluded) and the share of wall
 time spent in physics (plant.advance), sensors (plant.sense), writing commands (plant.control),
@@ -15,7 +21,11 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import statistics
+import subprocess
+import sys
+import tempfile
 import time
 from collections import defaultdict
 from collections.abc import Callable
@@ -34,7 +44,9 @@ from behgraph.runs.session import (
 from behgraph.runtime.executor import Executor
 from behgraph.runtime.runner import run
 
-GRAPH = Path(__file__).resolve().parent.parent / "graphs" / "lauron.beh"
+ROOT = Path(__file__).resolve().parent.parent
+GRAPH = ROOT / "graphs" / "lauron.beh"
+TERRAINS = ("flat", "rough")
 
 
 class Timer:
@@ -52,9 +64,11 @@ class Timer:
         return timed
 
 
-def timed_run(terrain: str, seconds: float, seed: int, instrument: bool) -> dict[str, float]:
-    options = RunOptions(graph=GRAPH, terrain=terrain, seconds=seconds, seed=seed)
-    schedule = apply_options(compile_schedule(GRAPH), options)
+def timed_run(
+    terrain: str, seconds: float, seed: int, instrument: bool, graph: Path = GRAPH
+) -> dict[str, float]:
+    options = RunOptions(graph=graph, terrain=terrain, seconds=seconds, seed=seed)
+    schedule = apply_options(compile_schedule(graph), options)
     plant = make_plant(options)
     timer = Timer()
     plant.sense = timer.wrap("sensors", plant.sense)
@@ -109,7 +123,7 @@ def _wrap_behaviour_classes(timer: Timer) -> list[tuple[type, str, Any]]:
 
 def timing(runs: int, seconds: float) -> dict[str, Any]:
     report: dict[str, Any] = {}
-    for terrain in ("flat", "rough"):
+    for terrain in TERRAINS:
         plain = [timed_run(terrain, seconds, 1, instrument=False) for _ in range(runs)]
         detailed = [timed_run(terrain, seconds, 1, instrument=True) for _ in range(runs)]
         report[terrain] = {
@@ -123,7 +137,49 @@ def timing(runs: int, seconds: float) -> dict[str, Any]:
     return report
 
 
-def acceptance() -> dict[str, Any]:
+def side_by_side(baseline: str, runs: int, seconds: float) -> dict[str, Any]:
+    """Time the baseline tree and this one alternately; medians and their ratio."""
+    with tempfile.TemporaryDirectory(prefix="closed-loop-baseline-") as scratch:
+        base = _baseline_tree(baseline, Path(scratch))
+        trees = {"baseline": base, "current": ROOT}
+        factors: dict[str, dict[str, list[float]]] = {
+            t: {name: [] for name in trees} for t in TERRAINS
+        }
+        for _ in range(runs):
+            for terrain in TERRAINS:
+                for name, tree in trees.items():
+                    factors[terrain][name].append(_worker_run(tree, terrain, seconds))
+    report: dict[str, Any] = {"baseline": baseline, "runs": runs, "seconds": seconds}
+    for terrain, by_tree in factors.items():
+        medians = {name: statistics.median(values) for name, values in by_tree.items()}
+        report[terrain] = {
+            "real_time_factor_median": {k: round(v, 2) for k, v in medians.items()},
+            "speed_up": round(medians["current"] / medians["baseline"], 3),
+            "runs": {k: [round(v, 2) for v in values] for k, values in by_tree.items()},
+        }
+    return report
+
+
+def _baseline_tree(baseline: str, scratch: Path) -> Path:
+    if (Path(baseline) / "src").is_dir():
+        return Path(baseline).resolve()
+    archive = subprocess.run(
+        ["git", "-C", str(ROOT), "archive", baseline], check=True, capture_output=True
+    ).stdout
+    subprocess.run(["tar", "-x", "-C", str(scratch)], input=archive, check=True)
+    return scratch
+
+
+def _worker_run(tree: Path, terrain: str, seconds: float) -> float:
+    """One uninstrumented timed run of `tree`'s code and graph in a fresh interpreter."""
+    environment = dict(os.environ, PYTHONPATH=str(tree / "src"))
+    command = [sys.executable, __file__, "--worker", terrain, "--seconds", str(seconds)]
+    command += ["--graph", str(tree / "graphs" / "lauron.beh")]
+    output = subprocess.run(command, env=environment, check=True, capture_output=True, text=True)
+    return float(json.loads(output.stdout)["real_time_factor"])
+
+
+def acceptance(seeds: list[int]) -> dict[str, Any]:
     keys = (
         "distance_m",
         "fell",
@@ -140,7 +196,7 @@ def acceptance() -> dict[str, Any]:
     report: dict[str, Any] = {"flat_20s": figures(RunOptions(graph=GRAPH, seconds=20.0))}
     report["rough_30s"] = {
         seed: figures(RunOptions(graph=GRAPH, terrain="rough", seed=seed, seconds=30.0))
-        for seed in range(1, 6)
+        for seed in seeds
     }
     report["turn_left_1m_30s"] = figures(
         RunOptions(graph=GRAPH, seconds=30.0, turn_centre=(0.0, 1.0))
@@ -163,10 +219,21 @@ def acceptance() -> dict[str, Any]:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--acceptance", action="store_true")
+    parser.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3, 4, 5])
+    parser.add_argument("--baseline", help="git revision or tree to time side by side")
     parser.add_argument("--runs", type=int, default=3)
     parser.add_argument("--seconds", type=float, default=10.0)
+    parser.add_argument("--worker", choices=TERRAINS, help=argparse.SUPPRESS)
+    parser.add_argument("--graph", type=Path, default=GRAPH, help=argparse.SUPPRESS)
     args = parser.parse_args()
-    report = acceptance() if args.acceptance else timing(args.runs, args.seconds)
+    if args.worker:
+        report = timed_run(args.worker, args.seconds, 1, instrument=False, graph=args.graph)
+    elif args.acceptance:
+        report = acceptance(args.seeds)
+    elif args.baseline:
+        report = side_by_side(args.baseline, args.runs, args.seconds)
+    else:
+        report = timing(args.runs, args.seconds)
     print(json.dumps(report, indent=2, default=str))
 
 

@@ -49,6 +49,9 @@ class ServoBank:
         self._feedforward_until = np.full(LEG_COUNT, np.inf)
         self._next_expiry = np.inf
         self._commands: FloatArray = np.zeros(model.skeleton.getNumDofs())
+        self._velocity: FloatArray = self._commands[self._dofs]  # a view: the leg commands
+        self._upper: FloatArray = np.full(JOINT_COUNT, self.velocity_limit)
+        self._lower: FloatArray = -self._upper
         self._error: FloatArray = np.zeros(JOINT_COUNT)
         self._configure_joints(model, config)
 
@@ -104,8 +107,10 @@ class ServoBank:
         np.subtract(self.targets, self._skeleton.getPositions()[self._dofs], out=error)
         if self.dead_band > 0.0:
             error[np.abs(error) < self.dead_band] = 0.0
-        velocity = self._commands[self._dofs]
+        velocity = self._velocity
         np.multiply(self.gains, error, out=velocity)
-        velocity += self.target_velocities
-        np.clip(velocity, -self.velocity_limit, self.velocity_limit, out=velocity)
+        np.add(velocity, self.target_velocities, out=velocity)
+        # np.clip's Python wrapper costs more than these two ufuncs (same result).
+        np.maximum(velocity, self._lower, out=velocity)
+        np.minimum(velocity, self._upper, out=velocity)
         self._skeleton.setCommands(self._commands)

@@ -243,10 +243,11 @@ def _box_transform(box: TerrainBox) -> dart.math.Isometry3:
 def build_ground(
     geometry: GroundGeometry, friction: float, restitution: float = 0.0
 ) -> dart.dynamics.Skeleton:
-    """One static skeleton with one body holding every box of the terrain."""
+    """One static (immobile) skeleton with one body holding every box of the terrain."""
     ground = dart.dynamics.Skeleton("ground")
     _, body = ground.createWeldJointAndBodyNodePair()
     body.setName("ground")
+    ground.setMobile(False)  # welded to the world anyway; World.step then skips it
     for index, box in enumerate(geometry.boxes):
         node = body.createShapeNode(dart.dynamics.BoxShape(np.array(box.size, dtype=float)))
         node.setName(f"ground_box_{index}")

@@ -26,6 +26,7 @@ from numpy.typing import NDArray
 from behgraph.robot.config import JOINTS_PER_LEG, LEG_COUNT, LEG_NAMES, RobotConfig
 from behgraph.robot.kinematics import HexapodKinematics
 from behgraph.sim.actuators import ServoBank
+from behgraph.sim.culling import CULL_MIN_BOXES, UPDATE_EVERY, GroundCulling
 from behgraph.sim.model import HexapodModel, build_hexapod
 from behgraph.sim.sensors import SensorReadings, SensorSuite, roll_pitch
 from behgraph.sim.terrain import FlatTerrain, GroundGeometry, Terrain, build_ground
@@ -75,6 +76,7 @@ class Simulation:
         seed: int,
         geometry: GroundGeometry,
         environment: dart.collision.CollisionGroup,
+        culling: GroundCulling | None = None,
     ) -> None:
         self.world = world
         self.model = model
@@ -88,6 +90,8 @@ class Simulation:
         self.time_step = world.getTimeStep()
         self._time_origin = 0.0
         self._owed = 0.0  # simulated seconds asked for but not yet stepped
+        self.culling = culling
+        self._steps = 0  # physics steps taken (the culling updates every UPDATE_EVERY)
 
     @classmethod
     def create(
@@ -101,6 +105,7 @@ class Simulation:
         initial_joint_angles: FloatArray | None = None,
         initial_feet: FloatArray | None = None,
         settle_time: float = 0.5,
+        cull_terrain: bool = True,
     ) -> Simulation:
         """Build the world, place the robot standing and let it settle.
 
@@ -108,7 +113,8 @@ class Simulation:
         noise have their own seeds in `robot`). detector: "auto" (the terrain's preferred one),
         "dart" or "bullet" (both support the IR ray casts). initial_joint_angles (6, 3) rad, or
         initial_feet (6, 3) trunk-frame foot positions whose z is replaced by the ground below
-        them; default the reference stance.
+        them; default the reference stance. cull_terrain: keep terrain boxes far from the
+        robot out of the collision detection (behgraph.sim.culling; same results, faster).
         """
         terrain = terrain or FlatTerrain()
         robot = robot or RobotConfig()
@@ -122,7 +128,10 @@ class Simulation:
         world.addSkeleton(model.skeleton)
         environment = world.getCollisionDetector().createCollisionGroup()
         environment.addShapeFramesOf(ground.getBodyNode(0))
-        sim = cls(world, model, robot, terrain, seed, geometry, environment)
+        culling = None
+        if cull_terrain and len(geometry.boxes) >= CULL_MIN_BOXES:
+            culling = GroundCulling(world, ground, model.skeleton, geometry)
+        sim = cls(world, model, robot, terrain, seed, geometry, environment, culling)
         sim.place(initial_joint_angles, initial_feet)
         sim.settle(settle_time)
         return sim
@@ -155,6 +164,8 @@ class Simulation:
         self.model.skeleton.setPositions(positions)
         self.model.skeleton.setVelocities(np.zeros_like(positions))
         self.servos.hold(joint_angles)
+        if self.culling is not None:
+            self.culling.update()  # the robot jumped: the near set follows now
 
     def _rest_height(self, x: float, y: float) -> float:
         """Height of a foot centre resting on the ground at (x, y), world frame."""
@@ -173,8 +184,7 @@ class Simulation:
         return self.world.getTime() - self._time_origin
 
     def step(self) -> None:
-        self.servos.apply(self.time)
-        self.world.step()
+        self.advance_steps(1)
 
     def advance(self, seconds: float) -> None:
         """Step physics for `seconds`, servo command every step.
@@ -185,10 +195,17 @@ class Simulation:
         self._owed += seconds
         steps = math.floor(self._owed / self.time_step + 1e-6)
         self._owed -= steps * self.time_step
-        servos, world, origin = self.servos, self.world, self._time_origin
+        self.advance_steps(steps)
+
+    def advance_steps(self, steps: int) -> None:
+        """`steps` physics steps, servo command every step."""
+        servos, world, origin, culling = self.servos, self.world, self._time_origin, self.culling
         for _ in range(steps):
+            if culling is not None and self._steps % UPDATE_EVERY == 0:
+                culling.update()
             servos.apply(world.getTime() - origin)
             world.step()
+            self._steps += 1
 
     # ------------------------------------------------------------------ commands
 

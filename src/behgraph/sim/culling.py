@@ -1,0 +1,152 @@
+"""Terrain boxes far from the robot kept out of the physics collision group.
+
+DART's detector tests every pair of objects of the constraint solver's collision group (its
+filter drops ground–ground and robot–robot pairs, but only after enumerating them), so a field of
+160 blocks makes collision detection cost more than the dynamics. Only the boxes whose horizontal
+extent comes within `margin` of the robot's can be touched before the next update; the others are
+taken out of the group, and put back when the robot approaches.
+
+The group is rebuilt in the order DART had it (ground boxes in index order, then the robot's
+shapes), so the contacts come out in the same order and the run is bit-identical to one without
+culling (tests/test_sim_culling.py). A holder group keeps every collision object alive while it
+is out of the solver's group, so the same DART objects come back (the contact reader caches them).
+The IR sensors ray-cast against their own environment group, which always holds every box.
+"""
+
+from __future__ import annotations
+
+import math
+
+import dartpy as dart
+import numpy as np
+from numpy.typing import NDArray
+
+from behgraph.sim.terrain import GroundGeometry, TerrainBox
+
+FloatArray = NDArray[np.float64]
+
+CULL_MIN_BOXES = 16  # fewer boxes than this: culling gains nothing, the group stays whole
+UPDATE_EVERY = 10  # physics steps between updates of the near set
+MARGIN = 0.05  # m: covers 5 m/s of any robot point over UPDATE_EVERY 1 ms steps
+
+
+class GroundCulling:
+    """Keeps the solver's collision group to the ground boxes near the robot."""
+
+    def __init__(
+        self,
+        world: dart.simulation.World,
+        ground: dart.dynamics.Skeleton,
+        robot: dart.dynamics.Skeleton,
+        geometry: GroundGeometry,
+        margin: float = MARGIN,
+    ) -> None:
+        self._group = world.getConstraintSolver().getCollisionGroup()
+        self._robot = robot
+        self._robot_shapes = _collision_shapes(robot)
+        body = ground.getBodyNode(0)
+        self._boxes = [body.getShapeNode(i) for i in range(body.getNumShapeNodes())]
+        self._holder = world.getCollisionDetector().createCollisionGroup()
+        self._holder.addShapeFramesOf(ground)
+        self._holder.addShapeFramesOf(robot)
+        extents = np.array([_horizontal_extent(box) for box in geometry.boxes])
+        self._box_low, self._box_high = extents[:, 0], extents[:, 1]
+        bodies, radii = _robot_bounds(robot)
+        self._reaches = [(b, float(r) + margin) for b, r in zip(bodies, radii, strict=True)]
+        self._near = np.ones(len(self._boxes), dtype=bool)
+
+    @property
+    def near_count(self) -> int:
+        """How many ground boxes are in the collision group now."""
+        return int(self._near.sum())
+
+    @property
+    def near_boxes(self) -> list[int]:
+        """Indices (into the terrain geometry's boxes) of the boxes in the group now."""
+        return [int(i) for i in np.flatnonzero(self._near)]
+
+    def update(self) -> None:
+        """Recompute the near set; rebuild the group if it changed."""
+        x_low, x_high, y_low, y_high = self._robot_extent()
+        box_low, box_high = self._box_low, self._box_high
+        near = (box_low[:, 0] <= x_high) & (box_high[:, 0] >= x_low)
+        near &= (box_low[:, 1] <= y_high) & (box_high[:, 1] >= y_low)
+        if np.array_equal(near, self._near):
+            return
+        group = self._group
+        group.removeAllShapeFrames()
+        for box, is_near in zip(self._boxes, near, strict=True):
+            if is_near:
+                group.addShapeFrame(box)
+        for shape in self._robot_shapes:
+            group.addShapeFrame(shape)
+        self._near = near
+
+    def _robot_extent(self) -> tuple[float, float, float, float]:
+        """x low, x high, y low, y high of every robot collision shape, widened by the margin.
+
+        Plain floats: numpy's per-call overhead dominates on thirteen 2-vectors.
+        """
+        x_low = y_low = math.inf
+        x_high = y_high = -math.inf
+        for body, reach in self._reaches:
+            x, y, _ = body.getCOM().tolist()
+            x_low, x_high = min(x_low, x - reach), max(x_high, x + reach)
+            y_low, y_high = min(y_low, y - reach), max(y_high, y + reach)
+        return x_low, x_high, y_low, y_high
+
+
+def _collision_shapes(skeleton: dart.dynamics.Skeleton) -> list[dart.dynamics.ShapeNode]:
+    """The skeleton's collision shapes, body by body, in DART's order."""
+    shapes = []
+    for index in range(skeleton.getNumBodyNodes()):
+        body = skeleton.getBodyNode(index)
+        for s in range(body.getNumShapeNodes()):
+            node = body.getShapeNode(s)
+            if node.hasCollisionAspect():
+                shapes.append(node)
+    return shapes
+
+
+def _robot_bounds(
+    robot: dart.dynamics.Skeleton,
+) -> tuple[list[dart.dynamics.BodyNode], FloatArray]:
+    """The bodies with collision shapes, and the radius of a sphere about each one's centre of
+    mass that holds all its collision shapes (a centre of mass is the cheapest point to read)."""
+    bodies, radii = [], []
+    for index in range(robot.getNumBodyNodes()):
+        body = robot.getBodyNode(index)
+        corners = []
+        for s in range(body.getNumShapeNodes()):
+            node = body.getShapeNode(s)
+            if not node.hasCollisionAspect():
+                continue
+            box = node.getShape().getBoundingBox()
+            transform = node.getRelativeTransform().matrix()
+            for corner in _corners(box.getMin(), box.getMax()):
+                corners.append(transform[:3, :3] @ corner + transform[:3, 3])
+        if not corners:
+            continue
+        points = np.array(corners)
+        bodies.append(body)
+        radii.append(float(np.linalg.norm(points - body.getLocalCOM(), axis=1).max()))
+    return bodies, np.array(radii)
+
+
+def _corners(low: FloatArray, high: FloatArray) -> list[FloatArray]:
+    return [
+        np.array((x, y, z))
+        for x in (low[0], high[0])
+        for y in (low[1], high[1])
+        for z in (low[2], high[2])
+    ]
+
+
+def _horizontal_extent(box: TerrainBox) -> FloatArray:
+    """(2, 2): low (x, y) and high (x, y) of a terrain box, its pitch included."""
+    c, s = abs(np.cos(box.pitch)), abs(np.sin(box.pitch))
+    half_x = (box.size[0] * c + box.size[2] * s) / 2
+    half_y = box.size[1] / 2
+    centre = np.array(box.center[:2])
+    half = np.array((half_x, half_y))
+    return np.array((centre - half, centre + half))
