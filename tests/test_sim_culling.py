@@ -85,3 +85,27 @@ def test_trunk_dropped_on_far_blocks_still_touches_them() -> None:
     assert culled.trunk_position[2] > sims[1].robot.trunk.height / 2 + 1e-3
     full_state, culled_state = _states(sims)
     assert np.array_equal(full_state, culled_state)
+
+
+def test_culled_ray_casts_give_the_same_ranges() -> None:
+    sims = _pair(settle_time=0.0)
+    rng = np.random.default_rng(7)
+    hits = 0
+    for _ in range(60):
+        x, y, z = rng.uniform((-0.8, -0.8, 0.03), (2.8, 0.8, 0.3))
+        yaw, pitch = rng.uniform((-np.pi, -0.5), (np.pi, 0.5))
+        c, s, cp, sp = np.cos(yaw), np.sin(yaw), np.cos(pitch), np.sin(pitch)
+        rotation = np.array(((c, -s, 0), (s, c, 0), (0, 0, 1))) @ np.array(
+            ((cp, 0, sp), (0, 1, 0), (-sp, 0, cp))
+        )
+        position = np.array((x, y, z))
+        full, culled = (
+            (
+                sim.sensors.ir_forward.read(rotation, position),
+                sim.sensors.ir_down.read(rotation, position),
+            )
+            for sim in sims
+        )
+        assert full == culled
+        hits += full[0] < sims[0].sensors.ir_forward.max_range
+    assert hits > 10  # the rays did hit blocks

@@ -10,7 +10,9 @@ The group is rebuilt in the order DART had it (ground boxes in index order, then
 shapes), so the contacts come out in the same order and the run is bit-identical to one without
 culling (tests/test_sim_culling.py). A holder group keeps every collision object alive while it
 is out of the solver's group, so the same DART objects come back (the contact reader caches them).
-The IR sensors ray-cast against their own environment group, which always holds every box.
+The IR sensors' ray casts are culled the same way (`RayCulling`): each ray casts against a group
+of only the boxes its segment's horizontal bounding rectangle overlaps, which holds every box
+the ray can hit, so the ranges are the same as against the whole terrain.
 """
 
 from __future__ import annotations
@@ -30,6 +32,39 @@ UPDATE_EVERY = 10  # physics steps between updates of the near set
 MARGIN = 0.05  # m: covers 5 m/s of any robot point over UPDATE_EVERY 1 ms steps
 
 
+class TerrainBoxes:
+    """The ground's box shapes (in DART's order) and their horizontal extents."""
+
+    def __init__(self, ground: dart.dynamics.Skeleton, geometry: GroundGeometry) -> None:
+        body = ground.getBodyNode(0)
+        self.shapes = [body.getShapeNode(i) for i in range(body.getNumShapeNodes())]
+        extents = np.array([_horizontal_extent(box) for box in geometry.boxes])
+        self._x_low, self._y_low = extents[:, 0, 0].copy(), extents[:, 0, 1].copy()
+        self._x_high, self._y_high = extents[:, 1, 0].copy(), extents[:, 1, 1].copy()
+
+    def overlapping(
+        self, x_low: float, x_high: float, y_low: float, y_high: float
+    ) -> NDArray[np.bool_]:
+        """Which boxes' extents overlap the rectangle (borders included)."""
+        near = (self._x_low <= x_high) & (self._x_high >= x_low)
+        near &= (self._y_low <= y_high) & (self._y_high >= y_low)
+        return near
+
+
+def _refill(
+    group: dart.collision.CollisionGroup,
+    boxes: TerrainBoxes,
+    near: NDArray[np.bool_],
+    then: list[dart.dynamics.ShapeNode],
+) -> None:
+    """The near boxes in index order, then `then`: the order DART's own group had."""
+    group.removeAllShapeFrames()
+    for index in np.flatnonzero(near):
+        group.addShapeFrame(boxes.shapes[index])
+    for shape in then:
+        group.addShapeFrame(shape)
+
+
 class GroundCulling:
     """Keeps the solver's collision group to the ground boxes near the robot."""
 
@@ -38,22 +73,18 @@ class GroundCulling:
         world: dart.simulation.World,
         ground: dart.dynamics.Skeleton,
         robot: dart.dynamics.Skeleton,
-        geometry: GroundGeometry,
+        boxes: TerrainBoxes,
         margin: float = MARGIN,
     ) -> None:
         self._group = world.getConstraintSolver().getCollisionGroup()
-        self._robot = robot
         self._robot_shapes = _collision_shapes(robot)
-        body = ground.getBodyNode(0)
-        self._boxes = [body.getShapeNode(i) for i in range(body.getNumShapeNodes())]
+        self._boxes = boxes
         self._holder = world.getCollisionDetector().createCollisionGroup()
         self._holder.addShapeFramesOf(ground)
         self._holder.addShapeFramesOf(robot)
-        extents = np.array([_horizontal_extent(box) for box in geometry.boxes])
-        self._box_low, self._box_high = extents[:, 0], extents[:, 1]
         bodies, radii = _robot_bounds(robot)
         self._reaches = [(b, float(r) + margin) for b, r in zip(bodies, radii, strict=True)]
-        self._near = np.ones(len(self._boxes), dtype=bool)
+        self._near = np.ones(len(boxes.shapes), dtype=bool)
 
     @property
     def near_count(self) -> int:
@@ -67,19 +98,10 @@ class GroundCulling:
 
     def update(self) -> None:
         """Recompute the near set; rebuild the group if it changed."""
-        x_low, x_high, y_low, y_high = self._robot_extent()
-        box_low, box_high = self._box_low, self._box_high
-        near = (box_low[:, 0] <= x_high) & (box_high[:, 0] >= x_low)
-        near &= (box_low[:, 1] <= y_high) & (box_high[:, 1] >= y_low)
+        near = self._boxes.overlapping(*self._robot_extent())
         if np.array_equal(near, self._near):
             return
-        group = self._group
-        group.removeAllShapeFrames()
-        for box, is_near in zip(self._boxes, near, strict=True):
-            if is_near:
-                group.addShapeFrame(box)
-        for shape in self._robot_shapes:
-            group.addShapeFrame(shape)
+        _refill(self._group, self._boxes, near, self._robot_shapes)
         self._near = near
 
     def _robot_extent(self) -> tuple[float, float, float, float]:
@@ -94,6 +116,30 @@ class GroundCulling:
             x_low, x_high = min(x_low, x - reach), max(x_high, x + reach)
             y_low, y_high = min(y_low, y - reach), max(y_high, y + reach)
         return x_low, x_high, y_low, y_high
+
+
+class RayCulling:
+    """A collision group for one ray sensor: the boxes its segment's rectangle overlaps.
+
+    The shapes stay alive in the environment group that holds them all.
+    """
+
+    def __init__(self, detector: dart.collision.CollisionDetector, boxes: TerrainBoxes) -> None:
+        self._group = detector.createCollisionGroup()
+        self._boxes = boxes
+        self._near = np.zeros(len(boxes.shapes), dtype=bool)
+
+    def group_for(self, start: list[float], end: list[float]) -> dart.collision.CollisionGroup:
+        near = self._boxes.overlapping(
+            min(start[0], end[0]),
+            max(start[0], end[0]),
+            min(start[1], end[1]),
+            max(start[1], end[1]),
+        )
+        if not np.array_equal(near, self._near):
+            _refill(self._group, self._boxes, near, [])
+            self._near = near
+        return self._group
 
 
 def _collision_shapes(skeleton: dart.dynamics.Skeleton) -> list[dart.dynamics.ShapeNode]:

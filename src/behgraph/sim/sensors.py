@@ -29,6 +29,7 @@ from numpy.typing import NDArray
 from behgraph.robot.config import JOINTS_PER_LEG, LEG_COUNT, SensorConfig
 from behgraph.robot.kinematics import HexapodKinematics
 from behgraph.sim.contacts import TRUNK, ContactReader, RobotContact, part_leg
+from behgraph.sim.culling import RayCulling, TerrainBoxes
 from behgraph.sim.model import HexapodModel
 
 FloatArray = NDArray[np.float64]
@@ -57,7 +58,11 @@ def roll_pitch(rotation: FloatArray) -> tuple[float, float]:
 
 
 class InfraredSensor:
-    """A ray cast from a trunk-frame origin along a trunk-frame direction, environment only."""
+    """A ray cast from a trunk-frame origin along a trunk-frame direction, environment only.
+
+    With `boxes`, the ray is cast against only the terrain boxes it can reach
+    (behgraph.sim.culling.RayCulling), with the same result.
+    """
 
     def __init__(
         self,
@@ -65,8 +70,10 @@ class InfraredSensor:
         origin: tuple[float, float, float],
         direction: tuple[float, float, float],
         max_range: float,
+        boxes: TerrainBoxes | None = None,
     ) -> None:
         self._group = group
+        self._culling = None if boxes is None else RayCulling(group.getCollisionDetector(), boxes)
         self._origin = np.array(origin, dtype=float)
         self._reach = max_range * np.array(direction, dtype=float)
         self.max_range = max_range
@@ -78,7 +85,10 @@ class InfraredSensor:
         start = rotation @ self._origin + translation
         end = start + rotation @ self._reach
         self._result.clear()
-        self._group.raycast(start, end, self._option, self._result)
+        group = self._group
+        if self._culling is not None:
+            group = self._culling.group_for(start.tolist(), end.tolist())
+        group.raycast(start, end, self._option, self._result)
         hits = self._result.mRayHits
         if not hits:
             return self.max_range
@@ -95,6 +105,7 @@ class SensorSuite:
         environment: dart.collision.CollisionGroup,
         kinematics: HexapodKinematics,
         config: SensorConfig,
+        ray_boxes: TerrainBoxes | None = None,
     ) -> None:
         self._model = model
         self._kinematics = kinematics
@@ -102,26 +113,31 @@ class SensorSuite:
         self._config = config
         self.contacts = ContactReader(world)
         self.ir_forward = InfraredSensor(
-            environment, config.ir_forward_origin, (1.0, 0.0, 0.0), config.ir_forward_range
+            environment,
+            config.ir_forward_origin,
+            (1.0, 0.0, 0.0),
+            config.ir_forward_range,
+            ray_boxes,
         )
         self.ir_down = InfraredSensor(
-            environment, config.ir_down_origin, (0.0, 0.0, -1.0), config.ir_down_range
+            environment, config.ir_down_origin, (0.0, 0.0, -1.0), config.ir_down_range, ray_boxes
         )
         self.environment = environment
         self._rng = np.random.default_rng(config.noise_seed)
         self._robot_contacts: list[RobotContact] = []
+        self._headings: list[float] = kinematics.base_heading.tolist()
+        self._mounts: list[list[float]] = kinematics.mounts.tolist()
 
     def read(self) -> SensorReadings:
         transform = self._model.trunk.getWorldTransform()
         rotation, translation = transform.rotation(), transform.translation()
+        joint_angles = self._skeleton.getPositions()[self._model.leg_dofs]
         self._robot_contacts.clear()
         self.contacts.update(self._robot_contacts)
         foot_force = self.contacts.foot_force @ rotation  # rows: Rᵀ·f
         readings = SensorReadings(
-            joint_angles=self._skeleton.getPositions()[self._model.leg_dofs].reshape(
-                LEG_COUNT, JOINTS_PER_LEG
-            ),
-            joint_torques=self.motor_torques(),
+            joint_angles=joint_angles.reshape(LEG_COUNT, JOINTS_PER_LEG),
+            joint_torques=self.motor_torques(rotation, translation, joint_angles),
             foot_force=foot_force,
             ground_contact=foot_force[:, 2] > self._config.contact_threshold,
             inclination=np.array(roll_pitch(rotation)),
@@ -131,42 +147,48 @@ class SensorSuite:
         self._add_noise(readings)
         return readings
 
-    def motor_torques(self) -> FloatArray:
-        """(6, 3) servo torques: constraint forces minus the contacts' Jᵀf (last update's)."""
+    def motor_torques(
+        self, rotation: FloatArray, translation: FloatArray, joint_angles: FloatArray
+    ) -> FloatArray:
+        """(6, 3) servo torques: constraint forces minus the contacts' Jᵀf (last update's).
+
+        rotation, translation: the trunk's world transform; joint_angles: (18,) rad.
+        """
         motor = self._skeleton.getConstraintForces()[self._model.leg_dofs]
         motor = motor.reshape(LEG_COUNT, JOINTS_PER_LEG)
         if self._robot_contacts:
-            motor -= self._contact_torques()
+            motor -= self._contact_torques(
+                rotation.tolist(), translation.tolist(), joint_angles.tolist()
+            )
         return motor
 
-    def _contact_torques(self) -> FloatArray:
+    def _contact_torques(
+        self, rotation: list[list[float]], translation: list[float], q: list[float]
+    ) -> FloatArray:
         """(6, 3) generalised forces of the robot's contacts on the leg joints (Jᵀf).
 
         Torque of joint j = axis_j · ((p − o_j) × f), in the trunk frame; plain floats, since
         numpy's per-call overhead dominates on 3-vectors.
         """
-        transform = self._model.trunk.getWorldTransform()
-        rotation, translation = transform.rotation().tolist(), transform.translation().tolist()
-        q = self._skeleton.getPositions()[self._model.leg_dofs].tolist()
-        kin = self._kinematics
-        torques = np.zeros((LEG_COUNT, JOINTS_PER_LEG))
+        headings, mounts = self._headings, self._mounts
+        coxa, femur = self._kinematics.coxa, self._kinematics.femur
+        torques = [0.0] * (LEG_COUNT * JOINTS_PER_LEG)
+        tx, ty, tz = translation
         for part, point, force in self._robot_contacts:
             if part == TRUNK:
                 continue
             leg, joints = part_leg(part)
-            p = _to_trunk(
-                rotation,
-                [point[0] - translation[0], point[1] - translation[1], point[2] - translation[2]],
-            )
+            px, py, pz = point.tolist()
+            p = _to_trunk(rotation, [px - tx, py - ty, pz - tz])
             f = _to_trunk(rotation, force.tolist())
             alpha, beta = q[3 * leg], q[3 * leg + 1]
-            heading = kin.base_heading[leg] + alpha
+            heading = headings[leg] + alpha
             c, s = math.cos(heading), math.sin(heading)
-            mount = kin.mounts[leg]
+            mount = mounts[leg]
             # Lever from the alpha axis, then the joint origins along the leg's plane.
             lx, ly, lz = p[0] - mount[0], p[1] - mount[1], p[2] - mount[2]
-            torques[leg, 0] += lx * f[1] - ly * f[0]
-            r = kin.coxa
+            torques[3 * leg] += lx * f[1] - ly * f[0]
+            r = coxa
             height = 0.0
             for j in range(1, joints):
                 # Lever in the leg plane: (radial, up) offsets from the joint origin.
@@ -174,10 +196,10 @@ class SensorSuite:
                 up = lz - height
                 # axis w = u × z: w · (lever × f) = (u·lever)(z·f) − (u·f)(z·lever)
                 f_radial = c * f[0] + s * f[1]
-                torques[leg, j] += radial * f[2] - f_radial * up
-                r += kin.femur * math.cos(beta)
-                height += kin.femur * math.sin(beta)
-        return torques
+                torques[3 * leg + j] += radial * f[2] - f_radial * up
+                r += femur * math.cos(beta)
+                height += femur * math.sin(beta)
+        return np.array(torques).reshape(LEG_COUNT, JOINTS_PER_LEG)
 
     def _add_noise(self, readings: SensorReadings) -> None:
         config, rng = self._config, self._rng

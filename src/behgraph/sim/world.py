@@ -26,7 +26,7 @@ from numpy.typing import NDArray
 from behgraph.robot.config import JOINTS_PER_LEG, LEG_COUNT, LEG_NAMES, RobotConfig
 from behgraph.robot.kinematics import HexapodKinematics
 from behgraph.sim.actuators import ServoBank
-from behgraph.sim.culling import CULL_MIN_BOXES, UPDATE_EVERY, GroundCulling
+from behgraph.sim.culling import CULL_MIN_BOXES, UPDATE_EVERY, GroundCulling, TerrainBoxes
 from behgraph.sim.model import HexapodModel, build_hexapod
 from behgraph.sim.sensors import SensorReadings, SensorSuite, roll_pitch
 from behgraph.sim.terrain import FlatTerrain, GroundGeometry, Terrain, build_ground
@@ -77,6 +77,7 @@ class Simulation:
         geometry: GroundGeometry,
         environment: dart.collision.CollisionGroup,
         culling: GroundCulling | None = None,
+        boxes: TerrainBoxes | None = None,
     ) -> None:
         self.world = world
         self.model = model
@@ -86,7 +87,9 @@ class Simulation:
         self.geometry = geometry
         self.kinematics = HexapodKinematics(robot)
         self.servos = ServoBank(model, robot.actuators)
-        self.sensors = SensorSuite(world, model, environment, self.kinematics, robot.sensors)
+        self.sensors = SensorSuite(
+            world, model, environment, self.kinematics, robot.sensors, ray_boxes=boxes
+        )
         self.time_step = world.getTimeStep()
         self._time_origin = 0.0
         self._owed = 0.0  # simulated seconds asked for but not yet stepped
@@ -128,10 +131,11 @@ class Simulation:
         world.addSkeleton(model.skeleton)
         environment = world.getCollisionDetector().createCollisionGroup()
         environment.addShapeFramesOf(ground.getBodyNode(0))
-        culling = None
+        culling = boxes = None
         if cull_terrain and len(geometry.boxes) >= CULL_MIN_BOXES:
-            culling = GroundCulling(world, ground, model.skeleton, geometry)
-        sim = cls(world, model, robot, terrain, seed, geometry, environment, culling)
+            boxes = TerrainBoxes(ground, geometry)
+            culling = GroundCulling(world, ground, model.skeleton, boxes)
+        sim = cls(world, model, robot, terrain, seed, geometry, environment, culling, boxes)
         sim.place(initial_joint_angles, initial_feet)
         sim.settle(settle_time)
         return sim
