@@ -78,9 +78,20 @@ def rigid_fit(
     u, singular, vt = np.linalg.svd(covariance)
     if singular[1] < 1e-12:  # collinear: the rotation is not determined
         return np.eye(3), centre_q - centre_p
-    d = 1.0 if np.linalg.det(vt.T @ u.T) > 0 else -1.0
-    rotation = vt.T @ np.diag((1.0, 1.0, d)) @ u.T
+    v = vt.T.copy()
+    if _det3(v) * _det3(u) < 0:  # a reflection: flip the axis of the smallest singular value
+        v = v * _FLIP_LAST
+    rotation = v @ u.T
     return rotation, centre_q - rotation @ centre_p
+
+
+_FLIP_LAST = np.array((1.0, 1.0, -1.0))
+
+
+def _det3(m: FloatArray) -> float:
+    """Determinant of a 3 × 3 matrix in plain floats (np.linalg.det's overhead is ~10 µs)."""
+    (a, b, c), (d, e, f), (g, h, i) = m.tolist()
+    return a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g)
 
 
 def rigid_fit_distances(
