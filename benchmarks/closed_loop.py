@@ -1,13 +1,14 @@
 """Closed-loop cost of `beh run` and the walking acceptance figures.
 
-    .venv/bin/python benchmarks/closed_loop.py              # timing: flat and rough, 3 runs each
-    .venv/bin/python benchmarks/closed_loop.py --baseline main --runs 5   # side by side
-    .venv/bin/python benchmarks/closed_loop.py --acceptance --seeds 21 22 23
+    PYTHONPATH=src .venv/bin/python benchmarks/closed_loop.py        # flat and rough, 3 runs
+    PYTHONPATH=src .venv/bin/python benchmarks/closed_loop.py --baseline main --runs 7
+    PYTHONPATH=src .venv/bin/python benchmarks/closed_loop.py --acceptance --seeds 21 22 23
 
 Side by side (`--baseline REV`): the tree at git revision REV (or a directory holding `src/`)
-and this tree are timed alternately, one run per subprocess (each with its own `src` on
-PYTHONPATH and its own graphs), in the same invocation; the report gives both medians and
-their ratio, so a loaded machine slows both alike.
+and this tree are timed alternately, one uninstrumented run per subprocess (each with its own
+`src` on PYTHONPATH and its own graphs), in the same invocation. The report gives, for the
+wall-clock and the CPU-time real-time factor, both medians, their ratio and the median of the
+paired ratios (a loaded machine slows both trees alike; CPU time is the steadier of the two).
 
 Timing: the real-time factor of the whole closed loop (compile excluded) and the share of wall
 time spent in physics (plant.advance), sensors (plant.sense), writing commands (plant.control),
@@ -53,7 +54,7 @@ class Timer:
     def __init__(self) -> None:
         self.seconds: dict[str, float] = defaultdict(float)
 
-    def wrap(self, key: str, method: Callable[[], Any]) -> Callable[[], Any]:
+    def wrap(self, key: str, method: Callable[..., Any]) -> Callable[..., Any]:
         def timed(*args: Any) -> Any:
             start = time.perf_counter()
             try:
@@ -84,13 +85,17 @@ def timed_run(
     trace = metrics.Trace(cycles, 1.0 / schedule.base_rate_hz)
     sampler = GroundTruthSampler(plant.sim, trace, cycles, None, snapshots=False)
     hook = timer.wrap("ground truth", sampler)
-    start = time.perf_counter()
+    start, cpu_start = time.perf_counter(), time.process_time()
     run(executor, plant, cycles, on_cycle=hook)
-    wall = time.perf_counter() - start
+    wall, cpu = time.perf_counter() - start, time.process_time() - cpu_start
     shares = dict(timer.seconds)
     accounted = sum(shares.values())
     shares["executor (rest)"] = max(0.0, wall - accounted)
-    result = {"wall_s": wall, "real_time_factor": seconds / wall}
+    result = {
+        "wall_s": wall,
+        "real_time_factor": seconds / wall,
+        "cpu_real_time_factor": seconds / cpu,
+    }
     result.update({f"share_{k}": v / wall for k, v in shares.items()})
     return result
 
@@ -138,26 +143,39 @@ def timing(runs: int, seconds: float) -> dict[str, Any]:
 
 
 def side_by_side(baseline: str, runs: int, seconds: float) -> dict[str, Any]:
-    """Time the baseline tree and this one alternately; medians and their ratio."""
+    """Time the baseline tree and this one alternately: medians, their ratio, paired ratios.
+
+    Both the wall-clock real-time factor and the CPU-time one (simulated seconds per second of
+    the process's CPU time: less sensitive to other jobs on the machine) are reported.
+    """
+    trees: dict[str, Path] = {}
+    samples: dict[str, dict[str, list[dict[str, float]]]] = {t: {} for t in TERRAINS}
     with tempfile.TemporaryDirectory(prefix="closed-loop-baseline-") as scratch:
-        base = _baseline_tree(baseline, Path(scratch))
-        trees = {"baseline": base, "current": ROOT}
-        factors: dict[str, dict[str, list[float]]] = {
-            t: {name: [] for name in trees} for t in TERRAINS
-        }
+        trees = {"baseline": _baseline_tree(baseline, Path(scratch)), "current": ROOT}
+        for terrain in TERRAINS:
+            samples[terrain] = {name: [] for name in trees}
         for _ in range(runs):
             for terrain in TERRAINS:
                 for name, tree in trees.items():
-                    factors[terrain][name].append(_worker_run(tree, terrain, seconds))
+                    samples[terrain][name].append(_worker_run(tree, terrain, seconds))
     report: dict[str, Any] = {"baseline": baseline, "runs": runs, "seconds": seconds}
-    for terrain, by_tree in factors.items():
-        medians = {name: statistics.median(values) for name, values in by_tree.items()}
+    for terrain, by_tree in samples.items():
         report[terrain] = {
-            "real_time_factor_median": {k: round(v, 2) for k, v in medians.items()},
-            "speed_up": round(medians["current"] / medians["baseline"], 3),
-            "runs": {k: [round(v, 2) for v in values] for k, values in by_tree.items()},
+            key: _compare(by_tree, key) for key in ("real_time_factor", "cpu_real_time_factor")
         }
     return report
+
+
+def _compare(by_tree: dict[str, list[dict[str, float]]], key: str) -> dict[str, Any]:
+    values = {name: [run[key] for run in runs] for name, runs in by_tree.items()}
+    medians = {name: statistics.median(v) for name, v in values.items()}
+    pairs = [c / b for b, c in zip(values["baseline"], values["current"], strict=True)]
+    return {
+        "median": {name: round(m, 2) for name, m in medians.items()},
+        "speed_up_of_medians": round(medians["current"] / medians["baseline"], 3),
+        "speed_up_median_of_pairs": round(statistics.median(pairs), 3),
+        "runs": {name: [round(x, 2) for x in v] for name, v in values.items()},
+    }
 
 
 def _baseline_tree(baseline: str, scratch: Path) -> Path:
@@ -170,13 +188,14 @@ def _baseline_tree(baseline: str, scratch: Path) -> Path:
     return scratch
 
 
-def _worker_run(tree: Path, terrain: str, seconds: float) -> float:
+def _worker_run(tree: Path, terrain: str, seconds: float) -> dict[str, float]:
     """One uninstrumented timed run of `tree`'s code and graph in a fresh interpreter."""
     environment = dict(os.environ, PYTHONPATH=str(tree / "src"))
     command = [sys.executable, __file__, "--worker", terrain, "--seconds", str(seconds)]
     command += ["--graph", str(tree / "graphs" / "lauron.beh")]
     output = subprocess.run(command, env=environment, check=True, capture_output=True, text=True)
-    return float(json.loads(output.stdout)["real_time_factor"])
+    result: dict[str, float] = json.loads(output.stdout)
+    return result
 
 
 def acceptance(seeds: list[int]) -> dict[str, Any]:
