@@ -19,6 +19,7 @@ velocity feed-forward ends one command interval after the last command).
 
 from __future__ import annotations
 
+import math
 from typing import ClassVar
 
 import numpy as np
@@ -78,7 +79,7 @@ class LauronPlant(Plant):
             if target is None:
                 continue  # the servos keep the last target
             q = np.asarray(target, dtype=float)
-            if q.shape != (3,) or not np.isfinite(q).all():
+            if q.shape != (3,) or not all(map(math.isfinite, q.tolist())):
                 raise PlantCommandError(
                     f"joint_targets[{leg}] ({LEG_NAMES[leg]}): expected 3 finite angles (rad), "
                     f"got {target!r}"
