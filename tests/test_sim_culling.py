@@ -59,8 +59,10 @@ def test_culling_keeps_the_near_boxes_only() -> None:
                 assert index in near
 
 
-def test_flat_ground_is_not_culled() -> None:
+def test_flat_ground_and_bullet_are_not_culled() -> None:
     assert Simulation.create(terrain=FlatTerrain(), settle_time=0.0).culling is None
+    bullet = Simulation.create(terrain=ROUGH, detector="bullet", settle_time=0.0)
+    assert bullet.culling is None  # Bullet has a broad phase of its own
 
 
 def test_culled_run_is_bit_identical_to_the_full_one() -> None:

@@ -183,13 +183,10 @@ class HexapodKinematics:
         When unreachable, the angles returned are the closest the leg gets: the planar reach
         clamped to the workspace and every joint clamped to its limits.
         """
-        mount = self.mounts[leg]
-        dx, dy, dz = (
-            float(position[0]) - mount[0],
-            float(position[1]) - mount[1],
-            float(position[2]) - mount[2],
-        )
-        alpha = _wrap(math.atan2(dy, dx) - self.base_heading[leg])
+        # Plain floats throughout: numpy's per-call overhead dominates on three values.
+        mx, my, mz = self.mounts[leg].tolist()
+        dx, dy, dz = float(position[0]) - mx, float(position[1]) - my, float(position[2]) - mz
+        alpha = _wrap(math.atan2(dy, dx) - float(self.base_heading[leg]))
         r = math.hypot(dx, dy) - self.coxa
         reach = math.hypot(r, dz)
         cos_knee = (reach * reach - self.femur**2 - self.tibia**2) / (2 * self.femur * self.tibia)
@@ -203,17 +200,17 @@ class HexapodKinematics:
         beta = math.atan2(dz, r) - math.atan2(
             self.tibia * math.sin(knee), self.femur + self.tibia * math.cos(knee)
         )
-        q = np.array((alpha, _wrap(beta), gamma))
-        low, high = self.limits[:, 0], self.limits[:, 1]
-        outside = (q < low - _REACH_EPS) | (q > high + _REACH_EPS)
-        if reason is None and outside.any():
+        q = (alpha, _wrap(beta), gamma)
+        bounds = list(zip(q, self.limits.tolist(), strict=True))
+        outside = [v < lo - _REACH_EPS or v > hi + _REACH_EPS for v, (lo, hi) in bounds]
+        if reason is None and any(outside):
             names = ", ".join(
                 f"{name} {math.degrees(v):.1f} deg"
                 for name, v, out in zip(("alpha", "beta", "gamma"), q, outside, strict=True)
                 if out
             )
             reason = f"joint limits exceeded ({names})"
-        return np.clip(q, low, high), reason
+        return np.array([min(max(v, lo), hi) for v, (lo, hi) in bounds]), reason
 
     def joint_angles(self, leg: int, position: FloatArray) -> FloatArray:
         """Joint angles placing the foot at `position`; raises UnreachableError if none do."""

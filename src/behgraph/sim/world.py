@@ -116,8 +116,9 @@ class Simulation:
         noise have their own seeds in `robot`). detector: "auto" (the terrain's preferred one),
         "dart" or "bullet" (both support the IR ray casts). initial_joint_angles (6, 3) rad, or
         initial_feet (6, 3) trunk-frame foot positions whose z is replaced by the ground below
-        them; default the reference stance. cull_terrain: keep terrain boxes far from the
-        robot out of the collision detection (behgraph.sim.culling; same results, faster).
+        them; default the reference stance. cull_terrain: with the DART detector, keep terrain
+        boxes far from the robot out of collision detection and ray casts (behgraph.sim.culling;
+        bit-identical results, faster).
         """
         terrain = terrain or FlatTerrain()
         robot = robot or RobotConfig()
@@ -132,7 +133,8 @@ class Simulation:
         environment = world.getCollisionDetector().createCollisionGroup()
         environment.addShapeFramesOf(ground.getBodyNode(0))
         culling = boxes = None
-        if cull_terrain and len(geometry.boxes) >= CULL_MIN_BOXES:
+        # DART's detector tests every pair of its group; Bullet has a broad phase of its own.
+        if cull_terrain and detector == "dart" and len(geometry.boxes) >= CULL_MIN_BOXES:
             boxes = TerrainBoxes(ground, geometry)
             culling = GroundCulling(world, ground, model.skeleton, boxes)
         sim = cls(world, model, robot, terrain, seed, geometry, environment, culling, boxes)

@@ -47,8 +47,9 @@ class LegKinematics(Behaviour):
             self.command = position
         self.o.foot_position.value = position
         self.o.foot_command.value = self.command
-        c, p = self.command, position
-        self.o.lag.value = math.sqrt((c[0] - p[0]) ** 2 + (c[1] - p[1]) ** 2 + (c[2] - p[2]) ** 2)
+        (cx, cy, cz), (px, py, pz) = self.command.tolist(), position.tolist()  # plain floats
+        dx, dy, dz = cx - px, cy - py, cz - pz
+        self.o.lag.value = math.sqrt(dx * dx + dy * dy + dz * dz)
 
     def control(self) -> None:
         target = self.i.foot_target.value
