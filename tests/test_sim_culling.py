@@ -111,3 +111,23 @@ def test_culled_ray_casts_give_the_same_ranges() -> None:
         assert full == culled
         hits += full[0] < sims[0].sensors.ir_forward.max_range
     assert hits > 10  # the rays did hit blocks
+
+
+def test_ray_casts_moving_in_small_steps_keep_giving_the_same_ranges() -> None:
+    sims = _pair(settle_time=0.0)
+    changes = 0
+    previous = None
+    for k in range(150):  # 1 cm a step along the field, the culled group mostly kept
+        position = np.array((-0.4 + 0.01 * k, 0.1 * np.sin(0.1 * k), 0.2))
+        rotation = np.eye(3)
+        full, culled = (
+            (
+                sim.sensors.ir_forward.read(rotation, position),
+                sim.sensors.ir_down.read(rotation, position),
+            )
+            for sim in sims
+        )
+        assert full == culled
+        changes += previous is not None and full != previous
+        previous = full
+    assert changes > 10  # the ranges did vary along the way

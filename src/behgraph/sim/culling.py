@@ -30,6 +30,7 @@ FloatArray = NDArray[np.float64]
 CULL_MIN_BOXES = 16  # fewer boxes than this: culling gains nothing, the group stays whole
 UPDATE_EVERY = 10  # physics steps between updates of the near set
 MARGIN = 0.05  # m: covers 5 m/s of any robot point over UPDATE_EVERY 1 ms steps
+RAY_MARGIN = 0.1  # m: how far a ray may move before its group is recomputed
 
 
 class TerrainBoxes:
@@ -119,23 +120,29 @@ class GroundCulling:
 
 
 class RayCulling:
-    """A collision group for one ray sensor: the boxes its segment's rectangle overlaps.
+    """A collision group for one ray sensor: the boxes near its segment's rectangle.
 
-    The shapes stay alive in the environment group that holds them all.
+    The group holds the boxes overlapping the segment's horizontal bounding rectangle widened
+    by RAY_MARGIN, and is kept while later segments stay inside that widened rectangle: it then
+    still holds every box they can hit. The shapes stay alive in the environment group.
     """
 
     def __init__(self, detector: dart.collision.CollisionDetector, boxes: TerrainBoxes) -> None:
         self._group = detector.createCollisionGroup()
         self._boxes = boxes
         self._near = np.zeros(len(boxes.shapes), dtype=bool)
+        self._rectangle = (math.inf, -math.inf, math.inf, -math.inf)  # x low/high, y low/high
 
     def group_for(self, start: list[float], end: list[float]) -> dart.collision.CollisionGroup:
-        near = self._boxes.overlapping(
-            min(start[0], end[0]),
-            max(start[0], end[0]),
-            min(start[1], end[1]),
-            max(start[1], end[1]),
-        )
+        x_low, x_high = min(start[0], end[0]), max(start[0], end[0])
+        y_low, y_high = min(start[1], end[1]), max(start[1], end[1])
+        kept_x_low, kept_x_high, kept_y_low, kept_y_high = self._rectangle
+        inside_x = kept_x_low <= x_low and x_high <= kept_x_high
+        if inside_x and kept_y_low <= y_low and y_high <= kept_y_high:
+            return self._group
+        m = RAY_MARGIN
+        self._rectangle = (x_low - m, x_high + m, y_low - m, y_high + m)
+        near = self._boxes.overlapping(*self._rectangle)
         if not np.array_equal(near, self._near):
             _refill(self._group, self._boxes, near, [])
             self._near = near
