@@ -122,11 +122,9 @@ def main() -> None:
     args = parser.parse_args()
     lark_parser = tree_parser()
     compile_text(generate(10), "<warm-up>")
-    print(
-        f"{'instances':>9} {'edges':>7} {'bytes':>9} {'lark parse s':>12} "
-        f"{'no-GC parse':>11} {'pipeline s':>11} {'ratio':>6} {'no-GC ratio':>11} "
-        f"{'growth':>7}"
-    )
+    print(f"{'instances':>9} {'edges':>7} {'bytes':>9} {'lark parse s':>12} "
+          f"{'no-GC parse':>11} {'pipeline s':>11} {'ratio':>6} {'no-GC ratio':>11} "
+          f"{'growth':>7}")
     previous: float | None = None
     for n in args.sizes:
         text = generate(n)
@@ -135,19 +133,13 @@ def main() -> None:
         edges = text.count("->")
         repeat = args.repeat * 4 if n <= 100 else args.repeat if n <= 1000 else min(args.repeat, 3)
         gc.collect()
-        parse, pipeline = side_by_side(
-            lambda t=text: lark_parser.parse(t),
-            lambda t=text, n=n: compile_text(t, f"<bench-{n}>"),
-            repeat,
-        )
-        bare, _ = side_by_side(
-            lambda t=text: _without_gc(lark_parser.parse, t), lambda: None, repeat
-        )
+        parse, pipeline = side_by_side(lambda t=text: lark_parser.parse(t),
+                                       lambda t=text, n=n: compile_text(t, f"<bench-{n}>"), repeat)
+        bare, _ = side_by_side(lambda t=text: _without_gc(lark_parser.parse, t), lambda: None,
+                               repeat)
         growth = f"{pipeline / previous:6.1f}x" if previous else "      -"
-        print(
-            f"{n:>9} {edges:>7} {len(text):>9} {parse:>12.3f} {bare:>11.3f} "
-            f"{pipeline:>11.3f} {pipeline / parse:>6.2f} {pipeline / bare:>11.2f} {growth:>7}"
-        )
+        print(f"{n:>9} {edges:>7} {len(text):>9} {parse:>12.3f} {bare:>11.3f} "
+              f"{pipeline:>11.3f} {pipeline / parse:>6.2f} {pipeline / bare:>11.2f} {growth:>7}")
         previous = pipeline
 
 
