@@ -1,7 +1,14 @@
 """Closed-loop cost of `beh run` and the walking acceptance figures.
 
-    .venv/bin/python benchmarks/closed_loop.py              # timing: flat and rough, 3 runs each
-    .venv/bin/python benchmarks/closed_loop.py --acceptance # the issue's long walking runs
+    PYTHONPATH=src .venv/bin/python benchmarks/closed_loop.py        # flat and rough, 3 runs
+    PYTHONPATH=src .venv/bin/python benchmarks/closed_loop.py --baseline main --runs 7
+    PYTHONPATH=src .venv/bin/python benchmarks/closed_loop.py --acceptance --seeds 21 22 23
+
+Side by side (`--baseline REV`): the tree at git revision REV (or a directory holding `src/`)
+and this tree are timed alternately, one uninstrumented run per subprocess (each with its own
+`src` on PYTHONPATH and its own graphs), in the same invocation. The report gives, for the
+wall-clock and the CPU-time real-time factor, both medians, their ratio and the median of the
+paired ratios (a loaded machine slows both trees alike; CPU time is the steadier of the two).
 
 Timing: the real-time factor of the whole closed loop (compile excluded) and the share of wall
 time spent in physics (plant.advance), sensors (plant.sense), writing commands (plant.control),
@@ -15,7 +22,11 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import statistics
+import subprocess
+import sys
+import tempfile
 import time
 from collections import defaultdict
 from collections.abc import Callable
@@ -34,14 +45,16 @@ from behgraph.runs.session import (
 from behgraph.runtime.executor import Executor
 from behgraph.runtime.runner import run
 
-GRAPH = Path(__file__).resolve().parent.parent / "graphs" / "lauron.beh"
+ROOT = Path(__file__).resolve().parent.parent
+GRAPH = ROOT / "graphs" / "lauron.beh"
+TERRAINS = ("flat", "rough")
 
 
 class Timer:
     def __init__(self) -> None:
         self.seconds: dict[str, float] = defaultdict(float)
 
-    def wrap(self, key: str, method: Callable[[], Any]) -> Callable[[], Any]:
+    def wrap(self, key: str, method: Callable[..., Any]) -> Callable[..., Any]:
         def timed(*args: Any) -> Any:
             start = time.perf_counter()
             try:
@@ -52,10 +65,12 @@ class Timer:
         return timed
 
 
-def timed_run(terrain: str, seconds: float, seed: int, instrument: bool) -> dict[str, float]:
+def timed_run(
+    terrain: str, seconds: float, seed: int, instrument: bool, graph: Path = GRAPH
+) -> dict[str, float]:
     # The session's parts, taken apart to time each (run_session is the same, untimed).
     options = RunOptions(terrain=terrain, seconds=seconds, seed=seed)
-    schedule = compile_graph(GRAPH, graph_overrides_of(options))
+    schedule = compile_graph(graph, graph_overrides_of(options))
     plant = make_plant(options)
     timer = Timer()
     plant.sense = timer.wrap("sensors", plant.sense)
@@ -71,13 +86,17 @@ def timed_run(terrain: str, seconds: float, seed: int, instrument: bool) -> dict
     trace = metrics.Trace(cycles, 1.0 / schedule.base_rate_hz)
     sampler = GroundTruthSampler(plant.sim, trace, cycles, None, snapshots=False)
     hook = timer.wrap("ground truth", sampler)
-    start = time.perf_counter()
+    start, cpu_start = time.perf_counter(), time.process_time()
     run(executor, plant, cycles, on_cycle=hook)
-    wall = time.perf_counter() - start
+    wall, cpu = time.perf_counter() - start, time.process_time() - cpu_start
     shares = dict(timer.seconds)
     accounted = sum(shares.values())
     shares["executor (rest)"] = max(0.0, wall - accounted)
-    result = {"wall_s": wall, "real_time_factor": seconds / wall}
+    result = {
+        "wall_s": wall,
+        "real_time_factor": seconds / wall,
+        "cpu_real_time_factor": seconds / cpu,
+    }
     result.update({f"share_{k}": v / wall for k, v in shares.items()})
     return result
 
@@ -110,7 +129,7 @@ def _wrap_behaviour_classes(timer: Timer) -> list[tuple[type, str, Any]]:
 
 def timing(runs: int, seconds: float) -> dict[str, Any]:
     report: dict[str, Any] = {}
-    for terrain in ("flat", "rough"):
+    for terrain in TERRAINS:
         plain = [timed_run(terrain, seconds, 1, instrument=False) for _ in range(runs)]
         detailed = [timed_run(terrain, seconds, 1, instrument=True) for _ in range(runs)]
         report[terrain] = {
@@ -124,7 +143,63 @@ def timing(runs: int, seconds: float) -> dict[str, Any]:
     return report
 
 
-def acceptance() -> dict[str, Any]:
+def side_by_side(baseline: str, runs: int, seconds: float) -> dict[str, Any]:
+    """Time the baseline tree and this one alternately: medians, their ratio, paired ratios.
+
+    Both the wall-clock real-time factor and the CPU-time one (simulated seconds per second of
+    the process's CPU time: less sensitive to other jobs on the machine) are reported.
+    """
+    trees: dict[str, Path] = {}
+    samples: dict[str, dict[str, list[dict[str, float]]]] = {t: {} for t in TERRAINS}
+    with tempfile.TemporaryDirectory(prefix="closed-loop-baseline-") as scratch:
+        trees = {"baseline": _baseline_tree(baseline, Path(scratch)), "current": ROOT}
+        for terrain in TERRAINS:
+            samples[terrain] = {name: [] for name in trees}
+        for _ in range(runs):
+            for terrain in TERRAINS:
+                for name, tree in trees.items():
+                    samples[terrain][name].append(_worker_run(tree, terrain, seconds))
+    report: dict[str, Any] = {"baseline": baseline, "runs": runs, "seconds": seconds}
+    for terrain, by_tree in samples.items():
+        report[terrain] = {
+            key: _compare(by_tree, key) for key in ("real_time_factor", "cpu_real_time_factor")
+        }
+    return report
+
+
+def _compare(by_tree: dict[str, list[dict[str, float]]], key: str) -> dict[str, Any]:
+    values = {name: [run[key] for run in runs] for name, runs in by_tree.items()}
+    medians = {name: statistics.median(v) for name, v in values.items()}
+    pairs = [c / b for b, c in zip(values["baseline"], values["current"], strict=True)]
+    return {
+        "median": {name: round(m, 2) for name, m in medians.items()},
+        "speed_up_of_medians": round(medians["current"] / medians["baseline"], 3),
+        "speed_up_median_of_pairs": round(statistics.median(pairs), 3),
+        "runs": {name: [round(x, 2) for x in v] for name, v in values.items()},
+    }
+
+
+def _baseline_tree(baseline: str, scratch: Path) -> Path:
+    if (Path(baseline) / "src").is_dir():
+        return Path(baseline).resolve()
+    archive = subprocess.run(
+        ["git", "-C", str(ROOT), "archive", baseline], check=True, capture_output=True
+    ).stdout
+    subprocess.run(["tar", "-x", "-C", str(scratch)], input=archive, check=True)
+    return scratch
+
+
+def _worker_run(tree: Path, terrain: str, seconds: float) -> dict[str, float]:
+    """One uninstrumented timed run of `tree`'s code and graph in a fresh interpreter."""
+    environment = dict(os.environ, PYTHONPATH=str(tree / "src"))
+    command = [sys.executable, __file__, "--worker", terrain, "--seconds", str(seconds)]
+    command += ["--graph", str(tree / "graphs" / "lauron.beh")]
+    output = subprocess.run(command, env=environment, check=True, capture_output=True, text=True)
+    result: dict[str, float] = json.loads(output.stdout)
+    return result
+
+
+def acceptance(seeds: list[int]) -> dict[str, Any]:
     keys = (
         "distance_m",
         "fell",
@@ -143,7 +218,7 @@ def acceptance() -> dict[str, Any]:
 
     report: dict[str, Any] = {"flat_20s": figures(RunOptions(seconds=20.0))}
     report["rough_30s"] = {
-        seed: figures(RunOptions(terrain="rough", seed=seed, seconds=30.0)) for seed in range(1, 6)
+        seed: figures(RunOptions(terrain="rough", seed=seed, seconds=30.0)) for seed in seeds
     }
     report["turn_left_1m_30s"] = figures(RunOptions(seconds=30.0, turn_centre=(0.0, 1.0)))
     balance = session(
@@ -161,10 +236,21 @@ def acceptance() -> dict[str, Any]:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--acceptance", action="store_true")
+    parser.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3, 4, 5])
+    parser.add_argument("--baseline", help="git revision or tree to time side by side")
     parser.add_argument("--runs", type=int, default=3)
     parser.add_argument("--seconds", type=float, default=10.0)
+    parser.add_argument("--worker", choices=TERRAINS, help=argparse.SUPPRESS)
+    parser.add_argument("--graph", type=Path, default=GRAPH, help=argparse.SUPPRESS)
     args = parser.parse_args()
-    report = acceptance() if args.acceptance else timing(args.runs, args.seconds)
+    if args.worker:
+        report = timed_run(args.worker, args.seconds, 1, instrument=False, graph=args.graph)
+    elif args.acceptance:
+        report = acceptance(args.seeds)
+    elif args.baseline:
+        report = side_by_side(args.baseline, args.runs, args.seconds)
+    else:
+        report = timing(args.runs, args.seconds)
     print(json.dumps(report, indent=2, default=str))
 
 

@@ -59,9 +59,10 @@ class ServoBank:
         self._feedforward_until = np.full(LEG_COUNT, np.inf)
         self._next_expiry = np.inf
         self._commands: FloatArray = np.zeros(model.skeleton.getNumDofs())
+        self._upper: FloatArray = np.broadcast_to(self.velocity_limit, (JOINT_COUNT,)).copy()
+        self._lower: FloatArray = -self._upper
         self._error: FloatArray = np.zeros(JOINT_COUNT)
         self._velocity: FloatArray = np.zeros(JOINT_COUNT)
-        self._negative_limit: FloatArray = -self.velocity_limit
         self._configure_joints(model, config)
 
     def _configure_joints(self, model: HexapodModel, config: ActuatorConfig) -> None:
@@ -118,7 +119,9 @@ class ServoBank:
             error[np.abs(error) < self.dead_band] = 0.0
         velocity = self._velocity
         np.multiply(self.gains, error, out=velocity)
-        velocity += self.target_velocities
-        np.clip(velocity, self._negative_limit, self.velocity_limit, out=velocity)
+        np.add(velocity, self.target_velocities, out=velocity)
+        # np.clip's Python wrapper costs more than these two ufuncs (same result).
+        np.maximum(velocity, self._lower, out=velocity)
+        np.minimum(velocity, self._upper, out=velocity)
         self._commands[self._dofs] = velocity
         self._skeleton.setCommands(self._commands)

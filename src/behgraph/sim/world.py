@@ -27,6 +27,7 @@ from behgraph.robot.config import JOINTS_PER_LEG, LEG_COUNT, LEG_NAMES, RobotCon
 from behgraph.robot.description import RobotDescription, describe_config
 from behgraph.robot.kinematics import HexapodKinematics
 from behgraph.sim.actuators import ServoBank
+from behgraph.sim.culling import CULL_MIN_BOXES, UPDATE_EVERY, GroundCulling, TerrainBoxes
 from behgraph.sim.model import HexapodModel, build_model
 from behgraph.sim.sensors import SensorReadings, SensorSuite, roll_pitch
 from behgraph.sim.terrain import FlatTerrain, GroundGeometry, Terrain, build_ground
@@ -77,6 +78,8 @@ class Simulation:
         seed: int,
         geometry: GroundGeometry,
         environment: dart.collision.CollisionGroup,
+        culling: GroundCulling | None = None,
+        boxes: TerrainBoxes | None = None,
     ) -> None:
         self.world = world
         self.model = model
@@ -89,10 +92,14 @@ class Simulation:
         self.servos = ServoBank(
             model, self.robot.actuators, robot.effort_limits, robot.velocity_limits
         )
-        self.sensors = SensorSuite(world, model, environment, self.kinematics, self.robot.sensors)
+        self.sensors = SensorSuite(
+            world, model, environment, self.kinematics, self.robot.sensors, ray_boxes=boxes
+        )
         self.time_step = world.getTimeStep()
         self._time_origin = 0.0
         self._owed = 0.0  # simulated seconds asked for but not yet stepped
+        self.culling = culling
+        self._steps = 0  # physics steps taken (the culling updates every UPDATE_EVERY)
 
     @classmethod
     def create(
@@ -106,6 +113,7 @@ class Simulation:
         initial_joint_angles: FloatArray | None = None,
         initial_feet: FloatArray | None = None,
         settle_time: float = 0.5,
+        cull_terrain: bool = True,
     ) -> Simulation:
         """Build the world, place the robot standing and let it settle.
 
@@ -113,7 +121,9 @@ class Simulation:
         noise have their own seeds in `robot`). detector: "auto" (the terrain's preferred one),
         "dart" or "bullet" (both support the IR ray casts). initial_joint_angles (6, 3) rad, or
         initial_feet (6, 3) trunk-frame foot positions whose z is replaced by the ground below
-        them; default the reference stance.
+        them; default the reference stance. cull_terrain: with the DART detector, keep terrain
+        boxes far from the robot out of collision detection and ray casts (behgraph.sim.culling;
+        bit-identical results, faster).
         """
         terrain = terrain or FlatTerrain()
         description = _description(robot)
@@ -128,7 +138,12 @@ class Simulation:
         world.addSkeleton(model.skeleton)
         environment = world.getCollisionDetector().createCollisionGroup()
         environment.addShapeFramesOf(ground.getBodyNode(0))
-        sim = cls(world, model, description, terrain, seed, geometry, environment)
+        culling = boxes = None
+        # DART's detector tests every pair of its group; Bullet has a broad phase of its own.
+        if cull_terrain and detector == "dart" and len(geometry.boxes) >= CULL_MIN_BOXES:
+            boxes = TerrainBoxes(ground, geometry)
+            culling = GroundCulling(world, ground, model.skeleton, boxes)
+        sim = cls(world, model, description, terrain, seed, geometry, environment, culling, boxes)
         sim.place(initial_joint_angles, initial_feet)
         sim.settle(settle_time)
         return sim
@@ -161,6 +176,8 @@ class Simulation:
         self.model.skeleton.setPositions(positions)
         self.model.skeleton.setVelocities(np.zeros_like(positions))
         self.servos.hold(joint_angles)
+        if self.culling is not None:
+            self.culling.update()  # the robot jumped: the near set follows now
 
     def _rest_height(self, x: float, y: float) -> float:
         """Height of a foot centre resting on the ground at (x, y), world frame."""
@@ -179,8 +196,7 @@ class Simulation:
         return self.world.getTime() - self._time_origin
 
     def step(self) -> None:
-        self.servos.apply(self.time)
-        self.world.step()
+        self.advance_steps(1)
 
     def advance(self, seconds: float) -> None:
         """Step physics for `seconds`, servo command every step.
@@ -191,10 +207,17 @@ class Simulation:
         self._owed += seconds
         steps = math.floor(self._owed / self.time_step + 1e-6)
         self._owed -= steps * self.time_step
-        servos, world, origin = self.servos, self.world, self._time_origin
+        self.advance_steps(steps)
+
+    def advance_steps(self, steps: int) -> None:
+        """`steps` physics steps, servo command every step."""
+        servos, world, origin, culling = self.servos, self.world, self._time_origin, self.culling
         for _ in range(steps):
+            if culling is not None and self._steps % UPDATE_EVERY == 0:
+                culling.update()
             servos.apply(world.getTime() - origin)
             world.step()
+            self._steps += 1
 
     # ------------------------------------------------------------------ commands
 
