@@ -23,6 +23,7 @@ ALLOWED: dict[str, set[str]] = {
     "authoring": {"compiler", "grammar", "catalogs"},
     "api": {"compiler", "catalogs", "runtime", "robot", "sim", "walking", "runs"},
     "lsp": {"compiler", "authoring", "catalogs"},
+    "viewers": {"compiler", "runtime", "robot"},  # recordings read, robots drawn; no run
 }
 # runtime, sim, walking, centralised and robot may use only the compiler's data models and its
 # file-access policy (a leaf module: it imports nothing of behgraph)

@@ -24,6 +24,7 @@ from behgraph.cli.common import (
     prepare_output_dir,
     simulated_seconds_bar,
 )
+from behgraph.cli.view import rerun_of_run
 from behgraph.runtime.recording import RECORDING_NAME
 
 if TYPE_CHECKING:
@@ -216,6 +217,17 @@ def _compile_graph(graph: Path, overrides: Any) -> Any:
     help="robot file: a .urdf, or a robot TOML (a preset and overrides, or urdf = FILE): the "
     'simulated robot, and -D ROBOT="FILE" for the controller',
 )
+@click.option(
+    "--rerun",
+    "rerun_file",
+    metavar="FILE.rrd",
+    help="write the run as a Rerun recording (implies recording; docs/viewing.md)",
+)
+@click.option(
+    "--rerun-connect",
+    metavar="ADDR",
+    help="stream the run live to a Rerun viewer: HOST:PORT or its rerun+http:// URL",
+)
 @override_options
 @click.option("--no-animation", is_flag=True, help="skip the animation (faster)")
 @click.option("--force", is_flag=True, help="replace another run's files in DIR")
@@ -236,6 +248,8 @@ def run(
     debug: bool,
     overrides: Overrides,
     force: bool,
+    rerun_file: str | None,
+    rerun_connect: str | None,
 ) -> None:
     """Compile GRAPH and run it on the simulated LAURON III; print a summary table to stdout.
 
@@ -275,7 +289,9 @@ def run(
         record=out_dir / RECORDING_NAME if record and out_dir is not None else None,
         snapshots=not no_animation and out_dir is not None,
     )
-    result = _run_or_exit(schedule, options, debugging(debug))
+    with rerun_of_run(rerun_file, rerun_connect, options.record) as record_path:
+        options = dataclasses.replace(options, record=record_path)
+        result = _run_or_exit(schedule, options, debugging(debug))
     result.summary["robot_overrides"] = robot_overrides
     _print_summary(result.summary)
     if out_dir is not None:

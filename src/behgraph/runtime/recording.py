@@ -503,3 +503,16 @@ def _validation_message(exc: ValidationError) -> str:
 def _first_line(exc: BaseException) -> str:
     text = str(exc).strip()
     return text.splitlines()[0] if text else type(exc).__name__
+
+
+# ---- reading a recording while it is written (behgraph.viewers.rerun_live) ----------------
+
+
+def header_of(path: Path, schema: pa.Schema) -> Header:
+    """The validated header of a recording's Arrow schema; RecordingError if it is not one."""
+    return _read_header(path, schema)[0]
+
+
+def chunk_columns(path: Path, header: Header, batch: pa.RecordBatch) -> dict[str, Column]:
+    """One non-empty record batch of a recording as numpy columns, as `load_recording` reads."""
+    return _columns(path, header, [batch])
