@@ -116,9 +116,11 @@ class LiveStream:
             stream = new_stream(header)
             stream.connect_grpc(self.url)
             log_static(stream, header)
+            winners: dict[str, int] = {}
             for batch in reader:
                 if batch.num_rows:
-                    log_cycles(stream, header, chunk_columns(self.recording_path, header, batch))
+                    columns = chunk_columns(self.recording_path, header, batch)
+                    log_cycles(stream, header, columns, winners)
                     self.chunks += 1
         except (pa.ArrowException, OSError, RecordingError, ValueError) as error:
             self.error = str(error).splitlines()[0] if str(error) else type(error).__name__

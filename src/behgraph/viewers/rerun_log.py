@@ -127,8 +127,17 @@ def log_static(stream: rr.RecordingStream, header: Header) -> None:
     )
 
 
-def log_cycles(stream: rr.RecordingStream, header: Header, columns: Columns) -> None:
-    """Log a run of consecutive cycles: the world, every port, the arbiters, the gait."""
+def log_cycles(
+    stream: rr.RecordingStream,
+    header: Header,
+    columns: Columns,
+    winners: dict[str, int] | None = None,
+) -> None:
+    """Log a run of consecutive cycles: the world, every port, the arbiters, the gait.
+
+    `winners` carries each arbiter's last winner (-1: none) from one call to the next, so that
+    cycles logged in chunks log a state change only where the winner changed."""
+    winners = {} if winners is None else winners
     t = columns["t"].values
     if len(t) == 0:
         return
@@ -141,7 +150,9 @@ def log_cycles(stream: rr.RecordingStream, header: Header, columns: Columns) -> 
     for port in header.ports:
         _log_port(stream, port.path, columns[port.path], columns["t"], columns["cycle"])
     for arbiter in header.arbiters:
-        _log_arbiter(stream, arbiter.path, arbiter.inputs, columns)
+        winners[arbiter.path] = _log_arbiter(
+            stream, arbiter.path, arbiter.inputs, columns, winners.get(arbiter.path)
+        )
 
 
 def _log_world(
@@ -220,13 +231,23 @@ def _log_port(
 
 
 def _log_arbiter(
-    stream: rr.RecordingStream, path: str, inputs: list[str], columns: Columns
-) -> None:
-    """The winner's name in the cycles where it changed (and the first one)."""
+    stream: rr.RecordingStream,
+    path: str,
+    inputs: list[str],
+    columns: Columns,
+    before: int | None,
+) -> int:
+    """The winner's name in the cycles where it changed from the one `before` (None: the
+    first cycle is a change); returns the last winner (-1: none)."""
     column = columns[winner_column(path)]
     index = np.where(column.present, column.values.astype(np.int64), -1)
     changed = np.ones(len(index), dtype=bool)
     changed[1:] = index[1:] != index[:-1]
+    if before is not None:
+        changed[0] = index[0] != before
+    last = int(index[-1])
+    if not changed.any():
+        return last
     names = [inputs[k] if k >= 0 else NO_WINNER for k in index[changed].tolist()]
     stream.send_columns(
         arbiter_entity(path),
@@ -236,6 +257,7 @@ def _log_arbiter(
         ],
         columns=rr.StateChange.columns(state=names),
     )
+    return last
 
 
 def _pitch_quaternion(pitch: float) -> tuple[float, float, float, float]:
