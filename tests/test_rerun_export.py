@@ -221,6 +221,23 @@ def test_beh_view_of_a_bad_log_is_exit_2_and_writes_nothing(
     assert not out.exists()
 
 
+@pytest.mark.parametrize(
+    ("option", "message"),
+    [
+        (["--rerun", "no/such/dir/x.rrd"], "no directory"),
+        (["--rerun", "."], "is a directory"),
+        (["--rerun-connect", "127.0.0.1:1"], "no Rerun viewer listens"),
+    ],
+)
+def test_beh_run_with_a_bad_rerun_option_is_exit_2_before_running(
+    option: list[str], message: str
+) -> None:
+    result = CliRunner().invoke(main, ["run", str(GRAPH), "--seconds", "0.05", *option])
+    assert result.exit_code == 2, result.output
+    assert message in result.output and "Traceback" not in result.output
+    assert "real-time factor" not in result.output  # it did not run
+
+
 def test_without_rerun_sdk_view_and_run_say_how_to_install_it(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:

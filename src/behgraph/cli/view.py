@@ -81,6 +81,8 @@ def rerun_of_run(
         return
     require_rerun("--rerun" if rrd is not None else "--rerun-connect")
     output = None if rrd is None else output_file(rrd, "--rerun")
+    if output is not None and not output.resolve().parent.is_dir():
+        fail(f"error: --rerun {rrd}: no directory {output.parent} to write it in")
     with tempfile.TemporaryDirectory(prefix="beh-rerun-") as scratch:
         path = record if record is not None else Path(scratch) / RECORDING_NAME
         live = _start_live(connect, path)
@@ -98,9 +100,15 @@ def rerun_of_run(
 def _start_live(connect: str | None, path: Path) -> LiveStream | None:
     if connect is None:
         return None
-    from behgraph.viewers.rerun_live import LiveStream, grpc_url
+    from behgraph.viewers.rerun_live import LiveStream, grpc_url, listening
 
-    live = LiveStream(grpc_url(connect), path)
+    url = grpc_url(connect)
+    if not listening(url):
+        fail(
+            f"error: --rerun-connect {connect}: no Rerun viewer listens at {url}; start one "
+            "(`rerun`, it listens on 127.0.0.1:9876) or give its address"
+        )
+    live = LiveStream(url, path)
     live.start()
     return live
 

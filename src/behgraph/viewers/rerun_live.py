@@ -14,8 +14,10 @@ loop does no Rerun work at all; what the viewer finally holds equals the `.rrd` 
 
 from __future__ import annotations
 
+import socket
 import threading
 import time
+import urllib.parse
 from pathlib import Path
 from typing import BinaryIO
 
@@ -26,6 +28,7 @@ from behgraph.runtime.recording import RecordingError, chunk_columns, header_of
 from behgraph.viewers.rerun_log import log_cycles, log_static, new_stream
 
 POLL_SECONDS = 0.05
+FLUSH_SECONDS = 5.0  # after the run, how long to wait for the viewer to take what is left
 DEFAULT_PORT = 9876
 
 
@@ -37,6 +40,17 @@ def grpc_url(address: str) -> str:
     if not port.isdigit():
         host, port = address, str(DEFAULT_PORT)
     return f"rerun+http://{host or '127.0.0.1'}:{port}/proxy"
+
+
+def listening(url: str, timeout: float = 2.0) -> bool:
+    """Whether something accepts connections at the gRPC URL's host and port."""
+    parts = urllib.parse.urlsplit(url)
+    try:
+        port = parts.port or DEFAULT_PORT
+        with socket.create_connection((parts.hostname or "127.0.0.1", port), timeout=timeout):
+            return True
+    except (OSError, ValueError):
+        return False
 
 
 class _Follower:
@@ -127,5 +141,5 @@ class LiveStream:
         finally:
             follower.close()
             if stream is not None:
-                stream.flush()
+                stream.flush(timeout_sec=FLUSH_SECONDS)
                 stream.disconnect()
