@@ -22,9 +22,9 @@ The entity tree (docs/viewing.md):
 - `gait/<leg>` (Scalars): 1 in stance (the foot touches the ground), 0 in swing.
 
 Ports are sent column-wise (`rr.send_columns`): a 10 s run (1,000 cycles x 375 ports) converts
-and writes in 0.6 s (benchmarks/rerun_export.py, docs/viewing.md). `log_cycles` takes any consecutive run of cycles,
-so the same code serves the export after a run and the live stream during one
-(behgraph.viewers.rerun_live).
+and writes in 0.6 s (benchmarks/rerun_export.py, docs/viewing.md). `log_cycles` takes any
+consecutive run of cycles, so the same code serves the export after a run and the live stream
+during one (behgraph.viewers.rerun_live).
 """
 
 from __future__ import annotations
