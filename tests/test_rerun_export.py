@@ -41,7 +41,9 @@ class Rrd:
         for chunk in rr.chunk.RrdReader(path).stream().collect().stream():
             batches[chunk.entity_path.lstrip("/")].append(chunk.to_record_batch())
         self.tables = {
-            entity: pa.Table.from_batches(parts).combine_chunks()
+            entity: pa.concat_tables(
+                [pa.Table.from_batches([part]) for part in parts], promote_options="default"
+            ).combine_chunks()
             for entity, parts in batches.items()
         }
         for entity, table in self.tables.items():
@@ -186,6 +188,11 @@ def test_the_terrain_and_the_trunk_are_static_boxes(recording: Recording, rrd: R
     np.testing.assert_allclose(
         trunk_half[0], [trunk["length"] / 2, trunk["width"] / 2, trunk["height"] / 2]
     )
+
+
+def test_the_recording_is_named_after_graph_terrain_and_seed(rrd: Rrd) -> None:
+    names = [n for n in rrd.column("__properties", "RecordingInfo:name") if n is not None]
+    assert names == [["lauron.beh on flat (seed 0)"]]
 
 
 def test_beh_view_of_the_recording_gives_the_same_rrd(run_dir: Path, rrd: Rrd) -> None:

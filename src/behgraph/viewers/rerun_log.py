@@ -96,13 +96,21 @@ def save_rrd(recording: Recording, path: str | Path) -> None:
 
 
 def new_stream(header: Header) -> rr.RecordingStream:
-    """A Rerun recording stream named after the recorded graph (no sink yet)."""
-    source = Path(header.source).name if header.source else "run"
-    return rr.RecordingStream(APPLICATION_ID, recording_id=f"{source}-{header.meta.get('seed')}")
+    """A Rerun recording stream (no sink yet); its own recording id, so that two runs opened
+    together stay apart; the stream's name is the run's graph, terrain and seed."""
+    return rr.RecordingStream(APPLICATION_ID)
+
+
+def recording_name(header: Header) -> str:
+    meta = header.meta
+    graph = Path(header.source).name if header.source else "run"
+    terrain = meta.get("terrain", "?")
+    return f"{graph} on {terrain} (seed {meta.get('seed', '?')})"
 
 
 def log_static(stream: rr.RecordingStream, header: Header) -> None:
-    """What does not change: the coordinate frame, the terrain, the trunk's box."""
+    """What does not change: the name, the coordinate frame, the terrain, the trunk's box."""
+    stream.send_recording_name(recording_name(header))
     stream.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
     if not has_world(header):
         return
