@@ -212,6 +212,20 @@ def test_rerun_without_record_keeps_no_recording(tmp_path: Path) -> None:
     assert list(tmp_path.iterdir()) == [out]
 
 
+def test_a_recording_without_the_world_gives_its_ports_only(tmp_path: Path) -> None:
+    from test_recorder import record_run
+
+    log, out = tmp_path / "scripted.arrows", tmp_path / "scripted.rrd"
+    record_run(log, 10)
+    recording = load_recording(log)
+    result = CliRunner().invoke(main, ["view", str(log), "-o", str(out)])
+    assert result.exit_code == 0, result.output
+    rows = Rrd(out).rows()
+    assert not any(e.startswith(("world/", "gait/")) for e in rows)
+    for port in recording.header_model.ports:
+        assert rows.get(port_entity(port.path), 0) == int(recording.present(port.path).sum())
+
+
 @pytest.mark.parametrize(
     ("content", "message"),
     [(None, "no such file"), (b"not arrow", "not a readable recording")],
