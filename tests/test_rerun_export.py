@@ -6,6 +6,7 @@ checked against the recording it made, entity by entity.
 
 from __future__ import annotations
 
+import json
 import sys
 from collections import defaultdict
 from pathlib import Path
@@ -16,7 +17,7 @@ import pytest
 from click.testing import CliRunner
 
 from behgraph.cli import main
-from behgraph.runtime.recording import Recording, load_recording
+from behgraph.runtime.recording import HEADER_KEY, Recording, load_recording
 
 rr = pytest.importorskip("rerun", reason="rerun-sdk (the `viewer` extra) is not installed")
 
@@ -257,6 +258,38 @@ def test_beh_run_with_a_bad_rerun_option_is_exit_2_before_running(
     assert result.exit_code == 2, result.output
     assert message in result.output and "Traceback" not in result.output
     assert "real-time factor" not in result.output  # it did not run
+
+
+@pytest.mark.parametrize(
+    "world",
+    [{"terrain": {"boxes": [{"center": [0, 0], "size": "big"}]}}, {"robot": {"leg": 3}}],
+)
+def test_beh_view_of_an_unreadable_world_description_is_exit_2(
+    run_dir: Path, tmp_path: Path, world: dict[str, object]
+) -> None:
+    log, out = tmp_path / "edited.arrows", tmp_path / "x.rrd"
+    _with_world_description(run_dir / "d" / "recording.arrows", log, world)
+    result = CliRunner().invoke(main, ["view", str(log), "-o", str(out)])
+    assert result.exit_code == 2, result.output
+    assert "world description" in result.output and "Traceback" not in result.output
+    assert not out.exists()
+
+
+def _with_world_description(source: Path, target: Path, world: dict[str, object]) -> None:
+    """A copy of a recording whose header's `sources.world` is updated with `world`."""
+    reader = pa.ipc.open_stream(source)
+    metadata = dict(reader.schema.metadata)
+    header = json.loads(metadata[HEADER_KEY])
+    header["sources"]["world"].update(world)
+    metadata[HEADER_KEY] = json.dumps(header).encode()
+    schema = reader.schema.with_metadata(metadata)
+    with pa.ipc.new_stream(target, schema) as writer:
+        while True:
+            try:
+                batch, custom = reader.read_next_batch_with_custom_metadata()
+            except StopIteration:
+                break
+            writer.write_batch(batch, custom_metadata=custom)
 
 
 def test_without_rerun_sdk_view_and_run_say_how_to_install_it(

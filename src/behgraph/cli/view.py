@@ -59,11 +59,13 @@ def require_rerun(what: str) -> None:
 def write_rrd(recording: Recording, output: Path) -> None:
     """The recording as OUTPUT.rrd (atomically: a failed write leaves no half file)."""
     from behgraph import atomic
-    from behgraph.viewers.rerun_log import save_rrd
+    from behgraph.viewers.rerun_log import WorldDescriptionError, save_rrd
 
     try:
         with atomic.atomic_path(output) as temporary:
             save_rrd(recording, temporary)
+    except WorldDescriptionError as error:
+        fail(f"error: {recording.path}: {error}", EXIT_USAGE)
     except OSError as error:
         fail(f"error: cannot write {output}: {error.strerror or error}", EXIT_USAGE)
     click.echo(f"wrote {output} ({recording.cycles} cycles)", err=True)

@@ -29,11 +29,13 @@ during one (behgraph.viewers.rerun_live).
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Mapping
 from pathlib import Path
 
 import numpy as np
 import rerun as rr
+from pydantic import BaseModel, ValidationError
 
 from behgraph.robot.config import LEG_COUNT, LEG_NAMES, RobotConfig, RobotConfigError
 from behgraph.robot.description import RobotDescription, describe_config, load_robot
@@ -67,17 +69,56 @@ def gait_entity(leg: int) -> str:
     return f"gait/{LEG_NAMES[leg]}"
 
 
+class TerrainBox(BaseModel):
+    center: tuple[float, float, float]
+    size: tuple[float, float, float]
+    pitch: float = 0.0
+
+
+class WorldDescription(BaseModel):
+    """What the export reads of the header's `sources.world` (behgraph.sim.world_sampler)."""
+
+    terrain_boxes: list[TerrainBox]
+    robot: RobotConfig
+
+
+class WorldDescriptionError(ValueError):
+    """The recording's world description cannot be drawn; the message says what is wrong."""
+
+
+def world_of(header: Header) -> WorldDescription:
+    world = header.sources.get("world", {})
+    try:
+        return WorldDescription.model_validate(
+            {
+                "terrain_boxes": (world.get("terrain") or {}).get("boxes", []),
+                "robot": world.get("robot") or {},
+            }
+        )
+    except (ValidationError, AttributeError) as error:
+        raise WorldDescriptionError(
+            f"the recording's world description (header sources.world) is unreadable: "
+            f"{str(error).splitlines()[0]}"
+        ) from error
+
+
+@functools.lru_cache(maxsize=4)
+def _load_named_robot(path: str) -> RobotDescription | None:
+    try:
+        return load_robot(path)
+    except RobotConfigError:
+        return None
+
+
 def robot_of(header: Header) -> RobotDescription:
     """The recorded robot: its description file if the run named one and it still loads, else
     the built-in LAURON with the recorded figures (the header's `sources.world.robot`)."""
     named = header.meta.get("robot")
     if isinstance(named, str) and Path(named).is_file():
-        try:
-            return load_robot(named)
-        except RobotConfigError:
-            pass
-    figures = header.sources.get("world", {}).get("robot")
-    return describe_config(RobotConfig.model_validate(figures or {}))
+        robot = _load_named_robot(named)
+        if robot is not None:
+            return robot
+    return describe_config(world_of(header).robot)
 
 
 def has_world(header: Header) -> bool:
@@ -114,14 +155,14 @@ def log_static(stream: rr.RecordingStream, header: Header) -> None:
     stream.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
     if not has_world(header):
         return
-    boxes = header.sources.get("world", {}).get("terrain", {}).get("boxes", [])
+    boxes = world_of(header).terrain_boxes
     if boxes:
         stream.log(
             "world/terrain",
             rr.Boxes3D(
-                centers=[box["center"] for box in boxes],
-                sizes=[box["size"] for box in boxes],
-                quaternions=[_pitch_quaternion(float(box["pitch"])) for box in boxes],
+                centers=[box.center for box in boxes],
+                sizes=[box.size for box in boxes],
+                quaternions=[_pitch_quaternion(box.pitch) for box in boxes],
                 colors=TERRAIN_COLOUR,
                 fill_mode="solid",
             ),
@@ -213,7 +254,9 @@ def _log_foot_forces(
         "world/foot_forces",
         indexes=times,
         columns=rr.Arrows3D.columns(
-            origins=origins[touching], vectors=vectors[touching], colors=None
+            origins=origins[touching],
+            vectors=vectors[touching],
+            colors=np.tile(np.array(FORCE_COLOUR, dtype=np.uint8), (int(touching.sum()), 1)),
         ).partition(touching.sum(axis=1).tolist()),
     )
 
