@@ -7,7 +7,9 @@ zooms about the pointer, dragging pans, `0` resets; hovering a node shows its ty
 implementation, ports and parameters and dims everything not wired to it. With `frames`
 (replay_frames.py) the page gets a timeline slider: wires that carried a message in the cycle
 shown are drawn solid (class `carried`), the slot that won each arbiter is lit (class `won`,
-`data-won` = the array elements it won), and hovering a node lists its ports' values then.
+`data-won` = the array elements it won), a suppressor's or inhibitor's circle is lit where the
+controlling input won, grey where its timeout holds the subsumed input off (node attribute
+`data-winners`: each element's winner), and hovering a node lists its ports' values then.
 """
 
 from __future__ import annotations
@@ -152,6 +154,8 @@ _PAGE = """<!DOCTYPE html>
   <input id="cycle" type="range" min="0" max="0" value="0" step="1" aria-label="cycle">
   <span class="clock"></span>
   <span class="key"><span class="won">won its arbiter</span>
+    <span class="won">S / I: the suppressor / inhibitor won</span>
+    <span class="held">S / I grey: its timeout holds</span>
     <span class="carried">solid wire: carried a message</span> · ← → step</span>
 </div>
 <div id="canvas">

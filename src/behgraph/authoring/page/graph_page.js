@@ -188,6 +188,11 @@
       g.dataset.carried = String(carried);
     });
   }
+  // Priority modules light the slot that won. Suppressors and inhibitors (S, I circles):
+  // data-winners lists each element's winner (suppressor / inhibitor, subsumed, held, none);
+  // the circle is lit (class won) where the controlling input won, grey where its timeout
+  // holds the subsumed input off, pale where the subsumed input passed; a badge under the
+  // circle names the elements the controlling input won (or, for one element, the winner).
   function paintArbiters(c) {
     Object.entries(replay.nodes).forEach(function ([id, live]) {
       if (!live.arbiters.length) return;
@@ -196,10 +201,12 @@
       const slots = Array.from(g.querySelectorAll("g.slot"));
       const wonBy = slots.map(function () { return []; });
       const names = data.nodes[id].slots;
-      let held = false, any = false;
+      const winners = [], heldBy = [];
+      let any = false;
       live.arbiters.forEach(function (path, element) {
         const w = at(replay.winners[path], c);
-        if (w === "held") held = true;
+        winners.push(w === undefined ? "unrecorded" : (w === null ? "none" : w));
+        if (w === "held") heldBy.push(element);
         const slot = names.indexOf(w);
         if (slot >= 0) { any = true; if (wonBy[slot]) wonBy[slot].push(element); }
       });
@@ -207,10 +214,36 @@
         slot.classList.toggle("won", wonBy[k].length > 0);
         slot.dataset.won = wonBy[k].join(",");
       });
-      g.classList.toggle("won", any && g.dataset.kind !== "priority");
-      g.classList.toggle("held", held);
-      g.classList.toggle("arbiter-idle", !any && !held);
+      g.dataset.winners = winners.join(",");
+      g.dataset.held = heldBy.join(",");
+      if (g.dataset.kind === "priority") {
+        g.classList.toggle("arbiter-idle", !any);
+        return;
+      }
+      const controlling = wonBy.length ? wonBy[0] : [];
+      g.classList.toggle("won", controlling.length > 0);
+      g.classList.toggle("held", heldBy.length > 0 && controlling.length === 0);
+      g.classList.toggle("passing", any && controlling.length === 0 && heldBy.length === 0);
+      g.classList.toggle("arbiter-idle", !any && heldBy.length === 0);
+      badge(g, winners.length === 1 ? (winners[0] === "none" ? "" : winners[0]) :
+        (controlling.length ? names[0] + " " + controlling.join(",") : "") +
+        (heldBy.length ? (controlling.length ? " · " : "") + "held " + heldBy.join(",") : ""));
     });
+  }
+  function badge(g, text) {  // the winner's text under an S / I circle
+    let label = g.querySelector("text.winner");
+    if (!label) {
+      const circle = g.querySelector("circle.frame");
+      if (!circle) return;
+      label = document.createElementNS("http://www.w3.org/2000/svg", "text");
+      label.setAttribute("class", "winner");
+      label.setAttribute("x", circle.getAttribute("cx"));
+      label.setAttribute("y", String(Number(circle.getAttribute("cy")) +
+        Number(circle.getAttribute("r")) + 11));
+      label.setAttribute("text-anchor", "middle");
+      g.appendChild(label);
+    }
+    label.textContent = text;
   }
   function setCycle(c) {
     cycle = Math.max(0, Math.min(replay.cycles - 1, c | 0));
