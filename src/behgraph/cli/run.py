@@ -273,13 +273,13 @@ def run(
     options = dataclasses.replace(
         options,
         record=out_dir / RECORDING_NAME if record and out_dir is not None else None,
-        snapshots=not no_animation and out_dir is not None,
+        snapshots=not no_animation and out_dir is not None and not record,
     )
     result = _run_or_exit(schedule, options, debugging(debug))
     result.summary["robot_overrides"] = robot_overrides
     _print_summary(result.summary)
     if out_dir is not None:
-        _write_outputs(result, out_dir, not no_animation)
+        _write_outputs(result, out_dir, not no_animation, options.record)
 
 
 def _output_dir(out_dir: Path | None, record: bool, graph: Path, force: bool) -> Path | None:
@@ -314,6 +314,14 @@ def _run_with_progress(schedule: Any, options: Any, console: Any) -> Any:
         return session.run_session(schedule, options, progress)
 
 
+def _gif_from_recording(recording: Path, path: Path) -> None:
+    from behgraph.runs.walk_gif import walk_gif
+    from behgraph.runtime.recording import load_recording
+
+    with atomic.atomic_path(path) as temporary:
+        walk_gif(load_recording(recording), temporary)
+
+
 def format_figure(value: Any, template: str) -> str:
     """A summary figure as shown: `–` when missing, and never `-0.000`."""
     if value is None:
@@ -340,7 +348,8 @@ def _print_summary(summary: dict[str, Any]) -> None:
     console.print(table)
 
 
-def _write_outputs(result: Any, out_dir: Path, animation: bool) -> None:
+def _write_outputs(result: Any, out_dir: Path, animation: bool, recording: Path | None) -> None:
+    """summary.json, the plots and walk.gif (drawn from the recording when there is one)."""
     from rich.console import Console
 
     from behgraph.runs import plots
@@ -354,7 +363,10 @@ def _write_outputs(result: Any, out_dir: Path, animation: bool) -> None:
         fail(f"error: --out {out_dir}: cannot write: {message_of(error)}", EXIT_USAGE)
     if animation:
         try:
-            plots.animation(result, out_dir / "walk.gif")
+            if recording is not None:
+                _gif_from_recording(recording, out_dir / "walk.gif")
+            else:
+                plots.animation(result, out_dir / "walk.gif")
         except Exception as error:  # the figures are written; the animation is a bonus
             console.print(f"[yellow]animation skipped:[/] {message_of(error)}")
     console.print(f"wrote {out_dir}/")
