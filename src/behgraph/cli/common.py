@@ -7,13 +7,14 @@ or a file that cannot be read or written.
 from __future__ import annotations
 
 import functools
+import json
 import math
 import os
 import sys
-from collections.abc import Callable, Iterable, Iterator
+from collections.abc import Callable, Iterable, Iterator, Mapping
 from contextlib import contextmanager
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, NoReturn, TypeVar
+from typing import TYPE_CHECKING, Any, NoReturn, Protocol, TypeVar
 
 import click
 
@@ -408,11 +409,65 @@ def message_of(error: BaseException) -> str:
     return str(error) or "no message"
 
 
+PROGRESS_MODES = ("auto", "bar", "lines", "json")
+PROGRESS_EVERY_S = 5.0  # simulated seconds between progress lines off a terminal
+MAX_PROGRESS_LINES = 100  # a long experiment prints at most about this many lines
+
+
+class ProgressCallback(Protocol):
+    """`progress(done, total, figures)`: simulated seconds done and in total, and optionally
+    the figures so far (`distance_m`, `falls`, ...)."""
+
+    def __call__(
+        self, done: float, total: float, figures: Mapping[str, float] | None = None
+    ) -> None: ...
+
+
+def progress_options(command: Command) -> Command:
+    """`--progress auto|bar|lines|json` and `--progress-every S` of the long-running verbs."""
+    command = click.option(
+        "--progress-every",
+        "progress_every",
+        type=click.FloatRange(min=0.01, max=1e6),
+        default=PROGRESS_EVERY_S,
+        show_default=True,
+        metavar="S",
+        help="simulated seconds between progress lines (--progress lines / json)",
+    )(command)
+    return click.option(
+        "--progress",
+        "progress_mode",
+        type=click.Choice(PROGRESS_MODES),
+        default="auto",
+        show_default=True,
+        help="auto: a bar on a terminal, else a line every few simulated seconds; "
+        "json: those lines as JSON (on stderr)",
+    )(command)
+
+
 @contextmanager
 def simulated_seconds_bar(
-    console: Any, description: str, total: float, decimals: int
-) -> Iterator[Callable[[float, float], None]]:
-    """A transient bar of simulated seconds; yields its `progress(done, total)` callback."""
+    console: Any,
+    description: str,
+    total: float,
+    decimals: int,
+    mode: str = "auto",
+    every: float = PROGRESS_EVERY_S,
+) -> Iterator[ProgressCallback]:
+    """Progress in simulated seconds; yields its `progress(done, total, figures)` callback.
+
+    On a terminal (mode auto) a transient rich bar; off one (CI, a pipe) or with mode lines /
+    json, a line on stderr each time another `every` simulated seconds are done (at most about
+    MAX_PROGRESS_LINES in all) and at the end, with the figures so far:
+
+        running lauron.beh: 5.0/20.0 s simulated · distance 0.213 m · falls 0
+        {"progress": "running lauron.beh", "t": 5.0, "total": 20.0, "distance_m": 0.213, ...}
+    """
+    if mode == "auto":
+        mode = "bar" if console.is_terminal else "lines"
+    if mode != "bar":
+        yield ProgressLines(description, decimals, as_json=mode == "json", every=every)
+        return
     from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
 
     spec = f":.{decimals}f"
@@ -425,10 +480,54 @@ def simulated_seconds_bar(
     with Progress(*columns, console=console, transient=True) as bar:
         task = bar.add_task(description, total=total)
 
-        def progress(done: float, total: float) -> None:
+        def progress(done: float, total: float, figures: Mapping[str, float] | None = None) -> None:
             bar.update(task, completed=done, total=total)
 
         yield progress
+
+
+class ProgressLines:
+    """The progress callback off a terminal: a text or JSON line now and then (see above)."""
+
+    def __init__(self, description: str, decimals: int, as_json: bool, every: float) -> None:
+        self.description = description
+        self.decimals = max(decimals, _decimals_of(every))
+        self.as_json = as_json
+        self.every = every
+        self.next_at = 0.0  # print when this many simulated seconds are done
+        self.finished = False
+
+    def __call__(
+        self, done: float, total: float, figures: Mapping[str, float] | None = None
+    ) -> None:
+        at_end = done >= total - 1e-9
+        if self.finished or (done < self.next_at and not at_end):
+            return
+        step = max(self.every, total / MAX_PROGRESS_LINES)
+        self.next_at = (math.floor(done / step + 1e-9) + 1) * step
+        self.finished = at_end
+        click.echo(self.line(done, total, dict(figures or {})), err=True)
+
+    def line(self, done: float, total: float, figures: dict[str, float]) -> str:
+        if "falls" in figures:
+            figures["falls"] = int(figures["falls"])
+        if self.as_json:
+            rounded = {k: round(v, 4) if isinstance(v, float) else v for k, v in figures.items()}
+            record = {"progress": self.description, "t": round(done, 3), "total": round(total, 3)}
+            return json.dumps(record | rounded)
+        text = f"{self.description}: {done:.{self.decimals}f}/{total:.{self.decimals}f} s simulated"
+        if "distance_m" in figures:
+            distance = round(figures["distance_m"], 3) + 0.0  # never -0.000
+            text += f" · distance {distance:.3f} m"
+        for name, value in figures.items():
+            if name != "distance_m":
+                text += f" · {name.replace('_', ' ')} {value}"
+        return text
+
+
+def _decimals_of(value: float) -> int:
+    """The decimals that show `value` exactly (0.25 -> 2), at most 6."""
+    return next((k for k in range(7) if abs(round(value, k) - value) < 1e-9), 6)
 
 
 def text_or_json_option(dest: str, help: str | None = None) -> Callable[[Any], Any]:

@@ -13,6 +13,7 @@ from behgraph.cli.common import (
     debugging,
     failures_as_messages,
     override_options,
+    progress_options,
     report_compile_error,
     simulated_seconds_bar,
 )
@@ -64,6 +65,7 @@ Examples:
 )
 @click.option("--debug", is_flag=True, help="show the traceback of an unexpected error")
 @override_options
+@progress_options
 def experiment_command(
     name: str,
     out_dir: Path | None,
@@ -74,6 +76,8 @@ def experiment_command(
     actuators: str,
     debug: bool,
     overrides: Overrides,
+    progress_mode: str,
+    progress_every: float,
 ) -> None:
     """Run experiment NAME (or all of them), print its table, write NAME.json and plots.
 
@@ -108,7 +112,10 @@ def experiment_command(
     with failures_as_messages(f"experiment {name}", debugging(debug)):
         for each in names:
             try:
-                result = _run_with_progress(each, options, out_dir, workers, console, cache)
+                progress = (progress_mode, progress_every)
+                result = _run_with_progress(
+                    each, options, out_dir, workers, console, cache, progress
+                )
             except CompileError as error:  # every graph variant compiles before any run
                 report_compile_error(error, library_hint="; nothing was run")
             _print_table(result.table)
@@ -138,12 +145,22 @@ def _rebuild_report(out_dir: Path | None, options: Any, console: Any) -> None:
 
 
 def _run_with_progress(
-    name: str, options: Any, out_dir: Path | None, workers: int | None, console: Any, cache: dict
+    name: str,
+    options: Any,
+    out_dir: Path | None,
+    workers: int | None,
+    console: Any,
+    cache: dict,
+    progress: tuple[str, float],
 ) -> Any:
+    """The experiment's runs, with progress in simulated seconds over all of them."""
     from behgraph.experiments.session import run_experiment
 
-    with simulated_seconds_bar(console, f"experiment {name}", 1.0, decimals=0) as progress:
-        return run_experiment(name, options, out_dir, workers, progress, cache)
+    mode, every = progress
+    with simulated_seconds_bar(
+        console, f"experiment {name}", 1.0, decimals=0, mode=mode, every=every
+    ) as report:
+        return run_experiment(name, options, out_dir, workers, report, cache)
 
 
 def _print_table(spec: Any) -> None:

@@ -22,6 +22,7 @@ from behgraph.cli.common import (
     override_options,
     parse_numbers,
     prepare_output_dir,
+    progress_options,
     simulated_seconds_bar,
 )
 from behgraph.runtime.recording import RECORDING_NAME
@@ -220,6 +221,7 @@ def _compile_graph(graph: Path, overrides: Any) -> Any:
 @click.option("--no-animation", is_flag=True, help="skip the animation (faster)")
 @click.option("--force", is_flag=True, help="replace another run's files in DIR")
 @click.option("--debug", is_flag=True, help="show the traceback of an unexpected error")
+@progress_options
 def run(
     graph: Path,
     terrain: str,
@@ -236,6 +238,8 @@ def run(
     debug: bool,
     overrides: Overrides,
     force: bool,
+    progress_mode: str,
+    progress_every: float,
 ) -> None:
     """Compile GRAPH and run it on the simulated LAURON III; print a summary table to stdout.
 
@@ -275,7 +279,7 @@ def run(
         record=out_dir / RECORDING_NAME if record and out_dir is not None else None,
         snapshots=not no_animation and out_dir is not None and not record,
     )
-    result = _run_or_exit(schedule, options, debugging(debug))
+    result = _run_or_exit(schedule, options, debugging(debug), (progress_mode, progress_every))
     result.summary["robot_overrides"] = robot_overrides
     _print_summary(result.summary)
     if out_dir is not None:
@@ -295,7 +299,9 @@ def _output_dir(out_dir: Path | None, record: bool, graph: Path, force: bool) ->
     return out_dir
 
 
-def _run_or_exit(schedule: Any, options: Any, debug: bool) -> Any:
+def _run_or_exit(
+    schedule: Any, options: Any, debug: bool, progress: tuple[str, float] = ("auto", 5.0)
+) -> Any:
     """Run the session; a failure is a message and exit 1 (with `debug`, the traceback)."""
     from rich.console import Console
 
@@ -303,15 +309,20 @@ def _run_or_exit(schedule: Any, options: Any, debug: bool) -> Any:
 
     console = Console(stderr=True, highlight=False)
     with failures_as_messages("the run", debug, (BehaviourFault, ValueError, OSError)):
-        return _run_with_progress(schedule, options, console)
+        return _run_with_progress(schedule, options, console, progress)
 
 
-def _run_with_progress(schedule: Any, options: Any, console: Any) -> Any:
+def _run_with_progress(
+    schedule: Any, options: Any, console: Any, progress: tuple[str, float]
+) -> Any:
     from behgraph.runs import session
 
     description = f"running {Path(schedule.source).name}"
-    with simulated_seconds_bar(console, description, options.seconds, decimals=1) as progress:
-        return session.run_session(schedule, options, progress)
+    mode, every = progress
+    with simulated_seconds_bar(
+        console, description, options.seconds, decimals=1, mode=mode, every=every
+    ) as report:
+        return session.run_session(schedule, options, report)
 
 
 def _gif_from_recording(recording: Path, path: Path) -> None:

@@ -82,7 +82,7 @@ class Outcome:
 
 def run_job(job: Job, progress: JobProgress | None = None) -> Outcome:
     """Run one job to the end and measure it (deterministic in the job)."""
-    report = None if progress is None else (lambda done, _total: progress(done))
+    report = None if progress is None else (lambda done, _total, _figures: progress(done))
     result = run_session(job.schedule(), job.options, report)
     summary = {k: v for k, v in result.summary.items() if k not in WALL_CLOCK_KEYS}
     summary["actuators"] = job.options.actuators or "default"

@@ -46,8 +46,9 @@ TERRAINS = ("flat", "rough", "ramp", "obstacle")
 SNAPSHOT_EVERY = 10  # cycles between the ground-truth snapshots kept for the animation
 WALL_CLOCK_KEYS = ("wall_seconds", "real_time_factor")
 
-# Progress callback: (simulated seconds done, simulated seconds in total).
-Progress = Callable[[float, float], None]
+# Progress callback: (simulated seconds done, simulated seconds in total, the run's figures so
+# far: `distance_m` along the initial heading, `falls` 0 or 1).
+Progress = Callable[[float, float, dict[str, float]], None]
 
 
 @dataclass(frozen=True)
@@ -199,8 +200,16 @@ class GroundTruthSampler:
         )
         done = self.trace.count
         if self.progress is not None and (done % self.report_every == 0 or done == self.cycles):
-            self.progress(done * self.trace.dt, self.cycles * self.trace.dt)
+            self.progress(done * self.trace.dt, self.cycles * self.trace.dt, self.figures())
         return not math.isfinite(position[2])  # a broken state ends the run (a fall)
+
+    def figures(self) -> dict[str, float]:
+        """The run so far: distance along the initial heading (m), and whether it fell."""
+        trace = self.trace.view()
+        heading = float(trace.tilt[0, 2])
+        moved = trace.trunk[-1, :2] - trace.trunk[0, :2]
+        distance = float(moved @ (math.cos(heading), math.sin(heading)))
+        return {"distance_m": distance, "falls": float(metrics.fell(trace))}
 
 
 class Probes:
