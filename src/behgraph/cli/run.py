@@ -299,9 +299,7 @@ def _output_dir(out_dir: Path | None, record: bool, graph: Path, force: bool) ->
     return out_dir
 
 
-def _run_or_exit(
-    schedule: Any, options: Any, debug: bool, progress: tuple[str, float] = ("auto", 5.0)
-) -> Any:
+def _run_or_exit(schedule: Any, options: Any, debug: bool, progress: tuple[str, float]) -> Any:
     """Run the session; a failure is a message and exit 1 (with `debug`, the traceback)."""
     from rich.console import Console
 
