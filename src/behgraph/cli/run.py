@@ -22,6 +22,7 @@ from behgraph.cli.common import (
     override_options,
     parse_numbers,
     prepare_output_dir,
+    progress_options,
     simulated_seconds_bar,
 )
 from behgraph.cli.view import rerun_of_run
@@ -232,6 +233,7 @@ def _compile_graph(graph: Path, overrides: Any) -> Any:
 @click.option("--no-animation", is_flag=True, help="skip the animation (faster)")
 @click.option("--force", is_flag=True, help="replace another run's files in DIR")
 @click.option("--debug", is_flag=True, help="show the traceback of an unexpected error")
+@progress_options
 def run(
     graph: Path,
     terrain: str,
@@ -250,6 +252,8 @@ def run(
     force: bool,
     rerun_file: str | None,
     rerun_connect: str | None,
+    progress_mode: str,
+    progress_every: float,
 ) -> None:
     """Compile GRAPH and run it on the simulated LAURON III; print a summary table to stdout.
 
@@ -287,15 +291,18 @@ def run(
     options = dataclasses.replace(
         options,
         record=out_dir / RECORDING_NAME if record and out_dir is not None else None,
-        snapshots=not no_animation and out_dir is not None,
+        snapshots=not no_animation and out_dir is not None and not record,
     )
-    with rerun_of_run(rerun_file, rerun_connect, options.record) as record_path:
+    kept = options.record  # --record's file (a --rerun alone records to a temporary one)
+    with rerun_of_run(rerun_file, rerun_connect, kept) as record_path:
         options = dataclasses.replace(options, record=record_path)
-        result = _run_or_exit(schedule, options, debugging(debug))
+        result = _run_or_exit(
+            schedule, options, debugging(debug), (progress_mode, progress_every)
+        )
     result.summary["robot_overrides"] = robot_overrides
     _print_summary(result.summary)
     if out_dir is not None:
-        _write_outputs(result, out_dir, not no_animation)
+        _write_outputs(result, out_dir, not no_animation, kept)
 
 
 def _output_dir(out_dir: Path | None, record: bool, graph: Path, force: bool) -> Path | None:
@@ -311,7 +318,7 @@ def _output_dir(out_dir: Path | None, record: bool, graph: Path, force: bool) ->
     return out_dir
 
 
-def _run_or_exit(schedule: Any, options: Any, debug: bool) -> Any:
+def _run_or_exit(schedule: Any, options: Any, debug: bool, progress: tuple[str, float]) -> Any:
     """Run the session; a failure is a message and exit 1 (with `debug`, the traceback)."""
     from rich.console import Console
 
@@ -319,15 +326,28 @@ def _run_or_exit(schedule: Any, options: Any, debug: bool) -> Any:
 
     console = Console(stderr=True, highlight=False)
     with failures_as_messages("the run", debug, (BehaviourFault, ValueError, OSError)):
-        return _run_with_progress(schedule, options, console)
+        return _run_with_progress(schedule, options, console, progress)
 
 
-def _run_with_progress(schedule: Any, options: Any, console: Any) -> Any:
+def _run_with_progress(
+    schedule: Any, options: Any, console: Any, progress: tuple[str, float]
+) -> Any:
     from behgraph.runs import session
 
     description = f"running {Path(schedule.source).name}"
-    with simulated_seconds_bar(console, description, options.seconds, decimals=1) as progress:
-        return session.run_session(schedule, options, progress)
+    mode, every = progress
+    with simulated_seconds_bar(
+        console, description, options.seconds, decimals=1, mode=mode, every=every
+    ) as report:
+        return session.run_session(schedule, options, report)
+
+
+def _gif_from_recording(recording: Path, path: Path) -> None:
+    from behgraph.runs.walk_gif import walk_gif
+    from behgraph.runtime.recording import load_recording
+
+    with atomic.atomic_path(path) as temporary:
+        walk_gif(load_recording(recording), temporary)
 
 
 def format_figure(value: Any, template: str) -> str:
@@ -356,7 +376,8 @@ def _print_summary(summary: dict[str, Any]) -> None:
     console.print(table)
 
 
-def _write_outputs(result: Any, out_dir: Path, animation: bool) -> None:
+def _write_outputs(result: Any, out_dir: Path, animation: bool, recording: Path | None) -> None:
+    """summary.json, the plots and walk.gif (drawn from the recording when there is one)."""
     from rich.console import Console
 
     from behgraph.runs import plots
@@ -370,7 +391,10 @@ def _write_outputs(result: Any, out_dir: Path, animation: bool) -> None:
         fail(f"error: --out {out_dir}: cannot write: {message_of(error)}", EXIT_USAGE)
     if animation:
         try:
-            plots.animation(result, out_dir / "walk.gif")
+            if recording is not None:
+                _gif_from_recording(recording, out_dir / "walk.gif")
+            else:
+                plots.animation(result, out_dir / "walk.gif")
         except Exception as error:  # the figures are written; the animation is a bonus
             console.print(f"[yellow]animation skipped:[/] {message_of(error)}")
     console.print(f"wrote {out_dir}/")
