@@ -17,6 +17,8 @@ from behgraph.robot.description import RobotDescriptionError, default_robot, loa
 from behgraph.robot.export_urdf import lauron_urdf
 from behgraph.robot.kinematics import HexapodKinematics, UnreachableError
 from behgraph.robot.leg_chain import NumericLeg, PlanarLeg
+from behgraph.robot.urdf import rpy_rotation
+from behgraph.sim.model import HexapodModel, build_model
 from behgraph.sim.world import Simulation
 
 ROOT = Path(__file__).parent.parent
@@ -119,16 +121,99 @@ def test_lauron_from_its_urdf_has_the_analytic_forward_kinematics() -> None:
     assert all(isinstance(leg, PlanarLeg) for leg in kin.legs)
 
 
-def test_lauron_from_its_urdf_stands_like_the_built_in_model() -> None:
-    built_in = Simulation.create(settle_time=0.3)
-    from_file = Simulation.create(robot=load_robot(LAURON_TOML), settle_time=0.3)
-    assert from_file.model.skeleton.getMass() == pytest.approx(RobotConfig().total_mass)
-    assert load_robot(LAURON_TOML).reference_feet == pytest.approx(default_robot().reference_feet)
-    forces = [sim.read_sensors().foot_force[:, 2] for sim in (built_in, from_file)]
-    assert forces[1] == pytest.approx(forces[0], abs=0.05)
-    assert from_file.ground_truth().trunk_position == pytest.approx(
-        built_in.ground_truth().trunk_position, abs=1e-6
+def _skeleton_summary(model: HexapodModel) -> list[tuple[object, ...]]:
+    """Everything the physics sees of a skeleton, body by body, in the skeleton's order."""
+    rows: list[tuple[object, ...]] = []
+    for body in model.skeleton.getBodyNodes():
+        joint = body.getParentJoint()
+        limits = [
+            (joint.getPositionLowerLimit(i), joint.getPositionUpperLimit(i))
+            for i in range(joint.getNumDofs())
+        ]
+        shapes = [
+            (
+                node.getShape().getType(),
+                node.getShape().getBoundingBox().computeFullExtents().tolist(),
+                node.getRelativeTransform().matrix().tolist(),
+                node.getName(),
+                node.getDynamicsAspect().getFrictionCoeff(),
+                node.getDynamicsAspect().getRestitutionCoeff(),
+            )
+            for node in body.getShapeNodes()
+            if node.hasCollisionAspect()
+        ]
+        rows.append(
+            (
+                body.getName(),
+                joint.getType(),
+                [joint.getIndexInSkeleton(i) for i in range(joint.getNumDofs())],
+                joint.getTransformFromParentBodyNode().matrix().tolist(),
+                joint.getTransformFromChildBodyNode().matrix().tolist(),
+                limits,
+                body.getInertia().getSpatialTensor().tolist(),
+                shapes,
+            )
+        )
+    return rows
+
+
+def test_lauron_from_its_urdf_is_the_built_in_skeleton_bit_for_bit() -> None:
+    built_in = build_model(default_robot())
+    from_file = build_model(load_robot(LAURON_TOML))
+    assert _skeleton_summary(from_file) == _skeleton_summary(built_in)
+    assert from_file.skeleton.getMass() == RobotConfig().total_mass
+    assert from_file.shape_parts == built_in.shape_parts
+
+
+def test_lauron_from_its_urdf_stands_exactly_like_the_built_in_model() -> None:
+    sims = [
+        Simulation.create(robot=robot, settle_time=0.0)
+        for robot in (default_robot(), load_robot(LAURON_TOML))
+    ]
+    assert sims[1].description.reference_feet.tolist() == default_robot().reference_feet.tolist()
+    for sim in sims:
+        sim.advance_steps(500)
+    states = [
+        np.concatenate((s.model.skeleton.getPositions(), s.model.skeleton.getVelocities()))
+        for s in sims
+    ]
+    assert np.array_equal(states[1], states[0])
+    forces = [sim.read_sensors().foot_force for sim in sims]
+    assert np.array_equal(forces[1], forces[0])
+
+
+def test_a_capped_cylinder_collides_as_one_capsule(tmp_path: Path) -> None:
+    capsule = (
+        '<collision><origin xyz="0.02 0 0" rpy="0 1.5707963267948966 0"/><geometry>'
+        '<cylinder radius="0.01" length="0.03"/></geometry></collision>'
+        '<collision><origin xyz="0.005 0 0"/><geometry><sphere radius="0.01"/></geometry>'
+        "</collision>"
+        '<collision><origin xyz="0.035 0 0"/><geometry><sphere radius="0.01"/></geometry>'
+        "</collision>"
+        # not a cap: another radius
+        '<collision><origin xyz="0.035 0 0"/><geometry><sphere radius="0.012"/></geometry>'
+        "</collision>"
     )
+    robot = load_robot(write(tmp_path, radial_urdf(coxa_collision=capsule)))
+    coxa = build_model(robot).legs[0].coxa
+    colliding = [n.getShape() for n in coxa.getShapeNodes() if n.hasCollisionAspect()]
+    assert [shape.getType() for shape in colliding] == ["CapsuleShape", "SphereShape"]
+    assert (colliding[0].getRadius(), colliding[0].getHeight()) == (0.01, 0.03)
+    assert colliding[1].getRadius() == 0.012
+    off_axis = capsule.replace('xyz="0.005 0 0"', 'xyz="0.005 0.001 0"')
+    robot = load_robot(write(tmp_path, radial_urdf(coxa_collision=off_axis)))
+    coxa = build_model(robot).legs[0].coxa
+    kinds = [n.getShape().getType() for n in coxa.getShapeNodes() if n.hasCollisionAspect()]
+    assert kinds == ["CylinderShape", "SphereShape", "SphereShape", "SphereShape"]
+
+
+def test_rpy_rotation_is_what_dart_loads_from_a_urdf_origin(tmp_path: Path) -> None:
+    rpy = (0.3, -1.1, 2.7)
+    urdf = radial_urdf(tilt=rpy[0]).replace(f'rpy="{rpy[0]} 0 0"', 'rpy="{} {} {}"'.format(*rpy))
+    robot = load_robot(write(tmp_path, urdf))
+    femur_joint = build_model(robot).legs[0].joints[1]
+    loaded = femur_joint.getTransformFromParentBodyNode().matrix()[:3, :3]
+    assert np.array_equal(loaded, rpy_rotation(*rpy))
 
 
 @pytest.mark.parametrize("robot", [LAURON_TOML, ARACHNE])

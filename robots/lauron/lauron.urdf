@@ -6,7 +6,7 @@
     <inertial>
       <origin xyz="0 0 0" rpy="0 0 0"/>
       <mass value="9"/>
-      <inertia ixx="0.037500000000000006" ixy="0" ixz="0" iyy="0.19499999999999998" iyz="0" izz="0.21750000000000003"/>
+      <inertia ixx="0.037500000000000006" ixy="0" ixz="0" iyy="0.195" iyz="0" izz="0.21750000000000003"/>
     </inertial>
     <visual><geometry><box size="0.5 0.2 0.1"/></geometry></visual>
     <collision><geometry><box size="0.5 0.2 0.1"/></geometry></collision>
@@ -60,8 +60,8 @@
   </link>
   <link name="L1_tibia">
     <inertial>
-      <origin xyz="0 0 -0.07983967935871744" rpy="0 0 0"/>
-      <mass value="0.499"/>
+      <origin xyz="0 0 -0.08" rpy="0 0 0"/>
+      <mass value="0.5"/>
       <inertia ixx="0.0011166666666666666" ixy="0" ixz="0" iyy="0.0011166666666666666" iyz="0" izz="0.0001"/>
     </inertial>
     <collision>
@@ -76,19 +76,10 @@
       <origin xyz="0 0 -0.115" rpy="0 0 0"/>
       <geometry><sphere radius="0.02"/></geometry>
     </collision>
-  </link>
-  <joint name="L1_foot_joint" type="fixed">
-    <parent link="L1_tibia"/>
-    <child link="L1_foot"/>
-    <origin xyz="0 0 -0.16" rpy="0 0 0"/>
-  </joint>
-  <link name="L1_foot">
-    <inertial>
-      <origin xyz="0 0 0" rpy="0 0 0"/>
-      <mass value="0.001"/>
-      <inertia ixx="1e-09" ixy="0" ixz="0" iyy="1e-09" iyz="0" izz="1e-09"/>
-    </inertial>
-    <collision><geometry><sphere radius="0.025"/></geometry></collision>
+    <collision>
+      <origin xyz="0 0 -0.16" rpy="0 0 0"/>
+      <geometry><sphere radius="0.025"/></geometry>
+    </collision>
   </link>
   <joint name="L2_alpha" type="revolute">
     <parent link="trunk"/>
@@ -139,8 +130,8 @@
   </link>
   <link name="L2_tibia">
     <inertial>
-      <origin xyz="0 0 -0.07983967935871744" rpy="0 0 0"/>
-      <mass value="0.499"/>
+      <origin xyz="0 0 -0.08" rpy="0 0 0"/>
+      <mass value="0.5"/>
       <inertia ixx="0.0011166666666666666" ixy="0" ixz="0" iyy="0.0011166666666666666" iyz="0" izz="0.0001"/>
     </inertial>
     <collision>
@@ -155,19 +146,10 @@
       <origin xyz="0 0 -0.115" rpy="0 0 0"/>
       <geometry><sphere radius="0.02"/></geometry>
     </collision>
-  </link>
-  <joint name="L2_foot_joint" type="fixed">
-    <parent link="L2_tibia"/>
-    <child link="L2_foot"/>
-    <origin xyz="0 0 -0.16" rpy="0 0 0"/>
-  </joint>
-  <link name="L2_foot">
-    <inertial>
-      <origin xyz="0 0 0" rpy="0 0 0"/>
-      <mass value="0.001"/>
-      <inertia ixx="1e-09" ixy="0" ixz="0" iyy="1e-09" iyz="0" izz="1e-09"/>
-    </inertial>
-    <collision><geometry><sphere radius="0.025"/></geometry></collision>
+    <collision>
+      <origin xyz="0 0 -0.16" rpy="0 0 0"/>
+      <geometry><sphere radius="0.025"/></geometry>
+    </collision>
   </link>
   <joint name="L3_alpha" type="revolute">
     <parent link="trunk"/>
@@ -218,8 +200,8 @@
   </link>
   <link name="L3_tibia">
     <inertial>
-      <origin xyz="0 0 -0.07983967935871744" rpy="0 0 0"/>
-      <mass value="0.499"/>
+      <origin xyz="0 0 -0.08" rpy="0 0 0"/>
+      <mass value="0.5"/>
       <inertia ixx="0.0011166666666666666" ixy="0" ixz="0" iyy="0.0011166666666666666" iyz="0" izz="0.0001"/>
     </inertial>
     <collision>
@@ -234,19 +216,10 @@
       <origin xyz="0 0 -0.115" rpy="0 0 0"/>
       <geometry><sphere radius="0.02"/></geometry>
     </collision>
-  </link>
-  <joint name="L3_foot_joint" type="fixed">
-    <parent link="L3_tibia"/>
-    <child link="L3_foot"/>
-    <origin xyz="0 0 -0.16" rpy="0 0 0"/>
-  </joint>
-  <link name="L3_foot">
-    <inertial>
-      <origin xyz="0 0 0" rpy="0 0 0"/>
-      <mass value="0.001"/>
-      <inertia ixx="1e-09" ixy="0" ixz="0" iyy="1e-09" iyz="0" izz="1e-09"/>
-    </inertial>
-    <collision><geometry><sphere radius="0.025"/></geometry></collision>
+    <collision>
+      <origin xyz="0 0 -0.16" rpy="0 0 0"/>
+      <geometry><sphere radius="0.025"/></geometry>
+    </collision>
   </link>
   <joint name="R1_alpha" type="revolute">
     <parent link="trunk"/>
@@ -297,8 +270,8 @@
   </link>
   <link name="R1_tibia">
     <inertial>
-      <origin xyz="0 0 -0.07983967935871744" rpy="0 0 0"/>
-      <mass value="0.499"/>
+      <origin xyz="0 0 -0.08" rpy="0 0 0"/>
+      <mass value="0.5"/>
       <inertia ixx="0.0011166666666666666" ixy="0" ixz="0" iyy="0.0011166666666666666" iyz="0" izz="0.0001"/>
     </inertial>
     <collision>
@@ -313,19 +286,10 @@
       <origin xyz="0 0 -0.115" rpy="0 0 0"/>
       <geometry><sphere radius="0.02"/></geometry>
     </collision>
-  </link>
-  <joint name="R1_foot_joint" type="fixed">
-    <parent link="R1_tibia"/>
-    <child link="R1_foot"/>
-    <origin xyz="0 0 -0.16" rpy="0 0 0"/>
-  </joint>
-  <link name="R1_foot">
-    <inertial>
-      <origin xyz="0 0 0" rpy="0 0 0"/>
-      <mass value="0.001"/>
-      <inertia ixx="1e-09" ixy="0" ixz="0" iyy="1e-09" iyz="0" izz="1e-09"/>
-    </inertial>
-    <collision><geometry><sphere radius="0.025"/></geometry></collision>
+    <collision>
+      <origin xyz="0 0 -0.16" rpy="0 0 0"/>
+      <geometry><sphere radius="0.025"/></geometry>
+    </collision>
   </link>
   <joint name="R2_alpha" type="revolute">
     <parent link="trunk"/>
@@ -376,8 +340,8 @@
   </link>
   <link name="R2_tibia">
     <inertial>
-      <origin xyz="0 0 -0.07983967935871744" rpy="0 0 0"/>
-      <mass value="0.499"/>
+      <origin xyz="0 0 -0.08" rpy="0 0 0"/>
+      <mass value="0.5"/>
       <inertia ixx="0.0011166666666666666" ixy="0" ixz="0" iyy="0.0011166666666666666" iyz="0" izz="0.0001"/>
     </inertial>
     <collision>
@@ -392,19 +356,10 @@
       <origin xyz="0 0 -0.115" rpy="0 0 0"/>
       <geometry><sphere radius="0.02"/></geometry>
     </collision>
-  </link>
-  <joint name="R2_foot_joint" type="fixed">
-    <parent link="R2_tibia"/>
-    <child link="R2_foot"/>
-    <origin xyz="0 0 -0.16" rpy="0 0 0"/>
-  </joint>
-  <link name="R2_foot">
-    <inertial>
-      <origin xyz="0 0 0" rpy="0 0 0"/>
-      <mass value="0.001"/>
-      <inertia ixx="1e-09" ixy="0" ixz="0" iyy="1e-09" iyz="0" izz="1e-09"/>
-    </inertial>
-    <collision><geometry><sphere radius="0.025"/></geometry></collision>
+    <collision>
+      <origin xyz="0 0 -0.16" rpy="0 0 0"/>
+      <geometry><sphere radius="0.025"/></geometry>
+    </collision>
   </link>
   <joint name="R3_alpha" type="revolute">
     <parent link="trunk"/>
@@ -455,8 +410,8 @@
   </link>
   <link name="R3_tibia">
     <inertial>
-      <origin xyz="0 0 -0.07983967935871744" rpy="0 0 0"/>
-      <mass value="0.499"/>
+      <origin xyz="0 0 -0.08" rpy="0 0 0"/>
+      <mass value="0.5"/>
       <inertia ixx="0.0011166666666666666" ixy="0" ixz="0" iyy="0.0011166666666666666" iyz="0" izz="0.0001"/>
     </inertial>
     <collision>
@@ -471,18 +426,9 @@
       <origin xyz="0 0 -0.115" rpy="0 0 0"/>
       <geometry><sphere radius="0.02"/></geometry>
     </collision>
-  </link>
-  <joint name="R3_foot_joint" type="fixed">
-    <parent link="R3_tibia"/>
-    <child link="R3_foot"/>
-    <origin xyz="0 0 -0.16" rpy="0 0 0"/>
-  </joint>
-  <link name="R3_foot">
-    <inertial>
-      <origin xyz="0 0 0" rpy="0 0 0"/>
-      <mass value="0.001"/>
-      <inertia ixx="1e-09" ixy="0" ixz="0" iyy="1e-09" iyz="0" izz="1e-09"/>
-    </inertial>
-    <collision><geometry><sphere radius="0.025"/></geometry></collision>
+    <collision>
+      <origin xyz="0 0 -0.16" rpy="0 0 0"/>
+      <geometry><sphere radius="0.025"/></geometry>
+    </collision>
   </link>
 </robot>

@@ -6,10 +6,10 @@ The file says what the built-in model (behgraph.sim.model) builds: the trunk box
 joints `L1_alpha`, `L1_beta`, `L1_gamma` (frames and axes of behgraph.robot.lauron) with their
 limits, effort (`actuators.force_limit`) and velocity (`actuators.velocity_limit`); segment
 masses, centres of mass and solid-cylinder inertias; femur and tibia collision capsules written
-as a cylinder and two end spheres (URDF has no capsule); the foot sphere on a fixed link
-`L1_foot` at the tibia's end. The foot link carries 1 g of the tibia's mass (DART gives a link
-without <inertial> a default mass); the tibia's mass and centre of mass are reduced to match, so
-the leg's mass and centre of mass are the config's exactly. The output is deterministic:
+as a cylinder and two end spheres (URDF has no capsule; the reader and the simulation turn them
+back into one capsule, behgraph.robot.urdf.capsule_caps); the foot sphere is a collision of the
+tibia link at its end (the leaf link's sphere is the foot), so DART builds the same bodies in the
+same order with the same inertias as the built-in model. The output is deterministic:
 tests/test_robot_description.py regenerates the shipped file and compares the bytes.
 """
 
@@ -22,7 +22,6 @@ from pathlib import Path
 from behgraph.robot.config import JOINT_NAMES, LEG_COUNT, LEG_NAMES, RobotConfig
 from behgraph.robot.lauron import mount_heading, mount_point
 
-FOOT_LINK_MASS = 1e-3  # kg, taken from the tibia
 DEFAULT_OUTPUT = Path("robots/lauron/lauron.urdf")
 
 
@@ -85,10 +84,11 @@ def lauron_urdf(config: RobotConfig) -> str:
     trunk = config.trunk
     size = (trunk.length, trunk.width, trunk.height)
     box = _v(*size)
+    # DART's BoxShape.computeInertia, operation for operation (the built-in model uses it).
     moment = [
-        trunk.mass * (size[1] ** 2 + size[2] ** 2) / 12,
-        trunk.mass * (size[0] ** 2 + size[2] ** 2) / 12,
-        trunk.mass * (size[0] ** 2 + size[1] ** 2) / 12,
+        trunk.mass / 12 * (size[1] ** 2 + size[2] ** 2),
+        trunk.mass / 12 * (size[0] ** 2 + size[2] ** 2),
+        trunk.mass / 12 * (size[0] ** 2 + size[1] ** 2),
     ]
     lines = [
         '<?xml version="1.0"?>',
@@ -172,23 +172,16 @@ def _leg(config: RobotConfig, index: int) -> list[str]:
         "  </link>",
     ]
     tibia = leg.tibia_length
-    # The tibia's rod moment about its own centre, with 1 g moved to the foot link; the shifted
-    # centre keeps the leg's centre of mass where the config puts it.
-    mass = leg.tibia_mass - FOOT_LINK_MASS
-    com_z = (leg.tibia_mass * (-tibia / 2) - FOOT_LINK_MASS * (-tibia)) / mass
     lines += [
         f'  <link name="{links[2]}">',
-        *_inertial(mass, (0.0, 0.0, com_z), _rod_moment(leg.tibia_mass, tibia, radius, 2)),
+        *_inertial(
+            leg.tibia_mass, (0.0, 0.0, -tibia / 2), _rod_moment(leg.tibia_mass, tibia, radius, 2)
+        ),
         *_capsule(0.0, tibia - leg.foot_radius, radius, along_z=True),
-        "  </link>",
-        f'  <joint name="{name}_foot_joint" type="fixed">',
-        f'    <parent link="{links[2]}"/>',
-        f'    <child link="{name}_foot"/>',
-        f'    <origin xyz="{_v(0, 0, -tibia)}" rpy="0 0 0"/>',
-        "  </joint>",
-        f'  <link name="{name}_foot">',
-        *_inertial(FOOT_LINK_MASS, (0.0, 0.0, 0.0), [1e-9, 1e-9, 1e-9]),
-        f'    <collision><geometry><sphere radius="{_f(leg.foot_radius)}"/></geometry></collision>',
+        "    <collision>",
+        f'      <origin xyz="{_v(0, 0, -tibia)}" rpy="0 0 0"/>',
+        f'      <geometry><sphere radius="{_f(leg.foot_radius)}"/></geometry>',
+        "    </collision>",
         "  </link>",
     ]
     return lines

@@ -16,6 +16,7 @@ from numpy.typing import NDArray
 
 from behgraph.robot.config import JOINT_NAMES, LEG_COUNT, LEG_NAMES, RobotConfig
 from behgraph.robot.leg_chain import LegChain
+from behgraph.robot.urdf import rpy_rotation
 
 FloatArray = NDArray[np.float64]
 
@@ -49,8 +50,7 @@ def translation(x: float, y: float, z: float) -> FloatArray:
 
 def yaw_frame(heading: float, point: FloatArray) -> FloatArray:
     matrix = np.eye(4)
-    c, s = math.cos(heading), math.sin(heading)
-    matrix[:3, :3] = ((c, -s, 0.0), (s, c, 0.0), (0.0, 0.0, 1.0))
+    matrix[:3, :3] = rpy_rotation(0.0, 0.0, heading)  # as the URDF file's frame loads
     matrix[:3, 3] = point
     return matrix
 

@@ -86,6 +86,50 @@ class UrdfModel:
         return next((j for j in self.joints.values() if j.child == link), None)
 
 
+CAPSULE_TOLERANCE = 1e-9  # m: how exactly a cap sphere must sit on the cylinder's end
+
+
+def capsule_caps(collisions: tuple[Geometry, ...] | list[Geometry]) -> dict[int, tuple[int, int]]:
+    """The capsules of one link's collision shapes: cylinder index -> its two cap spheres.
+
+    URDF has no capsule. The convention: a <cylinder> with two <sphere> collisions of its radius
+    centred on the middles of its end faces (same link) is one capsule, the shape the three
+    together bound exactly. Each sphere caps at most one cylinder.
+    """
+    used: set[int] = set()
+    caps: dict[int, tuple[int, int]] = {}
+    for index, cylinder in enumerate(collisions):
+        if cylinder.kind != "cylinder":
+            continue
+        radius, length = cylinder.size
+        axis = cylinder.origin[:3, 2]
+        ends = [cylinder.origin[:3, 3] + sign * length / 2 * axis for sign in (1.0, -1.0)]
+        found = [
+            next(
+                (
+                    k
+                    for k, sphere in enumerate(collisions)
+                    if k not in used
+                    and sphere.kind == "sphere"
+                    and abs(sphere.size[0] - radius) <= CAPSULE_TOLERANCE
+                    and bool(np.allclose(sphere.origin[:3, 3], end, atol=CAPSULE_TOLERANCE))
+                ),
+                None,
+            )
+            for end in ends
+        ]
+        if found[0] is not None and found[1] is not None and found[0] != found[1]:
+            caps[index] = (found[0], found[1])
+            used.update((found[0], found[1]))
+    return caps
+
+
+def collision_spheres(link: Link) -> list[Geometry]:
+    """The link's sphere collisions that are not the caps of a capsule (capsule_caps)."""
+    caps = {k for pair in capsule_caps(link.collisions).values() for k in pair}
+    return [g for k, g in enumerate(link.collisions) if g.kind == "sphere" and k not in caps]
+
+
 MAX_URDF_BYTES = 16 * 1024 * 1024
 
 
@@ -345,17 +389,40 @@ def _package_name(directory: Path) -> str | None:
     return None if element is None or element.text is None else element.text.strip()
 
 
+def rpy_rotation(roll: float, pitch: float, yaw: float) -> FloatArray:
+    """Rz(yaw)·Ry(pitch)·Rx(roll), rounded as DART's URDF loader rounds it.
+
+    urdfdom turns rpy into a normalised quaternion, Eigen that into the matrix; doing the same
+    operations here gives the same doubles, so a frame built in code (the built-in LAURON,
+    behgraph.sim.model) and the same frame read from a URDF file are bit-identical.
+    """
+    phi, the, psi = roll / 2.0, pitch / 2.0, yaw / 2.0
+    sphi, cphi = math.sin(phi), math.cos(phi)
+    sthe, cthe = math.sin(the), math.cos(the)
+    spsi, cpsi = math.sin(psi), math.cos(psi)
+    x = sphi * cthe * cpsi - cphi * sthe * spsi
+    y = cphi * sthe * cpsi + sphi * cthe * spsi
+    z = cphi * cthe * spsi - sphi * sthe * cpsi
+    w = cphi * cthe * cpsi + sphi * sthe * spsi
+    norm = math.sqrt(x * x + y * y + z * z + w * w)
+    x, y, z, w = x / norm, y / norm, z / norm, w / norm
+    tx, ty, tz = 2.0 * x, 2.0 * y, 2.0 * z
+    twx, twy, twz = tx * w, ty * w, tz * w
+    txx, txy, txz = tx * x, ty * x, tz * x
+    tyy, tyz, tzz = ty * y, tz * y, tz * z
+    return np.array(
+        (
+            (1.0 - (tyy + tzz), txy - twz, txz + twy),
+            (txy + twz, 1.0 - (txx + tzz), tyz - twx),
+            (txz - twy, tyz + twx, 1.0 - (txx + tyy)),
+        )
+    )
+
+
 def transform(xyz: list[float] | FloatArray, rpy: list[float] | FloatArray) -> FloatArray:
     """4x4 transform of a URDF origin: translation xyz, rotation Rz(yaw)·Ry(pitch)·Rx(roll)."""
     roll, pitch, yaw = (float(v) for v in rpy)
-    cr, sr = math.cos(roll), math.sin(roll)
-    cp, sp = math.cos(pitch), math.sin(pitch)
-    cy, sy = math.cos(yaw), math.sin(yaw)
     matrix = np.eye(4)
-    matrix[:3, :3] = (
-        np.array(((cy, -sy, 0.0), (sy, cy, 0.0), (0.0, 0.0, 1.0)))
-        @ np.array(((cp, 0.0, sp), (0.0, 1.0, 0.0), (-sp, 0.0, cp)))
-        @ np.array(((1.0, 0.0, 0.0), (0.0, cr, -sr), (0.0, sr, cr)))
-    )
+    matrix[:3, :3] = rpy_rotation(roll, pitch, yaw)
     matrix[:3, 3] = np.asarray(xyz, dtype=float)
     return matrix

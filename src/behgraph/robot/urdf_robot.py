@@ -26,7 +26,7 @@ from numpy.typing import NDArray
 from behgraph.robot.config import JOINTS_PER_LEG, LEG_COUNT, LEG_NAMES
 from behgraph.robot.description import LegLinks
 from behgraph.robot.leg_chain import LegChain
-from behgraph.robot.urdf import Joint, UrdfError, UrdfModel
+from behgraph.robot.urdf import Joint, UrdfError, UrdfModel, collision_spheres
 
 FloatArray = NDArray[np.float64]
 
@@ -176,7 +176,7 @@ def _feet(
             foot = named[0]
         else:
             foot = _leaf(model, last, leg, number, where)
-        spheres = [g for g in model.links[foot].collisions if g.kind == "sphere"]
+        spheres = collision_spheres(model.links[foot])
         if spheres:
             result.append((foot, spheres[0].origin[:3, 3].copy(), True, spheres[0].size[0]))
         elif foot_radius is not None:
@@ -193,9 +193,7 @@ def _leaf(
     model: UrdfModel, group: dict[str, FloatArray], leg: _RawLeg, number: int, where: str
 ) -> str:
     leaves = [link for link in group if not model.child_joints(link)]
-    with_sphere = [
-        link for link in leaves if any(g.kind == "sphere" for g in model.links[link].collisions)
-    ]
+    with_sphere = [link for link in leaves if collision_spheres(model.links[link])]
     candidates = with_sphere or leaves
     if len(candidates) != 1:
         raise UrdfError(

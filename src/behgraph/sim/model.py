@@ -25,6 +25,7 @@ from numpy.typing import NDArray
 from behgraph.robot.config import JOINT_NAMES, LEG_COUNT, LEG_NAMES, RobotConfig
 from behgraph.robot.description import RobotDescription
 from behgraph.robot.kinematics import HexapodKinematics
+from behgraph.robot.urdf import rpy_rotation
 from behgraph.sim.contacts import TRUNK, femur_part, foot_part, tibia_part
 
 FloatArray = NDArray[np.float64]
@@ -90,13 +91,12 @@ def _translation(x: float, y: float, z: float) -> dart.math.Isometry3:
 
 def _rotation_z(angle: float, translation: FloatArray) -> dart.math.Isometry3:
     transform = dart.math.Isometry3()
-    c, s = math.cos(angle), math.sin(angle)
-    transform.set_rotation(np.array(((c, -s, 0.0), (s, c, 0.0), (0.0, 0.0, 1.0))))
+    transform.set_rotation(rpy_rotation(0.0, 0.0, angle))
     transform.set_translation(np.asarray(translation, dtype=float))
     return transform
 
 
-_CAPSULE_ALONG_X = np.array(((0.0, 0.0, 1.0), (0.0, 1.0, 0.0), (-1.0, 0.0, 0.0)))  # z -> x
+_CAPSULE_ALONG_X = rpy_rotation(0.0, math.pi / 2, 0.0)  # z -> x, rounded as the URDF's loads
 
 
 def _rod_inertia(

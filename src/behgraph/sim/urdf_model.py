@@ -11,6 +11,9 @@ description resolved). Then:
   default) or bounding sphere (`"sphere"`), or kept (`"mesh"`, slower contacts); visuals stay;
 - each foot collides by a sphere: the foot link's own, or one of the description's foot radius
   added at the foot point;
+- a cylinder capped by two spheres of its radius (the URDF capsule convention of
+  `behgraph.robot.urdf.capsule_caps`) collides as one DART capsule, as the built-in model's
+  segments do; the cap spheres stop colliding;
 - collision shapes get the configured friction and restitution, and the names the contact
   sensors know (`L1_foot`, `L1_tibia`, `L1_femur`, `trunk_box`, with `#k` for more than one).
 """
@@ -28,6 +31,7 @@ import numpy as np
 
 from behgraph.robot.config import JOINT_NAMES, LEG_NAMES
 from behgraph.robot.description import RobotDescription, RobotDescriptionError, UrdfSource
+from behgraph.robot.urdf import Geometry, capsule_caps
 from behgraph.sim.contacts import OTHER, TRUNK, femur_part, foot_part, tibia_part
 from behgraph.sim.model import HexapodModel, LegBodies
 
@@ -72,6 +76,8 @@ def load_urdf_model(robot: RobotDescription) -> HexapodModel:
     source = robot.urdf
     assert source is not None
     skeleton = _load_skeleton(source)
+    for body in skeleton.getBodyNodes():
+        _restore_capsules(body)
     config = robot.config
     contact = config.contact
     parts: dict[str, int] = {}
@@ -146,6 +152,28 @@ def load_urdf_model(robot: RobotDescription) -> HexapodModel:
         leg_dofs=np.array(dofs, dtype=np.intp),
         shape_parts=parts,
     )
+
+
+def _geometry(node: dart.dynamics.ShapeNode) -> Geometry:
+    """A DART collision shape as the URDF reader's plain data (for capsule_caps)."""
+    shape = node.getShape()
+    origin = node.getRelativeTransform().matrix()
+    if isinstance(shape, dart.dynamics.CylinderShape):
+        return Geometry("cylinder", origin, (shape.getRadius(), shape.getHeight()))
+    if isinstance(shape, dart.dynamics.SphereShape):
+        return Geometry("sphere", origin, (shape.getRadius(),))
+    return Geometry(shape.getType(), origin)
+
+
+def _restore_capsules(body: dart.dynamics.BodyNode) -> None:
+    """Each capped cylinder becomes one capsule; its cap spheres no longer collide."""
+    nodes = [node for node in body.getShapeNodes() if node.hasCollisionAspect()]
+    for cylinder, caps in capsule_caps([_geometry(node) for node in nodes]).items():
+        radius, height = _geometry(nodes[cylinder]).size
+        nodes[cylinder].setShape(dart.dynamics.CapsuleShape(radius, height))
+        for cap in caps:
+            nodes[cap].removeCollisionAspect()
+            nodes[cap].removeDynamicsAspect()
 
 
 def _collision_nodes(skeleton: dart.dynamics.Skeleton) -> list[dart.dynamics.ShapeNode]:
