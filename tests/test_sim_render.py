@@ -8,15 +8,19 @@ import numpy as np
 import pytest
 from PIL import Image
 
+from behgraph.robot.description import default_robot, load_robot
 from behgraph.sim.render import (
     RobotPose,
     pose_of,
     render_animation,
     render_still,
     view_half_width,
+    view_z_limits,
 )
 from behgraph.sim.terrain import ObstacleTerrain
 from behgraph.sim.world import Simulation
+
+ROOT = Path(__file__).parent.parent
 
 
 @pytest.fixture(scope="module")
@@ -72,3 +76,14 @@ def test_the_title_heads_the_frame(recorded, tmp_path: Path) -> None:
         return int((pixels[: pixels.shape[0] // 20] < 100).sum())  # dark pixels along the top
 
     assert top_strip("graphs/lauron.beh · flat terrain · seed 0") > 30 + top_strip("")
+
+
+@pytest.mark.parametrize("robot", [None, ROOT / "robots" / "arachne" / "arachne.toml"])
+def test_the_view_starts_just_under_the_ground_the_robot_stands_on(robot) -> None:
+    description = default_robot() if robot is None else load_robot(robot)
+    sim = Simulation.create(robot=description, settle_time=0.3)
+    pose = pose_of(sim.ground_truth(), description.config)
+    low, high = view_z_limits(pose, description, view_half_width([pose]))
+    # flat ground is z = 0; the description's stance height (Arachne: 0.12 m, not LAURON's)
+    assert low == pytest.approx(-0.05, abs=0.01)
+    assert high - low > description.stance_height + 0.1

@@ -69,8 +69,8 @@ def animation(result: Any, path: Path) -> Path:
     headed by the graph, terrain and seed."""
     from behgraph.sim.render import pose_of, render_animation
 
-    robot = result.sim.robot
-    poses = [pose_of(snapshot, robot) for snapshot in result.snapshots]
+    robot = result.sim.description
+    poses = [pose_of(snapshot, robot.config) for snapshot in result.snapshots]
     summary = result.summary
     title = f"{summary.get('graph', '')} · {summary.get('terrain', '')} terrain · seed "
     title += str(summary.get("seed", ""))

@@ -31,6 +31,7 @@ from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 from numpy.typing import NDArray
 
 from behgraph.robot.config import LEG_COUNT, RobotConfig
+from behgraph.robot.description import RobotDescription, default_robot, describe_config
 from behgraph.sim.terrain import BASE_SIZE, GroundGeometry, TerrainBox
 from behgraph.sim.world import GroundTruth
 
@@ -70,6 +71,25 @@ def pose_of(snapshot: GroundTruth, robot: RobotConfig | None = None) -> RobotPos
         loaded=snapshot.foot_forces[:, 2] > threshold,
         trunk_contact=snapshot.trunk_contact,
     )
+
+
+def view_z_limits(
+    pose: RobotPose, robot: RobotDescription, half_width: float
+) -> tuple[float, float]:
+    """The view's z range: from 5 cm under the ground the robot stands on (its trunk height
+    less the description's stance height) up to room for the trunk and a raised leg."""
+    ground = float(pose.trunk_position[2]) - robot.stance_height
+    return ground - 0.05, ground - 0.05 + _view_height(robot, half_width)
+
+
+def _view_height(robot: RobotDescription, half_width: float) -> float:
+    return max(robot.stance_height + 0.12, 0.6 * half_width)
+
+
+def _described(robot: RobotDescription | RobotConfig | None) -> RobotDescription:
+    if robot is None:
+        return default_robot()
+    return describe_config(robot) if isinstance(robot, RobotConfig) else robot
 
 
 def view_half_width(poses: Sequence[RobotPose]) -> float:
@@ -129,14 +149,14 @@ class _Scene:
     def __init__(
         self,
         geometry: GroundGeometry,
-        robot: RobotConfig,
+        robot: RobotDescription,
         size: tuple[float, float],
         half_width: float,
         title: str,
     ) -> None:
         self.robot = robot
         self.half_width = half_width
-        self.height = max(robot.stance.height + 0.12, 0.6 * half_width)
+        self.height = _view_height(robot, half_width)
         self.figure = Figure(figsize=size)
         FigureCanvasAgg(self.figure)
         self.figure.subplots_adjust(left=0.0, right=1.0, bottom=0.02, top=0.9)
@@ -201,11 +221,8 @@ class _Scene:
         for leg in range(LEG_COUNT):
             points = pose.joint_points[leg]
             self.legs[leg].set_data_3d(points[:, 0], points[:, 1], points[:, 2])
-        trunk = self.robot.trunk
         corners = _box_corners(
-            pose.trunk_position,
-            np.array((trunk.length, trunk.width, trunk.height)),
-            pose.trunk_rotation,
+            pose.trunk_position, np.array(self.robot.trunk_size), pose.trunk_rotation
         )
         for line, (a, b) in zip(self.trunk, _BOX_EDGES, strict=True):
             line.set_data_3d(*corners[[a, b]].T)
@@ -218,8 +235,7 @@ class _Scene:
         self.trail.set_data_3d(path[inside, 0], path[inside, 1], np.full(inside.sum(), 0.001))
         self.axes.set_xlim(x - w, x + w)
         self.axes.set_ylim(y - w, y + w)
-        ground = float(pose.trunk_position[2] - self.robot.stance.height)
-        self.axes.set_zlim(ground - 0.05, ground - 0.05 + self.height)
+        self.axes.set_zlim(*view_z_limits(pose, self.robot, self.half_width))
         flags = "   TRUNK CONTACT" if pose.trunk_contact else ""
         self.title.set_text(f"t = {pose.time:5.2f} s{flags}")
 
@@ -235,7 +251,7 @@ def render_animation(
     geometry: GroundGeometry,
     path: str | Path,
     *,
-    robot: RobotConfig | None = None,
+    robot: RobotDescription | RobotConfig | None = None,
     title: str = "",
     fps: int = 10,
     max_frames: int = 80,
@@ -247,7 +263,7 @@ def render_animation(
     if not poses:
         raise ValueError("render_animation: no poses to draw")
     path = Path(path)
-    scene = _Scene(geometry, robot or RobotConfig(), size, view_half_width(poses), title)
+    scene = _Scene(geometry, _described(robot), size, view_half_width(poses), title)
     writer = PillowWriter(fps=fps)
     with writer.saving(scene.figure, str(path), dpi):
         for index in _frame_indices(len(poses), max_frames):
@@ -262,14 +278,14 @@ def render_still(
     path: str | Path,
     *,
     trail: Sequence[RobotPose] = (),
-    robot: RobotConfig | None = None,
+    robot: RobotDescription | RobotConfig | None = None,
     title: str = "",
     size: tuple[float, float] = (6.0, 4.5),
     dpi: int = 100,
 ) -> Path:
     """Write one PNG frame of `pose` (with the trunk's path from `trail`); its path."""
     path = Path(path)
-    scene = _Scene(geometry, robot or RobotConfig(), size, view_half_width([pose]), title)
+    scene = _Scene(geometry, _described(robot), size, view_half_width([pose]), title)
     scene.draw(pose, trail)
     scene.figure.savefig(path, dpi=dpi)
     return path
