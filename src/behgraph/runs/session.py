@@ -69,7 +69,7 @@ class RunOptions:
     coordinated: bool | None = None
     # -D / --set / --rate, compiled into the graph by the caller, recorded here.
     overrides: Overrides = field(default_factory=Overrides, hash=False)
-    probes: tuple[str, ...] = ()  # port paths sampled every cycle, e.g. "move.waiting"
+    probes: tuple[str, ...] = ()  # port paths sampled every cycle, e.g. "lower.walk.step[0].phase"
     stop_port: str | None = None  # stop `stop_delay` s after this bool port first holds true
     stop_delay: float = 0.0
     snapshots: bool = False  # keep ground-truth snapshots (for the animation)
