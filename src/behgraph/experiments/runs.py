@@ -4,7 +4,7 @@
               options=RunOptions(seconds=20, terrain="rough", seed=3,
                                  terrain_params=(("height_range", 0.04),)))
     outcome = run_job(job)
-    outcome.summary["distance_m"], outcome.trace.feet, outcome.probes["body.standing.balance.watch.wait"]
+    outcome.summary["distance_m"], outcome.trace.feet, outcome.probes["lower.walk.step[0].phase"]
 
 A job is a graph and the run options of the one run pipeline (`behgraph.runs.session`): the
 same plant, executor, ground-truth sampler and summary as `beh run`. What an experiment varies in
