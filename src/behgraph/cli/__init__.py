@@ -20,6 +20,7 @@ COMMANDS: dict[str, str] = {
     "graph": "behgraph.cli.graph:graph",
     "replay": "behgraph.cli.replay:replay_command",
     "run": "behgraph.cli.run:run",
+    "sweep": "behgraph.cli.sweep:sweep_command",
 }
 
 
