@@ -23,6 +23,7 @@ ALLOWED: dict[str, set[str]] = {
     "authoring": {"compiler", "grammar", "catalogs"},
     "api": {"compiler", "catalogs", "runtime", "robot", "sim", "walking", "runs"},
     "lsp": {"compiler", "authoring", "catalogs"},
+    "sweeps": {"compiler", "catalogs", "runtime", "robot", "sim", "walking", "runs", "atomic"},
 }
 # runtime, sim, walking, centralised and robot may use only the compiler's data models and its
 # file-access policy (a leaf module: it imports nothing of behgraph)
@@ -59,7 +60,7 @@ def test_package_imports_only_the_stages_below_it(package: str) -> None:
             if target == package:
                 continue
             allowed = target in ALLOWED[package]
-            trusted = {"runs", "authoring", "api", "lsp"}  # may use the compiler's internals
+            trusted = {"runs", "authoring", "api", "lsp", "sweeps"}  # may use the compiler's internals
             if allowed and target == "compiler" and package not in trusted:
                 allowed = module in COMPILER_MODELS
             if not allowed:

@@ -1,0 +1,99 @@
+"""`beh sweep`: one row per run, every variant compiled first, faults as rows (real runs)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pandas as pd
+from click.testing import CliRunner
+
+from behgraph.cli import main
+
+STRIDE = "lower.walk.step[*].stride"
+GRAPH = "graphs/lauron.beh"
+
+
+def sweep(*args: str) -> tuple[int, str]:
+    result = CliRunner().invoke(main, ["sweep", GRAPH, *args])
+    return result.exit_code, result.output
+
+
+def test_stride_by_terrain_by_three_seeds_is_twelve_rows(tmp_path: Path) -> None:
+    out = tmp_path / "s"
+    code, output = sweep(
+        "--set", f"{STRIDE}=0.10,0.14", "--terrain", "flat,rough", "--seeds", "3",
+        "--seconds", "0.2", "--jobs", "1", "--out", str(out),
+    )  # fmt: skip
+    assert code == 0, output
+    table = pd.read_parquet(out / "runs.parquet")
+    assert len(table) == 12
+    assert pd.read_csv(out / "runs.csv").shape == table.shape
+    settings = set(zip(table[STRIDE], table["terrain"], table["seed"], strict=True))
+    assert len(settings) == 12  # every point once
+    assert set(table["status"]) == {"ok"}
+    assert {"distance_m", "min_stability_margin_m", "fell", "reason", "key"} <= set(table)
+    assert (table["seconds"] == 0.2).all()
+    # seeds change the rough ground (and so the run), not the flat one
+    rough = table[(table["terrain"] == "rough") & (table[STRIDE] == "0.10")]
+    assert rough["max_stance_slip_m"].nunique() == 3
+    report = (out / "report.md").read_text()
+    assert "| lower.walk.step[*].stride | terrain | runs |" in report
+    assert (out / "plots" / "distance_m.png").stat().st_size > 0
+    assert len(list((out / "runs").glob("*.json"))) == 12
+
+
+def test_a_misspelt_axis_is_a_located_diagnostic_before_any_run(tmp_path: Path) -> None:
+    out = tmp_path / "s"
+    code, output = sweep(
+        "--set", "lower.walk.stepp[*].stride=0.10,0.14", "--seconds", "0.2", "--out", str(out),
+    )  # fmt: skip
+    assert code == 1
+    assert "stepp" in output and "error" in output
+    assert not (out / "runs").exists() or not list((out / "runs").iterdir())
+
+
+def test_a_faulting_run_is_a_row_with_its_reason(tmp_path: Path) -> None:
+    broken = tmp_path / "broken.toml"
+    broken.write_text("nonsense = 3\n")
+    out = tmp_path / "s"
+    code, output = sweep(
+        "--robot", f"robots/lauron/lauron.toml,{broken}", "--seconds", "0.2", "--jobs", "1",
+        "--out", str(out),
+    )  # fmt: skip
+    assert code == 0, output
+    table = pd.read_csv(out / "runs.csv").set_index("robot")
+    assert table.loc["robots/lauron/lauron.toml", "status"] == "ok"
+    assert table.loc[str(broken), "status"] == "fault"
+    assert "invalid robot configuration" in table.loc[str(broken), "reason"]
+    assert "## Faulted runs" in (out / "report.md").read_text()
+
+
+def test_a_sweep_file_gives_the_same_runs_as_the_options(tmp_path: Path) -> None:
+    study = tmp_path / "study.toml"
+    study.write_text(
+        f'graph = "{GRAPH}"\nseconds = 0.2\nseeds = 2\nterrain = ["flat", "rough"]\n'
+        f'[set]\n"{STRIDE}" = [0.10]\n'
+    )
+    from_file, from_options = tmp_path / "f", tmp_path / "o"
+    result = CliRunner().invoke(
+        main, ["sweep", "--file", str(study), "--jobs", "1", "--out", str(from_file)]
+    )
+    assert result.exit_code == 0, result.output
+    code, output = sweep(
+        "--set", f"{STRIDE}=0.1", "--terrain", "flat,rough", "--seeds", "2", "--seconds", "0.2",
+        "--jobs", "1", "--out", str(from_options),
+    )  # fmt: skip
+    assert code == 0, output
+    pd.testing.assert_frame_equal(
+        pd.read_parquet(from_file / "runs.parquet"), pd.read_parquet(from_options / "runs.parquet")
+    )
+
+
+def test_bad_sweep_options_are_usage_errors(tmp_path: Path) -> None:
+    out = str(tmp_path / "s")
+    assert sweep("--terrain", "flat,lava", "--out", out)[0] == 2
+    assert sweep("-D", "WAIT_THRESHOLD=0:1:x", "--out", out)[0] == 2
+    study = tmp_path / "study.toml"
+    study.write_text("seeds = 2\nterrian = ['flat']\n")
+    result = CliRunner().invoke(main, ["sweep", GRAPH, "--file", str(study), "--out", out])
+    assert result.exit_code == 2 and "unknown key 'terrian'" in result.output
