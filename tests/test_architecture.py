@@ -60,7 +60,8 @@ def test_package_imports_only_the_stages_below_it(package: str) -> None:
             if target == package:
                 continue
             allowed = target in ALLOWED[package]
-            trusted = {"runs", "authoring", "api", "lsp", "sweeps"}  # may use the compiler's internals
+            # may use the compiler's internals
+            trusted = {"runs", "authoring", "api", "lsp", "sweeps"}
             if allowed and target == "compiler" and package not in trusted:
                 allowed = module in COMPILER_MODELS
             if not allowed:

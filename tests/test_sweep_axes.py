@@ -25,7 +25,7 @@ def test_a_whole_range_gives_integers() -> None:
 
 
 def test_commas_inside_brackets_and_strings_do_not_split() -> None:
-    assert parse_values('[1, 2],[3, 4]', "-D X") == ("[1, 2]", "[3, 4]")
+    assert parse_values("[1, 2],[3, 4]", "-D X") == ("[1, 2]", "[3, 4]")
     assert parse_values('"a,b","c"', "-D S") == ('"a,b"', '"c"')
 
 
