@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 import pandas as pd
+import pytest
 from click.testing import CliRunner
 
 from behgraph.cli import main
@@ -97,3 +99,23 @@ def test_bad_sweep_options_are_usage_errors(tmp_path: Path) -> None:
     study.write_text("seeds = 2\nterrian = ['flat']\n")
     result = CliRunner().invoke(main, ["sweep", GRAPH, "--file", str(study), "--out", out])
     assert result.exit_code == 2 and "unknown key 'terrian'" in result.output
+
+
+def test_keep_runs_gives_each_run_its_own_directory(tmp_path: Path) -> None:
+    out = tmp_path / "s"
+    code, output = sweep("--seeds", "2", "--seconds", "0.2", "--jobs", "1", "--keep-runs",
+                         "--out", str(out))  # fmt: skip
+    assert code == 0, output
+    keys = pd.read_csv(out / "runs.csv")["key"]
+    for key in keys:
+        assert (out / "kept" / key / "summary.json").is_file()
+        assert (out / "kept" / key / "recording.arrows").stat().st_size > 0
+
+
+def test_the_ray_backend_without_ray_is_a_clear_usage_error(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setitem(sys.modules, "ray", None)  # `import ray` fails as if not installed
+    code, output = sweep("--backend", "ray", "--seconds", "0.2", "--out", str(tmp_path / "s"))
+    assert code == 2
+    assert "pip install 'behgraph[ray]'" in output and "Traceback" not in output
