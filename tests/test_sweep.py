@@ -66,7 +66,7 @@ def test_a_faulting_run_is_a_row_with_its_reason(tmp_path: Path) -> None:
     table = pd.read_csv(out / "runs.csv").set_index("robot")
     assert table.loc["robots/lauron/lauron.toml", "status"] == "ok"
     assert table.loc[str(broken), "status"] == "fault"
-    assert "invalid robot configuration" in table.loc[str(broken), "reason"]
+    assert "invalid robot configuration" in str(table.loc[str(broken), "reason"])
     assert "## Faulted runs" in (out / "report.md").read_text()
 
 
