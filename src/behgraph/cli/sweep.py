@@ -15,6 +15,7 @@ from behgraph.cli.common import (
     Number,
     compile_or_exit,
     fail,
+    file_access_options,
     prepare_output_dir,
     simulated_seconds_bar,
 )
@@ -31,8 +32,9 @@ An axis with several values varies; with one value it is a setting of every run.
 combine as their full product (or element by element with --zip); every setting runs on
 every seed. A rerun of the same sweep into the same --out runs only what is not done yet.
 \b
-Exit status: 0 every run finished (falls and faults are rows of the table), 1 GRAPH has
-errors with these overrides, 2 a usage error, 130 interrupted (rerun to resume).
+Exit status: 0 the sweep finished (falls and faults are rows of the table), 1 GRAPH has
+errors with these overrides or every run faulted, 2 a usage error, 130 interrupted (rerun
+to resume).
 """
 TERRAINS = ("flat", "rough", "ramp", "obstacle")
 
@@ -72,6 +74,7 @@ TERRAINS = ("flat", "rough", "ramp", "obstacle")
 @click.option("--backend", type=click.Choice(["local", "ray"]), default="local")
 @click.option("--address", default=None, help="Ray cluster address (ray start --head; 'auto')")
 @click.option("--keep-runs", is_flag=True, help="keep each run's summary and recording")
+@file_access_options
 def sweep_command(graph: str | None, sweep_file: str | None, **given: Any) -> None:
     """Run GRAPH over every point of its axes and tabulate every figure of every run."""
     from behgraph.sweeps.axes import AxisError
@@ -187,7 +190,7 @@ def _run(spec: Any, out_dir: Path, settings: dict[str, Any]) -> None:
 
     points = plan(spec)
     schedules = {  # every variant compiles (or fails, located) before anything runs
-        key: compile_or_exit(graph, overrides=overrides).schedule
+        key: compile_or_exit(graph, overrides=overrides, access=settings["access"]).schedule
         for key, (graph, overrides) in variants(points).items()
     }
     try:
