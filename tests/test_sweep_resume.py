@@ -10,6 +10,7 @@ import time
 from pathlib import Path
 
 import pandas as pd
+import pytest
 from click.testing import CliRunner
 
 from behgraph.cli import main
@@ -67,13 +68,14 @@ def test_a_killed_sweep_resumes_with_only_the_runs_not_done(tmp_path: Path) -> N
     assert len(pd.read_parquet(out / "runs.parquet")) == 12
 
 
+@pytest.mark.parametrize("stop", [signal.SIGINT, signal.SIGTERM])
 def test_ctrl_c_stops_the_pool_keeps_what_finished_and_says_how_to_resume(
-    tmp_path: Path,
+    tmp_path: Path, stop: signal.Signals
 ) -> None:
     out = tmp_path / "s"
     process = _start(out, jobs=2)
     _wait_for_runs(out, 2, process)
-    process.send_signal(signal.SIGINT)
+    process.send_signal(stop)
     _, stderr = process.communicate(timeout=60)
     assert process.returncode == 130, stderr
     assert "rerun the same command" in stderr
@@ -83,3 +85,38 @@ def test_ctrl_c_stops_the_pool_keeps_what_finished_and_says_how_to_resume(
     assert len(pd.read_parquet(out / "runs.parquet")) == done  # the table of what finished
     output = _rerun(out)
     assert f"{done} done already, {12 - done} to run" in output
+
+
+def _children(pid: int) -> list[int]:
+    found = []
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        if int(fields[1]) == pid:
+            found.append(int(stat.parent.name))
+    return found
+
+
+def _running(pid: int) -> bool:
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except OSError:
+        return False
+    return state != "Z"
+
+
+@pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="needs /proc (Linux)")
+def test_the_workers_of_a_killed_sweep_end_themselves(tmp_path: Path) -> None:
+    out = tmp_path / "s"
+    process = _start(out, jobs=2)
+    _wait_for_runs(out, 1, process)
+    workers = _children(process.pid)
+    assert len(workers) >= 2  # the pool's workers (and the resource tracker)
+    process.kill()
+    process.wait()
+    deadline = time.monotonic() + 15
+    while any(_running(pid) for pid in workers) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    assert not [pid for pid in workers if _running(pid)]

@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import signal
 import sys
 import tomllib
 from pathlib import Path
+from types import FrameType
 from typing import Any
 
 import click
@@ -33,8 +35,8 @@ combine as their full product (or element by element with --zip); every setting 
 every seed. A rerun of the same sweep into the same --out runs only what is not done yet.
 \b
 Exit status: 0 the sweep finished (falls and faults are rows of the table), 1 GRAPH has
-errors with these overrides or every run faulted, 2 a usage error, 130 interrupted (rerun
-to resume).
+errors with these overrides or every run faulted, 2 a usage error, 130 interrupted by Ctrl-C or
+SIGTERM (rerun to resume).
 """
 TERRAINS = ("flat", "rough", "ramp", "obstacle")
 
@@ -207,6 +209,7 @@ def _run(spec: Any, out_dir: Path, settings: dict[str, Any]) -> None:
         )
 
     total = len(points) * spec.seconds
+    signal.signal(signal.SIGTERM, _stop_on_term)  # `kill` stops as cleanly as Ctrl-C
     try:
         with simulated_seconds_bar(console, "sweep", total, 1) as progress:
             outcome = run_sweep(
@@ -234,3 +237,7 @@ def _run(spec: Any, out_dir: Path, settings: dict[str, Any]) -> None:
     )
     if faults and faults == outcome.total:
         sys.exit(EXIT_ERRORS)
+
+
+def _stop_on_term(signum: int, frame: FrameType | None) -> None:
+    raise KeyboardInterrupt

@@ -11,7 +11,8 @@ backend only). `schedules` are the compiled graphs, compiled once in this proces
 anything runs and installed in every worker (behgraph.runs.compile.install), so no worker
 compiles. Workers are started with `spawn` (no state of this process leaks in) and ignore
 Ctrl-C: on an interrupt this process stops them and raises KeyboardInterrupt; what finished
-has been handed to `on_result` already. A run raising in `call` raises here (the sweep's call
+has been handed to `on_result` already. A worker whose parent is killed outright ends itself
+within a second (no orphan runs on). A run raising in `call` raises here (the sweep's call
 never raises: behgraph.sweeps.execute).
 
 Both backends give the same results for the same items (tests/test_sweep_ray.py).
@@ -25,6 +26,8 @@ import multiprocessing
 import os
 import queue
 import signal
+import threading
+import time
 from collections.abc import Callable, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from typing import Any, Protocol
@@ -101,36 +104,50 @@ class LocalBackend:
         on_progress: OnProgress | None,
     ) -> None:
         context = multiprocessing.get_context("spawn")
+        updates = context.Queue() if on_progress is not None else None
         pool = ProcessPoolExecutor(
             min(self.jobs, len(items)),
             mp_context=context,
             initializer=_start_worker,
-            initargs=(schedules,),
+            initargs=(schedules, updates, os.getpid()),
         )
-        with context.Manager() as manager:
-            updates = manager.Queue() if on_progress is not None else None
-            try:
-                pending: dict[Future[Any], int] = {
-                    pool.submit(_call_in_worker, call, index, item, updates): index
-                    for index, item in enumerate(items)
-                }
-                while pending:
-                    finished, _ = wait(pending, timeout=0.2, return_when=FIRST_COMPLETED)
-                    _drain(updates, on_progress)
-                    for future in finished:
-                        on_result(pending.pop(future), future.result())
-            except BaseException:
-                _stop(pool)
-                raise
-            pool.shutdown()
+        try:
+            pending: dict[Future[Any], int] = {
+                pool.submit(_call_in_worker, call, index, item): index
+                for index, item in enumerate(items)
+            }
+            while pending:
+                finished, _ = wait(pending, timeout=0.2, return_when=FIRST_COMPLETED)
+                _drain(updates, on_progress)
+                for future in finished:
+                    on_result(pending.pop(future), future.result())
+        except BaseException:
+            _stop(pool)
+            raise
+        pool.shutdown()
 
 
-def _start_worker(schedules: Schedules) -> None:
+_UPDATES: Any = None  # in a worker: the queue its progress reports go to (or None)
+PARENT_CHECK_SECONDS = 1.0
+
+
+def _start_worker(schedules: Schedules, updates: Any, parent: int) -> None:
+    global _UPDATES
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent decides what Ctrl-C stops
+    _UPDATES = updates
     install(schedules)
+    threading.Thread(target=_exit_with, args=(parent,), daemon=True).start()
 
 
-def _call_in_worker(call: Call, index: int, item: Any, updates: Any) -> Any:
+def _exit_with(parent: int) -> None:
+    """End this worker when its parent is gone (killed outright, it cannot stop us)."""
+    while os.getppid() == parent:
+        time.sleep(PARENT_CHECK_SECONDS)
+    os._exit(1)
+
+
+def _call_in_worker(call: Call, index: int, item: Any) -> Any:
+    updates = _UPDATES
     report = None if updates is None else (lambda done: updates.put((index, done)))
     return call(item, report)
 
