@@ -24,6 +24,7 @@ ALLOWED: dict[str, set[str]] = {
     "api": {"compiler", "catalogs", "runtime", "robot", "sim", "walking", "runs"},
     "lsp": {"compiler", "authoring", "catalogs"},
     "viewers": {"compiler", "runtime", "robot"},  # recordings read, robots drawn; no run
+    "sweeps": {"compiler", "catalogs", "runtime", "robot", "sim", "walking", "runs", "atomic"},
 }
 # runtime, sim, walking, centralised and robot may use only the compiler's data models and its
 # file-access policy (a leaf module: it imports nothing of behgraph)
@@ -60,7 +61,8 @@ def test_package_imports_only_the_stages_below_it(package: str) -> None:
             if target == package:
                 continue
             allowed = target in ALLOWED[package]
-            trusted = {"runs", "authoring", "api", "lsp"}  # may use the compiler's internals
+            # may use the compiler's internals
+            trusted = {"runs", "authoring", "api", "lsp", "sweeps"}
             if allowed and target == "compiler" and package not in trusted:
                 allowed = module in COMPILER_MODELS
             if not allowed:

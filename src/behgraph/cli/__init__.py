@@ -21,6 +21,7 @@ COMMANDS: dict[str, str] = {
     "replay": "behgraph.cli.replay:replay_command",
     "run": "behgraph.cli.run:run",
     "view": "behgraph.cli.view:view_command",
+    "sweep": "behgraph.cli.sweep:sweep_command",
 }
 
 
