@@ -7,6 +7,8 @@ never quoted (docs/language.md, "Imports")."""
 from __future__ import annotations
 
 import os
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -140,3 +142,29 @@ def test_the_robot_file_is_read_by_the_same_policy(tmp_path: Path) -> None:
     big.write_text("# " + "x" * (2 << 20) + "\n")
     with pytest.raises(RobotConfigError, match="larger than"):
         RobotConfig.from_toml(big)
+
+
+def test_a_fifo_named_on_the_command_line_is_refused_without_blocking(tmp_path: Path) -> None:
+    """`beh lint FIFO` opened the root file normally and waited forever for a writer."""
+    fifo = tmp_path / "graph.beh"
+    os.mkfifo(fifo)
+    run = subprocess.run(
+        [sys.executable, "-m", "behgraph.cli", "lint", str(fifo)],
+        capture_output=True,
+        text=True,
+        timeout=60,
+        env={**os.environ, "PYTHONPATH": str(ROOT / "src")},
+    )
+    assert run.returncode == 2
+    assert (
+        "E108" in run.stderr + run.stdout
+        and "not a regular file (a FIFO)" in run.stdout + run.stderr
+    )
+    assert "Traceback" not in run.stderr
+
+
+@pytest.mark.parametrize("device", ["/dev/zero", "/dev/null"])
+def test_a_device_named_on_the_command_line_is_refused(device: str) -> None:
+    result = compile_file(device)
+    assert result.unreadable and [d.code for d in result.diagnostics] == ["E108"]
+    assert "not a regular file (a device)" in result.diagnostics[0].message

@@ -98,15 +98,21 @@ def project_root(folder: str) -> str:
 def read_regular(path: str, limit: int) -> bytes:
     """The bytes of a regular file, at most `limit`; Refused for anything else (never blocks).
     OSError (missing, permission, symlink loop) passes through for the caller to word."""
+    data = read_regular_prefix(path, limit + 1)
+    if len(data) > limit:
+        raise TooLarge(f"larger than {limit} bytes")
+    return data
+
+
+def read_regular_prefix(path: str, count: int) -> bytes:
+    """At most the first `count` bytes of a regular file (Refused, as above, for anything else):
+    for a caller that words "too large" itself."""
     refuse_irregular(os.stat(path).st_mode)
     flags = os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_NOCTTY", 0) | getattr(os, "O_CLOEXEC", 0)
     descriptor = os.open(path, flags)
     with os.fdopen(descriptor, "rb") as handle:
         refuse_irregular(os.fstat(descriptor).st_mode)  # swapped between stat and open
-        data = handle.read(limit + 1)
-    if len(data) > limit:
-        raise TooLarge(f"larger than {limit} bytes")
-    return data
+        return handle.read(count)
 
 
 def refuse_irregular(mode: int) -> None:

@@ -11,16 +11,29 @@ from collections.abc import Iterator
 
 from behgraph.compiler import ast
 from behgraph.compiler.diagnostics import Diagnostic, Diagnostics, Label, error
-from behgraph.compiler.file_access import FileAccess, Refused, TooLarge
+from behgraph.compiler.file_access import FileAccess, Refused, TooLarge, read_regular_prefix
 from behgraph.compiler.parse import MAX_FILE_BYTES, decode_source, parse_text
 from behgraph.compiler.span import Span
 
 
 def read_bytes(path: str) -> tuple[bytes | None, Diagnostic | None]:
-    """The bytes of a file, or the diagnostic saying why it cannot be read at all."""
+    """The bytes of a file named on the command line (one byte past MAX_FILE_BYTES, for
+    decode_source to call it too large), or the diagnostic saying why it cannot be read at all:
+    a regular file only, opened without blocking (a FIFO or a device is refused, never waited
+    on), as the file-access policy reads every file."""
     try:
-        with open(path, "rb") as handle:
-            return handle.read(MAX_FILE_BYTES + 1), None  # bounded: the path may be a device
+        return read_regular_prefix(path, MAX_FILE_BYTES + 1), None
+    except Refused as exc:
+        where = Span(file=path, line=1, col=1, end_line=1, end_col=1)
+        if os.path.isdir(path):
+            return None, error("E108", f"`{path}` is a directory, not a .beh file", where)
+        return None, error(
+            "E108",
+            f"cannot read `{path}`: {exc}",
+            where,
+            hint="name a .beh file (not a directory, FIFO or device); "
+            "to read a graph from a pipe, pass `-`",
+        )
     except OSError as exc:
         return None, _unreadable(path, exc, None)
 
