@@ -11,8 +11,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from behgraph.compiler import expressions
-from behgraph.compiler.expressions import INT_MAX, MAX_LIST_ELEMENTS, close_match
+from behgraph.compiler import expressions, parse
+from behgraph.compiler.expressions import INT_MAX, MAX_LIST_ELEMENTS, Suggestions, close_match
+from behgraph.compiler.parse import MAX_FILE_TOKENS
 from behgraph.compiler.pipeline import compile_file, compile_text
 from behgraph.compiler.render import render_plain
 from hostile_fixtures import compiled
@@ -204,3 +205,44 @@ def test_cr_only_and_crlf_files_are_located(newline: str) -> None:
     second = compile_text(text, "t.beh")
     assert [(d.code, d.span.line, d.span.col) for d in second.errors if d.span] == [("E107", 3, 11)]
     assert "3 | const C = nope;\n" in render_plain(second.errors[0], second.sources)
+
+
+def test_a_file_of_too_many_tokens_is_refused_before_parsing() -> None:
+    """1 MB of legal 100-level parentheses (a million tokens) took 27 s and a list of 300,000
+    numbers 12 s, all of it in lark's parser: now one E006 at the first token past the limit,
+    found in one regex pass."""
+    nest = "(" * 99 + "1" + ")" * 99
+    lines = [f"const A{k} = {nest};\n" for k in range(5000)]
+    found = compiled(lambda: compile_text("".join(lines), "t.beh"))
+    per_line = 4 + 199  # const, name, =, ; and the 199 tokens of the parenthesised 1
+    line, col = divmod(MAX_FILE_TOKENS, per_line)
+    assert [(code, at_line) for code, _, at_line, _, _ in found] == [("E006", line + 1)]
+    assert "too many tokens" in found[0][4] and col > 0
+    numbers = "const L = [" + ", ".join(["1"] * 300_000) + "];\n"
+    # `const L = [` is 4 tokens; then `1` and `,` alternate, 3 characters apart
+    assert located(numbers) == [("E006", 1, 12 + 3 * ((MAX_FILE_TOKENS - 4) // 2))]
+
+
+def test_the_token_limit_is_exact(monkeypatch: pytest.MonkeyPatch) -> None:
+    """A file of exactly the limit's tokens (comments and strings one each) is parsed; one token
+    more is refused at that token."""
+    monkeypatch.setattr(parse, "MAX_FILE_TOKENS", 1000)
+    head = '// a comment\nconst S = "a string";\nconst L = ['  # 1 + 5 + 4 tokens
+    at_limit = head + ", ".join(["1"] * 490) + "];\n"  # 979 + 2 tokens
+    at_limit += "const M = [1, 2];\n"  # 9 tokens
+    assert located(at_limit) == []
+    assert located(at_limit + "X") == [("E006", 5, 1)]
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    st.lists(st.text("abcdefgh_", min_size=1, max_size=10), min_size=1, max_size=80, unique=True),
+    st.lists(st.text("abcdefgh_", min_size=1, max_size=10), min_size=1, max_size=8),
+)
+def test_an_index_built_once_suggests_as_close_match_does(
+    candidates: list[str], names: list[str]
+) -> None:
+    """The elaborator indexes the types and the constants once per compilation (11,000 unknown
+    types copied and hashed the candidate set 11,000 times)."""
+    index = Suggestions(candidates)
+    assert [index.close_match(n) for n in names] == [close_match(n, candidates) for n in names]

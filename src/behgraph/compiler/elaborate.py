@@ -24,6 +24,7 @@ from behgraph.compiler.expressions import (
     Env,
     EvalCost,
     EvalError,
+    Suggestions,
     Value,
     close_match,
     did_you_mean,
@@ -69,6 +70,8 @@ class Elaborator:
         self.types: dict[str, ast.BehaviourDecl] = {}
         self.groups: dict[str, ast.GroupDecl] = {}
         self.consts: dict[str, ast.ConstDecl] = {}
+        self._type_suggestions: Suggestions | None = None
+        self._const_suggestions: Suggestions | None = None
         self.const_values: dict[str, Value | None] = {}
         self.evaluating: list[str] = []
         self.used_names: set[str] = set()  # types, groups and constants referred to
@@ -440,7 +443,9 @@ class Elaborator:
 
     def lookup_global(self, name: str, span: Span) -> Value:
         if name not in self.consts:
-            meant = close_match(name, self.consts)
+            if self._const_suggestions is None:  # the constants are all declared by now
+                self._const_suggestions = Suggestions(self.consts)
+            meant = self._const_suggestions.close_match(name)
             if meant is not None:
                 self.used_names.add(meant)  # no W103 for the constant a typo stands for
             raise EvalError(
@@ -614,7 +619,9 @@ class Elaborator:
         poisoned member), the type it was probably meant to be and the names its arguments
         use count as used."""
         scope.members.setdefault(stmt.name, rejected_member(stmt.span))
-        meant = close_match(stmt.type_name, [*self.types, *self.groups])
+        if self._type_suggestions is None:  # the types and groups are all declared by now
+            self._type_suggestions = Suggestions([*self.types, *self.groups])
+        meant = self._type_suggestions.close_match(stmt.type_name)
         if meant is not None:
             self.used_names.add(meant)
         for arg in stmt.args:

@@ -72,6 +72,18 @@ def close_match(name: str, candidates: Iterable[str]) -> str | None:
     return _best_match(name, shortlist, cutoff=0.6)
 
 
+class Suggestions:
+    """`close_match` against one fixed set of candidates, indexed once: for a caller asking
+    about many names (thousands of unknown types would otherwise copy and hash the whole
+    candidate set for each)."""
+
+    def __init__(self, candidates: Iterable[str]) -> None:
+        self._index = _SuggestionIndex(tuple(candidates))
+
+    def close_match(self, name: str) -> str | None:
+        return _best_match(name, self._index.shortlist(name), cutoff=0.6)
+
+
 def _best_match(name: str, candidates: list[str], cutoff: float) -> str | None:
     """`difflib.get_close_matches(name, candidates, n=1, cutoff)[0]`: the highest ratio, ties
     to the greatest candidate; the exact ratio is computed only for candidates whose upper bound
@@ -81,12 +93,14 @@ def _best_match(name: str, candidates: list[str], cutoff: float) -> str | None:
     bounded: list[tuple[float, str]] = []
     for candidate in candidates:
         matcher.set_seq1(candidate)
-        if matcher.real_quick_ratio() >= cutoff and matcher.quick_ratio() >= cutoff:
-            bounded.append((matcher.quick_ratio(), candidate))
+        if matcher.real_quick_ratio() >= cutoff:
+            bound = matcher.quick_ratio()
+            if bound >= cutoff:
+                bounded.append((bound, candidate))
     best: tuple[float, str] | None = None
     for bound, candidate in sorted(bounded, reverse=True):
-        if best is not None and bound < best[0]:
-            break
+        if best is not None and (bound, candidate) < best:
+            break  # neither this nor any later one can reach (score, candidate) > best
         matcher.set_seq1(candidate)
         score = matcher.ratio()
         if score >= cutoff and (best is None or (score, candidate) > best):

@@ -11,6 +11,7 @@ import threading
 from bisect import bisect_left
 from functools import cache
 from importlib.resources import files
+from itertools import islice
 from typing import Any, Literal, NamedTuple, cast
 
 from lark import Lark, Token, Transformer
@@ -24,6 +25,9 @@ from behgraph.compiler.span import Span
 from behgraph.compiler.trusted import trusted
 
 MAX_FILE_BYTES = 8 * 1024 * 1024
+# lark's LALR parser takes some microseconds a token: a file of more tokens is refused before
+# parsing (E006), in one regex pass. A 1 MB graph of 10,000 instances and edges has ~410,000.
+MAX_FILE_TOKENS = 500_000
 _PARSER_LOCK = threading.Lock()
 MAX_EXPRESSION_DEPTH = 100
 
@@ -553,8 +557,36 @@ def parse_recovering(
     if len(text) > MAX_FILE_BYTES:
         module, problems = parse_text(text, path)
         return module, problems, None
+    too_many = _too_many_tokens(text, path)
+    if too_many is not None:
+        return None, [too_many], None
     with _PARSER_LOCK:  # one parser, one transformer holding the file being parsed
         return _parse_locked(text, path)
+
+
+# About one match per token of the grammar (comments and strings one each, `->` one).
+_ROUGH_TOKEN = re.compile(
+    r'"(?:[^"\\\n\r]|\\.)*"?'  # a string (or an unterminated one, to its line's end)
+    r"|//[^\n]*|/\*[\s\S]*?(?:\*/|\Z)"  # comments
+    r"|->|\d[\w.]*|\$?\w+|\S"
+)
+
+
+def _too_many_tokens(text: str, path: str) -> Diagnostic | None:
+    """E006 at the first token past MAX_FILE_TOKENS, if the file has that many."""
+    if len(text) <= MAX_FILE_TOKENS or len(_ROUGH_TOKEN.findall(text)) <= MAX_FILE_TOKENS:
+        return None
+    past = next(islice(_ROUGH_TOKEN.finditer(text), MAX_FILE_TOKENS, None))
+    line = text.count("\n", 0, past.start()) + 1
+    col = past.start() - (text.rfind("\n", 0, past.start()) + 1) + 1
+    return error(
+        "E006",
+        f"file has too many tokens (more than {MAX_FILE_TOKENS})",
+        _point(path, line, col),
+        label=f"token {MAX_FILE_TOKENS + 1}",
+        hint="split the graph into files joined by `import`, "
+        "or name repeated values with constants",
+    )
 
 
 class _Failure(NamedTuple):
@@ -569,9 +601,7 @@ class _Failure(NamedTuple):
 _LONE_CR = re.compile(r"\r(?!\n)")
 
 
-def _parse_locked(
-    text: str, path: str
-) -> tuple[ast.Module | None, list[Diagnostic], str | None]:
+def _parse_locked(text: str, path: str) -> tuple[ast.Module | None, list[Diagnostic], str | None]:
     # A lone `\r` ends a line as `\n` and `\r\n` do; replaced one for one, offsets are kept.
     text = _LONE_CR.sub("\n", text)
     parser, builder = _parser()
