@@ -86,17 +86,20 @@ class Suggestions:
 
 def _best_match(name: str, candidates: list[str], cutoff: float) -> str | None:
     """`difflib.get_close_matches(name, candidates, n=1, cutoff)[0]`: the highest ratio, ties
-    to the greatest candidate; the exact ratio is computed only for candidates whose upper bound
-    (`quick_ratio`) can still win."""
-    matcher = SequenceMatcher()
-    matcher.set_seq2(name)
+    to the greatest candidate. difflib's matching blocks are a common subsequence, so its ratio
+    is at most 2 * LCS / total: the exact ratio is computed only for candidates whose bound can
+    still win, best bound first."""
+    positions = _positions(name)
     bounded: list[tuple[float, str]] = []
     for candidate in candidates:
-        matcher.set_seq1(candidate)
-        if matcher.real_quick_ratio() >= cutoff:
-            bound = matcher.quick_ratio()
-            if bound >= cutoff:
-                bounded.append((bound, candidate))
+        total = len(candidate) + len(name)
+        if 2.0 * min(len(candidate), len(name)) / total < cutoff:
+            continue  # difflib's real_quick_ratio: the lengths alone rule it out
+        bound = 2.0 * _lcs_length(candidate, positions, len(name)) / total
+        if bound >= cutoff:
+            bounded.append((bound, candidate))
+    matcher = SequenceMatcher()
+    matcher.set_seq2(name)
     best: tuple[float, str] | None = None
     for bound, candidate in sorted(bounded, reverse=True):
         if best is not None and (bound, candidate) < best:
@@ -106,6 +109,25 @@ def _best_match(name: str, candidates: list[str], cutoff: float) -> str | None:
         if score >= cutoff and (best is None or (score, candidate) > best):
             best = (score, candidate)
     return best[1] if best else None
+
+
+def _positions(text: str) -> dict[str, int]:
+    """Each character of `text` -> the bit mask of where it occurs."""
+    masks: dict[str, int] = {}
+    for k, char in enumerate(text):
+        masks[char] = masks.get(char, 0) | 1 << k
+    return masks
+
+
+def _lcs_length(text: str, positions: dict[str, int], length: int) -> int:
+    """The longest common subsequence of `text` and the string of `positions` (`length` long):
+    the bit-parallel algorithm of Allison and Dix, one big-integer step per character."""
+    full = (1 << length) - 1
+    row = full
+    for char in text:
+        matched = row & positions.get(char, 0)
+        row = ((row + matched) | (row - matched)) & full
+    return length - row.bit_count()
 
 
 SHORTLIST = 24  # candidates compared exactly (difflib) per unknown name
