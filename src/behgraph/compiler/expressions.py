@@ -8,8 +8,8 @@ expression is E220 at its own span.
 
 from __future__ import annotations
 
-import heapq
 import math
+import operator
 from collections import Counter
 from collections.abc import Callable, Iterable
 from difflib import SequenceMatcher
@@ -161,8 +161,10 @@ class _SuggestionIndex:
             budget -= len(entries)
             if budget <= 0:
                 break
-        ranked = heapq.nsmallest(SHORTLIST, shared.items(), key=lambda item: (-item[1], item[0]))
-        return [candidate for candidate, _ in ranked]
+        # most shared trigrams first, then by name: sorted in C, no key function per entry
+        counts = map(operator.neg, shared.values())
+        ranked = sorted(zip(counts, shared.keys(), strict=True))[:SHORTLIST]
+        return [candidate for _, candidate in ranked]
 
 
 def _trigrams(name: str) -> list[str]:

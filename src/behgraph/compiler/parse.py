@@ -26,8 +26,9 @@ from behgraph.compiler.trusted import trusted
 
 MAX_FILE_BYTES = 8 * 1024 * 1024
 # lark's LALR parser takes some microseconds a token: a file of more tokens is refused before
-# parsing (E006), in one regex pass. A 1 MB graph of 10,000 instances and edges has ~410,000.
-MAX_FILE_TOKENS = 500_000
+# parsing (E006), in one regex pass. The largest legit graph measured (benchmarks/
+# compile_scale.py: 10,000 instances, 50,000 edges, 1.8 MB) has 550,000.
+MAX_FILE_TOKENS = 600_000
 _PARSER_LOCK = threading.Lock()
 MAX_EXPRESSION_DEPTH = 100
 
