@@ -11,28 +11,40 @@ Reported per family: the slowest and the largest input. Goal (issue 16): any fil
     .venv/bin/python benchmarks/hostile_inputs.py --repeat 3   # medians of 3
     .venv/bin/python benchmarks/hostile_inputs.py --family many_names
 
-Measured 2026-12-15 on the shared 2-core machine under a load of 8-10 (seven other engineers'
-test runs: the times are pessimistic, 2-3x an idle machine), `--repeat 1`, after the budgets:
+Each row prints the wall-clock seconds, the compile's CPU seconds (the steadier figure on a
+loaded machine) and the peak RSS.
 
-    family          slowest                               largest (peak RSS)
-    deep_nesting    27.5 s  100-level parens, 5000 lines    92 MB  `{{{…` 512 KB
-    huge_constants   2.3 s  2^63 literals, ~1 MB           127 MB  the same
-    many_names      16.7 s  11000 unknown types, 666 KB    105 MB  the same
-                     3.1 s  3000 unknown types (was 199 s; 3000 unknown constants 0.7 s, was 15 s)
-    long_lines      11.8 s  a list of 300k numbers         384 MB  a 1 MB string
-    big_port_types   4.5 s  ~1 MB of huge types            160 MB  the same
-    deep_imports     0.1 s  3000-file chain (E005)          38 MB
-    deep_groups      2.8 s  30000 groups deep (E005)       160 MB  the same
-    one_mb_graphs    4.1 s  a legit 10000-instance graph   282 MB  1 MB of edges to nowhere
+Measured 2026-12-15 on the shared 2-core machine under a load of 10-12 (wall-clock times were
+3-5x the CPU times), `--repeat 1`, side by side: before (main at 38fb776) and after the token
+limit and the cheaper suggestions, CPU seconds:
 
-The 27-line squaring file is 0.2 s (was > 20 s), 10^10000 as digits 0.2 s (was E999), the
-3000-deep import chain 0.1 s (was a RecursionError traceback). Memory stays under 500 MB for
-every file. Time does not: the files still above 2 s are dense with tokens (1 MB of nested
-parentheses is a million tokens), and lark's LALR parser handles roughly 200,000 tokens a
-second here, so they are bounded by parsing, linearly (500/1000/2000 lines of 100-level parens:
-0.8/1.1/2.2 s), not by any blow-up; a legit 10,000-instance graph of 1 MB takes as long
-(benchmarks/compile_scale.py). Meeting < 2 s for every 1 MB file needs a faster parse or a
-token budget per file, which would also refuse large legit graphs: not done.
+    family          case                                before   after
+    deep_nesting    100-level parens, ~1 MB (987k tokens)  6.09    0.23  E006 (was: parsed, clean)
+    long_lines      a list of 300k numbers (600k tokens)   5.99    0.20  E006 (was: E220, parsed)
+    many_names      11000 unknown types, 666 KB            9.29    3.05  E101 x 11000, same hints
+                    3000 unknown types                     1.59    0.74
+                    3000 unknown constants                 0.68    0.30
+    one_mb_graphs   a legit 10000-instance graph, 1 MB     4.22    3.89
+                    ~1 MB of edges to nowhere (E102)       3.19    3.20
+
+and after, the other families' worst: 2^63 literals ~1 MB 1.35 s, ~1 MB of big port types
+1.90 s, 30000 groups deep 1.72 s, 3000-file import chain 0.06 s; peak RSS at most 385 MB
+(a 1 MB string), every file. (Wall-clock before, in an earlier run under a load of 8-10:
+27.5 s parens, 16.7 s unknown types, 11.8 s the list, 4.1 s the legit graph.)
+
+Where the time went (cProfile): the parens and the list were all lark's LALR parse, some
+microseconds a token, linear; a file of more than 600,000 tokens (parse.py MAX_FILE_TOKENS) is
+now refused before parsing, at the first token past the limit, by one regex pass (~0.2 s for a
+million tokens). The unknown types copied and hashed the whole candidate set once per unknown
+name (quadratic; now one index per compilation, `expressions.Suggestions`) and ran ~20 exact
+difflib ratios per name (now one: a bit-parallel LCS bounds the ratio from above, the answers
+are the same). What is left above 2 s is parsing legit-looking text: the limit of 600,000
+tokens is set to admit the largest legit graph measured (benchmarks/compile_scale.py, 10,000
+instances and 50,000 edges, 1.8 MB, 550,000 tokens), so a 1 MB file of up to 600,000 tokens is
+parsed, at lark's speed (~4 s CPU for the 1 MB 10,000-instance graph, 84% of it in lark).
+Meeting < 2 s for every 1 MB file needs a parser several times faster than lark's Python LALR
+(lark-cython gains only 1.4x with our transformer) or a token limit near 250,000, which would
+refuse those legit graphs: the limit is one constant, the choice is the project's.
 """
 
 from __future__ import annotations
@@ -53,11 +65,11 @@ HEADER = 'rate 100 Hz;\nlevels low;\nplant P { impl "t.rig"; }\nplant = P();\n'
 DRIVER = """
 import json, sys, time
 from behgraph.compiler.pipeline import compile_file
-start = time.perf_counter()
+start, cpu = time.perf_counter(), time.process_time()
 result = compile_file(sys.argv[1])
-seconds = time.perf_counter() - start
+seconds, cpu = time.perf_counter() - start, time.process_time() - cpu
 codes = sorted({d.code for d in result.diagnostics})
-print(json.dumps({"seconds": seconds, "codes": codes}))
+print(json.dumps({"seconds": seconds, "cpu": cpu, "codes": codes}))
 """
 
 
@@ -219,8 +231,9 @@ def cases(folder: Path, only: str | None) -> Iterator[Case]:
             yield Case(family, name, root, size)
 
 
-def measure(case: Case) -> tuple[float, float, list[str]]:
-    """(compile seconds, peak RSS in MB, the diagnostic codes) of one fresh child."""
+def measure(case: Case) -> tuple[float, float, list[str], float]:
+    """(compile seconds, peak RSS in MB, the diagnostic codes, compile CPU seconds) of one
+    fresh child; on a loaded machine the CPU seconds are the steadier figure."""
     env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parent.parent / "src")}
     child = subprocess.Popen(
         [sys.executable, "-c", DRIVER, str(case.root)], stdout=subprocess.PIPE, env=env
@@ -229,9 +242,9 @@ def measure(case: Case) -> tuple[float, float, list[str]]:
     output = child.stdout.read()
     _, status, usage = os.wait4(child.pid, 0)
     if status != 0:
-        return float("nan"), usage.ru_maxrss / 1024, [f"exit {status}"]
+        return float("nan"), usage.ru_maxrss / 1024, [f"exit {status}"], float("nan")
     result = json.loads(output)
-    return result["seconds"], usage.ru_maxrss / 1024, result["codes"]
+    return result["seconds"], usage.ru_maxrss / 1024, result["codes"], result["cpu"]
 
 
 def main() -> None:
@@ -245,10 +258,11 @@ def main() -> None:
             runs = [measure(case) for _ in range(args.repeat)]
             seconds = statistics.median(r[0] for r in runs)
             rss = statistics.median(r[1] for r in runs)
+            cpu = statistics.median(r[3] for r in runs)
             rows.append((case, seconds, rss, runs[0][2]))
             print(
                 f"{case.family:15} {case.name:28} {case.size / 1024:8.0f} KB "
-                f"{seconds:7.2f} s {rss:7.0f} MB  {' '.join(runs[0][2][:4])}",
+                f"{seconds:7.2f} s {cpu:7.2f} s CPU {rss:7.0f} MB  {' '.join(runs[0][2][:4])}",
                 flush=True,
             )
     print("\nper family: slowest and largest")
