@@ -8,8 +8,8 @@ expression is E220 at its own span.
 
 from __future__ import annotations
 
-import heapq
 import math
+import operator
 from collections import Counter
 from collections.abc import Callable, Iterable
 from difflib import SequenceMatcher
@@ -72,26 +72,62 @@ def close_match(name: str, candidates: Iterable[str]) -> str | None:
     return _best_match(name, shortlist, cutoff=0.6)
 
 
+class Suggestions:
+    """`close_match` against one fixed set of candidates, indexed once: for a caller asking
+    about many names (thousands of unknown types would otherwise copy and hash the whole
+    candidate set for each)."""
+
+    def __init__(self, candidates: Iterable[str]) -> None:
+        self._index = _SuggestionIndex(tuple(candidates))
+
+    def close_match(self, name: str) -> str | None:
+        return _best_match(name, self._index.shortlist(name), cutoff=0.6)
+
+
 def _best_match(name: str, candidates: list[str], cutoff: float) -> str | None:
     """`difflib.get_close_matches(name, candidates, n=1, cutoff)[0]`: the highest ratio, ties
-    to the greatest candidate; the exact ratio is computed only for candidates whose upper bound
-    (`quick_ratio`) can still win."""
-    matcher = SequenceMatcher()
-    matcher.set_seq2(name)
+    to the greatest candidate. difflib's matching blocks are a common subsequence, so its ratio
+    is at most 2 * LCS / total: the exact ratio is computed only for candidates whose bound can
+    still win, best bound first."""
+    positions = _positions(name)
     bounded: list[tuple[float, str]] = []
     for candidate in candidates:
-        matcher.set_seq1(candidate)
-        if matcher.real_quick_ratio() >= cutoff and matcher.quick_ratio() >= cutoff:
-            bounded.append((matcher.quick_ratio(), candidate))
+        total = len(candidate) + len(name)
+        if 2.0 * min(len(candidate), len(name)) / total < cutoff:
+            continue  # difflib's real_quick_ratio: the lengths alone rule it out
+        bound = 2.0 * _lcs_length(candidate, positions, len(name)) / total
+        if bound >= cutoff:
+            bounded.append((bound, candidate))
+    matcher = SequenceMatcher()
+    matcher.set_seq2(name)
     best: tuple[float, str] | None = None
     for bound, candidate in sorted(bounded, reverse=True):
-        if best is not None and bound < best[0]:
-            break
+        if best is not None and (bound, candidate) < best:
+            break  # neither this nor any later one can reach (score, candidate) > best
         matcher.set_seq1(candidate)
         score = matcher.ratio()
         if score >= cutoff and (best is None or (score, candidate) > best):
             best = (score, candidate)
     return best[1] if best else None
+
+
+def _positions(text: str) -> dict[str, int]:
+    """Each character of `text` -> the bit mask of where it occurs."""
+    masks: dict[str, int] = {}
+    for k, char in enumerate(text):
+        masks[char] = masks.get(char, 0) | 1 << k
+    return masks
+
+
+def _lcs_length(text: str, positions: dict[str, int], length: int) -> int:
+    """The longest common subsequence of `text` and the string of `positions` (`length` long):
+    the bit-parallel algorithm of Allison and Dix, one big-integer step per character."""
+    full = (1 << length) - 1
+    row = full
+    for char in text:
+        matched = row & positions.get(char, 0)
+        row = ((row + matched) | (row - matched)) & full
+    return length - row.bit_count()
 
 
 SHORTLIST = 24  # candidates compared exactly (difflib) per unknown name
@@ -125,8 +161,10 @@ class _SuggestionIndex:
             budget -= len(entries)
             if budget <= 0:
                 break
-        ranked = heapq.nsmallest(SHORTLIST, shared.items(), key=lambda item: (-item[1], item[0]))
-        return [candidate for candidate, _ in ranked]
+        # most shared trigrams first, then by name: sorted in C, no key function per entry
+        counts = map(operator.neg, shared.values())
+        ranked = sorted(zip(counts, shared.keys(), strict=True))[:SHORTLIST]
+        return [candidate for _, candidate in ranked]
 
 
 def _trigrams(name: str) -> list[str]:
