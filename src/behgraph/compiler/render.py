@@ -18,11 +18,29 @@ from behgraph.compiler.diagnostics import Diagnostic
 from behgraph.compiler.span import Span
 
 _SEVERITY_STYLE = {"error": "bold red", "warning": "bold yellow"}
-_MAX_LINE = 200
 
 
 # Colours one source line without changing its characters (the CLI passes the .beh lexer's).
 Highlighter = Callable[[str], Text]
+
+
+SHOWN_COLUMNS = 200  # a longer source line is quoted as a window round its carets
+
+
+def _window(line: str, start: int, end: int) -> tuple[str, int, int]:
+    """What to quote of `line` for carets from `start` to `end`: the text, where the carets
+    start in it and how many there are. A line longer than SHOWN_COLUMNS is cut to a window
+    round the carets, marked `…` where it was cut (a 1 MB line is never printed whole)."""
+    count = max(1, min(end, len(line)) - start)
+    if len(line) <= SHOWN_COLUMNS:
+        return line, start, count
+    count = min(count, SHOWN_COLUMNS // 2)
+    left = max(0, start - (SHOWN_COLUMNS - count) // 2)
+    right = min(len(line), left + SHOWN_COLUMNS)
+    left = max(0, right - SHOWN_COLUMNS)
+    prefix = "…" if left > 0 else ""
+    suffix = "…" if right < len(line) else ""
+    return prefix + line[left:right] + suffix, start - left + len(prefix), count
 
 
 def render(diag: Diagnostic, sources: dict[str, str], highlight: Highlighter | None = None) -> Text:
@@ -47,14 +65,14 @@ def render(diag: Diagnostic, sources: dict[str, str], highlight: Highlighter | N
         shown_any = True
         out.append(gutter + "\n", style="bold blue")
         out.append(f"{span.line:>{width}} | ", style="bold blue")
-        out.append(highlight(line) if highlight else line)
-        out.append("\n")
         start = min(span.col - 1, len(line))
         end = span.end_col - 1 if span.end_line == span.line else len(line)
-        carets = "^" * max(1, min(end, len(line)) - start)
+        line, start, count = _window(line, start, end)
+        out.append(highlight(line) if highlight else line)
+        out.append("\n")
         out.append(gutter, style="bold blue")
         out.append(
-            " " + " " * start + carets + (f" {message}" if message else "") + "\n",
+            " " + " " * start + "^" * count + (f" {message}" if message else "") + "\n",
             style=caret_style,
         )
     if diag.hint:
@@ -87,5 +105,4 @@ def _source_line(sources: dict[str, str], span: Span) -> str | None:
     if not 1 <= span.line <= len(lines):
         return None
     line = lines[span.line - 1].rstrip("\r").expandtabs(1)
-    line = "".join(ch if ch.isprintable() else "?" for ch in line)
-    return line if len(line) <= _MAX_LINE else line[:_MAX_LINE] + "…"
+    return "".join(ch if ch.isprintable() else "?" for ch in line)
