@@ -210,8 +210,8 @@ def test_colour_on_a_terminal_highlights_the_source_lines(
 
 
 def test_a_long_source_line_is_quoted_as_a_window_round_its_caret() -> None:
-    """A diagnostic in the middle of a 180,000-character line quotes at most SHOWN_COLUMNS of it (marked `…`
-    where cut), with the caret still under the offending text."""
+    """A diagnostic in the middle of a 180,000-character line quotes at most SHOWN_COLUMNS of
+    it (marked `…` where cut), with the caret still under the offending text."""
     filler = ", ".join(["1"] * 30_000)
     text = f"const A = [{filler}, nope, {filler}];\n"
     (diag,) = [d for d in compile_text(text, "long.beh").diagnostics if d.code == "E107"]
