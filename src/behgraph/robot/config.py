@@ -150,14 +150,21 @@ class ContactConfig(_Section):
 
 
 class SensorConfig(_Section):
-    """Sensor parameters. Noise is Gaussian, seeded by `noise_seed`; 0 disables it."""
+    """Sensor parameters. Noise is Gaussian, seeded by `noise_seed`; 0 disables it (the default:
+    noise-free sensors). The `realistic` preset sets datasheet figures (docs/robot.md)."""
 
     contact_threshold: float = Field(2.0, ge=0, description="foot force z for ground contact (N)")
     joint_angle_noise: float = Field(0.0, ge=0, description="std dev (rad)")
+    joint_angle_resolution: float = Field(
+        0.0, ge=0, description="encoder quantisation step (rad); 0: continuous"
+    )
     joint_torque_noise: float = Field(0.0, ge=0, description="std dev (N*m)")
     foot_force_noise: float = Field(0.0, ge=0, description="std dev per axis (N)")
     inclination_noise: float = Field(0.0, ge=0, description="std dev (rad)")
     ir_noise: float = Field(0.0, ge=0, description="std dev (m)")
+    yaw_rate_noise: float = Field(0.0, ge=0, description="gyro std dev (rad/s)")
+    heading_drift: float = Field(0.0, description="integrated gyro bias (rad/s)")
+    heading_walk: float = Field(0.0, ge=0, description="heading angle random walk (rad/sqrt(s))")
     noise_seed: int = 0
     ir_forward_origin: Triple = Field((0.25, 0.0, 0.0), description="trunk frame (m)")
     ir_forward_range: float = Field(1.0, gt=0, description="max range, forward along +x (m)")
@@ -228,6 +235,33 @@ class RobotConfig(_Section):
 
 _UNEVEN = {"gain": 10.0, "gain_spread": 0.5, "velocity_feedforward": False}
 
+# Sensor noise of real parts (docs/robot.md, "Sensor noise"). Standard deviations at the 100 Hz
+# sensor rate; each figure names the datasheet it is taken from.
+_REALISTIC_SENSORS = {
+    # AS5045 12-bit magnetic rotary encoder: 4096 steps/turn (0.0879 deg), transition noise
+    # 0.06 deg rms (datasheet maximum).
+    "joint_angle_resolution": math.tau / 4096,
+    "joint_angle_noise": math.radians(0.06),
+    # Motor-current torque sensing through an ACS712-05B (185 mV/A, 21 mV peak-to-peak noise at
+    # 80 kHz bandwidth, ~0.03 A rms after filtering) and a ~1 N*m/A joint: 0.03 N*m.
+    "joint_torque_noise": 0.03,
+    # A foot force sensor at 1 % of a 50 N range per axis (strain-gauge 3-axis load cells and
+    # FSR 402 single-part repeatability of +/-2 % are of this order): 0.5 N.
+    "foot_force_noise": 0.5,
+    # ADXL335 accelerometer as inclinometer: 150 ug/sqrt(Hz) on x and y, at a 50 Hz bandwidth
+    # (x1.6 for a one-pole filter) = 1.3 mg rms = 1.3e-3 rad.
+    "inclination_noise": 1.3e-3,
+    # Sharp GP2Y0A21YK0F IR ranger (10-80 cm): readings of one part spread by a few mm at
+    # 20-30 cm; 5 mm std.
+    "ir_noise": 0.005,
+    # ADXRS450 gyro: rate noise density 0.015 deg/s/sqrt(Hz) at 50 Hz (x1.6): 0.13 deg/s rms;
+    # in-run bias stability 25 deg/h (the drift of the integrated heading); angle random walk
+    # 2 deg/sqrt(h).
+    "yaw_rate_noise": math.radians(0.015 * math.sqrt(80.0)),
+    "heading_drift": math.radians(25.0 / 3600.0),
+    "heading_walk": math.radians(2.0 / 60.0),
+}
+
 # Actuator settings of the experiments (docs/controller.md, "What the prototype taught"):
 # overrides of the defaults.
 PRESETS: dict[str, dict[str, Any]] = {
@@ -240,6 +274,8 @@ PRESETS: dict[str, dict[str, Any]] = {
     "uneven_dead_band": {"actuators": {**_UNEVEN, "dead_band_deg": 0.5}},
     # A dead band in the low-level servo: the paper's "gets stuck" problem.
     "stuck": {"actuators": {"gain": 10.0, "dead_band_deg": 0.75, "velocity_feedforward": False}},
+    # Default actuators, sensors with the noise of real parts (_REALISTIC_SENSORS above).
+    "realistic": {"sensors": _REALISTIC_SENSORS},
 }
 
 

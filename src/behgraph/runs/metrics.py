@@ -19,6 +19,8 @@ which feet are loaded, centre of mass, trunk contact). `summarise` turns it into
 - `duty_factor`: per leg, the share of the run in stance.
 - `tripod_fraction`: the share of swings (starting after `settle_s`) that overlap in time with the
   swings of both other legs of their tripod and with no swing of the other tripod's legs.
+- `heading_change_deg`: the trunk's yaw at the end minus at the start (unwrapped: a full turn
+  left is +360), in degrees, + = turned left.
 - `turn_radius_m`: radius of the circle fitted (least squares) to the trunk's path.
 """
 
@@ -283,4 +285,10 @@ def summarise(trace: Trace, settle_s: float = 5.0, turning: bool = False) -> dic
         "tripod_fraction": tripod,
         "swings": sum(len(s) for s in swings),
         "turn_radius_m": fitted_turn_radius(trace.trunk[:, :2]) if turning else None,
+        "heading_change_deg": heading_change_deg(trace.tilt[:n, 2]),
     }
+
+
+def heading_change_deg(yaw: FloatArray) -> float:
+    """Final minus initial yaw (rad samples, wrapped to ±π), unwrapped, in degrees."""
+    return float(np.degrees(np.unwrap(yaw)[-1] - yaw[0]))

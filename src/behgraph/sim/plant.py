@@ -11,7 +11,7 @@
 
 Ports (graphs/plant.beh, docs/architecture.md): sensor outs `joint_angles[6]`,
 `joint_torques[6]`, `foot_force[6]`, `ground_contact[6]`, `inclination`, `ir_forward`,
-`ir_down`; control in `joint_targets[6]`. `expected_ports` lists them: the executor refuses
+`ir_down`, `yaw_rate`, `heading`; control in `joint_targets[6]`. `expected_ports` lists them: the executor refuses
 (BindError) a plant declaration with a port missing, extra, or of another class, type or
 array length. A `joint_targets[k]` without a message keeps leg k's last target (its
 velocity feed-forward ends one command interval after the last command).
@@ -29,7 +29,7 @@ from behgraph.runtime.plant import Plant
 from behgraph.sim.world import Simulation
 
 LEG_PORT_ARRAYS = ("joint_angles", "joint_torques", "foot_force", "ground_contact")
-SCALAR_PORTS = ("inclination", "ir_forward", "ir_down")
+SCALAR_PORTS = ("inclination", "ir_forward", "ir_down", "yaw_rate", "heading")
 
 
 class PlantCommandError(ValueError):
@@ -47,6 +47,8 @@ class LauronPlant(Plant):
         "inclination": ExpectedPort("sensor_out", "float[2]"),
         "ir_forward": ExpectedPort("sensor_out", "float"),
         "ir_down": ExpectedPort("sensor_out", "float"),
+        "yaw_rate": ExpectedPort("sensor_out", "float"),
+        "heading": ExpectedPort("sensor_out", "float"),
         "joint_targets": ExpectedPort("control_in", "float[3]", count=LEG_COUNT),
     }
 
@@ -71,6 +73,8 @@ class LauronPlant(Plant):
         scalars["inclination"].value = readings.inclination
         scalars["ir_forward"].value = float(readings.ir_forward)
         scalars["ir_down"].value = float(readings.ir_down)
+        scalars["yaw_rate"].value = readings.yaw_rate
+        scalars["heading"].value = readings.heading
 
     def control(self) -> None:
         for leg, port in enumerate(self._targets):

@@ -8,13 +8,20 @@
 | ground contact | (6,) bool | foot force z > `sensors.contact_threshold` |
 | inclination | (2,) | rad: roll, pitch of the trunk (Z-Y-X Euler angles, yaw-free) |
 | IR forward / down | float | m, range along trunk +x / −z to the environment, max range if none |
+| yaw rate | float | rad/s, the gyro: trunk angular velocity about the trunk's z axis (+ = left) |
+| heading | float | rad, integrated yaw since the first reading (continuous, not wrapped) |
 
 Joint torques: in SERVO mode DART realises the motor as a constraint, so the skeleton's
 constraint forces hold motor and contact terms together; the contact term Jᵀf of every contact on
 the robot is subtracted (docs/simulation-notes.md: verified against hand statics). Foot forces
 and torques are instantaneous values of the last physics step. The IR rays see only the ground
-(a collision group of the environment), never the robot itself. Noise, if configured, is
-Gaussian and seeded.
+(a collision group of the environment), never the robot itself.
+
+The heading is what an attitude unit integrating its gyro reports: the true yaw change since the
+first reading plus the gyro's errors integrated — a constant drift (`heading_drift`, rad/s, the
+bias left after calibration) and an angle random walk (`heading_walk`, rad/√s). Noise, if
+configured, is Gaussian and seeded (`noise_seed` and the run's seed): the same seeds give the same readings. Joint
+encoders are also quantised to `joint_angle_resolution` (a 12-bit encoder: 2π/4096).
 """
 
 from __future__ import annotations
@@ -43,6 +50,8 @@ class SensorReadings:
     inclination: FloatArray  # (2,) rad: roll, pitch
     ir_forward: float  # m
     ir_down: float  # m
+    yaw_rate: float  # rad/s, about the trunk z axis
+    heading: float  # rad, since the first reading
 
 
 def roll_pitch(rotation: FloatArray) -> tuple[float, float]:
@@ -95,6 +104,7 @@ class SensorSuite:
         environment: dart.collision.CollisionGroup,
         kinematics: HexapodKinematics,
         config: SensorConfig,
+        run_seed: int = 0,
     ) -> None:
         self._model = model
         self._kinematics = kinematics
@@ -108,8 +118,12 @@ class SensorSuite:
             environment, config.ir_down_origin, (0.0, 0.0, -1.0), config.ir_down_range
         )
         self.environment = environment
-        self._rng = np.random.default_rng(config.noise_seed)
+        self._rng = np.random.default_rng((config.noise_seed, run_seed))
         self._robot_contacts: list[RobotContact] = []
+        self._world = world
+        self._heading = HeadingTracker()
+        self._heading_error = 0.0
+        self._last_time: float | None = None
 
     @property
     def robot_contacts(self) -> list[RobotContact]:
@@ -132,8 +146,11 @@ class SensorSuite:
             inclination=np.array(roll_pitch(rotation)),
             ir_forward=self.ir_forward.read(rotation, translation),
             ir_down=self.ir_down.read(rotation, translation),
+            yaw_rate=float(rotation[:, 2] @ self._model.trunk.getAngularVelocity()),  # body z
+            heading=self._heading.update(rotation),
         )
         self._add_noise(readings)
+        self._add_heading_error(readings)
         return readings
 
     def motor_torques(self) -> FloatArray:
@@ -190,6 +207,11 @@ class SensorSuite:
             readings.ground_contact = readings.foot_force[:, 2] > config.contact_threshold
         if config.inclination_noise > 0:
             readings.inclination += rng.normal(0.0, config.inclination_noise, 2)
+        if config.joint_angle_resolution > 0:
+            step = config.joint_angle_resolution
+            readings.joint_angles = np.round(readings.joint_angles / step) * step
+        if config.yaw_rate_noise > 0:
+            readings.yaw_rate += float(rng.normal(0.0, config.yaw_rate_noise))
         if config.ir_noise > 0:
             readings.ir_forward = _clip_range(
                 readings.ir_forward + rng.normal(0.0, config.ir_noise), self.ir_forward.max_range
@@ -197,6 +219,39 @@ class SensorSuite:
             readings.ir_down = _clip_range(
                 readings.ir_down + rng.normal(0.0, config.ir_noise), self.ir_down.max_range
             )
+
+
+    def _add_heading_error(self, readings: SensorReadings) -> None:
+        """The integrated gyro's error: drift·t plus an angle random walk (seeded)."""
+        config = self._config
+        now = float(self._world.getTime())
+        if self._last_time is not None and (config.heading_drift or config.heading_walk):
+            dt = max(now - self._last_time, 0.0)
+            self._heading_error += config.heading_drift * dt
+            if config.heading_walk > 0:
+                self._heading_error += float(
+                    self._rng.normal(0.0, config.heading_walk * math.sqrt(dt))
+                )
+        self._last_time = now
+        readings.heading += self._heading_error
+
+
+class HeadingTracker:
+    """Continuous yaw (Z-Y-X Euler) since the first update: wrapped steps are unwrapped."""
+
+    def __init__(self) -> None:
+        self._start: float | None = None
+        self._last = 0.0
+        self._total = 0.0
+
+    def update(self, rotation: FloatArray) -> float:
+        yaw = math.atan2(rotation[1, 0], rotation[0, 0])
+        if self._start is None:
+            self._start, self._last = yaw, yaw
+            return 0.0
+        self._total += math.remainder(yaw - self._last, math.tau)
+        self._last = yaw
+        return self._total
 
 
 def _to_trunk(rotation: list[list[float]], v: list[float]) -> tuple[float, float, float]:

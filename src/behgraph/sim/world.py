@@ -89,7 +89,9 @@ class Simulation:
         self.servos = ServoBank(
             model, self.robot.actuators, robot.effort_limits, robot.velocity_limits
         )
-        self.sensors = SensorSuite(world, model, environment, self.kinematics, self.robot.sensors)
+        self.sensors = SensorSuite(
+            world, model, environment, self.kinematics, self.robot.sensors, run_seed=seed
+        )
         self.time_step = world.getTimeStep()
         self._time_origin = 0.0
         self._owed = 0.0  # simulated seconds asked for but not yet stepped
@@ -109,8 +111,9 @@ class Simulation:
     ) -> Simulation:
         """Build the world, place the robot standing and let it settle.
 
-        terrain: FlatTerrain() by default; seed: the terrain's seed (actuator spread and sensor
-        noise have their own seeds in `robot`). detector: "auto" (the terrain's preferred one),
+        terrain: FlatTerrain() by default; seed: the terrain's seed and, with `robot`'s
+        noise_seed, the sensor noise's (the actuator spread has its own seed in `robot`).
+        detector: "auto" (the terrain's preferred one),
         "dart" or "bullet" (both support the IR ray casts). initial_joint_angles (6, 3) rad, or
         initial_feet (6, 3) trunk-frame foot positions whose z is replaced by the ground below
         them; default the reference stance.

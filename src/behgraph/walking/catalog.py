@@ -12,4 +12,7 @@ IMPLEMENTATIONS: dict[str, str] = {
     "walking.step_higher": "behgraph.walking.compliance:StepHigher",
     "walking.step": "behgraph.walking.walk:Step",
     "walking.drive": "behgraph.walking.drive:Drive",
+    "walking.turn_centre": "behgraph.walking.heading:TurnCentre",
+    "walking.odometry": "behgraph.walking.heading:Odometry",
+    "walking.heading_hold": "behgraph.walking.heading:HeadingHold",
 }

@@ -40,17 +40,33 @@ def anterior_extreme_positions(
 
 
 class Drive(Behaviour):
-    """params      stride (m), turning: bool, turn_x, turn_y (m, trunk frame), robot"""
+    """The AEPs for the turning centre of this cycle (`turn_centre`; no message: straight).
 
-    expected_ports = declare_ports("control out aep[6]: vec3")
+    params      stride (m), robot
+    """
+
+    expected_ports = declare_ports(
+        "control in turn_centre?: float[2]",
+        "control out aep[6]: vec3",
+    )
 
     def setup(self) -> None:
         p = self.params
-        centre = (float(p.turn_x), float(p.turn_y)) if bool(p.turning) else None
-        references = kinematics(getattr(p, "robot", "")).reference_feet()
-        self.aep = anterior_extreme_positions(references, float(p.stride), centre)
-        self.messages = [self.aep[leg].copy() for leg in range(len(self.aep))]
+        self.stride = float(p.stride)
+        self.references = kinematics(getattr(p, "robot", "")).reference_feet()
+        self.centre: tuple[float, float] | None = None
+        self.messages = self._messages(None)
 
     def control(self) -> None:
-        for leg, port in enumerate(self.o.aep):
-            port.value = self.messages[leg]
+        port = getattr(self.i, "turn_centre", None)
+        value = None if port is None else port.value
+        centre = None if value is None else (float(value[0]), float(value[1]))
+        if centre != self.centre:
+            self.centre = centre
+            self.messages = self._messages(centre)
+        for leg, out in enumerate(self.o.aep):
+            out.value = self.messages[leg]
+
+    def _messages(self, centre: tuple[float, float] | None) -> list[np.ndarray]:
+        aep = anterior_extreme_positions(self.references, self.stride, centre)
+        return [aep[leg].copy() for leg in range(len(aep))]
