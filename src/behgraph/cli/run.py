@@ -34,6 +34,8 @@ EXAMPLE = """
 Examples:
   beh run graphs/lauron.beh --terrain flat --seconds 20 --out results/walk
   beh run graphs/lauron.beh --turn-centre 0,1 --seconds 30 --out results/turn
+  beh run graphs/lauron.beh --heading 30 --seconds 20      (turn to 30 deg left and hold it)
+  beh run graphs/lauron.beh --waypoint 1.5,1 --seconds 30  (walk to x=1.5 m, y=1 m)
   beh run graphs/lauron.beh --terrain rough --terrain-param height_range=0.06 --seed 3
   beh run graphs/balance_only.beh --initial-offset 0.03,-0.02,0,0,0,0.1 --seconds 5
   beh run graphs/lauron.beh --set 'step[*].stride=0.14' -D WAIT_THRESHOLD=0.004
@@ -41,6 +43,8 @@ Examples:
 Sugar (docs/controller.md): options that change the graph are overrides of constants the
 walking graphs declare, compiled in like any -D:
   --turn-centre X,Y   = -D TURNING=true -D TURN_X=X -D TURN_Y=Y
+  --heading DEG       = -D HEADING_HOLD=true -D HEADING_DEG=DEG
+  --waypoint X,Y      = -D HEADING_HOLD=true -D TO_WAYPOINT=true -D WAYPOINT=[X, Y]
   --uncoordinated     = -D COORDINATED=false
   --robot FILE        = -D ROBOT="FILE", and the simulated robot is built from FILE
 \b
@@ -103,6 +107,13 @@ def _turn_centre(text: str | None) -> tuple[float, float] | None:
             "the spot; give a centre off the body, e.g. 0,1 (1 m to the left)",
             param_hint="--turn-centre",
         )
+    return x, y
+
+
+def _waypoint(text: str | None) -> tuple[float, float] | None:
+    if text is None:
+        return None
+    x, y = parse_numbers(text, "--waypoint", range(2, 3))
     return x, y
 
 
@@ -188,6 +199,20 @@ def _compile_graph(graph: Path, overrides: Any) -> Any:
     "= -D TURNING=true -D TURN_X=X -D TURN_Y=Y",
 )
 @click.option(
+    "--heading",
+    "heading_deg",
+    type=Number(-3600.0, 3600.0),
+    metavar="DEG",
+    help="hold this heading (deg from the start heading, + = left) by gyro feedback; "
+    "= -D HEADING_HOLD=true -D HEADING_DEG=DEG (graphs/lauron.beh holds 0 by default)",
+)
+@click.option(
+    "--waypoint",
+    metavar="X,Y",
+    help="steer to this point (m, start frame: x forward, y left), then hold the heading; "
+    "= -D HEADING_HOLD=true -D TO_WAYPOINT=true -D WAYPOINT=[X, Y]",
+)
+@click.option(
     "--record",
     is_flag=True,
     help="write the recording DIR/recording.arrows (replay with `beh replay`); "
@@ -227,6 +252,8 @@ def run(
     terrain_params: tuple[str, ...],
     seconds: float,
     turn_centre: str | None,
+    heading_deg: float | None,
+    waypoint: str | None,
     record: bool,
     out_dir: Path | None,
     uncoordinated: bool,
@@ -247,8 +274,8 @@ def run(
     already holds another run's files is refused unless --force (which deletes those files).
 
     -D, --set and --rate are compiled into GRAPH (checked like source edits: a misspelt name
-    is a located error, exit 1, before anything runs); so are --turn-centre, --uncoordinated
-    and --robot, which are sugar for -D (below).
+    is a located error, exit 1, before anything runs); so are --turn-centre, --heading,
+    --waypoint, --uncoordinated and --robot, which are sugar for -D (below).
     """
     from behgraph.runs.session import RunOptions, graph_overrides_of
 
@@ -266,6 +293,8 @@ def run(
         initial_offset=offset,
         turn_centre=centre,
         coordinated=False if uncoordinated else None,
+        heading_deg=heading_deg,
+        waypoint=_waypoint(waypoint),
         overrides=overrides,
     )
     schedule = _compile_graph(graph, graph_overrides_of(options))

@@ -66,6 +66,8 @@ class RunOptions:
     # Sugar (behgraph.runs.sugar): compiled into the graph by the caller, recorded here.
     turn_centre: tuple[float, float] | None = None
     coordinated: bool | None = None
+    heading_deg: float | None = None
+    waypoint: tuple[float, float] | None = None
     # -D / --set / --rate, compiled into the graph by the caller, recorded here.
     overrides: Overrides = field(default_factory=Overrides, hash=False)
     probes: tuple[str, ...] = ()  # port paths sampled every cycle, e.g. "move.waiting"
@@ -92,6 +94,8 @@ def graph_overrides_of(options: RunOptions) -> Overrides:
         turn_centre=options.turn_centre,
         coordinated=options.coordinated,
         robot=options.robot,
+        heading_deg=options.heading_deg,
+        waypoint=options.waypoint,
     )
 
 
@@ -330,6 +334,8 @@ def run_record(schedule: Schedule, options: RunOptions) -> dict[str, Any]:
         "turn_centre": list(options.turn_centre) if options.turn_centre else None,
         "robot": None if options.robot is None else str(options.robot),
         "uncoordinated": options.coordinated is False,
+        "heading_deg": options.heading_deg,
+        "waypoint": None if options.waypoint is None else list(options.waypoint),
         "initial_offset": None if options.initial_offset is None else list(options.initial_offset),
         "defines": dict(overrides.defines),
         "sets": dict(overrides.sets),

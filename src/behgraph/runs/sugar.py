@@ -1,6 +1,8 @@
 """Run-option sugar: the few run options that change the graph, as the overrides they stand for.
 
     --turn-centre X,Y   ->  -D TURNING=true -D TURN_X=X -D TURN_Y=Y
+    --heading DEG       ->  -D HEADING_HOLD=true -D HEADING_DEG=DEG
+    --waypoint X,Y      ->  -D HEADING_HOLD=true -D TO_WAYPOINT=true -D WAYPOINT=[X, Y]
     --uncoordinated     ->  -D COORDINATED=false
     --robot FILE        ->  -D ROBOT="FILE"   (and the simulated robot is built from FILE)
 
@@ -17,6 +19,8 @@ from pathlib import Path
 from behgraph.compiler.overrides import Overrides, OverrideValue
 
 TURNING, TURN_X, TURN_Y = "TURNING", "TURN_X", "TURN_Y"
+HEADING_HOLD, HEADING_DEG = "HEADING_HOLD", "HEADING_DEG"
+TO_WAYPOINT, WAYPOINT = "TO_WAYPOINT", "WAYPOINT"
 COORDINATED = "COORDINATED"
 ROBOT = "ROBOT"
 
@@ -25,12 +29,24 @@ def sugar_defines(
     turn_centre: tuple[float, float] | None = None,
     coordinated: bool | None = None,
     robot: Path | str | None = None,
+    heading_deg: float | None = None,
+    waypoint: tuple[float, float] | None = None,
 ) -> dict[str, OverrideValue]:
     """The constants the sugar options stand for (only those given)."""
     defines: dict[str, OverrideValue] = {}
     if turn_centre is not None:
         defines.update(
             {TURNING: True, TURN_X: float(turn_centre[0]), TURN_Y: float(turn_centre[1])}
+        )
+    if heading_deg is not None:
+        defines.update({HEADING_HOLD: True, HEADING_DEG: float(heading_deg)})
+    if waypoint is not None:
+        defines.update(
+            {
+                HEADING_HOLD: True,
+                TO_WAYPOINT: True,
+                WAYPOINT: [float(waypoint[0]), float(waypoint[1])],
+            }
         )
     if coordinated is not None:
         defines[COORDINATED] = coordinated
@@ -45,11 +61,14 @@ def graph_overrides(
     turn_centre: tuple[float, float] | None = None,
     coordinated: bool | None = None,
     robot: Path | str | None = None,
+    heading_deg: float | None = None,
+    waypoint: tuple[float, float] | None = None,
 ) -> Overrides:
     """`overrides` with the sugar's constants added (a sugar option wins over a `-D` of the
     same constant, as the later option on a command line would)."""
     base = overrides or Overrides()
-    sugar = Overrides.of(defines=sugar_defines(turn_centre, coordinated, robot))
+    defines = sugar_defines(turn_centre, coordinated, robot, heading_deg, waypoint)
+    sugar = Overrides.of(defines=defines)
     return combined(base, sugar)
 
 

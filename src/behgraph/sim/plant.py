@@ -11,10 +11,10 @@
 
 Ports (graphs/plant.beh, docs/architecture.md): sensor outs `joint_angles[6]`,
 `joint_torques[6]`, `foot_force[6]`, `ground_contact[6]`, `inclination`, `ir_forward`,
-`ir_down`, `yaw_rate`, `heading`; control in `joint_targets[6]`. `expected_ports` lists them: the executor refuses
-(BindError) a plant declaration with a port missing, extra, or of another class, type or
-array length. A `joint_targets[k]` without a message keeps leg k's last target (its
-velocity feed-forward ends one command interval after the last command).
+`ir_down`, `yaw_rate`, `heading`; control in `joint_targets[6]`. `expected_ports` lists
+them: the executor refuses (BindError) a plant declaration with a port missing, extra, or of
+another class, type or array length. A `joint_targets[k]` without a message keeps leg k's last
+target (its velocity feed-forward ends one command interval after the last command).
 """
 
 from __future__ import annotations

@@ -20,8 +20,9 @@ and torques are instantaneous values of the last physics step. The IR rays see o
 The heading is what an attitude unit integrating its gyro reports: the true yaw change since the
 first reading plus the gyro's errors integrated — a constant drift (`heading_drift`, rad/s, the
 bias left after calibration) and an angle random walk (`heading_walk`, rad/√s). Noise, if
-configured, is Gaussian and seeded (`noise_seed` and the run's seed): the same seeds give the same readings. Joint
-encoders are also quantised to `joint_angle_resolution` (a 12-bit encoder: 2π/4096).
+configured, is Gaussian and seeded (`noise_seed` and the run's seed): the same seeds give the
+same readings. Joint encoders are also quantised to `joint_angle_resolution` (a 12-bit
+encoder: 2π/4096).
 """
 
 from __future__ import annotations
@@ -219,7 +220,6 @@ class SensorSuite:
             readings.ir_down = _clip_range(
                 readings.ir_down + rng.normal(0.0, config.ir_noise), self.ir_down.max_range
             )
-
 
     def _add_heading_error(self, readings: SensorReadings) -> None:
         """The integrated gyro's error: drift·t plus an angle random walk (seeded)."""
