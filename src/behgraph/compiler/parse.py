@@ -569,7 +569,9 @@ class _Failure(NamedTuple):
 _LONE_CR = re.compile(r"\r(?!\n)")
 
 
-def _parse_locked(text: str, path: str) -> tuple[ast.Module | None, list[Diagnostic], str | None]:
+def _parse_locked(
+    text: str, path: str
+) -> tuple[ast.Module | None, list[Diagnostic], str | None]:
     # A lone `\r` ends a line as `\n` and `\r\n` do; replaced one for one, offsets are kept.
     text = _LONE_CR.sub("\n", text)
     parser, builder = _parser()

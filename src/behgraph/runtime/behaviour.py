@@ -95,7 +95,11 @@ class ExpectedPort:
     def accepts(self, port_class: str, type_text: str, count: int | None) -> bool:
         """True if a port (array) of this class, type and length is what the declaration says."""
         classes = ANY_CLASS.get(self.port_class, (self.port_class,))
-        return port_class in classes and self.type in (ANY_TYPE, type_text) and self.count == count
+        return (
+            port_class in classes
+            and self.type in (ANY_TYPE, type_text)
+            and self.count == count
+        )
 
 
 _DECLARATION = re.compile(
@@ -122,7 +126,8 @@ def declare_ports(*declarations: str) -> dict[str, ExpectedPort]:
         match = _DECLARATION.match(text.strip())
         if match is None:
             raise ValueError(
-                f"port declaration {text!r}: expected `sensor|control|any in|out NAME[N]?: TYPE`"
+                f"port declaration {text!r}: expected `sensor|control|any in|out "
+                "NAME[N]?: TYPE`"
             )
         name = match["name"]
         if name in ports:
