@@ -3,6 +3,8 @@
 IMPLEMENTATIONS: dict[str, str] = {
     "walking.leg": "behgraph.walking.legs:LegKinematics",
     "walking.foot_contact": "behgraph.walking.legs:FootContact",
+    "walking.contact_filter": "behgraph.walking.legs:ContactFilter",
+    "walking.inclination_filter": "behgraph.walking.legs:InclinationFilter",
     "walking.balance_fit": "behgraph.walking.balance:BalanceFit",
     "walking.balance_dof": "behgraph.walking.balance:BalanceDof",
     "walking.balance_legs": "behgraph.walking.balance:BalanceLegs",

@@ -82,3 +82,61 @@ class FootContact(Behaviour):
         else:
             self.ticks_since_force += 1
         self.o.loaded.value = self.ticks_since_force < self.hold_ticks
+
+
+def smoothing(tau: float, dt: float) -> float:
+    """The weight of a new sample in a first-order low-pass of time constant `tau` sampled
+    every `dt` (1: no filtering)."""
+    return 1.0 if tau <= 0.0 else dt / (tau + dt)
+
+
+class ContactFilter(Behaviour):
+    """The foot force, low-passed (first order, time constant `tau`) before contact sensing:
+    force-sensor noise must not make a swinging foot look loaded.
+
+    params     tau: float (s; 0 = pass through)
+    """
+
+    expected_ports = declare_ports("sensor in foot_force: vec3", "sensor out filtered: vec3")
+
+    def setup(self) -> None:
+        self.weight = smoothing(float(self.params.tau), self.clock.dt)
+        self.state: np.ndarray | None = None
+
+    def sense(self) -> None:
+        force = self.i.foot_force.value
+        if force is None:
+            return
+        force = np.asarray(force, dtype=float)
+        if self.state is None:
+            self.state = force.copy()
+        else:
+            self.state = self.state + self.weight * (force - self.state)
+        self.o.filtered.value = self.state
+
+
+class InclinationFilter(Behaviour):
+    """Roll and pitch, low-passed (first order, time constant `tau`) for the adaptation level,
+    which levels the trunk slowly and must not chase inclinometer noise.
+
+    params     tau: float (s; 0 = pass through)
+    """
+
+    expected_ports = declare_ports(
+        "sensor in inclination: float[2]", "sensor out filtered: float[2]"
+    )
+
+    def setup(self) -> None:
+        self.weight = smoothing(float(self.params.tau), self.clock.dt)
+        self.state: np.ndarray | None = None
+
+    def sense(self) -> None:
+        tilt = self.i.inclination.value
+        if tilt is None:
+            return
+        tilt = np.asarray(tilt, dtype=float)
+        if self.state is None:
+            self.state = tilt.copy()
+        else:
+            self.state = self.state + self.weight * (tilt - self.state)
+        self.o.filtered.value = self.state
