@@ -158,3 +158,50 @@ def test_ground_truth_reports_leg_and_trunk_contacts() -> None:
     sitting = flat.ground_truth()
     assert sitting.trunk_contact
     assert sitting.trunk_position[2] == pytest.approx(flat.robot.trunk.height / 2, abs=1e-3)
+
+
+def test_gyro_and_heading_follow_a_turn_of_the_trunk() -> None:
+    """Stance feet fixed, every alpha joint turned by +0.1 rad: the trunk yaws right; the gyro
+    sees the rate with the right sign and the heading matches the ground truth's yaw change."""
+    sim = Simulation.create(settle_time=0.3)
+    start = sim.read_sensors()
+    yaw0 = sim.ground_truth().trunk_rpy[2]
+    assert start.heading == 0.0
+    q = sim.kinematics.reference_joint_angles() + np.array([0.1, 0.0, 0.0])
+    sim.set_joint_targets(q)
+    rates = []
+    for _ in range(30):
+        sim.advance(0.02)
+        rates.append(sim.read_sensors().yaw_rate)
+    end = sim.read_sensors()
+    turned = sim.ground_truth().trunk_rpy[2] - yaw0
+    assert turned < -0.03
+    assert end.heading == pytest.approx(turned, abs=1e-9)
+    assert min(rates) < -0.05 and max(rates) < 0.02
+    assert sum(rates) * 0.02 == pytest.approx(turned, rel=0.3)
+
+
+def test_heading_drift_and_encoder_quantisation() -> None:
+    config = RobotConfig().with_overrides(
+        {"sensors": {"heading_drift": 0.01, "joint_angle_resolution": 0.002}}
+    )
+    sim = Simulation.create(robot=config, settle_time=0.1)
+    first = sim.read_sensors()
+    sim.advance(1.0)
+    later = sim.read_sensors()
+    assert later.heading == pytest.approx(0.01, abs=0.002)  # standing still: drift only
+    steps = first.joint_angles / 0.002
+    np.testing.assert_allclose(steps, np.round(steps), atol=1e-9)
+
+
+def test_realistic_noise_is_deterministic_per_seed_and_differs_between_seeds() -> None:
+    from behgraph.robot.config import preset
+
+    realistic = preset("realistic")
+    a = Simulation.create(robot=realistic, settle_time=0.1, seed=1).read_sensors()
+    b = Simulation.create(robot=realistic, settle_time=0.1, seed=1).read_sensors()
+    c = Simulation.create(robot=realistic, settle_time=0.1, seed=2).read_sensors()
+    assert a.foot_force == pytest.approx(b.foot_force, abs=0) and a.yaw_rate == b.yaw_rate
+    assert not np.allclose(a.foot_force, c.foot_force)
+    clean = Simulation.create(settle_time=0.1, seed=1).read_sensors()
+    assert 0.1 < np.std(a.foot_force - clean.foot_force) < 1.5  # 0.5 N configured
