@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from behgraph.walking.legs import FootContact, LegKinematics
 from behgraph.walking.robot_model import kinematics
@@ -60,3 +61,53 @@ def test_foot_contact_holds_loaded_for_a_few_ticks() -> None:
         contact.sense()
         seen.append(outputs.loaded.value)
     assert seen == [False, True, True, True, False, False, False]
+
+
+def test_contact_filter_low_passes_the_force_with_its_time_constant() -> None:
+    from behgraph.walking.legs import ContactFilter
+
+    inputs, outputs = ports(foot_force=None), ports(filtered=None)
+    filt = bind(ContactFilter(), {"tau": 0.04}, inputs, outputs, dt=0.01)
+    inputs.foot_force.value = np.zeros(3)
+    filt.sense()
+    inputs.foot_force.value = np.array([0.0, 0.0, 10.0])
+    for _ in range(4):  # one time constant of a step: 1 - (0.8)^4 = 59 % of the way
+        filt.sense()
+    assert outputs.filtered.value[2] == pytest.approx(10.0 * (1 - 0.8**4))
+    passthrough = bind(ContactFilter(), {"tau": 0.0}, ports(foot_force=None), ports(filtered=None))
+    passthrough.i.foot_force.value = np.array([1.0, 2.0, 3.0])
+    passthrough.sense()
+    np.testing.assert_allclose(passthrough.o.filtered.value, (1.0, 2.0, 3.0))
+
+
+def test_a_noise_spike_does_not_load_a_swinging_foot_through_the_filter() -> None:
+    from behgraph.walking.legs import ContactFilter
+
+    force_in, filtered = ports(foot_force=None), ports(filtered=None)
+    filt = bind(ContactFilter(), {"tau": 0.02}, force_in, filtered)
+    loaded = ports(loaded=None)
+    contact = bind(FootContact(), {"threshold": 2.0, "hold_ticks": 3}, filtered, loaded)
+    filtered.foot_force = filtered.filtered  # the graph's edge filter.filtered -> contact
+    seen = []
+    for fz in (0.0, 0.0, 2.5, 0.0, 0.0):  # one 2.5 N spike (5 sigma of 0.5 N noise)
+        force_in.foot_force.value = np.array([0.0, 0.0, fz])
+        filt.sense()
+        contact.sense()
+        seen.append(loaded.loaded.value)
+    assert seen == [False] * 5
+
+
+def test_inclination_filter_smooths_roll_and_pitch() -> None:
+    from behgraph.walking.legs import InclinationFilter
+
+    inputs, outputs = ports(inclination=None), ports(filtered=None)
+    filt = bind(InclinationFilter(), {"tau": 0.1}, inputs, outputs, dt=0.01)
+    rng = np.random.default_rng(1)
+    out = []
+    for _ in range(400):
+        inputs.inclination.value = np.array([0.05, -0.02]) + rng.normal(0.0, 0.01, 2)
+        filt.sense()
+        out.append(outputs.filtered.value.copy())
+    tail = np.array(out[100:])
+    np.testing.assert_allclose(tail.mean(axis=0), (0.05, -0.02), atol=0.002)
+    assert tail.std(axis=0).max() < 0.004  # the noise cut to about a third

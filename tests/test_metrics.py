@@ -18,8 +18,16 @@ def _gait_trace(seconds: float, tripod: bool, speed: float = 0.1) -> Trace:
     n = round(seconds / DT)
     trace = Trace(n, DT)
     period = 1.0
-    feet0 = np.array([[0.2, 0.24, 0.025], [0, 0.24, 0.025], [-0.2, 0.24, 0.025],
-                      [0.2, -0.24, 0.025], [0, -0.24, 0.025], [-0.2, -0.24, 0.025]])
+    feet0 = np.array(
+        [
+            [0.2, 0.24, 0.025],
+            [0, 0.24, 0.025],
+            [-0.2, 0.24, 0.025],
+            [0.2, -0.24, 0.025],
+            [0, -0.24, 0.025],
+            [-0.2, -0.24, 0.025],
+        ]
+    )
     if tripod:
         offsets = {0: 0.0, 4: 0.0, 2: 0.0, 3: 0.5, 1: 0.5, 5: 0.5}
     else:  # a wave gait: one leg at a time
@@ -88,3 +96,11 @@ def test_short_unloaded_gaps_do_not_split_a_stance() -> None:
     loaded[40:43] = False  # rocking, 30 ms
     loaded[60:80] = False  # a real swing
     assert metrics.stance_intervals(loaded, 3, 8) == [(0, 60), (80, 100)]
+
+
+def test_heading_change_is_unwrapped_and_signed() -> None:
+    from behgraph.runs.metrics import heading_change_deg
+
+    yaw = np.radians([170.0, 179.0, -179.0, -170.0])  # 20 deg left across the ±180 seam
+    assert heading_change_deg(yaw) == pytest.approx(20.0)
+    assert heading_change_deg(np.radians([0.0, -0.5])) == pytest.approx(-0.5)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import pytest
@@ -146,3 +147,16 @@ def test_a_bad_robot_file_fails_beh_run_the_same_way_every_time_before_compiling
     robot.write_bytes(b"\xff\n")
     result = CliRunner().invoke(main, ["run", str(graph), "--robot", str(robot)])
     assert result.exit_code == 2 and "not UTF-8" in result.output
+
+
+def test_realistic_preset_turns_sensor_noise_on_and_a_toml_can_start_from_it(tmp_path) -> None:
+    from behgraph.robot.config import RobotConfig, preset
+
+    clean, realistic = RobotConfig().sensors, preset("realistic").sensors
+    assert clean.foot_force_noise == clean.joint_angle_noise == clean.heading_drift == 0.0
+    assert realistic.joint_angle_resolution == pytest.approx(math.tau / 4096)
+    assert realistic.foot_force_noise > 0 and realistic.yaw_rate_noise > 0
+    path = tmp_path / "noisy.toml"
+    path.write_text('preset = "realistic"\n[sensors]\nnoise_seed = 3\n')
+    loaded = RobotConfig.from_toml(path).sensors
+    assert loaded.noise_seed == 3 and loaded.inclination_noise == realistic.inclination_noise

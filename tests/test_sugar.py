@@ -93,3 +93,31 @@ def test_a_define_without_a_value_is_a_usage_error() -> None:
         result = CliRunner().invoke(main, ["run", str(LAURON), *args])
         assert result.exit_code == 2, args
         assert "=VALUE" in result.stderr and "Traceback" not in result.output
+
+
+def test_heading_and_waypoint_are_the_defines_they_stand_for() -> None:
+    assert graph_overrides(heading_deg=30.0).defines == {
+        "HEADING_HOLD": "true",
+        "HEADING_DEG": "30.0",
+    }
+    assert graph_overrides(waypoint=(1.5, -1.0)).defines == {
+        "HEADING_HOLD": "true",
+        "TO_WAYPOINT": "true",
+        "WAYPOINT": "[1.5, -1.0]",
+    }
+
+
+def test_heading_and_waypoint_compile_into_the_heading_hold() -> None:
+    schedule = behgraph.compile(LAURON, overrides=graph_overrides(waypoint=(2.0, 1.0)))
+    (hold,) = [inst for inst in schedule.instances if inst.path.endswith("hold")]
+    assert hold.params["hold"] is True and hold.params["to_waypoint"] is True
+    assert hold.params["waypoint"] == [2.0, 1.0]
+    spelt = behgraph.compile(LAURON, overrides=Overrides.of(defines={"HEADING_DEG": 12.5}))
+    (hold,) = [inst for inst in spelt.instances if inst.path.endswith("hold")]
+    assert hold.params["heading_deg"] == 12.5
+
+
+def test_beh_run_rejects_a_malformed_waypoint() -> None:
+    result = CliRunner().invoke(main, ["run", str(LAURON), "--waypoint", "1", "--seconds", "0.1"])
+    assert result.exit_code == 2
+    assert "--waypoint" in result.output

@@ -31,6 +31,7 @@ Examples:
   beh experiment all --out results/full               (the full report, results/full/report.md)
   beh experiment report --out results/full            (report.md again from the JSON files)
   beh experiment turn --quick -D STRIDE=0.12          (every run's graph with STRIDE = 0.12)
+  beh experiment terrain --quick --robot-preset realistic   (with realistic sensor noise)
 """
 
 
@@ -62,6 +63,12 @@ Examples:
     show_default=True,
     help="rotation: actuator setting (a robot preset, docs/robot.md)",
 )
+@click.option(
+    "--robot-preset",
+    type=click.Choice(list(PRESETS)),
+    help="every run (rotation: besides --actuators, which it keeps) on this robot preset, "
+    "e.g. realistic: the sensor noise of real parts (docs/robot.md)",
+)
 @click.option("--debug", is_flag=True, help="show the traceback of an unexpected error")
 @override_options
 def experiment_command(
@@ -72,6 +79,7 @@ def experiment_command(
     quick: bool,
     amplitude_deg: float,
     actuators: str,
+    robot_preset: str | None,
     debug: bool,
     overrides: Overrides,
 ) -> None:
@@ -95,6 +103,7 @@ def experiment_command(
         quick=quick,
         amplitude_deg=amplitude_deg,
         actuators=actuators,
+        robot_preset=robot_preset,
         overrides=overrides,
     )
     if name == "report":

@@ -37,6 +37,7 @@ class Options:
     quick: bool = False
     amplitude_deg: float = 15.0  # rotation
     actuators: str = "uneven"  # rotation's actuator setting
+    robot_preset: str | None = None  # a robot preset for every other run (e.g. "realistic")
     graphs: dict[str, str] = field(default_factory=lambda: dict(CONTROLLERS))
     # -D / --set / --rate for every run's graph (an experiment's own variations win)
     overrides: Overrides = field(default_factory=Overrides)

@@ -63,6 +63,12 @@ class Job:
             self, options=dataclasses.replace(self.options, overrides=merged)
         )
 
+    def with_preset(self, name: str | None) -> Job:
+        """This job on the robot preset `name`, unless it chose its own (rotation does)."""
+        if name is None or self.options.actuators is not None:
+            return self
+        return dataclasses.replace(self, options=dataclasses.replace(self.options, actuators=name))
+
     def overrides(self) -> Overrides:
         """What the job's graph is compiled with (its overrides and sugar)."""
         return graph_overrides_of(self.options)

@@ -41,7 +41,10 @@ def run_experiment(
     """Run experiment `name`. Jobs found in `cache` (outcomes of identical jobs run before, e.g.
     by another experiment of `beh experiment all`) are not run again; new ones are added."""
     spec = experiment(name)
-    jobs = [job.with_overrides(options.overrides) for job in spec.jobs(options)]
+    jobs = [
+        job.with_overrides(options.overrides).with_preset(options.robot_preset)
+        for job in spec.jobs(options)
+    ]
     cache = {} if cache is None else cache
     missing = list(dict.fromkeys(job for job in jobs if job not in cache))
     for job in missing:  # every graph variant compiles (or fails) before anything runs
