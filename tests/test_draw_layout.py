@@ -107,12 +107,18 @@ def test_lauron_folded_has_every_level_and_its_fig5_arbitration() -> None:
     then step-higher's raised target suppress; the waiting is an inhibition."""
     drawing = _drawing("graphs/lauron.beh")
     svg = to_svg(drawing)
-    assert len(re.findall(r'<g id="n\d+" class="node', svg)) == len(drawing.nodes) == 16
+    # 22: the plant, the behaviours folded per array, the arbiters — with the contact and
+    # inclination filters and the drive level's fixed centre, odometry, hold and `centre`.
+    assert len(re.findall(r'<g id="n\d+" class="node', svg)) == len(drawing.nodes) == 22
     assert len(re.findall(r'<g id="e\d+" class="edge', svg)) == len(drawing.edges)
     priority = drawing.position("lower.body.target[*]")
     module = re.search(rf'<g id="n{priority}" class="node priority".*?</g></g>', svg, re.S)
     assert module is not None
     assert re.findall(r'data-slot="(\d)"', module[0]) == ["1", "2"]
+    centre = re.search(
+        rf'<g id="n{drawing.position("drive.centre")}" class="node priority"', svg
+    )
+    assert centre is not None  # the drive level's fixed > hold is visible too
     target = "lower.body.standing.legs.kin[*].foot_target"
     for arbiter in (f"{target}:suppress1", f"{target}:suppress2"):
         assert f'<g id="n{drawing.position(arbiter)}" class="node' in svg
