@@ -12,6 +12,7 @@ level's priority module lets it win over the hold (graphs/levels/drive.beh).
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 
@@ -145,7 +146,7 @@ class HeadingHold(Behaviour):
         self.target = math.atan2(dy, dx)
 
 
-def _value(ports: object, name: str) -> object:
+def _value(ports: object, name: str) -> Any:
     """The message on an optional input (None: no message, or the port left out)."""
     port = getattr(ports, name, None)
     return None if port is None else port.value
