@@ -115,9 +115,7 @@ def test_lauron_folded_has_every_level_and_its_fig5_arbitration() -> None:
     module = re.search(rf'<g id="n{priority}" class="node priority".*?</g></g>', svg, re.S)
     assert module is not None
     assert re.findall(r'data-slot="(\d)"', module[0]) == ["1", "2"]
-    centre = re.search(
-        rf'<g id="n{drawing.position("drive.centre")}" class="node priority"', svg
-    )
+    centre = re.search(rf'<g id="n{drawing.position("drive.centre")}" class="node priority"', svg)
     assert centre is not None  # the drive level's fixed > hold is visible too
     target = "lower.body.standing.legs.kin[*].foot_target"
     for arbiter in (f"{target}:suppress1", f"{target}:suppress2"):
