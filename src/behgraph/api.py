@@ -11,10 +11,10 @@
 `run` takes what `beh run` takes (docs/python.md lists every argument) and runs it through the
 same pipeline (`behgraph.runs.session.run_session`), so the same arguments give the same figures
 as the command line. Everything that changes the graph (`overrides`, and the sugar
-`turn_centre`, `coordinated`, `robot`) is compiled in: given a path, `run` compiles with them;
-given a compiled Schedule, compile it with them first (`compile(path, overrides=...,
-turn_centre=..., robot=...)`) — `run` refuses graph-changing arguments for a Schedule, except
-`robot`, which then builds the simulated robot only.
+`turn_centre`, `coordinated`, `robot`, `heading_deg`, `waypoint`) is compiled in: given a
+path, `run` compiles with them; given a compiled Schedule, compile it with them first
+(`compile(path, overrides=..., turn_centre=..., robot=...)`) — `run` refuses graph-changing
+arguments for a Schedule, except `robot`, which then builds the simulated robot only.
 """
 
 from __future__ import annotations
@@ -43,12 +43,19 @@ def compile(
     turn_centre: tuple[float, float] | None = None,
     coordinated: bool | None = None,
     robot: str | Path | None = None,
+    heading_deg: float | None = None,
+    waypoint: tuple[float, float] | None = None,
 ) -> Schedule:
     """The graph's Schedule with the overrides (and sugar) compiled in; CompileError if none.
 
     Raises `behgraph.compiler.errors.CompileError` (its message renders every diagnostic)."""
     sugar = graph_overrides(
-        overrides, turn_centre=turn_centre, coordinated=coordinated, robot=robot
+        overrides,
+        turn_centre=turn_centre,
+        coordinated=coordinated,
+        robot=robot,
+        heading_deg=heading_deg,
+        waypoint=waypoint,
     )
     return compile_graph(path, sugar)
 
@@ -89,6 +96,8 @@ def run(
     overrides: Overrides | None = None,
     turn_centre: tuple[float, float] | None = None,
     coordinated: bool | None = None,
+    heading_deg: float | None = None,
+    waypoint: tuple[float, float] | None = None,
     initial_offset: Sequence[float] | None = None,
     initial_feet: Sequence[Sequence[float]] | None = None,
     actuators: str | None = None,
@@ -113,6 +122,8 @@ def run(
         else tuple((float(x), float(y), float(z)) for x, y, z in initial_feet),
         turn_centre=None if turn_centre is None else (turn_centre[0], turn_centre[1]),
         coordinated=coordinated,
+        heading_deg=heading_deg,
+        waypoint=None if waypoint is None else (waypoint[0], waypoint[1]),
         overrides=overrides or Overrides(),
         probes=tuple(probes),
         stop_port=stop_port,
@@ -120,15 +131,23 @@ def run(
         record=None if record is None else Path(record),
     )
     if isinstance(graph, Schedule):
-        if overrides or turn_centre is not None or coordinated is not None:
+        sugar = (turn_centre, coordinated, heading_deg, waypoint)
+        if overrides or any(value is not None for value in sugar):
             raise ValueError(
-                "a compiled Schedule cannot take overrides, turn_centre or coordinated: "
+                "a compiled Schedule cannot take overrides, turn_centre, coordinated, "
+                "heading_deg or waypoint: "
                 "compile them in with behgraph.compile(path, ...), or pass the path"
             )
         schedule = graph
     else:
         schedule = compile(
-            graph, overrides, turn_centre=turn_centre, coordinated=coordinated, robot=robot
+            graph,
+            overrides,
+            turn_centre=turn_centre,
+            coordinated=coordinated,
+            robot=robot,
+            heading_deg=heading_deg,
+            waypoint=waypoint,
         )
     return Run(run_session(schedule, options))
 

@@ -117,6 +117,8 @@ def write_report(results: Sequence[ExperimentResult], options: Options, out_dir:
     mode = "quick" if options.quick else "full"
     cap = " capped at 1–3 per setting by --quick" if options.quick else ""
     command = "beh experiment all" + (" --quick" if options.quick else "") + f" --out {out_dir}"
+    if options.robot_preset is not None:
+        command += f" --robot-preset {options.robot_preset}"
     parts = [
         "# behgraph experiments: the paper's results, and the comparison it could not make",
         "",
