@@ -148,3 +148,11 @@ def test_the_closed_loop_turns_to_a_commanded_heading() -> None:
     open_loop = _heading_change(4.0, HEADING_HOLD=False)
     assert held > 8.0
     assert open_loop < 1.0
+
+
+def test_a_compiled_schedule_refuses_heading_sugar() -> None:
+    schedule = behgraph.compile(LAURON, heading_deg=5.0)
+    (hold,) = [inst for inst in schedule.instances if inst.path == "drive.hold"]
+    assert hold.params["heading_deg"] == 5.0
+    with pytest.raises(ValueError, match="heading_deg"):
+        behgraph.run(schedule, heading_deg=5.0, seconds=0.1)
