@@ -58,11 +58,14 @@ def test_tripod_emerges_within_a_few_cycles_from_random_legs() -> None:
     assert figures["tripod_fraction"] >= 0.9
 
 
-def test_rough_terrain_is_crossed_at_four_centimetre_blocks() -> None:
+def test_rough_terrain_is_crossed_at_four_and_eight_centimetre_blocks() -> None:
     figures = run_experiment("terrain", QUICK, workers=1).figures
-    entry = figures["heights"]["0.04"]
-    assert entry["success_rate"] == 1.0
-    assert entry["mean_speed_mps"] > 0.0
+    for height in ("0.04", "0.08"):
+        entry = figures["heights"][height]
+        assert entry["no_fall_rate"] == 1.0
+        assert 0.0 < entry["speed_vs_flat"] < 1.2
+    assert figures["heights"]["0.04"]["success_rate"] == 1.0
+    assert figures["heights"]["0"]["speed_vs_flat"] == pytest.approx(1.0)
 
 
 def test_turning_centre_on_the_left_turns_left_at_about_its_radius() -> None:
@@ -77,10 +80,13 @@ def test_obstacle_is_crossed_with_the_feet_lifted_over_it() -> None:
     assert entry["max_foot_lift_over_box_m"] > 0.01
 
 
-def test_climbing_shifts_the_body_forward_of_its_feet() -> None:
-    entry = run_experiment("ramp", QUICK, workers=1).figures["variants"]["shift"]["10"]
-    assert entry["success"]
-    assert entry["body_shift_vs_flat_m"] > 0.0
+def test_climbing_shifts_the_body_forward_and_a_steep_descent_is_walked_down() -> None:
+    angles = run_experiment("ramp", QUICK, workers=1).figures["variants"]["shift"]
+    up, down = angles["10"], angles["-20"]
+    assert up["success"] and not up["fell"]
+    assert up["body_shift_vs_flat_m"] > 0.0
+    assert down["success"] and not down["fell"]
+    assert down["angle_deg"] == -20.0
 
 
 def test_parallel_outcomes_are_identical_to_serial() -> None:

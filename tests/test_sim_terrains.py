@@ -21,6 +21,7 @@ TERRAINS = [
     FlatTerrain(),
     RoughTerrain(height_range=0.04, cell_size=0.15),
     RampTerrain(angle_deg=10.0, start=-0.3),
+    RampTerrain(angle_deg=20.0, start=0.6, length=0.5, descending=True),
     ObstacleTerrain(height=0.05, distance=0.1, depth=0.1),
 ]
 
@@ -62,6 +63,20 @@ def test_rough_height_matches_a_ray_cast() -> None:
         probe = InfraredSensor(sim.sensors.environment, (x, y, 1.0), (0.0, 0.0, -1.0), 2.0)
         hit_z = 1.0 - probe.read(np.eye(3), np.zeros(3))
         assert hit_z == pytest.approx(terrain.height_at(x, y, 2), abs=1e-6)
+
+
+def test_a_descending_ramp_starts_on_a_plateau_and_goes_down_to_the_floor() -> None:
+    ramp = RampTerrain(angle_deg=20.0, start=0.5, length=1.0, descending=True)
+    rise = np.tan(np.radians(20))
+    assert ramp.height_at(0.0, 0.0, 0) == pytest.approx(rise)
+    assert ramp.height_at(1.0, 0.0, 0) == pytest.approx(0.5 * rise)
+    assert ramp.height_at(1.6, 0.0, 0) == 0.0
+    sim = Simulation.create(terrain=ramp, seed=0, settle_time=0.0)
+    for x in (0.8, 1.2):  # the slope's surface is where height_at says
+        probe = InfraredSensor(sim.sensors.environment, (x, 0.0, 1.0), (0.0, 0.0, -1.0), 2.0)
+        assert 1.0 - probe.read(np.eye(3), np.zeros(3)) == pytest.approx(
+            ramp.height_at(x, 0.0, 0), abs=1e-6
+        )
 
 
 def test_ramp_and_obstacle_heights() -> None:

@@ -44,6 +44,13 @@ Examples:
 )
 @click.option("--seeds", type=click.IntRange(min=1), default=10, show_default=True)
 @click.option(
+    "--first-seed",
+    type=click.IntRange(min=0),
+    default=0,
+    show_default=True,
+    help="terrain: the first terrain seed (new seeds for a measurement)",
+)
+@click.option(
     "--jobs", "workers", type=click.IntRange(min=1), help="parallel runs (default: all cores)"
 )
 @click.option("--quick", is_flag=True, help="fewer seeds and shorter runs (minutes)")
@@ -68,6 +75,7 @@ def experiment_command(
     name: str,
     out_dir: Path | None,
     seeds: int,
+    first_seed: int,
     workers: int | None,
     quick: bool,
     amplitude_deg: float,
@@ -92,6 +100,7 @@ def experiment_command(
     console = Console(stderr=True)
     options = Options(
         seeds=seeds,
+        first_seed=first_seed,
         quick=quick,
         amplitude_deg=amplitude_deg,
         actuators=actuators,

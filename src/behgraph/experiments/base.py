@@ -34,6 +34,7 @@ CONTROLLERS = {"decentralised": DECENTRALISED, "centralised": CENTRALISED}
 @dataclass(frozen=True)
 class Options:
     seeds: int = 10
+    first_seed: int = 0  # seeds first_seed … first_seed + seeds - 1 (new seeds for a measurement)
     quick: bool = False
     amplitude_deg: float = 15.0  # rotation
     actuators: str = "uneven"  # rotation's actuator setting

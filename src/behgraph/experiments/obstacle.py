@@ -28,7 +28,9 @@ from behgraph.experiments.runs import Job, Outcome
 from behgraph.robot.config import RobotConfig
 from behgraph.runs.session import RunOptions
 
-HEIGHTS_M = (0.03, 0.05, 0.07)
+STANCE_HEIGHT_M = RobotConfig().stance.height
+# up to half the stance height (issue 15's goal: 10 cm for LAURON's 20 cm)
+HEIGHTS_M = (0.03, 0.05, 0.07, round(STANCE_HEIGHT_M / 2, 3))
 QUICK_HEIGHTS_M = (0.05,)
 DISTANCE_M = 0.35
 DEPTH_M = 0.2

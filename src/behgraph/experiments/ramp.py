@@ -1,12 +1,14 @@
-"""`ramp`: climbing a slope — the adaptation level shifts the body forward.
+"""`ramp`: climbing and descending a slope — the adaptation level shifts and levels the body.
 
-The slope starts at x = `START_M` and rises for `LENGTH_M` (behgraph.sim.terrain.RampTerrain).
-A run succeeds when the robot did not fall and its trunk got `GOAL_M` up the slope. The body
+The slope starts at x = `START_M` and rises (or, descending, falls from a plateau) for
+`LENGTH_M` (behgraph.sim.terrain.RampTerrain). Angles are signed: 20 is up, -20 down. A run
+succeeds when the robot did not fall and its trunk got the whole length of the slope along it
+(x ≥ `START_M` + `LENGTH_M`). The body
 shift is where the trunk sits ahead of its feet: the trunk-frame x of the trunk's origin minus
 the mean x of the feet, averaged over the climb (trunk between 0.2 m past the ramp's foot and
 the top). Decentralised runs come in two variants: with the adaptation level's ramp shift
-(the `posture` instance as shipped) and without it (`--set posture.ramp_shift=0`), to show
-what it buys.
+(the `posture` instance as shipped) and without it (`--set lower.adaptation.posture.ramp_shift=0`),
+to show what it buys.
 """
 
 from __future__ import annotations
@@ -33,16 +35,17 @@ from behgraph.experiments.runs import Job, Outcome
 from behgraph.runs import metrics
 from behgraph.runs.session import RunOptions
 
-ANGLES_DEG = (5.0, 10.0, 15.0)
-QUICK_ANGLES_DEG = (10.0,)
+ANGLES_DEG = (10.0, 15.0, 20.0, -10.0, -15.0, -20.0)  # signed: negative descends
+QUICK_ANGLES_DEG = (10.0, -20.0)
 START_M = 0.4
-LENGTH_M = 2.0
-GOAL_M = 1.0
-NO_SHIFT = Overrides.of(sets={"posture.ramp_shift": 0.0})  # the adaptation level's posture
+LENGTH_M = 1.5
+QUICK_LENGTH_M = 0.5
+NO_SHIFT = Overrides.of(sets={"lower.adaptation.posture.ramp_shift": 0.0})
 
 
 def make_jobs(options: Options, graph: str) -> list[Job]:
-    angles, seconds = (QUICK_ANGLES_DEG, 16.0) if options.quick else (ANGLES_DEG, 30.0)
+    angles, seconds = (QUICK_ANGLES_DEG, 16.0) if options.quick else (ANGLES_DEG, 40.0)
+    length = QUICK_LENGTH_M if options.quick else LENGTH_M
     variants: list[tuple[str, Overrides]] = [("shift", Overrides())]
     if graph == DECENTRALISED and not options.quick:
         variants.append(("no_shift", NO_SHIFT))
@@ -52,7 +55,12 @@ def make_jobs(options: Options, graph: str) -> list[Job]:
             options=RunOptions(
                 seconds=seconds,
                 terrain="ramp",
-                terrain_params=(("angle_deg", a), ("start", START_M), ("length", LENGTH_M)),
+                terrain_params=(
+                    ("angle_deg", abs(a)),
+                    ("start", START_M),
+                    ("length", length),
+                    ("descending", float(a < 0.0)),
+                ),
                 overrides=overrides,
             ),
             label=f"{a:g}/{variant}",
@@ -69,7 +77,9 @@ def jobs(options: Options) -> list[Job]:
 def climb(outcome: Outcome) -> dict[str, Any]:
     trace = outcome.trace
     x = trace.trunk[:, 0]
-    climbing = (x >= START_M + 0.2) & (x <= START_M + LENGTH_M)
+    params = dict(outcome.job.options.terrain_params)
+    length = params["length"]
+    climbing = (x >= START_M + 0.2) & (x <= START_M + length)
     shift = -trace.feet_local[:, :, 0].mean(axis=1)
     margins = [
         metrics.stability_margin(trace.com[k, :2], trace.feet[k, trace.clearance[k] < 0.004, :2])
@@ -79,8 +89,9 @@ def climb(outcome: Outcome) -> dict[str, Any]:
     figures = walk_figures(outcome)
     figures.update(
         {
-            "angle_deg": dict(outcome.job.options.terrain_params)["angle_deg"],
-            "success": (not figures["fell"]) and bool((x >= START_M + GOAL_M).any()),
+            "angle_deg": params["angle_deg"] * (-1.0 if params.get("descending") else 1.0),
+            "length_m": length,
+            "success": (not figures["fell"]) and bool((x >= START_M + length).any()),
             "body_shift_m": float(shift[climbing].mean()) if climbing.any() else None,
             "body_shift_flat_m": float(shift[: max(1, round(2.0 / trace.dt))].mean()),
             "body_shift_vs_flat_m": (
@@ -106,8 +117,7 @@ def figures(outcomes: Sequence[Outcome]) -> dict[str, Any]:
 def analyse(outcomes: Sequence[Outcome], options: Options) -> dict[str, Any]:
     return {
         "start_m": START_M,
-        "length_m": LENGTH_M,
-        "goal_m": GOAL_M,
+        "length_m": QUICK_LENGTH_M if options.quick else LENGTH_M,
         "variants": figures(by_controller(outcomes)["decentralised"]),
     }
 
@@ -115,7 +125,7 @@ def analyse(outcomes: Sequence[Outcome], options: Options) -> dict[str, Any]:
 def table(result: dict[str, Any]) -> Table:
     rows = [
         [
-            f"{float(angle):g}°",
+            f"{'down' if float(angle) < 0 else 'up'} {abs(float(angle)):g}°",
             variant,
             fmt(e["success"]),
             fmt(e["body_shift_m"], "{:.3f}"),
@@ -129,13 +139,13 @@ def table(result: dict[str, Any]) -> Table:
     columns = [
         "ramp",
         "adaptation",
-        "climbed",
+        "whole slope",
         "body shift m",
         "vs flat m",
         "min margin m",
         "speed m/s",
     ]
-    return Table(f"ramp: climbing {result['goal_m']} m up a slope", columns, rows)
+    return Table(f"ramp: {result['length_m']} m of slope, up and down", columns, rows)
 
 
 def plot(outcomes: Sequence[Outcome], result: dict[str, Any], out_dir: Path) -> list[str]:
@@ -157,5 +167,5 @@ def plot(outcomes: Sequence[Outcome], result: dict[str, Any], out_dir: Path) -> 
 
 
 EXPERIMENT = Experiment(
-    "ramp", "climbing a slope: success and body shift", jobs, analyse, table, plot
+    "ramp", "climbing and descending a slope: success and body shift", jobs, analyse, table, plot
 )

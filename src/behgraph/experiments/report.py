@@ -25,9 +25,10 @@ PAPER_SAYS = {
     'generated" (no figure).',
     "turn": "The drive level steers by an instantaneous turning centre (no figure).",
     "obstacle": "The compliance level makes a leg that collides during a long horizontal move "
-    "step higher (no figure).",
-    "ramp": "The adaptation level displaces the body forwards when the robot climbs a ramp "
+    "step higher; the adaptation level raises the body when an obstacle is detected below "
     "(no figure).",
+    "ramp": "The adaptation level displaces the body forwards when the robot climbs a ramp "
+    "(no figure); descending is not mentioned.",
     "compare": '"A full comparison between both implementations is not possible yet" — the '
     "paper compares only the rotation test.",
 }
@@ -85,7 +86,46 @@ def acceptance(results: Sequence[ExperimentResult]) -> list[str]:
                 f"{len(entry['per_seed'])} seeds",
             )
         )
+    if "terrain" in found and "0.08" in found["terrain"]["heights"]:
+        entry = found["terrain"]["heights"]["0.08"]
+        no_fall, ratio = entry.get("no_fall_rate"), entry.get("speed_vs_flat")
+        lines.append(
+            _check(
+                no_fall is not None and no_fall >= 0.9 and ratio is not None and ratio >= 0.6,
+                f"terrain: 8 cm blocks, {_pct(no_fall)} without a fall (≥ 90 %), speed "
+                f"{_pct(ratio)} of flat (≥ 60 %), {len(entry['per_seed'])} seeds",
+            )
+        )
+    if "ramp" in found:
+        angles = found["ramp"]["variants"].get("shift", {})
+        for angle in ("20", "-20"):
+            if angle in angles:
+                entry = angles[angle]
+                way = "up" if angle == "20" else "down"
+                lines.append(
+                    _check(
+                        bool(entry["success"]),
+                        f"ramp: 20° {way}, whole {entry['length_m']} m slope "
+                        f"{'walked' if entry['success'] else 'not walked'}, "
+                        f"{'a fall' if entry['fell'] else 'no fall'}",
+                    )
+                )
+    if "obstacle" in found:
+        heights = found["obstacle"]["heights"]
+        tallest = max(heights, key=float)
+        entry = heights[tallest]
+        lines.append(
+            _check(
+                bool(entry["success"]),
+                f"obstacle: {float(tallest) * 100:g} cm box (half the stance height in the "
+                f"full run) {'crossed' if entry['success'] else 'not crossed'}",
+            )
+        )
     return lines
+
+
+def _pct(value: float | None) -> str:
+    return "–" if value is None else f"{value:.0%}"
 
 
 def _check(ok: bool, text: str) -> str:

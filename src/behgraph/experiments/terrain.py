@@ -3,7 +3,10 @@
 A run succeeds when the robot did not fall (behgraph.runs.metrics.fell: trunk contact, tilt
 beyond 45°, a broken state) and its trunk advanced at least `GOAL_M` along its heading. Per
 height: success rate, mean speed, mean of the runs' largest stance slip, mean of their smallest
-stability margin. The paper: "the robot is able to reliably walk on irregular terrain".
+stability margin, and the mean speed as a share of the flat-ground speed (`speed_vs_flat`:
+flat ground, the same seconds, is run as height 0). The paper: "the robot is able to reliably
+walk on irregular terrain". Goal (issue 15): blocks up to 8 cm, ≥ 90 % without a fall, speed
+≥ 60 % of flat.
 """
 
 from __future__ import annotations
@@ -27,8 +30,9 @@ from behgraph.experiments.base import (
 from behgraph.experiments.runs import Job, Outcome
 from behgraph.runs.session import RunOptions
 
-HEIGHTS_M = (0.02, 0.04, 0.06)
-QUICK_HEIGHTS_M = (0.04,)
+HEIGHTS_M = (0.02, 0.04, 0.06, 0.08)
+QUICK_HEIGHTS_M = (0.04, 0.08)
+FLAT = 0.0  # the reference: flat ground, one run (it has no seed to vary)
 PAPER = "reliable walking on irregular terrain (no figure given)"
 
 
@@ -36,19 +40,20 @@ def settings(options: Options) -> tuple[tuple[float, ...], int, float, float]:
     """(heights, seeds, seconds, goal distance)."""
     if options.quick:
         return QUICK_HEIGHTS_M, min(options.seeds, 2), 12.0, 0.3
-    return HEIGHTS_M, options.seeds, 25.0, 0.75
+    return HEIGHTS_M, options.seeds, 30.0, 0.75
 
 
 def make_jobs(options: Options, graph: str) -> list[Job]:
     heights, seeds, seconds, _ = settings(options)
-    return [
+    flat = Job(graph=graph, options=RunOptions(seconds=seconds), label=f"{FLAT:g}")
+    return [flat] + [
         Job(
             graph=graph,
             options=RunOptions(
                 seconds=seconds,
                 terrain="rough",
                 terrain_params=(("height_range", height),),
-                seed=seed,
+                seed=seed + options.first_seed,
             ),
             label=f"{height:g}",
         )
@@ -67,10 +72,15 @@ def figures(outcomes: Sequence[Outcome], goal: float) -> dict[str, Any]:
         run = walk_figures(outcome)
         run["success"] = not run["fell"] and run["distance_m"] >= goal
         per_height.setdefault(split_label(outcome.job.label)[1], []).append(run)
+    flat = per_height.get(f"{FLAT:g}", [])
+    flat_speed = mean([r["mean_speed_mps"] for r in flat])
     return {
         height: {
             "success_rate": rate([r["success"] for r in runs]),
+            "no_fall_rate": rate([not r["fell"] for r in runs]),
             "mean_speed_mps": mean([r["mean_speed_mps"] for r in runs]),
+            "speed_vs_flat": _ratio(mean([r["mean_speed_mps"] for r in runs]), flat_speed),
+            "mean_tripod_fraction": mean([r["tripod_fraction"] for r in runs]),
             "mean_max_stance_slip_m": mean([r["max_stance_slip_m"] for r in runs]),
             "mean_min_stability_margin_m": mean([r["min_stability_margin_m"] for r in runs]),
             "falls": sum(bool(r["fell"]) for r in runs),
@@ -78,6 +88,12 @@ def figures(outcomes: Sequence[Outcome], goal: float) -> dict[str, Any]:
         }
         for height, runs in per_height.items()
     }
+
+
+def _ratio(value: float | None, reference: float | None) -> float | None:
+    if value is None or reference is None or reference <= 0.0:
+        return None
+    return value / reference
 
 
 def analyse(outcomes: Sequence[Outcome], options: Options) -> dict[str, Any]:
@@ -94,9 +110,11 @@ def analyse(outcomes: Sequence[Outcome], options: Options) -> dict[str, Any]:
 def table(result: dict[str, Any]) -> Table:
     rows = [
         [
-            f"{float(h) * 100:g} cm",
+            _name(h),
             fmt(e["success_rate"], "{:.0%}"),
             fmt(e["mean_speed_mps"], "{:.3f}"),
+            fmt(e.get("speed_vs_flat"), "{:.0%}"),
+            fmt(e.get("mean_tripod_fraction"), "{:.2f}"),
             fmt(
                 None if e["mean_max_stance_slip_m"] is None else e["mean_max_stance_slip_m"] * 1000,
                 "{:.1f}",
@@ -106,7 +124,15 @@ def table(result: dict[str, Any]) -> Table:
         for h, e in result["heights"].items()
     ]
     title = f"terrain: rough blocks, {result['seeds']} seed(s), goal {result['goal_m']} m"
-    columns = ["blocks", "success", "speed m/s", "max slip mm", "min margin m"]
+    columns = [
+        "blocks",
+        "success",
+        "speed m/s",
+        "of flat",
+        "tripod",
+        "max slip mm",
+        "min margin m",
+    ]
     return Table(title, columns, rows)
 
 
@@ -123,7 +149,7 @@ def plot(outcomes: Sequence[Outcome], result: dict[str, Any], out_dir: Path) -> 
             color=_colour(split_label(outcome.job.label)[1]),
         )
     for height in result["heights"]:
-        ax.plot([], [], color=_colour(height), label=f"{float(height) * 100:g} cm blocks")
+        ax.plot([], [], color=_colour(height), label=_name(height))
     ax.axhline(result["goal_m"], color="k", ls="--", lw=1, label="goal")
     ax.set_xlabel("time (s)")
     ax.set_ylabel("distance (m)")
@@ -132,8 +158,18 @@ def plot(outcomes: Sequence[Outcome], result: dict[str, Any], out_dir: Path) -> 
     return save(fig, out_dir, "terrain.png")
 
 
+def _name(height: str) -> str:
+    return "flat" if float(height) == FLAT else f"{float(height) * 100:g} cm blocks"
+
+
 def _colour(height: str) -> str:
-    palette = {"0.02": "tab:green", "0.04": "tab:blue", "0.06": "tab:red"}
+    palette = {
+        "0": "black",
+        "0.02": "tab:green",
+        "0.04": "tab:blue",
+        "0.06": "tab:orange",
+        "0.08": "tab:red",
+    }
     return palette.get(height, "tab:gray")
 
 

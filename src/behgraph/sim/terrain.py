@@ -141,41 +141,62 @@ class RoughTerrain(_Terrain):
 
 
 class RampTerrain(_Terrain):
-    """Flat until `start`, then a slope of `angle_deg` rising along +x, then a plateau."""
+    """Flat until `start`, then a slope of `angle_deg` rising along +x, then a plateau.
+
+    `descending`: the robot starts on a plateau as high as the slope's rise (it reaches back
+    `RAMP_PLATEAU` behind `start`), and the slope goes down along +x to the floor.
+    """
 
     kind: Literal["ramp"] = "ramp"
     angle_deg: float = Field(10.0, gt=0, lt=45)
-    start: float = Field(0.6, description="x of the foot of the ramp (m)")
+    start: float = Field(0.6, description="x of the top (descending) or foot of the ramp (m)")
     length: float = Field(2.0, gt=0, description="horizontal length of the slope (m)")
     width: float = Field(2.0, gt=0, description="m")
+    descending: bool = Field(False, description="down the slope along +x instead of up")
+
+    @property
+    def rise(self) -> float:
+        return self.length * math.tan(math.radians(self.angle_deg))
 
     def geometry(self, seed: int) -> GroundGeometry:
         theta = math.radians(self.angle_deg)
         slope = self.length / math.cos(theta)
         thickness = 0.1
-        top_mid = np.array((self.start + self.length / 2, 0.0, self.length * math.tan(theta) / 2))
-        normal = np.array((-math.sin(theta), 0.0, math.cos(theta)))
+        rise = self.rise
+        sign = -1.0 if self.descending else 1.0
+        top_mid = np.array((self.start + self.length / 2, 0.0, rise / 2))
+        normal = np.array((-sign * math.sin(theta), 0.0, math.cos(theta)))
         center = top_mid - thickness / 2 * normal
-        rise = self.length * math.tan(theta)
         plateau = RAMP_PLATEAU
+        plateau_x = (
+            self.start - plateau / 2 if self.descending else self.start + self.length + plateau / 2
+        )
         return GroundGeometry(
             [
                 _base_box(),
-                TerrainBox(tuple(center), (slope, self.width, thickness), pitch=-theta),
+                TerrainBox(tuple(center), (slope, self.width, thickness), pitch=-sign * theta),
                 TerrainBox(
-                    (self.start + self.length + plateau / 2, 0.0, (rise - BLOCK_DEPTH) / 2),
+                    (plateau_x, 0.0, (rise - BLOCK_DEPTH) / 2),
                     (plateau, self.width, rise + BLOCK_DEPTH),
                 ),
             ]
         )
 
     def height_at(self, x: float, y: float, seed: int) -> float:
-        if abs(y) > self.width / 2 or x <= self.start:
+        if abs(y) > self.width / 2:
             return 0.0
-        rise = self.length * math.tan(math.radians(self.angle_deg))
+        rise, tan = self.rise, math.tan(math.radians(self.angle_deg))
+        if self.descending:
+            if self.start - RAMP_PLATEAU <= x <= self.start:
+                return rise
+            if self.start < x < self.start + self.length:
+                return rise - (x - self.start) * tan
+            return 0.0
+        if x <= self.start:
+            return 0.0
         if x >= self.start + self.length:
             return rise if x <= self.start + self.length + RAMP_PLATEAU else 0.0
-        return (x - self.start) * math.tan(math.radians(self.angle_deg))
+        return (x - self.start) * tan
 
 
 class ObstacleTerrain(_Terrain):
