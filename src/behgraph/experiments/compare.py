@@ -98,7 +98,7 @@ def rows(result: dict[str, Any]) -> list[list[str]]:
     add("tripod", "flat: max stance slip mm", [_mm(v) for v in flat_slip])
     for height in result["terrain"]["decentralised"]:
         cells = [result["terrain"][c].get(height, {}) for c in CONTROLLERS]
-        label = f"{float(height) * 100:g} cm blocks"
+        label = "flat" if float(height) == 0.0 else f"{float(height) * 100:g} cm blocks"
         add("terrain", f"{label}: success", [fmt(e.get("success_rate"), "{:.0%}") for e in cells])
         add(
             "terrain",
@@ -132,10 +132,12 @@ def rows(result: dict[str, Any]) -> list[list[str]]:
         )
     for angle in result["ramp"]["decentralised"]["shift"]:
         cells = [result["ramp"][c]["shift"].get(angle, {}) for c in CONTROLLERS]
-        add("ramp", f"{float(angle):g}°: climbed", [fmt(e.get("success")) for e in cells])
+        way = f"{'down' if float(angle) < 0 else 'up'} {abs(float(angle)):g}°"
+        add("ramp", f"{way}: whole slope", [fmt(e.get("success")) for e in cells])
+        add("ramp", f"{way}: speed m/s", [fmt(e.get("mean_speed_mps"), "{:.3f}") for e in cells])
         add(
             "ramp",
-            f"{float(angle):g}°: min margin m",
+            f"{way}: min margin m",
             [fmt(e.get("min_margin_climbing_m"), "{:.3f}") for e in cells],
         )
     rot = result["rotation"]
