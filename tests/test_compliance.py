@@ -108,7 +108,12 @@ def test_collision_in_transfer_raises_the_foot_then_retries_higher() -> None:
 
 
 def _obstacle_run(force_threshold: float) -> dict[str, float]:
-    """9 s of real physics towards a 6 cm block 0.5 m ahead (3 cm steps would run into it)."""
+    """9 s of real physics towards a 6 cm block 0.5 m ahead (3 cm steps would run into it).
+
+    The adaptation level's obstacle raise is off in both runs: this test is about the
+    compliance level's reflex, and with the body raised by up to 6 cm over the block both runs
+    end within 2 cm of each other at 9 s (0.59 vs 0.57 m; without the raise 0.66 vs 0.54 m).
+    """
     from pathlib import Path
 
     from behgraph.compiler.overrides import Overrides
@@ -119,7 +124,12 @@ def _obstacle_run(force_threshold: float) -> dict[str, float]:
 
     graph = Path(__file__).resolve().parent.parent / "graphs" / "lauron.beh"
     plant = make_plant(RunOptions(terrain="obstacle", seconds=9.0))
-    threshold = Overrides.of(sets={"lower.swing.higher[*].force_threshold": force_threshold})
+    threshold = Overrides.of(
+        sets={
+            "lower.swing.higher[*].force_threshold": force_threshold,
+            "lower.adaptation.posture.max_raise": 0.0,
+        }
+    )
     executor = Executor(compile_graph(graph, threshold), plant)
     conflicts = [executor.port(f"lower.swing.higher[{leg}].conflict") for leg in range(6)]
     seen = {"conflict": 0.0, "foot_on_top": 0.0, "trunk_contact": 0.0, "x": 0.0}
