@@ -40,7 +40,7 @@ Examples:
   beh run graphs/lauron.beh --waypoint 1.5,1 --seconds 30  (walk to x=1.5 m, y=1 m)
   beh run graphs/lauron.beh --terrain rough --terrain-param height_range=0.06 --seed 3
   beh run graphs/balance_only.beh --initial-offset 0.03,-0.02,0,0,0,0.1 --seconds 5
-  beh run graphs/lauron.beh --set 'step[*].stride=0.14' -D WAIT_THRESHOLD=0.004
+  beh run graphs/lauron.beh --set 'lower.walk.step[*].lift=0.05' -D WAIT_THRESHOLD=0.004
 \b
 Sugar (docs/controller.md): options that change the graph are overrides of constants the
 walking graphs declare, compiled in like any -D:

@@ -25,7 +25,7 @@ from behgraph.cli.common import (
 EXAMPLE = """
 \b
 Examples:
-  beh sweep graphs/lauron.beh --set 'lower.walk.step[*].stride=0.10,0.14' \\
+  beh sweep graphs/lauron.beh -D STRIDE=0.10,0.14 \\
       --terrain flat,rough --seeds 3 --seconds 10 --out results/stride
   beh sweep graphs/lauron.beh -D WAIT_THRESHOLD=0.002:0.010:5 --terrain rough --out s
   beh sweep --file study.toml --backend ray --address auto
@@ -56,7 +56,8 @@ TERRAINS = ("flat", "rough", "ramp", "obstacle")
     "sets",
     multiple=True,
     metavar="PATH.PARAM=VALUES",
-    help="A parameter axis, e.g. 'lower.walk.step[*].stride=0.10,0.12'. Repeatable.",
+    help="A parameter axis, e.g. 'drive.drive.stride=0.10,0.12' or "
+    "'lower.walk.step[*].lift=0.03,0.05'. Repeatable.",
 )
 @click.option("--terrain", "terrains", default=None, metavar="A,B", help="terrains (default flat)")
 @click.option("--robot", "robots", default=None, metavar="A,B", help="robot files (TOML, URDF)")
