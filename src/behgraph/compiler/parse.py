@@ -454,21 +454,17 @@ def _unquote(token: Token) -> str:
 
 @cache
 def _parser() -> tuple[Lark, AstBuilder]:
-    builder = AstBuilder()
-    parser = Lark(
-        grammar_text(),
-        parser="lalr",
-        lexer="contextual",
-        keep_all_tokens=True,
-        transformer=builder,
-        maybe_placeholders=False,
-    )
-    return parser, builder
+    return _parser_from("start")
 
 
 @cache
 def _expression_parser() -> tuple[Lark, AstBuilder]:
     """The grammar started at `expr`: built only when an override's value is parsed."""
+    return _parser_from("expr")
+
+
+def _parser_from(start: str) -> tuple[Lark, AstBuilder]:
+    """The LALR parser of the grammar from rule `start`, building the AST as it parses."""
     builder = AstBuilder()
     parser = Lark(
         grammar_text(),
@@ -477,7 +473,7 @@ def _expression_parser() -> tuple[Lark, AstBuilder]:
         keep_all_tokens=True,
         transformer=builder,
         maybe_placeholders=False,
-        start="expr",
+        start=start,
     )
     return parser, builder
 
