@@ -41,7 +41,19 @@ difflib ratios per name (now one: a bit-parallel LCS bounds the ratio from above
 are the same). What is left above 2 s is parsing legit-looking text: the limit of 600,000
 tokens is set to admit the largest legit graph measured (benchmarks/compile_scale.py, 10,000
 instances and 50,000 edges, 1.8 MB, 550,000 tokens), so a 1 MB file of up to 600,000 tokens is
-parsed, at lark's speed (~4 s CPU for the 1 MB 10,000-instance graph, 84% of it in lark).
+parsed, at lark's speed.
+
+Where a compile's CPU goes (2026-12-15, load ~1, the collector off as `compile_file` runs it,
+medians of 3; lark's parse measured with the same grammar and no-op callbacks):
+
+    file                          compile   lark lex+LALR   AstBuilder   load/check/plan
+    10000-instance graph, 1 MB     3.93        1.72            1.18           1.02
+    11000 unknown types, 666 KB    2.36        0.81            0.05           1.50
+
+So the 1 MB graph is 44% lark, 30% building the AST (about 18 trusted models, spans included,
+per instance-and-edge pair; one pydantic validation left, BinOp's, is ~0.04 s of it) and 26%
+checking; the unknown types are mostly checking (E101 and its suggestions), not parsing. Even
+an AST built for free would leave the graph at ~2.7 s: lark's lex and LALR alone take ~1.7 s.
 Meeting < 2 s for every 1 MB file needs a parser several times faster than lark's Python LALR
 (lark-cython gains only 1.4x with our transformer) or a token limit near 250,000, which would
 refuse those legit graphs: the limit is one constant, the choice is the project's.
