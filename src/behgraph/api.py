@@ -29,7 +29,7 @@ from behgraph.compiler.overrides import Overrides
 from behgraph.compiler.schedule import Schedule
 from behgraph.robot.config import LEG_NAMES
 from behgraph.runs.compile import compile_graph
-from behgraph.runs.session import RunOptions, RunResult, run_session
+from behgraph.runs.session import RunOptions, RunResult, graph_overrides_of, run_session
 from behgraph.runs.sugar import graph_overrides
 
 if TYPE_CHECKING:
@@ -139,16 +139,8 @@ def run(
                 "compile them in with behgraph.compile(path, ...), or pass the path"
             )
         schedule = graph
-    else:
-        schedule = compile(
-            graph,
-            overrides,
-            turn_centre=turn_centre,
-            coordinated=coordinated,
-            robot=robot,
-            heading_deg=heading_deg,
-            waypoint=waypoint,
-        )
+    else:  # the run's own overrides and sugar, mapped where `beh run` maps them
+        schedule = compile_graph(graph, graph_overrides_of(options))
     return Run(run_session(schedule, options))
 
 
