@@ -32,7 +32,7 @@ STATEMENTS = ("import", "rate", "levels", "const", "impl", "param", "export", "p
 MODIFIERS = ("at", "every", "optional", "delayed", "suppressed", "inhibited", "by", "for")
 PORT_CLASSES = ("sensor", "control")
 PORT_DIRECTIONS = ("in", "out")
-TYPES = ("bool", "int", "float", "vec3", "pose", "string")
+TYPES = ("bool", "int", "float", "vec3", "pose", "string", "path")
 CONSTANTS = ("true", "false")
 TIME_UNITS = ("Hz", "s", "cycles")
 

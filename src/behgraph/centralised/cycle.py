@@ -55,6 +55,7 @@ class CentralCycle(Behaviour):
                 without a drive level), robot
     """
 
+    path_params = frozenset({"robot"})  # a robot file (the graph declares it `path`)
     expected_ports = declare_ports(
         "control in aep[6]?: vec3",
         "control out phase: float",

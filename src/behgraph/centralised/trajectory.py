@@ -38,6 +38,7 @@ class LegTrajectory(Behaviour):
                 max_raise (m), stride (m, without a drive level), robot
     """
 
+    path_params = frozenset({"robot"})  # a robot file (the graph declares it `path`)
     expected_ports = declare_ports(
         "sensor in loaded: bool",
         "sensor in foot_force: vec3",

@@ -43,6 +43,8 @@ CODES: dict[str, str] = {
     "E115": "`--set` names no parameter of the instance",
     "E116": "malformed override name or path",
     "E120": "file refused by the file-access policy",
+    "E121": "`path` parameter refused by the file-access policy",
+    "E122": "`path` parameter names no readable file",
     "E201": "type or shape mismatch",
     "E202": "unit mismatch",
     "E203": "parameter value does not fit its type",

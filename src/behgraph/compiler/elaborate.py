@@ -30,9 +30,11 @@ from behgraph.compiler.expressions import (
     did_you_mean,
     evaluate,
 )
+from behgraph.compiler.file_access import FileAccess
 from behgraph.compiler.graph import PLANT_LEVEL, FlatInstance, FlatPort, Graph
 from behgraph.compiler.overrides_apply import OverrideChecks
 from behgraph.compiler.overrides_read import OverrideInputs
+from behgraph.compiler.paths import PathParams
 from behgraph.compiler.schedule import PortClass, PortType
 from behgraph.compiler.scope import (
     DEFAULT_RATE_HZ,
@@ -62,8 +64,10 @@ class Elaborator:
         diags: Diagnostics,
         known_impls: frozenset[str] | set[str] | None,
         overrides: OverrideInputs | None = None,
+        paths: PathParams | None = None,
     ) -> None:
         self.root = root
+        self.paths = paths or PathParams(FileAccess().rooted_at(root.file), diags)
         self.modules = [root, *imported]
         self.diags = diags
         self.known_impls = known_impls
@@ -727,12 +731,15 @@ class Elaborator:
             if param_type is None:
                 continue
             base, shape = (
-                ("string", ())
+                (param_type, ())
                 if isinstance(param_type, str)
                 else (param_type.base, tuple(param_type.shape))
             )
             try:
-                values[param.name] = conform(value, base, shape)
+                value = conform(value, base, shape)
+                if base == "path":
+                    value = self.paths.resolve(value, param.name, expr.span)
+                values[param.name] = value
             except ValueError as exc:
                 self.diags.error(
                     "E203",

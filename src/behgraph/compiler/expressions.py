@@ -26,6 +26,19 @@ MAX_LIST_ELEMENTS = 100_000  # numbers (leaves) in one list value, nested lists 
 MAX_EVAL_STEPS = 2_000_000  # expression nodes evaluated in one compilation
 
 
+class Text(str):
+    """A string value that remembers the literal that wrote it (`span`; its file is
+    `<command line>` for `-D`/`--set`): a `path` parameter is resolved relative to that file
+    (compiler/paths.py). Equal to, and used as, the plain string."""
+
+    span: Span
+
+    def __new__(cls, value: str, span: Span) -> Text:
+        text = super().__new__(cls, value)
+        text.span = span
+        return text
+
+
 class EvalError(Exception):
     """An expression that cannot be evaluated; carries its diagnostic code and span.
     `silent`: already reported once (the evaluation budget ran out earlier)."""
@@ -209,7 +222,9 @@ def evaluate(expr: ast.Expr, env: Env) -> Value:
         if not math.isfinite(expr.value):
             raise EvalError("E207", "number out of range", expr.span)
         return expr.value
-    if isinstance(expr, ast.String | ast.Bool):
+    if isinstance(expr, ast.String):
+        return Text(expr.value, expr.span)
+    if isinstance(expr, ast.Bool):
         return expr.value
     if isinstance(expr, ast.Ref):
         return env.lookup(expr.name, expr.span)

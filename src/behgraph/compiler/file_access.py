@@ -1,6 +1,6 @@
 """What a .beh file may make `beh` read: the one file-access policy for every path it names.
 
-Imports, and string parameters used as paths (the `robot` file), go through here:
+Imports, and `path` parameters (compiler/paths.py: the `robot` file), go through here:
 
 - only regular files: the kind is checked with `stat` before opening and again with `fstat` on
   a descriptor opened with O_NONBLOCK, so a FIFO, a device or a directory is refused and never
@@ -80,6 +80,12 @@ class FileAccess:
 
 
 UNRESTRICTED = FileAccess(allow_outside=True)
+
+
+def graph_root(graph_file: str) -> str:
+    """The root directory of the graph `graph_file` (a Schedule's `source`): what its `path`
+    parameters are recorded against (compiler/paths.py), found again by the runtime."""
+    return FileAccess().rooted_at(graph_file).roots[0]
 
 
 def project_root(folder: str) -> str:

@@ -33,9 +33,10 @@ from behgraph.compiler.overrides_read import (
     Selector,
     SetInput,
 )
+from behgraph.compiler.paths import PathParams
 from behgraph.compiler.schedule import AppliedOverride, PortType
 from behgraph.compiler.scope import Member, Scope, Segments
-from behgraph.compiler.types import conform
+from behgraph.compiler.types import TEXT_BASES, conform
 from behgraph.compiler.wording import number_text, type_ref_text
 
 _QUOTE_HINT = "a string value is written in double quotes: -D NAME='\"text\"' on a shell"
@@ -50,6 +51,7 @@ class Elaboration(Protocol):
     groups: dict[str, ast.GroupDecl]
     const_values: dict[str, Value | None]
     root_env: Env
+    paths: PathParams
 
     def report(self, exc: EvalError) -> None: ...
 
@@ -153,12 +155,12 @@ class OverrideChecks:
         try:
             value = evaluate(expr, self.elaboration.root_env)
         except EvalError as exc:
-            if exc.code == "E107" and param_type == "string":
+            if exc.code == "E107" and param_type in TEXT_BASES:
                 exc.hint = _QUOTE_HINT
             self.elaboration.report(exc)
             return None
         base, shape = (
-            ("string", ())
+            (param_type, ())
             if isinstance(param_type, str)
             else (
                 param_type.base,
@@ -166,7 +168,7 @@ class OverrideChecks:
             )
         )
         try:
-            return conform(value, base, shape)
+            value = conform(value, base, shape)
         except ValueError as exc:
             declared = type_ref_text(decl.type)
             self.diags.error(
@@ -178,6 +180,9 @@ class OverrideChecks:
                 hint=f"`{setting.param}` is declared `{declared}`; {VALUE_HINT}",
             )
             return None
+        if base == "path":
+            return self.elaboration.paths.resolve(value, setting.param, setting.value.span)
+        return value
 
     def check_sets_found(self, root: Scope) -> None:
         """Each `--set` that selected no instance with its parameter: say which part is wrong."""

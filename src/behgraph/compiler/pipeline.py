@@ -19,6 +19,7 @@ from behgraph.compiler.overrides import Overrides
 from behgraph.compiler.overrides_read import COMMAND_LINE, OverrideInputs, read_overrides
 from behgraph.compiler.parse import decode_source
 from behgraph.compiler.passes import check_cycles, check_directions, dependencies
+from behgraph.compiler.paths import PathParams
 from behgraph.compiler.plan import build_schedule
 from behgraph.compiler.schedule import Schedule
 from behgraph.compiler.span import Span
@@ -129,7 +130,8 @@ def _compile(
             _start(path),
             hint="a .beh file holds declarations, instances and edges; see docs/language.md",
         )
-    elaborator = Elaborator(root, loader.imported, diags, impls, inputs)
+    paths = PathParams(loader.access, diags)
+    elaborator = Elaborator(root, loader.imported, diags, impls, inputs, paths)
     graph = elaborator.run()
     if elaborator.too_large:  # nothing was built: the lints would only repeat that
         return CompileResult(

@@ -13,6 +13,8 @@ from typing import Any, TypeVar
 from behgraph.compiler import schedule as s
 from behgraph.compiler.graph import Copy, Graph
 from behgraph.compiler.passes import CONTROL, SENSE
+from behgraph.compiler.paths import PathValue
+from behgraph.compiler.schedule import ParamValue
 from behgraph.compiler.trusted import trusted
 
 _S = TypeVar("_S", bound=s.CopyStep | s.SenseStep | s.ControlStep)
@@ -170,7 +172,8 @@ def build_schedule(graph: Graph, orders: dict[str, list[int]]) -> s.Schedule:
                 "level": graph.level_name(i.level),
                 "divisor": i.divisor,
                 "index": i.index,
-                "params": i.params,
+                "params": {name: _plain(value) for name, value in i.params.items()},
+                "paths": _path_params(i.params),
                 "ports": i.ports,
                 "is_plant": i.is_plant,
                 "span": i.span,
@@ -201,6 +204,20 @@ def build_schedule(graph: Graph, orders: dict[str, list[int]]) -> s.Schedule:
         arbiters=arbiters,
         steps=steps,
     )
+
+
+def _plain(value: ParamValue) -> ParamValue:
+    """A parameter value with the compiler's string kinds (Text, PathValue) as plain strings."""
+    if isinstance(value, str):
+        return str(value)
+    if isinstance(value, list):
+        return [_plain(item) for item in value]
+    return value
+
+
+def _path_params(params: dict[str, ParamValue]) -> list[str]:
+    """The parameters holding a file (a non-empty `path` value), sorted."""
+    return sorted(name for name, value in params.items() if isinstance(value, PathValue) and value)
 
 
 def _arbiter_levels(graph: Graph, steps: list[s.Step]) -> dict[int, str]:

@@ -92,6 +92,10 @@ class Instance(BaseModel):
     divisor: int = 1
     index: int | None = None  # position within its instance array, if any
     params: dict[str, ParamValue] = Field(default_factory=dict)
+    # the `path` parameters holding a file, sorted: their `params` value is relative to the
+    # graph's root directory (`/`-separated) or absolute; the runtime joins it to the root
+    # (compiler/paths.py). Additive: a schedule without the field has no path parameters.
+    paths: list[str] = Field(default_factory=list)
     ports: dict[str, int] = Field(default_factory=dict)  # port name -> Port.id
     is_plant: bool = False
     span: Span | None = None

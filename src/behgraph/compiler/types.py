@@ -11,14 +11,16 @@ from behgraph.compiler.expressions import EvalError, Value, describe, did_you_me
 from behgraph.compiler.schedule import PortType
 
 PORT_BASES = ("bool", "int", "float", "vec3", "pose")
-PARAM_BASES = (*PORT_BASES, "string")
+PARAM_BASES = (*PORT_BASES, "string", "path")  # `path`: a file, resolved by compiler/paths.py
+TEXT_BASES = ("string", "path")  # parameter types whose value is a string
 _ELEMENT_LENGTH = {"vec3": 3, "pose": 6}
 
 SizeResolver = Callable[[ast.Bracket], int]
 
 
 def resolve_type(ref: ast.TypeRef, bases: tuple[str, ...], size: SizeResolver) -> PortType | str:
-    """A PortType, or for `string` parameters the string "string". Raises EvalError."""
+    """A PortType, or for `string` and `path` parameters the name "string" / "path".
+    Raises EvalError."""
     if ref.name not in bases:
         hint = did_you_mean(ref.name, bases) or "types are " + ", ".join(bases)
         raise EvalError("E101", f"unknown type `{ref.name}`", ref.span, hint=hint)
@@ -32,10 +34,10 @@ def resolve_type(ref: ast.TypeRef, bases: tuple[str, ...], size: SizeResolver) -
             hint=f"a port or parameter value holds at most {MAX_TYPE_ELEMENTS} numbers "
             "(each dimension multiplies the others)",
         )
-    if ref.name == "string":
+    if ref.name in TEXT_BASES:
         if shape:
-            raise EvalError("E201", "a string parameter cannot be an array", ref.span)
-        return "string"
+            raise EvalError("E201", f"a {ref.name} parameter cannot be an array", ref.span)
+        return ref.name
     # `ref.name` is one of `bases` (checked above); pydantic checks it is a port base
     return PortType.model_validate({"base": ref.name, "shape": shape, "unit": ref.unit})
 
@@ -52,7 +54,7 @@ def conform(value: Value, base: str, shape: tuple[int, ...]) -> Value:
         if not isinstance(value, bool):
             raise ValueError(f"expected a bool, found {describe(value)}")
         return value
-    if base == "string":
+    if base in TEXT_BASES:
         if not isinstance(value, str):
             raise ValueError(f"expected a string, found {describe(value)}")
         return value

@@ -23,6 +23,10 @@ bottom-up sense pass and `control()` in the top-down control pass.
   the instance declares exactly these ports (class, base type and shape, port array length)
   and raises a BindError listing every difference. Every shipped implementation declares its
   ports; a class that leaves it None is not checked.
+- `path_params`: the parameters the implementation reads as files (`frozenset({"robot"})`).
+  The .beh file must declare them `path`, so the compiler resolves and checks the file
+  (compiler/paths.py); the behaviour gets the path joined to the graph's root directory. A
+  non-empty value the schedule does not list as a path is a BindError.
 
 Implementations are registered by name in a catalog (see behgraph.runtime.registry); a .beh file
 names the implementation, never Python code.
@@ -146,6 +150,7 @@ class Behaviour:
     """Base class for behaviour implementations. Override `sense`, `control`, `setup`."""
 
     expected_ports: ClassVar[dict[str, ExpectedPort] | None] = None
+    path_params: ClassVar[frozenset[str]] = frozenset()
 
     path: str
     index: int | None

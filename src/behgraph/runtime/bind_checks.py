@@ -193,3 +193,20 @@ def _port_groups(inst: Instance, schedule: Schedule) -> dict[str, ExpectedPort]:
 
 def _type_text(port_type: PortType) -> str:
     return port_type.base + "".join(f"[{n}]" for n in port_type.shape)
+
+
+def check_path_params(inst: Instance, path_params: frozenset[str]) -> None:
+    """Every parameter the implementation reads as a file and the instance gives a file came
+    through the compiler's file-access policy: the graph declares it `path` (compiler/paths.py).
+    An empty value names no file and is not checked."""
+    unchecked = sorted(
+        name for name in path_params if inst.params.get(name) and name not in inst.paths
+    )
+    if unchecked:
+        where = f"{inst.span}: " if inst.span is not None else ""
+        names = ", ".join(f"`{name}`" for name in unchecked)
+        raise BindError(
+            f"{where}{inst.path} ({inst.impl}): parameter {names} names a file, but the graph "
+            "does not declare it `path` (so the compiler did not check it); declare it "
+            "`param NAME: path` and compile again"
+        )

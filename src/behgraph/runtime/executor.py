@@ -21,17 +21,20 @@ from __future__ import annotations
 
 import copy
 import math
+import os
 import re
 from collections.abc import Callable
 from dataclasses import dataclass
 from types import SimpleNamespace
 
+from behgraph.compiler.file_access import graph_root
 from behgraph.compiler.schedule import (
     SCHEDULE_FORMAT,
     ArbitrateStep,
     ControlStep,
     CopyStep,
     Instance,
+    ParamValue,
     PlantRead,
     PlantWrite,
     PortClass,
@@ -41,7 +44,12 @@ from behgraph.compiler.schedule import (
 from behgraph.compiler.schedule import Port as PortSpec
 from behgraph.runtime.arbiters import BoundArbiter, bind_arbiter
 from behgraph.runtime.behaviour import Behaviour, Clock, Port
-from behgraph.runtime.bind_checks import BindError, check_expected_ports, check_schedule
+from behgraph.runtime.bind_checks import (
+    BindError,
+    check_expected_ports,
+    check_path_params,
+    check_schedule,
+)
 from behgraph.runtime.faults import BehaviourFault, NonFinitePolicy
 from behgraph.runtime.plant import Plant
 from behgraph.runtime.registry import Registry, RegistryError
@@ -77,6 +85,8 @@ class Executor:
     clock: the simulated clock (default: a new Clock with dt = 1 / base_rate_hz).
     validate: check type and shape of every message a step writes (cheap; on by default).
     nonfinite: what a NaN/infinity in a float message does (stop, warn, ignore).
+    root: the directory the schedule's path parameters are relative to (default: the graph's
+      root directory, found from `schedule.source` as the compiler found it).
     """
 
     def __init__(
@@ -88,8 +98,10 @@ class Executor:
         clock: Clock | None = None,
         validate: bool = True,
         nonfinite: NonFinitePolicy | str = NonFinitePolicy.STOP,
+        root: str | None = None,
     ) -> None:
         self.schedule = schedule
+        self._root = root
         self.clock = self._checked_clock(schedule, clock)
         check_schedule(schedule)
         self.plant = plant
@@ -254,10 +266,20 @@ class Executor:
             (inputs if spec.port_class.is_input else outputs)[name] = pid
         obj.path = inst.path
         obj.index = inst.index
-        obj.params = SimpleNamespace(**copy.deepcopy(inst.params))
+        check_path_params(inst, type(obj).path_params)
+        obj.params = SimpleNamespace(**self._params(inst))
         obj.clock = self.clock
         obj.i = self._namespace(inst.path, inputs)
         obj.o = self._namespace(inst.path, outputs)
+
+    def _params(self, inst: Instance) -> dict[str, ParamValue]:
+        """The instance's parameters, its path parameters joined to the graph's root."""
+        params = copy.deepcopy(inst.params)
+        if inst.paths and self._root is None:
+            self._root = graph_root(self.schedule.source)
+        for name in inst.paths:
+            params[name] = os.path.normpath(os.path.join(self._root or "", str(params[name])))
+        return params
 
     def _namespace(self, path: str, named_ports: dict[str, int]) -> SimpleNamespace:
         plain: dict[str, Port] = {}

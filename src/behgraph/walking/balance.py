@@ -59,6 +59,7 @@ class BalanceFit(Behaviour):
                criterion: "squares" (sum of squared distances) or "distances" (sum of distances)
     """
 
+    path_params = frozenset({"robot"})  # a robot file (the graph declares it `path`)
     expected_ports = declare_ports(
         "sensor in foot_position[6]: vec3",
         "sensor in foot_command[6]: vec3",

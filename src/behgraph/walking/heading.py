@@ -63,6 +63,7 @@ class Odometry(Behaviour):
     params      robot: str
     """
 
+    path_params = frozenset({"robot"})  # a robot file (the graph declares it `path`)
     expected_ports = declare_ports(
         "sensor in joint_angles[6]?: float[3]",
         "sensor in ground_contact[6]?: bool",

@@ -23,6 +23,7 @@ class LegKinematics(Behaviour):
     params     leg: int, robot: str (TOML override file, "" = default robot)
     """
 
+    path_params = frozenset({"robot"})  # a robot file (the graph declares it `path`)
     expected_ports = declare_ports(
         "sensor in joint_angles: float[3]",
         "sensor out foot_position: vec3",
