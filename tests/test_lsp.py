@@ -350,3 +350,83 @@ async def test_editing_an_import_rechecks_the_open_files_importing_it(
     diags = await _published(client, main_uri)  # unsaved: read from the editor's buffer
     (diag,) = diags
     assert diag.code == "E103" and diag.range.start == position(main_text, "follow.target")
+
+
+# ---- the file-access policy ---------------------------------------------------------------
+SECRET = "root:x:0:0:the-secret-first-line"
+
+
+async def test_the_server_applies_the_file_access_policy_to_imports_and_path_parameters(
+    client: LanguageClient, workspace: Path
+) -> None:
+    """As `beh lint`: an import or a `path` parameter leaving the graph's directory is refused
+    (E120, E121) and nothing of the file is shown, even when the file is open in the editor."""
+    (workspace / "secret.toml").write_text(SECRET + "\n")
+    (workspace / "secret.beh").write_text(SECRET + "\n")
+    await open_file(client, workspace / "secret.beh", f"const LEAK = 1; // {SECRET}\n")
+    project = workspace / "policy"
+    project.mkdir()
+    importing = 'import "../secret.beh";\n' + SMALL
+    _, diags = await open_file(client, project / "import.beh", importing)
+    assert [(d.code, d.range.start) for d in diags] == [
+        ("E120", position(importing, 'import "../secret.beh"'))
+    ]
+    table = 'param gain: float = 1.0;\n    param table: path = "";'
+    reading = SMALL.replace("param gain: float = 1.0;", table) + (
+        'other = Follow(table = "../secret.toml") at high;\nplant.angle -> other.angle;\n'
+    )
+    _, diags = await open_file(client, project / "path.beh", reading)
+    errors = [d for d in diags if d.severity == types.DiagnosticSeverity.Error]
+    assert [(d.code, d.range.start) for d in errors] == [
+        ("E121", position(reading, '"../secret.toml"'))
+    ]
+    assert "secret.toml" in errors[0].message and "--allow-outside" in errors[0].message
+    assert all(SECRET not in d.message for d in [*diags, *errors])
+
+
+# ---- positions in UTF-16 code units ---------------------------------------------------------
+EMOJI = "\N{GRINNING FACE}" * 4  # outside the BMP: 2 UTF-16 code units each, 1 code point
+
+
+def position16(text: str, needle: str, offset: int = 0) -> types.Position:
+    """As `position`, with the column in UTF-16 code units (LSP's default encoding)."""
+    index = text.index(needle) + offset
+    start = text.rfind("\n", 0, index) + 1
+    units = len(text[start:index].encode("utf-16-le")) // 2
+    return types.Position(line=text.count("\n", 0, index), character=units)
+
+
+EMOJI_TEXT = (
+    SMALL.replace("const GAIN =", f"/* {EMOJI} */ const GAIN =")
+    .replace("follow = Follow(", f"/* {EMOJI} */ follow = Follow(")
+    .replace("follow.target -> plant.target;", f"/* {EMOJI} */ follow.taget -> plant.target;")
+)
+
+
+async def test_diagnostic_ranges_count_utf16_code_units(
+    client: LanguageClient, workspace: Path
+) -> None:
+    _, diags = await open_file(client, workspace / "emoji.beh", EMOJI_TEXT)
+    (diag,) = diags
+    assert diag.code == "E103"
+    assert diag.range.start == position16(EMOJI_TEXT, "follow.taget")
+    assert diag.range.end == position16(EMOJI_TEXT, " -> plant.target")
+    assert diag.range.start != position(EMOJI_TEXT, "follow.taget")  # the emoji count twice
+
+
+async def test_hover_and_definition_read_and_answer_utf16_positions(
+    client: LanguageClient, workspace: Path
+) -> None:
+    uri, _ = await open_file(client, workspace / "emoji_query.beh", EMOJI_TEXT)
+    at_last_letter = position16(EMOJI_TEXT, "GAIN) at low", len("GAI"))
+    found = await client.text_document_hover_async(
+        types.HoverParams(text_document=doc(uri), position=at_last_letter)
+    )
+    assert found is not None and isinstance(found.contents, types.MarkupContent)
+    assert "value: `1`" in found.contents.value
+    target = await client.text_document_definition_async(
+        types.DefinitionParams(text_document=doc(uri), position=at_last_letter)
+    )
+    assert isinstance(target, types.Location) and target.uri == uri
+    assert target.range.start == position16(EMOJI_TEXT, "GAIN = 2")
+    assert target.range.end == position16(EMOJI_TEXT, " = 2 * 0.5")

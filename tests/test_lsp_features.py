@@ -152,6 +152,18 @@ def test_semantic_tokens_cover_keywords_and_comments() -> None:
     assert all(delta >= 0 for delta in lines) and all(s >= 0 for s in starts)
 
 
+def test_semantic_tokens_count_the_clients_code_units() -> None:
+    """An emoji (2 UTF-16 code units, 1 code point) inside a comment (lexed as `/*`, its text,
+    `*/`): the text is one unit longer in UTF-16, and so is the step to the `*/` after it."""
+    text = "/* \N{GRINNING FACE} */ levels low;\n"
+    utf16 = semantic_tokens(text, lambda part: len(part.encode("utf-16-le")) // 2)
+    points = semantic_tokens(text)
+    inner, closing = slice(5, 10), slice(10, 15)  # (line delta, start delta, length, ...)
+    assert points[inner][2] == 3 and utf16[inner][2] == 4
+    assert points[closing][1] == 3 and utf16[closing][1] == 4
+    assert utf16[15:] == points[15:]  # `levels` is 3 from `*/` either way
+
+
 def test_an_error_in_an_import_is_shown_on_the_import(files: OpenFiles, tmp_path: Path) -> None:
     (tmp_path / "lib.beh").write_text(LIB.replace("param gain: float", "param gain: flaot"))
     (shown,) = [d for d in diagnostics_for(graph(files, tmp_path)) if d.code == "E101"]

@@ -197,11 +197,12 @@ class Loader:
     def _load_file(self, path: str, imp: ast.Import) -> ast.Module | None:
         self.imported_from[path] = imp.span
         buffer = self.cache.buffer(path) if self.cache is not None else None
-        if buffer is not None:
-            self.sources[path] = buffer
-            return self._parse(buffer, path)
+        data = b""
         try:
-            data = self.access.read(imp.path, path, MAX_FILE_BYTES)
+            if buffer is not None:  # an editor's unsaved text: held to the same policy
+                self.access.check(imp.path, path)
+            else:
+                data = self.access.read(imp.path, path, MAX_FILE_BYTES)
         except TooLarge:
             self.diags.error(
                 "E006",
@@ -223,6 +224,9 @@ class Loader:
         except OSError as exc:
             self.diags.items.append(_unreadable(path, exc, imp.span))
             return None
+        if buffer is not None:
+            self.sources[path] = buffer
+            return self._parse(buffer, path)
         text, problem = decode_source(data, path)
         if problem is not None:
             problem.labels.append(Label(span=imp.span, message="imported here"))

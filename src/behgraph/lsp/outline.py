@@ -4,6 +4,8 @@ plant, group instances, priority modules, types, groups and constants) and seman
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 from lsprotocol import types
 from pygments.token import (
     Comment,
@@ -110,8 +112,9 @@ def _symbol(
     )
 
 
-def semantic_tokens(text: str) -> list[int]:
-    """The LSP encoding: per token (line delta, start delta, length, type, modifiers)."""
+def semantic_tokens(text: str, units: Callable[[str], int] = len) -> list[int]:
+    """The LSP encoding: per token (line delta, start delta, length, type, modifiers), columns
+    and lengths in `units` (the client's code units; code points by default)."""
     data: list[int] = []
     previous_line = previous_start = 0
     line = col = 0
@@ -123,9 +126,9 @@ def semantic_tokens(text: str) -> list[int]:
             if kind is not None and part.strip():
                 delta_line = line - previous_line
                 delta_start = col - previous_start if delta_line == 0 else col
-                data += [delta_line, delta_start, len(part), TOKEN_TYPES.index(kind), 0]
+                data += [delta_line, delta_start, units(part), TOKEN_TYPES.index(kind), 0]
                 previous_line, previous_start = line, col
-            col += len(part)
+            col += units(part)
     return data
 
 

@@ -1,14 +1,22 @@
 """Compiler spans (1-based lines and columns, end exclusive) <-> LSP ranges (0-based), and
-file paths <-> URIs."""
+file paths <-> URIs. Inside the server columns are code points, as the compiler counts them;
+ClientColumns converts at the boundary to the client's position encoding."""
 
 from __future__ import annotations
 
 import os
+import re
+from collections.abc import Callable
+from typing import Any, TypeVar, cast
 
+import attrs
 from lsprotocol import types
 from pygls.uris import from_fs_path, to_fs_path
+from pygls.workspace.position_codec import PositionCodec
 
 from behgraph.compiler.span import Span
+
+T = TypeVar("T")
 
 
 def span_range(span: Span) -> types.Range:
@@ -39,3 +47,85 @@ def line_col(position: types.Position) -> tuple[int, int]:
 def start_of(path: str) -> types.Location:
     point = types.Position(line=0, character=0)
     return types.Location(uri=path_uri(path), range=types.Range(start=point, end=point))
+
+
+_LINE_END = re.compile(r"\r\n|\r|\n")  # the compiler's line ends (a lone `\r` ends a line too)
+
+
+class ClientColumns:
+    """The server counts columns as the compiler does, in code points; the client counts in the
+    position encoding negotiated at `initialize` (UTF-16 unless it offered UTF-8 or UTF-32;
+    pygls chooses). Every position crosses the boundary here: requests' positions `inward`,
+    answers (ranges, locations, diagnostics, edits, symbols) `outward`, line by line against the
+    text the compiler read (`text_of`)."""
+
+    def __init__(self, codec: PositionCodec, text_of: Callable[[str], str | None]) -> None:
+        self.codec = codec
+        self.text_of = text_of
+        self._lines: dict[str, list[str]] = {}
+
+    def units(self, text: str) -> int:
+        """The length of `text` in the client's code units."""
+        return int(self.codec.client_num_units(text))
+
+    def inward(self, uri: str, position: types.Position) -> types.Position:
+        """A client position as the compiler's (0-based) line and code-point column."""
+        line = self._line(uri, position.line)
+        units = 0
+        for column, char in enumerate(line):
+            if units >= position.character:
+                return types.Position(line=position.line, character=column)
+            units += self.units(char)
+        return types.Position(
+            line=position.line, character=len(line) if line else position.character
+        )
+
+    def outward(self, answer: T, uri: str) -> T:
+        """`answer` with every Range in it counted in client units; a Location's range against its
+        own file, a WorkspaceEdit's edits against theirs, anything else against `uri`'s."""
+        return self._convert(answer, uri, self._range_out)
+
+    def inward_all(self, request: T, uri: str) -> T:
+        """Every Range in `request` (e.g. a code action's diagnostics) in code points."""
+        return self._convert(request, uri, self._range_in)
+
+    def _convert(self, value: T, uri: str, convert: Callable[[types.Range, str], types.Range]) -> T:
+        found: Any = value
+        if isinstance(found, types.Range):
+            return cast(T, convert(found, uri))
+        if isinstance(found, types.Location):
+            found.range = convert(found.range, found.uri)
+        elif isinstance(found, types.WorkspaceEdit) and found.changes:
+            found.changes = {
+                target: [self._convert(edit, target, convert) for edit in edits]
+                for target, edits in found.changes.items()
+            }
+        elif isinstance(found, list):
+            return cast(T, [self._convert(item, uri, convert) for item in found])
+        elif attrs.has(type(found)):
+            for field in attrs.fields(type(found)):
+                inner = getattr(found, field.name)
+                if inner is not None and not isinstance(inner, str | int | float | bool):
+                    setattr(found, field.name, self._convert(inner, uri, convert))
+        return value
+
+    def _range_out(self, span: types.Range, uri: str) -> types.Range:
+        return types.Range(start=self._out(uri, span.start), end=self._out(uri, span.end))
+
+    def _range_in(self, span: types.Range, uri: str) -> types.Range:
+        return types.Range(start=self.inward(uri, span.start), end=self.inward(uri, span.end))
+
+    def _out(self, uri: str, position: types.Position) -> types.Position:
+        line = self._line(uri, position.line)
+        return (
+            types.Position(line=position.line, character=self.units(line[: position.character]))
+            if line
+            else position
+        )
+
+    def _line(self, uri: str, number: int) -> str:
+        lines = self._lines.get(uri)
+        if lines is None:
+            text = self.text_of(uri_path(uri))
+            lines = self._lines[uri] = _LINE_END.split(text) if text is not None else []
+        return lines[number] if 0 <= number < len(lines) else ""

@@ -26,7 +26,15 @@ from behgraph.lsp.navigation import (
     references,
 )
 from behgraph.lsp.outline import LEGEND, document_symbols, semantic_tokens
-from behgraph.lsp.positions import line_col, location, path_uri, span_range, start_of, uri_path
+from behgraph.lsp.positions import (
+    ClientColumns,
+    line_col,
+    location,
+    path_uri,
+    span_range,
+    start_of,
+    uri_path,
+)
 from behgraph.lsp.quickfix import quick_fixes
 
 GLOBAL_KINDS = frozenset({"type", "group", "const", "port", "param", "export"})
@@ -46,10 +54,10 @@ class BehServer(LanguageServer):
         """Check `path` and every open file that imports it; publish their diagnostics."""
         for affected in self.files.affected_by(path):
             analysis = self.files.check(affected)
+            uri = path_uri(affected)
+            shown = self.columns().outward(diagnostics_for(analysis), uri)
             self.text_document_publish_diagnostics(
-                types.PublishDiagnosticsParams(
-                    uri=path_uri(affected), diagnostics=diagnostics_for(analysis)
-                )
+                types.PublishDiagnosticsParams(uri=uri, diagnostics=shown)
             )
 
     def check_soon(self, path: str) -> None:
@@ -63,6 +71,21 @@ class BehServer(LanguageServer):
         self.pending.pop(path, None)
         self.check_now(path)
 
+    # ---- positions --------------------------------------------------------------------------
+    def columns(self) -> ClientColumns:
+        """Position conversion for one answer, in the encoding negotiated with the client."""
+        return ClientColumns(self.workspace.position_codec, self.text_of)
+
+    def text_of(self, path: str) -> str | None:
+        """The text the compiler read as `path`: its open buffer, else the last check's copy."""
+        text = self.files.texts.get(path)
+        if text is not None:
+            return text
+        for analysis in self.files.analyses.values():
+            if path in analysis.result.sources:
+                return analysis.result.sources[path]
+        return None
+
     # ---- queries ----------------------------------------------------------------------------
     def analysis(self, uri: str) -> Analysis | None:
         return self.files.for_queries(uri_path(uri))
@@ -71,7 +94,7 @@ class BehServer(LanguageServer):
         analysis = self.analysis(uri)
         if analysis is None:
             return None
-        line, col = line_col(position)
+        line, col = line_col(self.columns().inward(uri, position))
         found = analysis.index.at(analysis.path, line, col)
         return (analysis, found) if found is not None else None
 
@@ -149,7 +172,8 @@ def _register(server: BehServer) -> None:
         analysis = ls.analysis(params.text_document.uri)
         if analysis is None:
             return None
-        text = hover_text(analysis, *line_col(params.position))
+        position = ls.columns().inward(params.text_document.uri, params.position)
+        text = hover_text(analysis, *line_col(position))
         if text is None:
             return None
         content = types.MarkupContent(kind=types.MarkupKind.Markdown, value=text)
@@ -162,14 +186,16 @@ def _register(server: BehServer) -> None:
             return None
         analysis, occurrence = found
         if occurrence.symbol.kind == "import":
-            return start_of(occurrence.owner)
+            return start_of(occurrence.owner)  # line 0, column 0 in every encoding
         target = definition_of(analysis, occurrence)
         if target is None:
             for index in ls.files.all_indexes():
                 target = index.definition(occurrence.symbol)
                 if target is not None:
                     break
-        return location(target.span) if target is not None else None
+        if target is None:
+            return None
+        return ls.columns().outward(location(target.span), params.text_document.uri)
 
     @server.feature(types.TEXT_DOCUMENT_REFERENCES)
     def find_references(ls: BehServer, params: types.ReferenceParams) -> list[types.Location]:
@@ -179,7 +205,8 @@ def _register(server: BehServer) -> None:
         analysis, occurrence = found
         indexes = ls.indexes_for(analysis, occurrence)
         include = params.context.include_declaration
-        return [location(o.span) for o in references(occurrence.symbol, indexes, include)]
+        places = [location(o.span) for o in references(occurrence.symbol, indexes, include)]
+        return ls.columns().outward(places, params.text_document.uri)
 
     @server.feature(types.TEXT_DOCUMENT_PREPARE_RENAME)
     def prepare_rename(
@@ -193,9 +220,10 @@ def _register(server: BehServer) -> None:
             check_rename(analysis, occurrence, None)
         except RenameRefused as refused:
             raise JsonRpcInvalidRequest(str(refused)) from None
-        return types.PrepareRenamePlaceholder(
+        placeholder = types.PrepareRenamePlaceholder(
             range=span_range(occurrence.span), placeholder=occurrence.symbol.name
         )
+        return ls.columns().outward(placeholder, params.text_document.uri)
 
     @server.feature(types.TEXT_DOCUMENT_RENAME, types.RenameOptions(prepare_provider=True))
     def rename(ls: BehServer, params: types.RenameParams) -> types.WorkspaceEdit | None:
@@ -212,7 +240,7 @@ def _register(server: BehServer) -> None:
         for place in references(occurrence.symbol, indexes):
             edit = types.TextEdit(range=span_range(place.span), new_text=params.new_name)
             changes.setdefault(path_uri(place.span.file), []).append(edit)
-        return types.WorkspaceEdit(changes=changes)
+        return ls.columns().outward(types.WorkspaceEdit(changes=changes), params.text_document.uri)
 
     @server.feature(
         types.TEXT_DOCUMENT_COMPLETION,
@@ -222,27 +250,32 @@ def _register(server: BehServer) -> None:
         analysis = ls.analysis(params.text_document.uri)
         document = ls.workspace.get_text_document(params.text_document.uri)
         items = []
+        uri = params.text_document.uri
         if analysis is not None:
-            line, col = line_col(params.position)
+            line, col = line_col(ls.columns().inward(uri, params.position))
             items = complete(analysis, document.source, line, col, ls.impl_names)
-        return types.CompletionList(is_incomplete=False, items=items)
+        return ls.columns().outward(types.CompletionList(is_incomplete=False, items=items), uri)
 
     @server.feature(types.TEXT_DOCUMENT_DOCUMENT_SYMBOL)
     def symbols(ls: BehServer, params: types.DocumentSymbolParams) -> list[types.DocumentSymbol]:
         analysis = ls.analysis(params.text_document.uri)
-        return document_symbols(analysis) if analysis is not None else []
+        if analysis is None:
+            return []
+        return ls.columns().outward(document_symbols(analysis), params.text_document.uri)
 
     @server.feature(types.TEXT_DOCUMENT_SEMANTIC_TOKENS_FULL, LEGEND)
     def tokens(ls: BehServer, params: types.SemanticTokensParams) -> types.SemanticTokens:
         document = ls.workspace.get_text_document(params.text_document.uri)
-        return types.SemanticTokens(data=semantic_tokens(document.source))
+        units = ls.columns().units
+        return types.SemanticTokens(data=semantic_tokens(document.source, units))
 
     @server.feature(types.TEXT_DOCUMENT_FORMATTING)
     def formatting(
         ls: BehServer, params: types.DocumentFormattingParams
     ) -> list[types.TextEdit] | None:
         document = ls.workspace.get_text_document(params.text_document.uri)
-        return format_document(document.source, uri_path(params.text_document.uri))
+        edits = format_document(document.source, uri_path(params.text_document.uri))
+        return ls.columns().outward(edits, params.text_document.uri) if edits else edits
 
     @server.feature(
         types.TEXT_DOCUMENT_CODE_ACTION,
@@ -252,8 +285,11 @@ def _register(server: BehServer) -> None:
         analysis = ls.analysis(params.text_document.uri)
         if analysis is None:
             return []
-        document = ls.workspace.get_text_document(params.text_document.uri)
-        return quick_fixes(analysis, document.source, list(params.context.diagnostics))
+        uri = params.text_document.uri
+        document = ls.workspace.get_text_document(uri)
+        columns = ls.columns()
+        shown = columns.inward_all(list(params.context.diagnostics), uri)
+        return columns.outward(quick_fixes(analysis, document.source, shown), uri)
 
 
 def serve(tcp_port: int | None = None, host: str = "127.0.0.1") -> None:
