@@ -120,6 +120,21 @@ def test_a_path_through_a_group_parameter_is_resolved_once_where_it_was_written(
     assert recorded(compile_file(str(main_file))) == ("robots/robot.toml", ["robot"])
 
 
+def test_a_path_in_an_imported_constant_is_relative_to_the_file_declaring_it(
+    project: Path,
+) -> None:
+    deep = project / "lib" / "deep"
+    deep.mkdir()
+    (deep / "robots.beh").write_text('const ROBOT_FILE = "../../robots/robot.toml";\n')
+    main_file = project / "graphs" / "main.beh"
+    main_file.write_text(
+        'import "../lib/reader.beh";\nimport "../lib/deep/robots.beh";\n'
+        + HEADER
+        + "r = Reader(robot = ROBOT_FILE) at top;\n"
+    )
+    assert recorded(compile_file(str(main_file))) == ("robots/robot.toml", ["robot"])
+
+
 def test_the_empty_path_is_no_file_and_is_not_listed(project: Path) -> None:
     assert recorded(compile_file(str(graph(project, '""')))) == ("", [])
 

@@ -38,6 +38,9 @@ class Text(str):
         text.span = span
         return text
 
+    def __reduce__(self) -> tuple[type[Text], tuple[str, Span]]:  # copy and pickle keep the span
+        return (Text, (str(self), self.span))
+
 
 class EvalError(Exception):
     """An expression that cannot be evaluated; carries its diagnostic code and span.
