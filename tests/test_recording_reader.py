@@ -249,6 +249,16 @@ def test_a_directory_or_a_missing_file_is_refused(tmp_path: Path) -> None:
     refused(tmp_path / "nothing.arrows", "no such file")
 
 
+def test_a_cut_inside_the_end_of_stream_marker_keeps_every_cycle(valid: Path) -> None:
+    """The last 8 bytes end the Arrow stream; a cut inside them is cut short, not "data after
+    the end" (a regression: the file was refused)."""
+    data = valid.read_bytes()
+    for missing in range(1, 8):
+        valid.with_name("cut.arrows").write_bytes(data[:-missing])
+        recording = load_recording(valid.with_name("cut.arrows"))
+        assert (recording.status, recording.cycles) == ("cut short", 10)
+
+
 def test_every_truncation_keeps_the_complete_chunks_before_it(valid: Path) -> None:
     data = valid.read_bytes()
     kept: list[int] = []

@@ -400,7 +400,10 @@ def _read_batches(
                     f"{path}: inconsistent lengths: the end says {end.cycles} cycles, "
                     f"the chunks hold {next_cycle}"
                 )
-            if next(iter(_batches(reader)), None) is not None:
+            rest = next(iter(_batches(reader)), None)
+            if rest is not None and isinstance(rest[0], str):
+                return batches, None, rest[0]  # cut inside the stream's end marker
+            if rest is not None:
                 raise RecordingError(f"{path}: data after the end of the recording")
             return batches, end, None
     return batches, None, None
