@@ -51,6 +51,8 @@ class PathParams:
         self.access = access
         self.diags = diags
         self.root = access.roots[0]
+        # by the literal that wrote the value: the instances of an array (`kin[6]`) share one
+        self._resolved: dict[tuple[str, Span], PathValue] = {}
 
     def resolve(self, value: Value, param: str, where: Span) -> PathValue:
         """The PathValue of the string `value` (already checked to be a string) given to the
@@ -60,6 +62,12 @@ class PathParams:
         if isinstance(value, PathValue) or value == "":
             return PathValue(value)
         written = value.span if isinstance(value, Text) else where
+        key = (str(value), written)
+        if key not in self._resolved:
+            self._resolved[key] = self._checked(value, param, written, where)
+        return self._resolved[key]
+
+    def _checked(self, value: str, param: str, written: Span, where: Span) -> PathValue:
         try:
             path = self._locate(value, written.file)
             if written.file != COMMAND_LINE:
