@@ -26,6 +26,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 FloatArray = NDArray[np.float64]
+Point = tuple[float, float, float]
 
 _REACH_EPS = 1e-9
 _PARALLEL_EPS = 1e-9
@@ -88,6 +89,11 @@ def is_yaw_pitch_pitch(chain: LegChain) -> bool:
     return parallel and perpendicular
 
 
+def _point_of(vector: FloatArray) -> Point:
+    x, y, z = vector.tolist()
+    return float(x), float(y), float(z)
+
+
 def _wrap(angle: float) -> float:
     return (angle + math.pi) % (2 * math.pi) - math.pi
 
@@ -138,22 +144,24 @@ class PlanarLeg:
         self.yaw_origin = o0
         self.neutral_heading = math.atan2(float(e_u[1]), float(e_u[0]))
         self.limits = chain.limits
-        self._e = tuple(tuple(float(c) for c in v) for v in (o0, e_u, e_w, e_z))
+        o, u, w, z = (_point_of(v) for v in (o0, e_u, e_w, e_z))
+        self._e: tuple[Point, Point, Point, Point] = (o, u, w, z)
 
     def _angles(self, beta: float, gamma: float) -> tuple[float, float]:
         femur = self.femur0 - self.s1 * beta
         return femur, self.tibia0 - self.s1 * beta - self.s2 * gamma
 
     def _to_trunk(self, alpha: float, u: float, w: float, z: float) -> FloatArray:
-        c, s = math.cos(alpha), math.sin(alpha)
+        return np.array(self._point(math.cos(alpha), math.sin(alpha), u, w, z))
+
+    def _point(self, c: float, s: float, u: float, w: float, z: float) -> Point:
+        """The trunk-frame point (u, w, z) of the leg plane turned by alpha (c, s its cos, sin)."""
         x, y = u * c - w * s, u * s + w * c
         (ox, oy, oz), (ux, uy, uz), (wx, wy, wz), (zx, zy, zz) = self._e
-        return np.array(
-            (
-                ox + x * ux + y * wx + z * zx,
-                oy + x * uy + y * wy + z * zy,
-                oz + x * uz + y * wz + z * zz,
-            )
+        return (
+            ox + x * ux + y * wx + z * zx,
+            oy + x * uy + y * wy + z * zy,
+            oz + x * uz + y * wz + z * zz,
         )
 
     def planar(self, q: FloatArray) -> tuple[float, float, float, float]:
@@ -168,24 +176,29 @@ class PlanarLeg:
         return self._to_trunk(float(q[0]), fu, self.wp, fz)
 
     def joint_points(self, q: FloatArray) -> FloatArray:
+        return np.array(self._joint_points(q))
+
+    def _joint_points(self, q: FloatArray) -> tuple[Point, Point, Point, Point]:
         alpha = float(q[0])
+        c, s = math.cos(alpha), math.sin(alpha)
         ku, kz, fu, fz = self.planar(q)
-        return np.stack(
-            (
-                self.o0,
-                self._to_trunk(alpha, self.u1, self.w1, self.z1),
-                self._to_trunk(alpha, ku, self.w2, kz),
-                self._to_trunk(alpha, fu, self.wp, fz),
-            )
+        return (
+            self._e[0],
+            self._point(c, s, self.u1, self.w1, self.z1),
+            self._point(c, s, ku, self.w2, kz),
+            self._point(c, s, fu, self.wp, fz),
         )
 
     def joint_axes(self, q: FloatArray) -> tuple[FloatArray, FloatArray]:
-        points = self.joint_points(q)
+        points = self._joint_points(q)
         alpha = float(q[0])
         c, s = math.cos(alpha), math.sin(alpha)
-        pitch = -s * self.e_u + c * self.e_w  # e_w turned by alpha about e_z
-        axes = np.stack((self.e_z, self.s1 * pitch, self.s2 * pitch))
-        return points[:3], axes
+        _, (ux, uy, uz), (wx, wy, wz), e_z = self._e
+        # e_w turned by alpha about e_z (plain floats: numpy's overhead dominates on 3-vectors)
+        px, py, pz = -s * ux + c * wx, -s * uy + c * wy, -s * uz + c * wz
+        s1, s2 = self.s1, self.s2
+        axes = (e_z, (s1 * px, s1 * py, s1 * pz), (s2 * px, s2 * py, s2 * pz))
+        return np.array(points[:3]), np.array(axes)
 
     def jacobian(self, q: FloatArray) -> FloatArray:
         return _jacobian_from_axes(self, q)

@@ -8,6 +8,8 @@ successive targets. Gains and force limits carry a seeded per-joint spread (real
 
 from __future__ import annotations
 
+import math
+
 import dartpy as dart
 import numpy as np
 from numpy.typing import NDArray
@@ -51,18 +53,21 @@ class ServoBank:
         self.force_limits: FloatArray = (force * strength_factor).ravel()
         speed = config.velocity_limit if velocity_limits is None else velocity_limits
         self.velocity_limit: FloatArray = np.broadcast_to(speed, (LEG_COUNT, 3)).ravel().copy()
-        self.dead_band = np.radians(config.dead_band_deg)
+        self.dead_band = math.radians(config.dead_band_deg)
         self.feedforward = config.velocity_feedforward
         self.targets: FloatArray = np.zeros(JOINT_COUNT)
         self.target_velocities: FloatArray = np.zeros(JOINT_COUNT)
-        self._last_set_time = np.full(LEG_COUNT, -np.inf)
+        self._last_set_time = [-math.inf] * LEG_COUNT
         self._feedforward_until = np.full(LEG_COUNT, np.inf)
-        self._next_expiry = np.inf
+        self._next_expiry = math.inf
         self._commands: FloatArray = np.zeros(model.skeleton.getNumDofs())
         self._upper: FloatArray = np.broadcast_to(self.velocity_limit, (JOINT_COUNT,)).copy()
         self._lower: FloatArray = -self._upper
         self._error: FloatArray = np.zeros(JOINT_COUNT)
-        self._velocity: FloatArray = np.zeros(JOINT_COUNT)
+        # A slice of the DOFs (the built-in model) makes the velocity a view of the commands.
+        self._velocity: FloatArray = (
+            self._commands[self._dofs] if isinstance(self._dofs, slice) else np.zeros(JOINT_COUNT)
+        )
         self._configure_joints(model, config)
 
     def _configure_joints(self, model: HexapodModel, config: ActuatorConfig) -> None:
@@ -83,7 +88,7 @@ class ServoBank:
         self.targets[:] = np.asarray(q, dtype=float).ravel()
         self.target_velocities[:] = 0.0
         self._feedforward_until[:] = np.inf
-        self._next_expiry = np.inf
+        self._next_expiry = math.inf
 
     def set_leg_target(self, leg: int, q: FloatArray, time: float) -> None:
         """A new target for one leg at simulated `time`; updates its feed-forward velocity.
@@ -92,15 +97,24 @@ class ServoBank:
         if no new target comes by then, the target is standing still and it stops. Targets more
         than FEEDFORWARD_MAX_INTERVAL apart get none: a lone jump is a step, not a ramp.
         """
-        block = slice(JOINTS_PER_LEG * leg, JOINTS_PER_LEG * (leg + 1))
+        first = JOINTS_PER_LEG * leg
+        block = slice(first, first + JOINTS_PER_LEG)
         elapsed = time - self._last_set_time[leg]
+        # plain floats: numpy's per-call overhead dominates on 3-vectors (same values)
+        q0, q1, q2 = (float(v) for v in q)
+        targets = self.targets
         if self.feedforward and 0.0 < elapsed <= FEEDFORWARD_MAX_INTERVAL + 1e-9:
-            self.target_velocities[block] = (np.asarray(q) - self.targets[block]) / elapsed
+            old0, old1, old2 = targets[block].tolist()
+            self.target_velocities[block] = (
+                (q0 - old0) / elapsed,
+                (q1 - old1) / elapsed,
+                (q2 - old2) / elapsed,
+            )
             self._feedforward_until[leg] = time + elapsed
             self._next_expiry = min(self._next_expiry, time + elapsed)
         else:
             self.target_velocities[block] = 0.0
-        self.targets[block] = q
+        targets[block] = (q0, q1, q2)
         self._last_set_time[leg] = time
 
     def _expire_feedforward(self, time: float) -> None:
@@ -123,5 +137,6 @@ class ServoBank:
         # np.clip's Python wrapper costs more than these two ufuncs (same result).
         np.maximum(velocity, self._lower, out=velocity)
         np.minimum(velocity, self._upper, out=velocity)
-        self._commands[self._dofs] = velocity
+        if velocity.base is not self._commands:
+            self._commands[self._dofs] = velocity
         self._skeleton.setCommands(self._commands)

@@ -178,13 +178,11 @@ class SensorSuite:
         motor = self._skeleton.getConstraintForces()[self._model.leg_dofs]
         motor = motor.reshape(LEG_COUNT, JOINTS_PER_LEG)
         if self._robot_contacts:
-            motor -= self._contact_torques(
-                rotation.tolist(), translation.tolist(), joint_angles.tolist()
-            )
+            motor -= self._contact_torques(rotation.tolist(), translation.tolist(), joint_angles)
         return motor
 
     def _contact_torques(
-        self, rotation: list[list[float]], translation: list[float], q: list[float]
+        self, rotation: list[list[float]], translation: list[float], q: FloatArray
     ) -> FloatArray:
         """(6, 3) generalised forces of the robot's contacts on the leg joints (Jᵀf).
 
@@ -192,9 +190,8 @@ class SensorSuite:
         numpy's per-call overhead dominates on 3-vectors.
         """
         kin = self._kinematics
-        angles = np.asarray(q).reshape(LEG_COUNT, JOINTS_PER_LEG)
-        torques = np.zeros((LEG_COUNT, JOINTS_PER_LEG))
-        frames: dict[int, tuple[FloatArray, FloatArray]] = {}
+        torques = [0.0] * (LEG_COUNT * JOINTS_PER_LEG)
+        frames: dict[int, tuple[list[list[float]], list[list[float]]]] = {}
         tx, ty, tz = translation
         for part, point, force in self._robot_contacts:
             if part == TRUNK:
@@ -203,19 +200,22 @@ class SensorSuite:
             px, py, pz = point.tolist()
             p = _to_trunk(rotation, [px - tx, py - ty, pz - tz])
             f = _to_trunk(rotation, force.tolist())
-            if leg not in frames:
-                frames[leg] = kin.joint_axes(leg, angles[leg])
-            origins, axes = frames[leg]
-            for j in range(joints):
+            frame = frames.get(leg)
+            if frame is None:
+                first = JOINTS_PER_LEG * leg
+                origins, axes = kin.joint_axes(leg, q[first : first + JOINTS_PER_LEG])
+                frame = frames[leg] = (origins.tolist(), axes.tolist())
+            for j, ((ox, oy, oz), (ax, ay, az)) in enumerate(zip(*frame, strict=True)):
+                if j == joints:
+                    break
                 # axis · ((p − o) × f)
-                lx, ly, lz = p[0] - origins[j, 0], p[1] - origins[j, 1], p[2] - origins[j, 2]
-                ax, ay, az = axes[j]
-                torques[leg, j] += (
+                lx, ly, lz = p[0] - ox, p[1] - oy, p[2] - oz
+                torques[JOINTS_PER_LEG * leg + j] += (
                     ax * (ly * f[2] - lz * f[1])
                     + ay * (lz * f[0] - lx * f[2])
                     + az * (lx * f[1] - ly * f[0])
                 )
-        return torques
+        return np.array(torques).reshape(LEG_COUNT, JOINTS_PER_LEG)
 
     def _add_noise(self, readings: SensorReadings) -> None:
         config, rng = self._config, self._rng

@@ -322,4 +322,8 @@ def _make_world(time_step: float, detector: str) -> dart.simulation.World:
     world.setGravity(np.array((0.0, 0.0, -9.81)))
     # Before addSkeleton, or the default detector's objects get created first.
     world.setCollisionDetector(DETECTORS[detector])
+    # Resting-skeleton bookkeeping costs ~4 % of a step; a servo-driven robot never rests.
+    deactivation = world.getDeactivationOptions()
+    deactivation.mEnabled = False
+    world.setDeactivationOptions(deactivation)
     return world
