@@ -144,6 +144,7 @@ class PlanarLeg:
         self.yaw_origin = o0
         self.neutral_heading = math.atan2(float(e_u[1]), float(e_u[0]))
         self.limits = chain.limits
+        self._bounds = [(float(low), float(high)) for low, high in chain.limits]
         o, u, w, z = (_point_of(v) for v in (o0, e_u, e_w, e_z))
         self._e: tuple[Point, Point, Point, Point] = (o, u, w, z)
 
@@ -229,10 +230,16 @@ class PlanarLeg:
         tibia = femur + bend
         beta = _wrap(self.s1 * (self.femur0 - femur))
         gamma = _wrap(self.s2 * (self.tibia0 - self.s1 * beta - tibia))
-        q = np.array((alpha, beta, gamma))
-        if reason is None:
-            reason = _limit_reason(q, self.limits)
-        return np.clip(q, self.limits[:, 0], self.limits[:, 1]), reason
+        q = (alpha, beta, gamma)
+        # plain floats: np.clip and the array comparisons cost more than the whole IK
+        bounds = self._bounds
+        if reason is None and any(
+            v < low - _REACH_EPS or v > high + _REACH_EPS
+            for v, (low, high) in zip(q, bounds, strict=True)
+        ):
+            reason = _limit_reason(np.array(q), self.limits)
+        clipped = [min(max(v, low), high) for v, (low, high) in zip(q, bounds, strict=True)]
+        return np.array(clipped), reason
 
 
 def _rotation(axis: FloatArray, angle: float) -> FloatArray:
