@@ -35,7 +35,7 @@ from numpy.typing import NDArray
 
 from behgraph.robot.config import LEG_COUNT, LEG_NAMES, RobotConfig
 from behgraph.robot.lauron import leg_pair, leg_side
-from behgraph.robot.leg_chain import LegSolver, PlanarLeg, leg_solver
+from behgraph.robot.leg_chain import LegSolver, PlanarLeg, Point, leg_solver
 
 if TYPE_CHECKING:
     from behgraph.robot.description import RobotDescription
@@ -102,6 +102,10 @@ class HexapodKinematics:
     def joint_axes(self, leg: int, q: FloatArray) -> tuple[FloatArray, FloatArray]:
         """(3, 3) joint origins and (3, 3) unit axes of one leg, trunk frame."""
         return self.legs[leg].joint_axes(q)
+
+    def joint_frames(self, leg: int, q: FloatArray) -> tuple[list[Point], list[Point]]:
+        """`joint_axes` as plain-float (x, y, z) tuples (cheaper in a per-cycle loop)."""
+        return self.legs[leg].joint_frames(q)
 
     def foot_velocities(self, q: FloatArray, dq: FloatArray) -> FloatArray:
         """(6, 3) foot velocities in the trunk frame (trunk at rest) for (6, 3) q and q̇."""

@@ -71,6 +71,7 @@ class LegSolver(Protocol):
     def foot_position(self, q: FloatArray) -> FloatArray: ...
     def joint_points(self, q: FloatArray) -> FloatArray: ...
     def joint_axes(self, q: FloatArray) -> tuple[FloatArray, FloatArray]: ...
+    def joint_frames(self, q: FloatArray) -> tuple[list[Point], list[Point]]: ...
     def jacobian(self, q: FloatArray) -> FloatArray: ...
     def solve(self, position: FloatArray) -> tuple[FloatArray, str | None]: ...
 
@@ -191,15 +192,19 @@ class PlanarLeg:
         )
 
     def joint_axes(self, q: FloatArray) -> tuple[FloatArray, FloatArray]:
+        origins, axes = self.joint_frames(q)
+        return np.array(origins), np.array(axes)
+
+    def joint_frames(self, q: FloatArray) -> tuple[list[Point], list[Point]]:
+        """`joint_axes` as plain floats: numpy's overhead dominates on 3-vectors."""
         points = self._joint_points(q)
         alpha = float(q[0])
         c, s = math.cos(alpha), math.sin(alpha)
         _, (ux, uy, uz), (wx, wy, wz), e_z = self._e
-        # e_w turned by alpha about e_z (plain floats: numpy's overhead dominates on 3-vectors)
-        px, py, pz = -s * ux + c * wx, -s * uy + c * wy, -s * uz + c * wz
+        px, py, pz = -s * ux + c * wx, -s * uy + c * wy, -s * uz + c * wz  # e_w turned by alpha
         s1, s2 = self.s1, self.s2
-        axes = (e_z, (s1 * px, s1 * py, s1 * pz), (s2 * px, s2 * py, s2 * pz))
-        return np.array(points[:3]), np.array(axes)
+        axes = [e_z, (s1 * px, s1 * py, s1 * pz), (s2 * px, s2 * py, s2 * pz)]
+        return list(points[:3]), axes
 
     def jacobian(self, q: FloatArray) -> FloatArray:
         return _jacobian_from_axes(self, q)
@@ -232,13 +237,18 @@ class PlanarLeg:
         gamma = _wrap(self.s2 * (self.tibia0 - self.s1 * beta - tibia))
         q = (alpha, beta, gamma)
         # plain floats: np.clip and the array comparisons cost more than the whole IK
-        bounds = self._bounds
-        if reason is None and any(
-            v < low - _REACH_EPS or v > high + _REACH_EPS
-            for v, (low, high) in zip(q, bounds, strict=True)
+        (low0, high0), (low1, high1), (low2, high2) = self._bounds
+        if reason is None and not (
+            low0 - _REACH_EPS <= alpha <= high0 + _REACH_EPS
+            and low1 - _REACH_EPS <= beta <= high1 + _REACH_EPS
+            and low2 - _REACH_EPS <= gamma <= high2 + _REACH_EPS
         ):
             reason = _limit_reason(np.array(q), self.limits)
-        clipped = [min(max(v, low), high) for v, (low, high) in zip(q, bounds, strict=True)]
+        clipped = (
+            min(max(alpha, low0), high0),
+            min(max(beta, low1), high1),
+            min(max(gamma, low2), high2),
+        )
         return np.array(clipped), reason
 
 
@@ -303,6 +313,10 @@ class NumericLeg:
         origins = np.array([f[:3, 3] for f in frames])
         axes = np.array([f[:3, :3] @ a for f, a in zip(frames, self.chain.axes, strict=True)])
         return origins, axes
+
+    def joint_frames(self, q: FloatArray) -> tuple[list[Point], list[Point]]:
+        origins, axes = self.joint_axes(q)
+        return [_point_of(o) for o in origins], [_point_of(a) for a in axes]
 
     def jacobian(self, q: FloatArray) -> FloatArray:
         return _jacobian_from_axes(self, q)

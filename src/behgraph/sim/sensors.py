@@ -36,6 +36,7 @@ from numpy.typing import NDArray
 
 from behgraph.robot.config import JOINTS_PER_LEG, LEG_COUNT, SensorConfig
 from behgraph.robot.kinematics import HexapodKinematics
+from behgraph.robot.leg_chain import Point
 from behgraph.sim.contacts import TRUNK, ContactReader, RobotContact, part_leg
 from behgraph.sim.culling import RayCulling, TerrainBoxes
 from behgraph.sim.model import HexapodModel
@@ -191,7 +192,7 @@ class SensorSuite:
         """
         kin = self._kinematics
         torques = [0.0] * (LEG_COUNT * JOINTS_PER_LEG)
-        frames: dict[int, tuple[list[list[float]], list[list[float]]]] = {}
+        frames: dict[int, tuple[list[Point], list[Point]]] = {}
         tx, ty, tz = translation
         for part, point, force in self._robot_contacts:
             if part == TRUNK:
@@ -203,8 +204,7 @@ class SensorSuite:
             frame = frames.get(leg)
             if frame is None:
                 first = JOINTS_PER_LEG * leg
-                origins, axes = kin.joint_axes(leg, q[first : first + JOINTS_PER_LEG])
-                frame = frames[leg] = (origins.tolist(), axes.tolist())
+                frame = frames[leg] = kin.joint_frames(leg, q[first : first + JOINTS_PER_LEG])
             for j, ((ox, oy, oz), (ax, ay, az)) in enumerate(zip(*frame, strict=True)):
                 if j == joints:
                     break

@@ -73,7 +73,7 @@ class Odometry(Behaviour):
     def setup(self) -> None:
         self.kin = kinematics(getattr(self.params, "robot", ""))
         self.position = np.zeros(2)
-        self.previous: list[np.ndarray | None] = [None] * LEG_COUNT
+        self.previous: list[tuple[float, float] | None] = [None] * LEG_COUNT
 
     def sense(self) -> None:
         heading_port = getattr(self.i, "heading", None)
@@ -82,19 +82,23 @@ class Odometry(Behaviour):
         contact_ports = getattr(self.i, "ground_contact", None)
         if heading is None or angle_ports is None or contact_ports is None:
             return
-        moves: list[np.ndarray] = []
+        # plain floats (the same values as numpy's mean over the rows, for a fraction of its cost)
+        sum_x = sum_y = 0.0
+        moves = 0
         for leg in range(LEG_COUNT):
             angles, contact = angle_ports[leg].value, contact_ports[leg].value
             if angles is None or not contact:
                 self.previous[leg] = None
                 continue
-            foot = self.kin.foot_position(leg, angles)[:2]
+            fx, fy, _ = self.kin.foot_position(leg, angles).tolist()
             before = self.previous[leg]
             if before is not None:
-                moves.append(before - foot)
-            self.previous[leg] = foot
+                move_x, move_y = before[0] - fx, before[1] - fy
+                sum_x, sum_y = (move_x, move_y) if moves == 0 else (sum_x + move_x, sum_y + move_y)
+                moves += 1
+            self.previous[leg] = (fx, fy)
         if moves:
-            dx, dy = np.mean(moves, axis=0)
+            dx, dy = sum_x / moves, sum_y / moves
             c, s = math.cos(heading), math.sin(heading)
             self.position = self.position + np.array((c * dx - s * dy, s * dx + c * dy))
         self.o.position.value = self.position

@@ -91,6 +91,19 @@ def smoothing(tau: float, dt: float) -> float:
     return 1.0 if tau <= 0.0 else dt / (tau + dt)
 
 
+def low_pass(state: np.ndarray | None, sample: object, weight: float) -> np.ndarray:
+    """A new array: state + weight·(sample − state), or the sample itself at the start.
+
+    Element by element in plain floats: the same values as the numpy expression, for a
+    fraction of its per-call overhead on 2- and 3-vectors.
+    """
+    values = np.asarray(sample, dtype=float)
+    if state is None:
+        return values.copy()
+    pairs = zip(state.tolist(), values.tolist(), strict=True)
+    return np.array([s + weight * (v - s) for s, v in pairs])
+
+
 class ContactFilter(Behaviour):
     """The foot force, low-passed (first order, time constant `tau`) before contact sensing:
     force-sensor noise must not make a swinging foot look loaded.
@@ -108,11 +121,7 @@ class ContactFilter(Behaviour):
         force = self.i.foot_force.value
         if force is None:
             return
-        force = np.asarray(force, dtype=float)
-        if self.state is None:
-            self.state = force.copy()
-        else:
-            self.state = self.state + self.weight * (force - self.state)
+        self.state = low_pass(self.state, force, self.weight)
         self.o.filtered.value = self.state
 
 
@@ -135,9 +144,5 @@ class InclinationFilter(Behaviour):
         tilt = self.i.inclination.value
         if tilt is None:
             return
-        tilt = np.asarray(tilt, dtype=float)
-        if self.state is None:
-            self.state = tilt.copy()
-        else:
-            self.state = self.state + self.weight * (tilt - self.state)
+        self.state = low_pass(self.state, tilt, self.weight)
         self.o.filtered.value = self.state
