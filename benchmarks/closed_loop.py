@@ -88,6 +88,9 @@ def timed_run(
     hook = timer.wrap("ground truth", sampler)
     start, cpu_start = time.perf_counter(), time.process_time()
     run(executor, plant, cycles, on_cycle=hook)
+    finish = getattr(sampler, "finish", None)  # the feet in one batch (a baseline may lack it)
+    if finish is not None:
+        timer.wrap("ground truth", finish)()
     wall, cpu = time.perf_counter() - start, time.process_time() - cpu_start
     shares = dict(timer.seconds)
     accounted = sum(shares.values())

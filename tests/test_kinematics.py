@@ -132,3 +132,18 @@ def test_vectorised_foot_velocities_are_jacobian_times_joint_speeds() -> None:
     dq = rng.normal(size=(6, 3))
     expected = np.array([KIN.jacobian(leg, q[leg]) @ dq[leg] for leg in range(6)])
     assert KIN.foot_velocities(q, dq) == pytest.approx(expected, abs=1e-12)
+
+
+def test_batched_forward_kinematics_and_float_joint_frames_agree_with_single_poses() -> None:
+    """The vectorised FK (ground-truth feet) and the plain-float joint frames (contact
+    torques) are speed paths: they must give what the one-pose numpy calls give."""
+    rng = np.random.default_rng(5)
+    q = rng.uniform(-0.6, 0.6, size=(50, 6, 3))
+    many = KIN.foot_positions_many(q)
+    assert many.shape == (50, 6, 3)
+    assert np.array_equal(many, np.array([KIN.foot_positions(pose) for pose in q]))
+    for leg in range(6):
+        origins, axes = KIN.joint_frames(leg, q[0, leg])
+        array_origins, array_axes = KIN.joint_axes(leg, q[0, leg])
+        assert np.array_equal(np.array(origins), array_origins)
+        assert np.array_equal(np.array(axes), array_axes)

@@ -462,3 +462,12 @@ def test_an_unreachable_stance_names_the_leg(tmp_path: Path) -> None:
     toml = write(tmp_path, 'urdf = "robot.urdf"\n[stance]\nheight = 0.5\n', "robot.toml")
     with pytest.raises(RobotDescriptionError, match="stance is not reachable: leg L1"):
         load_robot(toml)
+
+
+def test_the_numerical_leg_has_the_batched_kinematics_too(tmp_path: Path) -> None:
+    kin = HexapodKinematics(load_robot(write(tmp_path, radial_urdf(tilt=0.3))))
+    q = np.random.default_rng(3).uniform(-0.6, 0.6, size=(4, 6, 3))
+    assert np.array_equal(kin.foot_positions_many(q), [kin.foot_positions(pose) for pose in q])
+    origins, axes = kin.joint_frames(2, q[0, 2])
+    assert np.array(origins) == pytest.approx(kin.joint_axes(2, q[0, 2])[0])
+    assert np.array(axes) == pytest.approx(kin.joint_axes(2, q[0, 2])[1])

@@ -88,3 +88,27 @@ def test_nothing_after_the_compiler_names_an_implementation() -> None:
                 if pattern.search(line) and "impl " not in line:
                     offending.append(f"{path.relative_to(ROOT)}:{number}: {line.strip()}")
     assert not offending, "\n".join(offending)
+
+
+def test_the_sampled_feet_are_the_simulations_feet_of_each_cycle() -> None:
+    """The sampler stores joint angles and trunk poses per cycle and computes the feet in one
+    batch at the end: they must be the feet the simulation had at each of those cycles."""
+    from behgraph.runs import metrics
+    from behgraph.runs.session import GroundTruthSampler, make_plant
+
+    plant = make_plant(RunOptions(terrain="rough", seed=4))
+    sim = plant.sim
+    trace = metrics.Trace(30, 0.01)
+    sampler = GroundTruthSampler(sim, trace, 30, None, snapshots=False)
+    expected = []
+    for cycle in range(30):
+        sim.set_joint_targets(sim.servos.targets.reshape(6, 3) + 0.004 * (cycle % 7))
+        sim.advance(0.01)
+        sampler(None)  # type: ignore[arg-type]  # the executor is not used
+        expected.append(sim.ground_truth().foot_positions)
+    assert not trace.feet.any()  # nothing until the batch
+    sampler.finish()
+    assert trace.feet == pytest.approx(np.array(expected), abs=1e-12)
+    radius = sim.robot.leg.foot_radius
+    rest = [sim.terrain.foot_rest_height(x, y, radius, sim.seed) for x, y, _ in trace.feet[0]]
+    assert trace.clearance[0] == pytest.approx(trace.feet[0, :, 2] - np.array(rest), abs=1e-12)

@@ -90,6 +90,15 @@ class HexapodKinematics:
         q = np.asarray(q, dtype=float)
         return np.array([leg.foot_position(q[i]) for i, leg in enumerate(self.legs)])
 
+    def foot_positions_many(self, q: FloatArray) -> FloatArray:
+        """`foot_positions` of many poses at once: (n, 6, 3) angles, (n, 6, 3) feet (numpy
+        vectorised: the same values as one pose at a time, to rounding)."""
+        q = np.asarray(q, dtype=float)
+        feet = np.empty(q.shape)
+        for i, leg in enumerate(self.legs):
+            feet[:, i] = leg.foot_positions(q[:, i])
+        return feet
+
     def joint_points(self, leg: int, q: FloatArray) -> FloatArray:
         """(4, 3) trunk-frame points: alpha axis (mount), beta axis, gamma axis (knee), foot."""
         return self.legs[leg].joint_points(q)

@@ -69,6 +69,7 @@ class LegSolver(Protocol):
     neutral_heading: float
 
     def foot_position(self, q: FloatArray) -> FloatArray: ...
+    def foot_positions(self, q: FloatArray) -> FloatArray: ...
     def joint_points(self, q: FloatArray) -> FloatArray: ...
     def joint_axes(self, q: FloatArray) -> tuple[FloatArray, FloatArray]: ...
     def joint_frames(self, q: FloatArray) -> tuple[list[Point], list[Point]]: ...
@@ -176,6 +177,18 @@ class PlanarLeg:
     def foot_position(self, q: FloatArray) -> FloatArray:
         _, _, fu, fz = self.planar(q)
         return self._to_trunk(float(q[0]), fu, self.wp, fz)
+
+    def foot_positions(self, q: FloatArray) -> FloatArray:
+        """`foot_position` of many configurations at once: (n, 3) angles, (n, 3) feet."""
+        femur = self.femur0 - self.s1 * q[:, 1]
+        tibia = self.tibia0 - self.s1 * q[:, 1] - self.s2 * q[:, 2]
+        ku = self.u1 + self.femur * np.cos(femur)
+        kz = self.z1 + self.femur * np.sin(femur)
+        fu, fz = ku + self.tibia * np.cos(tibia), kz + self.tibia * np.sin(tibia)
+        c, s = np.cos(q[:, 0]), np.sin(q[:, 0])
+        x, y = fu * c - self.wp * s, fu * s + self.wp * c
+        o, e_u, e_w, e_z = (np.array(v) for v in self._e)
+        return o + x[:, None] * e_u + y[:, None] * e_w + fz[:, None] * e_z
 
     def joint_points(self, q: FloatArray) -> FloatArray:
         return np.array(self._joint_points(q))
@@ -303,6 +316,9 @@ class NumericLeg:
 
     def foot_position(self, q: FloatArray) -> FloatArray:
         return self._frames(q)[1]
+
+    def foot_positions(self, q: FloatArray) -> FloatArray:
+        return np.array([self.foot_position(angles) for angles in q]).reshape(len(q), 3)
 
     def joint_points(self, q: FloatArray) -> FloatArray:
         frames, foot = self._frames(q)

@@ -95,6 +95,29 @@ class Trace:
         self.feet_local[k] = feet_local
         self.count = k + 1
 
+    def add_trunk(
+        self, t: float, trunk: FloatArray, tilt: FloatArray, com: FloatArray, trunk_contact: bool
+    ) -> None:
+        """One sample without its feet: `set_feet` fills them in later (in one batch)."""
+        k = self.count
+        if k == self.capacity:
+            raise IndexError("trace full")
+        self.time[k] = t
+        self.trunk[k] = trunk
+        self.tilt[k] = tilt
+        self.com[k] = com
+        self.trunk_contact[k] = trunk_contact
+        self.count = k + 1
+
+    def set_feet(
+        self, start: int, feet: FloatArray, clearance: FloatArray, feet_local: FloatArray
+    ) -> None:
+        """The feet of the samples from `start` on ((n, 6, 3), (n, 6), (n, 6, 3))."""
+        end = start + len(feet)
+        self.feet[start:end] = feet
+        self.clearance[start:end] = clearance
+        self.feet_local[start:end] = feet_local
+
     def view(self) -> Trace:
         """A trace holding only the samples recorded so far (arrays are views)."""
         out = Trace.__new__(Trace)

@@ -141,10 +141,12 @@ def make_plant(options: RunOptions) -> Any:
 class GroundTruthSampler:
     """The runner's per-cycle hook: one ground-truth sample into the trace, and progress.
 
-    The sample is read straight from the simulation (trunk transform, joint positions through
-    the same kinematics the model is built from, centre of mass, and the trunk contact flag of
-    this cycle's contact update), which costs a fraction of a full `Simulation.ground_truth()`;
-    full snapshots are kept every SNAPSHOT_EVERY cycles for the animation when asked for.
+    Each cycle stores what the figures need straight from the simulation (trunk transform,
+    joint positions, centre of mass, the trunk contact flag of this cycle's contact update);
+    the feet — through the same kinematics the model is built from — and their clearance
+    above the terrain are computed in one vectorised batch by `finish()` (call it before
+    reading the trace's feet). Full snapshots are kept every SNAPSHOT_EVERY cycles for the
+    animation when asked for.
     """
 
     def __init__(
@@ -164,8 +166,10 @@ class GroundTruthSampler:
         self.report_every = max(1, cycles // 200)
         self.snapshots: list[Any] = []
         self._rest = sim.terrain.foot_rest_height
-        self._clearance = np.zeros(metrics.LEGS)
         self._rest_cache: list[tuple[float, float, float]] = [(math.inf, math.inf, 0.0)] * 6
+        self._rotations = np.zeros((trace.capacity, 3, 3))
+        self._joints = np.zeros((trace.capacity, metrics.LEGS * 3))
+        self._finished = 0  # samples whose feet are in the trace
 
     def _rest_height(self, leg: int, x: float, y: float) -> float:
         """The terrain's rest height under a foot, recomputed only when it moved 0.5 mm."""
@@ -183,29 +187,42 @@ class GroundTruthSampler:
         model = sim.model
         transform = model.trunk.getWorldTransform()
         rotation, position = transform.rotation(), transform.translation()
-        joints = model.skeleton.getPositions()[model.leg_dofs].reshape(metrics.LEGS, 3)
-        local = sim.kinematics.foot_positions(joints)
-        feet = local @ rotation.T + position
-        for leg in range(metrics.LEGS):
-            x, y, z = feet[leg]
-            self._clearance[leg] = z - self._rest_height(leg, x, y)
+        k = self.trace.count
+        self._rotations[k] = rotation
+        self._joints[k] = model.skeleton.getPositions()[model.leg_dofs]
         roll = math.atan2(rotation[2, 1], rotation[2, 2])
         pitch = -math.asin(max(-1.0, min(1.0, rotation[2, 0])))
         yaw = math.atan2(rotation[1, 0], rotation[0, 0])
-        self.trace.add(
+        self.trace.add_trunk(
             sim.time,
             position,
             np.array((roll, pitch, yaw)),
-            feet,
-            self._clearance,
             model.skeleton.getCOM(),
             bool(sim.sensors.contacts.trunk_touch),
-            local,
         )
         done = self.trace.count
         if self.progress is not None and (done % self.report_every == 0 or done == self.cycles):
             self.progress(done * self.trace.dt, self.cycles * self.trace.dt, self.figures())
         return not math.isfinite(position[2])  # a broken state ends the run (a fall)
+
+    def finish(self) -> None:
+        """Put the feet of every sample taken so far into the trace (trunk and world frame,
+        clearance above the terrain)."""
+        start, end = self._finished, self.trace.count
+        if end == start:
+            return
+        joints = self._joints[start:end].reshape(end - start, metrics.LEGS, 3)
+        local = self.sim.kinematics.foot_positions_many(joints)
+        rotations = self._rotations[start:end]
+        feet = local @ rotations.transpose(0, 2, 1) + self.trace.trunk[start:end, None, :]
+        clearance = np.array(
+            [
+                [z - self._rest_height(leg, x, y) for leg, (x, y, z) in enumerate(sample)]
+                for sample in feet.tolist()
+            ]
+        )
+        self.trace.set_feet(start, feet, clearance, local)
+        self._finished = end
 
     def figures(self) -> dict[str, float]:
         """The run so far: distance along the initial heading (m), and whether it fell."""
@@ -276,6 +293,7 @@ def run_session(
     recorder = _recorder(options.record, executor, record, plant.sim)
     started = time.perf_counter()
     run(executor, plant, cycles, on_cycle=on_cycle, recorder=recorder)
+    sampler.finish()
     wall = time.perf_counter() - started
     if recorder is not None:
         recorder.close()
