@@ -101,7 +101,7 @@ class ServoBank:
         block = slice(first, first + JOINTS_PER_LEG)
         elapsed = time - self._last_set_time[leg]
         # plain floats: numpy's per-call overhead dominates on 3-vectors (same values)
-        q0, q1, q2 = (float(v) for v in q)
+        q0, q1, q2 = np.asarray(q, dtype=float).tolist()
         targets = self.targets
         if self.feedforward and 0.0 < elapsed <= FEEDFORWARD_MAX_INTERVAL + 1e-9:
             old0, old1, old2 = targets[block].tolist()

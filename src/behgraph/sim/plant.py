@@ -66,10 +66,15 @@ class LauronPlant(Plant):
 
     def sense(self) -> None:
         readings = self.sim.read_sensors()
-        for name, ports in self._leg_outputs.items():
-            values = getattr(readings, name)
-            for leg in range(LEG_COUNT):
-                ports[leg].value = values[leg]
+        outputs = self._leg_outputs
+        for name in ("joint_angles", "joint_torques", "foot_force"):
+            for port, row in zip(outputs[name], getattr(readings, name), strict=True):
+                port.value = row
+        # plain bools: what a `bool` port holds, and cheaper to check and to test than numpy's
+        for port, flag in zip(
+            outputs["ground_contact"], readings.ground_contact.tolist(), strict=True
+        ):
+            port.value = flag
         scalars = self._scalar_outputs
         scalars["inclination"].value = readings.inclination
         scalars["ir_forward"].value = float(readings.ir_forward)
@@ -78,6 +83,7 @@ class LauronPlant(Plant):
         scalars["heading"].value = readings.heading
 
     def control(self) -> None:
+        now = self.sim.time  # one reading for all legs: nothing steps in between
         for leg, port in enumerate(self._targets):
             target = port.value
             if target is None:
@@ -88,7 +94,7 @@ class LauronPlant(Plant):
                     f"joint_targets[{leg}] ({LEG_NAMES[leg]}): expected 3 finite angles (rad), "
                     f"got {target!r}"
                 )
-            self.sim.set_leg_target(leg, q)
+            self.sim.servos.set_leg_target(leg, q, now)
 
     def advance(self, seconds: float) -> None:
         self.sim.advance(seconds)
