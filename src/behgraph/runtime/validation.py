@@ -24,6 +24,7 @@ WRONG_TYPE = 1
 NON_FINITE = 2
 
 Checker = Callable[[object], int]
+_sum = np.add.reduce
 
 
 def make_checker(port_type: PortType, check_finite: bool) -> Checker:
@@ -94,7 +95,8 @@ class PassCheck:
       their sum must be finite (NaN or ±inf in any makes it NaN or ±inf; a sum that merely
       overflows sends the check down the precise path, which then finds nothing);
     - float-array ports (vec3, pose, float[n] ...): exact type, shape and dtype inline, then
-      one `isfinite` over all of them concatenated — one numpy call, not one per port;
+      one sum over all of them concatenated (non-finite if any element is) — not one numpy
+      call per port;
     - the rest (bool, int, their arrays) through their port's checker.
     When something looks wrong, the ports are scanned again with the precise checkers in step
     order, so that the fault names the first writer of a bad message.
@@ -193,8 +195,12 @@ class PassCheck:
             if type(value) is not ndarray or value.shape != shape or value.dtype is not dtype:
                 self.raise_first_bad()  # returns if valid after all (an ndarray subclass)
             present.append(value)
-        if self._finite and present and not np.isfinite(np.concatenate(present, axis=None)).all():
-            self.raise_first_bad()
+        if self._finite and present:
+            # NaN or ±inf anywhere makes the sum NaN or ±inf (as for the floats, an overflowing
+            # sum only sends the check down the precise path)
+            total = float(_sum(np.concatenate(present, axis=None)))
+            if total - total != 0.0:
+                self.raise_first_bad()
 
     def raise_first_bad(self) -> None:
         """Raise a BehaviourFault for the first bad message, in step order (or warn)."""
