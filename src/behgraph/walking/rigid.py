@@ -43,18 +43,14 @@ def rotation_matrix(rotvec: FloatArray) -> FloatArray:
 
 def rotation_vector(rotation: FloatArray) -> FloatArray:
     """The rotation vector (axis × angle) of a rotation matrix, angle in [0, π)."""
-    trace = float(rotation[0, 0] + rotation[1, 1] + rotation[2, 2])
+    (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = rotation.tolist()  # plain floats
+    trace = r00 + r11 + r22
     angle = math.acos(max(-1.0, min(1.0, (trace - 1.0) / 2.0)))
-    axis = np.array(
-        (
-            rotation[2, 1] - rotation[1, 2],
-            rotation[0, 2] - rotation[2, 0],
-            rotation[1, 0] - rotation[0, 1],
-        )
-    )
+    axis = (r21 - r12, r02 - r20, r10 - r01)
     if angle < 1e-6:
-        return axis / 2.0
-    return axis * (angle / (2.0 * math.sin(angle)))
+        return np.array([a / 2.0 for a in axis])
+    scale = angle / (2.0 * math.sin(angle))
+    return np.array([a * scale for a in axis])
 
 
 def rigid_fit(
