@@ -190,9 +190,10 @@ class GroundTruthSampler:
         k = self.trace.count
         self._rotations[k] = rotation
         self._joints[k] = model.skeleton.getPositions()[model.leg_dofs]
-        roll = math.atan2(rotation[2, 1], rotation[2, 2])
-        pitch = -math.asin(max(-1.0, min(1.0, rotation[2, 0])))
-        yaw = math.atan2(rotation[1, 0], rotation[0, 0])
+        (r00, _, _), (r10, _, _), (r20, r21, r22) = rotation.tolist()
+        roll = math.atan2(r21, r22)
+        pitch = -math.asin(max(-1.0, min(1.0, r20)))
+        yaw = math.atan2(r10, r00)
         self.trace.add_trunk(
             sim.time,
             position,
