@@ -8,7 +8,8 @@ Side by side (`--baseline REV`): the tree at git revision REV (or a directory ho
 and this tree are timed alternately, one uninstrumented run per subprocess (each with its own
 `src` on PYTHONPATH and its own graphs), in the same invocation. The report gives, for the
 wall-clock and the CPU-time real-time factor, both medians, their ratio and the median of the
-paired ratios (a loaded machine slows both trees alike; CPU time is the steadier of the two).
+paired ratios (a loaded machine slows both trees alike; CPU time is the steadier of the two),
+and the machine's load average before and after.
 
 Timing: the real-time factor of the whole closed loop (compile excluded) and the share of wall
 time spent in physics (plant.advance), sensors (plant.sense), writing commands (plant.control),
@@ -154,6 +155,7 @@ def side_by_side(baseline: str, runs: int, seconds: float) -> dict[str, Any]:
     """
     trees: dict[str, Path] = {}
     samples: dict[str, dict[str, list[dict[str, float]]]] = {t: {} for t in TERRAINS}
+    load_before = os.getloadavg()
     with tempfile.TemporaryDirectory(prefix="closed-loop-baseline-") as scratch:
         trees = {"baseline": _baseline_tree(baseline, Path(scratch)), "current": ROOT}
         for terrain in TERRAINS:
@@ -163,6 +165,8 @@ def side_by_side(baseline: str, runs: int, seconds: float) -> dict[str, Any]:
                 for name, tree in trees.items():
                     samples[terrain][name].append(_worker_run(tree, terrain, seconds))
     report: dict[str, Any] = {"baseline": baseline, "runs": runs, "seconds": seconds}
+    # 1-minute load averages: other processes slow both trees, the wall clock more than CPU time
+    report["load_average_1min"] = {"before": load_before[0], "after": os.getloadavg()[0]}
     for terrain, by_tree in samples.items():
         report[terrain] = {
             key: _compare(by_tree, key) for key in ("real_time_factor", "cpu_real_time_factor")

@@ -224,7 +224,8 @@ class PlanarLeg:
 
     def solve(self, position: FloatArray) -> tuple[FloatArray, str | None]:
         d = np.asarray(position, dtype=float) - self.o0
-        hu, hw, zt = float(d @ self.e_u), float(d @ self.e_w), float(d @ self.e_z)
+        # ndarray.dot: the same BLAS dot as `@`, without the matmul ufunc's overhead
+        hu, hw, zt = float(d.dot(self.e_u)), float(d.dot(self.e_w)), float(d.dot(self.e_z))
         rho2 = hu * hu + hw * hw
         reason = None
         if rho2 < self.wp * self.wp:

@@ -93,8 +93,8 @@ class InfraredSensor:
         self._result = dart.collision.RaycastResult()
 
     def read(self, rotation: FloatArray, translation: FloatArray) -> float:
-        start = rotation @ self._origin + translation
-        end = start + rotation @ self._reach
+        start = rotation.dot(self._origin) + translation  # .dot: `@` without the ufunc overhead
+        end = start + rotation.dot(self._reach)
         self._result.clear()
         group = self._group
         if self._culling is not None:
@@ -153,7 +153,7 @@ class SensorSuite:
         joint_angles = self._skeleton.getPositions()[self._model.leg_dofs]
         self._robot_contacts.clear()
         self.contacts.update(self._robot_contacts)
-        foot_force = self.contacts.foot_force @ rotation  # rows: Rᵀ·f
+        foot_force = self.contacts.foot_force.dot(rotation)  # rows: Rᵀ·f
         readings = SensorReadings(
             joint_angles=joint_angles.reshape(LEG_COUNT, JOINTS_PER_LEG),
             joint_torques=self.motor_torques(rotation, translation, joint_angles),
@@ -162,7 +162,7 @@ class SensorSuite:
             inclination=np.array(roll_pitch(rotation)),
             ir_forward=self.ir_forward.read(rotation, translation),
             ir_down=self.ir_down.read(rotation, translation),
-            yaw_rate=float(rotation[:, 2] @ self._model.trunk.getAngularVelocity()),  # body z
+            yaw_rate=float(rotation[:, 2].dot(self._model.trunk.getAngularVelocity())),  # body z
             heading=self._heading.update(rotation),
         )
         self._add_noise(readings)

@@ -65,20 +65,21 @@ def rigid_fit(
     if total <= 0.0:
         return np.eye(3), np.zeros(3)
     w = weights / total
-    centre_p = w @ points
-    centre_q = w @ targets
+    # ndarray.dot: the same BLAS calls as `@`, without the matmul ufunc's overhead
+    centre_p = w.dot(points)
+    centre_q = w.dot(targets)
     if np.count_nonzero(weights) < 3:
         return np.eye(3), centre_q - centre_p
     a = (points - centre_p) * w[:, None]
-    covariance = a.T @ (targets - centre_q)
+    covariance = a.T.dot(targets - centre_q)
     u, singular, vt = np.linalg.svd(covariance)
     if singular[1] < 1e-12:  # collinear: the rotation is not determined
         return np.eye(3), centre_q - centre_p
     v = vt.T.copy()
     if _det3(v) * _det3(u) < 0:  # a reflection: flip the axis of the smallest singular value
         v = v * _FLIP_LAST
-    rotation = v @ u.T
-    return rotation, centre_q - rotation @ centre_p
+    rotation = v.dot(u.T)
+    return rotation, centre_q - rotation.dot(centre_p)
 
 
 _FLIP_LAST = np.array((1.0, 1.0, -1.0))
@@ -122,7 +123,7 @@ def body_correction(
     rotation, translation = fit(points, targets, weights)
     body_rotation = rotation.T
     correction = np.empty(6)
-    correction[:3] = -(body_rotation @ translation)
+    correction[:3] = -body_rotation.dot(translation)
     correction[3:] = rotation_vector(body_rotation)
     return correction
 
@@ -130,7 +131,7 @@ def body_correction(
 def feet_after_body_step(feet: FloatArray, body_step: FloatArray) -> FloatArray:
     """Where ground-fixed feet (n, 3) appear in the trunk frame after the body moves by a step."""
     rotation = rotation_matrix(body_step[3:])
-    return (feet - body_step[:3]) @ rotation
+    return (feet - body_step[:3]).dot(rotation)
 
 
 def offset_targets(references: FloatArray, offset: FloatArray) -> FloatArray:
