@@ -35,7 +35,7 @@ from numpy.typing import NDArray
 
 from behgraph.robot.config import LEG_COUNT, LEG_NAMES, RobotConfig
 from behgraph.robot.lauron import leg_pair, leg_side
-from behgraph.robot.leg_chain import LegSolver, PlanarLeg, leg_solver
+from behgraph.robot.leg_chain import LegSolver, PlanarLeg, Point, leg_solver
 
 if TYPE_CHECKING:
     from behgraph.robot.description import RobotDescription
@@ -90,6 +90,15 @@ class HexapodKinematics:
         q = np.asarray(q, dtype=float)
         return np.array([leg.foot_position(q[i]) for i, leg in enumerate(self.legs)])
 
+    def foot_positions_many(self, q: FloatArray) -> FloatArray:
+        """`foot_positions` of many poses at once: (n, 6, 3) angles, (n, 6, 3) feet (numpy
+        vectorised: the same values as one pose at a time, to rounding)."""
+        q = np.asarray(q, dtype=float)
+        feet = np.empty(q.shape)
+        for i, leg in enumerate(self.legs):
+            feet[:, i] = leg.foot_positions(q[:, i])
+        return feet
+
     def joint_points(self, leg: int, q: FloatArray) -> FloatArray:
         """(4, 3) trunk-frame points: alpha axis (mount), beta axis, gamma axis (knee), foot."""
         return self.legs[leg].joint_points(q)
@@ -102,6 +111,10 @@ class HexapodKinematics:
     def joint_axes(self, leg: int, q: FloatArray) -> tuple[FloatArray, FloatArray]:
         """(3, 3) joint origins and (3, 3) unit axes of one leg, trunk frame."""
         return self.legs[leg].joint_axes(q)
+
+    def joint_frames(self, leg: int, q: FloatArray) -> tuple[list[Point], list[Point]]:
+        """`joint_axes` as plain-float (x, y, z) tuples (cheaper in a per-cycle loop)."""
+        return self.legs[leg].joint_frames(q)
 
     def foot_velocities(self, q: FloatArray, dq: FloatArray) -> FloatArray:
         """(6, 3) foot velocities in the trunk frame (trunk at rest) for (6, 3) q and q̇."""

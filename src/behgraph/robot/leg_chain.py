@@ -26,6 +26,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 FloatArray = NDArray[np.float64]
+Point = tuple[float, float, float]
 
 _REACH_EPS = 1e-9
 _PARALLEL_EPS = 1e-9
@@ -68,8 +69,10 @@ class LegSolver(Protocol):
     neutral_heading: float
 
     def foot_position(self, q: FloatArray) -> FloatArray: ...
+    def foot_positions(self, q: FloatArray) -> FloatArray: ...
     def joint_points(self, q: FloatArray) -> FloatArray: ...
     def joint_axes(self, q: FloatArray) -> tuple[FloatArray, FloatArray]: ...
+    def joint_frames(self, q: FloatArray) -> tuple[list[Point], list[Point]]: ...
     def jacobian(self, q: FloatArray) -> FloatArray: ...
     def solve(self, position: FloatArray) -> tuple[FloatArray, str | None]: ...
 
@@ -86,6 +89,11 @@ def is_yaw_pitch_pitch(chain: LegChain) -> bool:
     parallel = float(np.linalg.norm(np.cross(axes[1], axes[2]))) < _PARALLEL_EPS
     perpendicular = abs(float(axes[0] @ axes[1])) < _PARALLEL_EPS
     return parallel and perpendicular
+
+
+def _point_of(vector: FloatArray) -> Point:
+    x, y, z = vector.tolist()
+    return float(x), float(y), float(z)
 
 
 def _wrap(angle: float) -> float:
@@ -138,22 +146,25 @@ class PlanarLeg:
         self.yaw_origin = o0
         self.neutral_heading = math.atan2(float(e_u[1]), float(e_u[0]))
         self.limits = chain.limits
-        self._e = tuple(tuple(float(c) for c in v) for v in (o0, e_u, e_w, e_z))
+        self._bounds = [(float(low), float(high)) for low, high in chain.limits]
+        o, u, w, z = (_point_of(v) for v in (o0, e_u, e_w, e_z))
+        self._e: tuple[Point, Point, Point, Point] = (o, u, w, z)
 
     def _angles(self, beta: float, gamma: float) -> tuple[float, float]:
         femur = self.femur0 - self.s1 * beta
         return femur, self.tibia0 - self.s1 * beta - self.s2 * gamma
 
     def _to_trunk(self, alpha: float, u: float, w: float, z: float) -> FloatArray:
-        c, s = math.cos(alpha), math.sin(alpha)
+        return np.array(self._point(math.cos(alpha), math.sin(alpha), u, w, z))
+
+    def _point(self, c: float, s: float, u: float, w: float, z: float) -> Point:
+        """The trunk-frame point (u, w, z) of the leg plane turned by alpha (c, s its cos, sin)."""
         x, y = u * c - w * s, u * s + w * c
         (ox, oy, oz), (ux, uy, uz), (wx, wy, wz), (zx, zy, zz) = self._e
-        return np.array(
-            (
-                ox + x * ux + y * wx + z * zx,
-                oy + x * uy + y * wy + z * zy,
-                oz + x * uz + y * wz + z * zz,
-            )
+        return (
+            ox + x * ux + y * wx + z * zx,
+            oy + x * uy + y * wy + z * zy,
+            oz + x * uz + y * wz + z * zz,
         )
 
     def planar(self, q: FloatArray) -> tuple[float, float, float, float]:
@@ -167,32 +178,54 @@ class PlanarLeg:
         _, _, fu, fz = self.planar(q)
         return self._to_trunk(float(q[0]), fu, self.wp, fz)
 
+    def foot_positions(self, q: FloatArray) -> FloatArray:
+        """`foot_position` of many configurations at once: (n, 3) angles, (n, 3) feet."""
+        femur = self.femur0 - self.s1 * q[:, 1]
+        tibia = self.tibia0 - self.s1 * q[:, 1] - self.s2 * q[:, 2]
+        ku = self.u1 + self.femur * np.cos(femur)
+        kz = self.z1 + self.femur * np.sin(femur)
+        fu, fz = ku + self.tibia * np.cos(tibia), kz + self.tibia * np.sin(tibia)
+        c, s = np.cos(q[:, 0]), np.sin(q[:, 0])
+        x, y = fu * c - self.wp * s, fu * s + self.wp * c
+        o, e_u, e_w, e_z = (np.array(v) for v in self._e)
+        return o + x[:, None] * e_u + y[:, None] * e_w + fz[:, None] * e_z
+
     def joint_points(self, q: FloatArray) -> FloatArray:
+        return np.array(self._joint_points(q))
+
+    def _joint_points(self, q: FloatArray) -> tuple[Point, Point, Point, Point]:
         alpha = float(q[0])
+        c, s = math.cos(alpha), math.sin(alpha)
         ku, kz, fu, fz = self.planar(q)
-        return np.stack(
-            (
-                self.o0,
-                self._to_trunk(alpha, self.u1, self.w1, self.z1),
-                self._to_trunk(alpha, ku, self.w2, kz),
-                self._to_trunk(alpha, fu, self.wp, fz),
-            )
+        return (
+            self._e[0],
+            self._point(c, s, self.u1, self.w1, self.z1),
+            self._point(c, s, ku, self.w2, kz),
+            self._point(c, s, fu, self.wp, fz),
         )
 
     def joint_axes(self, q: FloatArray) -> tuple[FloatArray, FloatArray]:
-        points = self.joint_points(q)
+        origins, axes = self.joint_frames(q)
+        return np.array(origins), np.array(axes)
+
+    def joint_frames(self, q: FloatArray) -> tuple[list[Point], list[Point]]:
+        """`joint_axes` as plain floats: numpy's overhead dominates on 3-vectors."""
+        points = self._joint_points(q)
         alpha = float(q[0])
         c, s = math.cos(alpha), math.sin(alpha)
-        pitch = -s * self.e_u + c * self.e_w  # e_w turned by alpha about e_z
-        axes = np.stack((self.e_z, self.s1 * pitch, self.s2 * pitch))
-        return points[:3], axes
+        _, (ux, uy, uz), (wx, wy, wz), e_z = self._e
+        px, py, pz = -s * ux + c * wx, -s * uy + c * wy, -s * uz + c * wz  # e_w turned by alpha
+        s1, s2 = self.s1, self.s2
+        axes = [e_z, (s1 * px, s1 * py, s1 * pz), (s2 * px, s2 * py, s2 * pz)]
+        return list(points[:3]), axes
 
     def jacobian(self, q: FloatArray) -> FloatArray:
         return _jacobian_from_axes(self, q)
 
     def solve(self, position: FloatArray) -> tuple[FloatArray, str | None]:
         d = np.asarray(position, dtype=float) - self.o0
-        hu, hw, zt = float(d @ self.e_u), float(d @ self.e_w), float(d @ self.e_z)
+        # ndarray.dot: the same BLAS dot as `@`, without the matmul ufunc's overhead
+        hu, hw, zt = float(d.dot(self.e_u)), float(d.dot(self.e_w)), float(d.dot(self.e_z))
         rho2 = hu * hu + hw * hw
         reason = None
         if rho2 < self.wp * self.wp:
@@ -216,10 +249,21 @@ class PlanarLeg:
         tibia = femur + bend
         beta = _wrap(self.s1 * (self.femur0 - femur))
         gamma = _wrap(self.s2 * (self.tibia0 - self.s1 * beta - tibia))
-        q = np.array((alpha, beta, gamma))
-        if reason is None:
-            reason = _limit_reason(q, self.limits)
-        return np.clip(q, self.limits[:, 0], self.limits[:, 1]), reason
+        q = (alpha, beta, gamma)
+        # plain floats: np.clip and the array comparisons cost more than the whole IK
+        (low0, high0), (low1, high1), (low2, high2) = self._bounds
+        if reason is None and not (
+            low0 - _REACH_EPS <= alpha <= high0 + _REACH_EPS
+            and low1 - _REACH_EPS <= beta <= high1 + _REACH_EPS
+            and low2 - _REACH_EPS <= gamma <= high2 + _REACH_EPS
+        ):
+            reason = _limit_reason(np.array(q), self.limits)
+        clipped = (
+            min(max(alpha, low0), high0),
+            min(max(beta, low1), high1),
+            min(max(gamma, low2), high2),
+        )
+        return np.array(clipped), reason
 
 
 def _rotation(axis: FloatArray, angle: float) -> FloatArray:
@@ -274,6 +318,9 @@ class NumericLeg:
     def foot_position(self, q: FloatArray) -> FloatArray:
         return self._frames(q)[1]
 
+    def foot_positions(self, q: FloatArray) -> FloatArray:
+        return np.array([self.foot_position(angles) for angles in q]).reshape(len(q), 3)
+
     def joint_points(self, q: FloatArray) -> FloatArray:
         frames, foot = self._frames(q)
         return np.array([*(f[:3, 3] for f in frames[:3]), foot])
@@ -283,6 +330,10 @@ class NumericLeg:
         origins = np.array([f[:3, 3] for f in frames])
         axes = np.array([f[:3, :3] @ a for f, a in zip(frames, self.chain.axes, strict=True)])
         return origins, axes
+
+    def joint_frames(self, q: FloatArray) -> tuple[list[Point], list[Point]]:
+        origins, axes = self.joint_axes(q)
+        return [_point_of(o) for o in origins], [_point_of(a) for a in axes]
 
     def jacobian(self, q: FloatArray) -> FloatArray:
         return _jacobian_from_axes(self, q)

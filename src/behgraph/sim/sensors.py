@@ -36,6 +36,7 @@ from numpy.typing import NDArray
 
 from behgraph.robot.config import JOINTS_PER_LEG, LEG_COUNT, SensorConfig
 from behgraph.robot.kinematics import HexapodKinematics
+from behgraph.robot.leg_chain import Point
 from behgraph.sim.contacts import TRUNK, ContactReader, RobotContact, part_leg
 from behgraph.sim.culling import RayCulling, TerrainBoxes
 from behgraph.sim.model import HexapodModel
@@ -92,8 +93,8 @@ class InfraredSensor:
         self._result = dart.collision.RaycastResult()
 
     def read(self, rotation: FloatArray, translation: FloatArray) -> float:
-        start = rotation @ self._origin + translation
-        end = start + rotation @ self._reach
+        start = rotation.dot(self._origin) + translation  # .dot: `@` without the ufunc overhead
+        end = start + rotation.dot(self._reach)
         self._result.clear()
         group = self._group
         if self._culling is not None:
@@ -152,7 +153,7 @@ class SensorSuite:
         joint_angles = self._skeleton.getPositions()[self._model.leg_dofs]
         self._robot_contacts.clear()
         self.contacts.update(self._robot_contacts)
-        foot_force = self.contacts.foot_force @ rotation  # rows: Rᵀ·f
+        foot_force = self.contacts.foot_force.dot(rotation)  # rows: Rᵀ·f
         readings = SensorReadings(
             joint_angles=joint_angles.reshape(LEG_COUNT, JOINTS_PER_LEG),
             joint_torques=self.motor_torques(rotation, translation, joint_angles),
@@ -161,7 +162,7 @@ class SensorSuite:
             inclination=np.array(roll_pitch(rotation)),
             ir_forward=self.ir_forward.read(rotation, translation),
             ir_down=self.ir_down.read(rotation, translation),
-            yaw_rate=float(rotation[:, 2] @ self._model.trunk.getAngularVelocity()),  # body z
+            yaw_rate=float(rotation[:, 2].dot(self._model.trunk.getAngularVelocity())),  # body z
             heading=self._heading.update(rotation),
         )
         self._add_noise(readings)
@@ -178,13 +179,11 @@ class SensorSuite:
         motor = self._skeleton.getConstraintForces()[self._model.leg_dofs]
         motor = motor.reshape(LEG_COUNT, JOINTS_PER_LEG)
         if self._robot_contacts:
-            motor -= self._contact_torques(
-                rotation.tolist(), translation.tolist(), joint_angles.tolist()
-            )
+            motor -= self._contact_torques(rotation.tolist(), translation.tolist(), joint_angles)
         return motor
 
     def _contact_torques(
-        self, rotation: list[list[float]], translation: list[float], q: list[float]
+        self, rotation: list[list[float]], translation: list[float], q: FloatArray
     ) -> FloatArray:
         """(6, 3) generalised forces of the robot's contacts on the leg joints (Jᵀf).
 
@@ -192,9 +191,8 @@ class SensorSuite:
         numpy's per-call overhead dominates on 3-vectors.
         """
         kin = self._kinematics
-        angles = np.asarray(q).reshape(LEG_COUNT, JOINTS_PER_LEG)
-        torques = np.zeros((LEG_COUNT, JOINTS_PER_LEG))
-        frames: dict[int, tuple[FloatArray, FloatArray]] = {}
+        torques = [0.0] * (LEG_COUNT * JOINTS_PER_LEG)
+        frames: dict[int, tuple[list[Point], list[Point]]] = {}
         tx, ty, tz = translation
         for part, point, force in self._robot_contacts:
             if part == TRUNK:
@@ -203,19 +201,21 @@ class SensorSuite:
             px, py, pz = point.tolist()
             p = _to_trunk(rotation, [px - tx, py - ty, pz - tz])
             f = _to_trunk(rotation, force.tolist())
-            if leg not in frames:
-                frames[leg] = kin.joint_axes(leg, angles[leg])
-            origins, axes = frames[leg]
-            for j in range(joints):
+            frame = frames.get(leg)
+            if frame is None:
+                first = JOINTS_PER_LEG * leg
+                frame = frames[leg] = kin.joint_frames(leg, q[first : first + JOINTS_PER_LEG])
+            for j, ((ox, oy, oz), (ax, ay, az)) in enumerate(zip(*frame, strict=True)):
+                if j == joints:
+                    break
                 # axis · ((p − o) × f)
-                lx, ly, lz = p[0] - origins[j, 0], p[1] - origins[j, 1], p[2] - origins[j, 2]
-                ax, ay, az = axes[j]
-                torques[leg, j] += (
+                lx, ly, lz = p[0] - ox, p[1] - oy, p[2] - oz
+                torques[JOINTS_PER_LEG * leg + j] += (
                     ax * (ly * f[2] - lz * f[1])
                     + ay * (lz * f[0] - lx * f[2])
                     + az * (lx * f[1] - ly * f[0])
                 )
-        return torques
+        return np.array(torques).reshape(LEG_COUNT, JOINTS_PER_LEG)
 
     def _add_noise(self, readings: SensorReadings) -> None:
         config, rng = self._config, self._rng
