@@ -40,6 +40,20 @@ def test_descending_foot_goes_down_at_descent_speed_until_loaded_then_snaps() ->
     assert _tick(gc, inputs, outputs, measured, measured, True, phases.SUPPORT) is None
 
 
+def test_a_step_that_ends_on_a_loaded_foot_is_re_seated_where_the_foot_is() -> None:
+    # The foot met a block before its AEP: loaded when the step ends. The step's final target
+    # (the AEP, inside the block) suppresses ground contact's in that cycle, so the first
+    # support cycle must command the real position, or the lag keeps balance waiting.
+    gc, inputs, outputs = _ground_contact()
+    aep = np.array([0.2, 0.24, -0.14])
+    on_block = np.array([0.18, 0.24, -0.09])
+    assert _tick(gc, inputs, outputs, aep, on_block, False, phases.TRANSFER) is None
+    _tick(gc, inputs, outputs, aep, on_block, True, phases.DESCEND)  # suppressed by the step's
+    target = _tick(gc, inputs, outputs, aep, on_block, True, phases.SUPPORT)
+    np.testing.assert_allclose(target, on_block)
+    assert _tick(gc, inputs, outputs, on_block, on_block, True, phases.SUPPORT) is None
+
+
 def test_supporting_foot_descends_slowly_and_only_after_several_unloaded_ticks() -> None:
     gc, inputs, outputs = _ground_contact()
     command = np.array([0.0, 0.24, -0.175])

@@ -185,8 +185,9 @@ def test_a_rejected_table_edge_leaves_its_ports_unreported() -> None:
 
 
 def test_the_walk_level_states_the_neighbour_relation_once() -> None:
-    """The neighbour edges of lauron.beh are exactly NEIGHBOURS, slot by slot, and walk.beh
-    writes them as one table edge over the table that also gives each step its neighbours."""
+    """The neighbour edges of lauron.beh are exactly NEIGHBOURS, slot by slot, the diagonal
+    edges exactly DIAGONALS, and walk.beh writes each relation as one table edge over the table
+    that also gives each step its neighbours (its diagonal)."""
     schedule = compile_file(str(GRAPHS / "lauron.beh")).schedule
     assert schedule is not None
     step = next(i for i in schedule.instances if i.path.endswith("step[0]")).path[: -len("[0]")]
@@ -203,10 +204,22 @@ def test_the_walk_level_states_the_neighbour_relation_once() -> None:
     assert len(expected) == 14
     neighbour_copies = [c for c in _copies(schedule) if ".neighbour[" in c[1]]
     assert neighbour_copies == expected
+    diagonals = [
+        next(i for i in schedule.instances if i.path == f"{step}[{leg}]").params["diagonal"]
+        for leg in range(6)
+    ]
+    expected_diagonals = [
+        (f"{step}[{other}].support_progress", f"{step}[{leg}].diagonal_progress", True)
+        for leg, other in enumerate(diagonals)
+        if other != -1
+    ]
+    assert len(expected_diagonals) == 4
+    assert [c for c in _copies(schedule) if ".diagonal_progress" in c[1]] == expected_diagonals
     module, _ = parse_text((GRAPHS / "levels" / "walk.beh").read_text(), "walk.beh")
     assert module is not None
     (walk,) = module.groups
-    assert walk.edges == [] and [t.table for t in walk.table_edges] == ["NEIGHBOURS"]
+    assert walk.edges == []
+    assert [t.table for t in walk.table_edges] == ["NEIGHBOURS", "DIAGONALS"]
 
 
 def test_the_ast_round_trips_through_json() -> None:
@@ -243,8 +256,12 @@ def test_the_drawing_shows_the_expanded_neighbour_edges() -> None:
     schedule = compile_file(str(GRAPHS / "lauron.beh")).schedule
     assert schedule is not None
     folded = [e for e in build_drawing(schedule).edges if e.src[1] == "support_progress"]
-    assert [(e.dst[1], e.delayed, e.count) for e in folded] == [("neighbour[*]", True, 14)]
+    assert [(e.dst[1], e.delayed, e.count) for e in folded] == [
+        ("neighbour[*]", True, 14),
+        ("diagonal_progress", True, 4),
+    ]
     expanded = build_drawing(schedule, expand=True).edges
     pairs = {(e.src[0], e.dst) for e in expanded if e.src[1] == "support_progress"}
     assert ("lower.walk.step[3]", ("lower.walk.step[0]", "neighbour[1]")) in pairs
-    assert len(pairs) == 14
+    assert ("lower.walk.step[5]", ("lower.walk.step[0]", "diagonal_progress")) in pairs
+    assert len(pairs) == 18

@@ -32,14 +32,21 @@ def test_two_neighbours_never_both_decide_to_lift() -> None:
         assert not (first and second)
 
 
-def _step(leg: int = 0):
+def _step(leg: int = 0, diagonal: int = -1, neighbours: tuple[int, ...] = (1, 3, -1)):
     inputs = ports(
-        loaded=None, conflict=None, foot_position=None, foot_command=None, neighbour=3, aep=None
+        loaded=None,
+        conflict=None,
+        foot_position=None,
+        foot_command=None,
+        neighbour=3,
+        diagonal_progress=None,
+        aep=None,
     )
     outputs = ports(support_progress=None, target=None, phase=None)
     params = {
         "leg": leg,
-        "neighbours": [1, 3, -1],
+        "neighbours": list(neighbours),
+        "diagonal": diagonal,
         "lift": 0.03,
         "lift_speed": 0.2,
         "swing_speed": 0.4,
@@ -95,3 +102,47 @@ def test_no_lift_while_the_leg_resolves_a_conflict() -> None:
         step.control()
         assert outputs.phase.value == phases.SUPPORT
         assert outputs.support_progress.value == -1.0
+
+
+def _phases_beside_a_diagonal(diagonal_progress: list[float | None]) -> list[int]:
+    """L1, ready to lift (neighbours down and behind it), one cycle per diagonal value."""
+    step, inputs, outputs = _step(diagonal=5)
+    foot = REFERENCES[0] - (0.04, 0.0, 0.0)
+    seen = []
+    for value in diagonal_progress:
+        inputs.foot_position.value = foot
+        inputs.foot_command.value = foot
+        inputs.loaded.value = True
+        inputs.conflict.value = False
+        inputs.aep.value = REFERENCES[0] + (0.06, 0.0, 0.0)
+        for port in inputs.neighbour:
+            port.value = 0.0
+        inputs.diagonal_progress.value = value
+        step.sense()
+        step.control()
+        seen.append(outputs.phase.value)
+    return seen
+
+
+def test_a_corner_leg_waits_while_the_opposite_corner_does_not_support() -> None:
+    # R3 (L1's diagonal) stepping (-1) or not heard from yet (None): L1 stays down, however
+    # far along its support phase; as soon as R3 supports, at any progress, L1 lifts.
+    assert _phases_beside_a_diagonal([None, -1.0, -1.0, -1.0]) == [phases.SUPPORT] * 4
+    assert _phases_beside_a_diagonal([-1.0, -1.0, 0.09])[-1] == phases.LIFT
+    assert _phases_beside_a_diagonal([-1.0, 0.0, 0.0])[-1] == phases.LIFT
+
+
+def test_a_middle_leg_has_no_diagonal_to_wait_for() -> None:
+    step, inputs, outputs = _step(leg=1, neighbours=(0, 2, 4))
+    foot = REFERENCES[1] - (0.04, 0.0, 0.0)
+    for _ in range(3):
+        inputs.foot_position.value = foot
+        inputs.foot_command.value = foot
+        inputs.loaded.value = True
+        inputs.conflict.value = False
+        inputs.aep.value = REFERENCES[1] + (0.06, 0.0, 0.0)
+        for port in inputs.neighbour:
+            port.value = 0.0
+        step.sense()
+        step.control()
+    assert inputs.diagonal_progress.value is None and outputs.phase.value == phases.LIFT

@@ -45,6 +45,7 @@ class GroundContact(Behaviour):
         self.unloaded_for = 0
         self.lowest_z: float | None = None
         self.descending = False
+        self.after_step = False  # a step ended and the foot has not been re-seated since
 
     def control(self) -> None:
         command = self.i.foot_command.value
@@ -56,11 +57,17 @@ class GroundContact(Behaviour):
         )
         if phase in (phases.LIFT, phases.TRANSFER):
             self._reset()
+            self.after_step = True
             return
         if self.i.loaded.value:
-            if self.descending or phase == phases.DESCEND:
-                # touch-down: command where the foot really is
+            if self.descending or self.after_step:
+                # touch-down: command where the foot really is. Also when the step ended on a
+                # loaded foot (it met a block top or face before its AEP): the step's final
+                # target suppresses this one in that cycle, so the first support cycle
+                # re-seats, or the AEP stays commanded inside the block and the lag makes
+                # balance wait for good.
                 self.o.foot_target.value = self.i.foot_position.value
+                self.after_step = phase == phases.DESCEND
             self._reset()
             return
         self.unloaded_for += 1

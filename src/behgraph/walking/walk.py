@@ -49,6 +49,11 @@ def may_lift(
     return True
 
 
+def supporting(progress: float | None) -> bool:
+    """A leg's published `support_progress` says it is down, loaded and not in conflict."""
+    return progress is not None and progress >= 0.0
+
+
 class Step(Behaviour):
     """`neighbour`: the support_progress of the neighbours, delayed one cycle. `aep`: the last
     one received holds; before any, and without a drive level, the reference moved forward by
@@ -64,6 +69,7 @@ class Step(Behaviour):
         "sensor in foot_position: vec3",
         "sensor in foot_command: vec3",
         "sensor in neighbour[3]: float",
+        "sensor in diagonal_progress?: float",
         "sensor out support_progress: float",
         "control in aep?: vec3",
         "control out target: vec3",
@@ -76,6 +82,7 @@ class Step(Behaviour):
         # Slot k of the `neighbour` port array carries leg neighbours[k]; -1 marks an empty slot.
         self.slots = [k for k, n in enumerate(p.neighbours) if int(n) >= 0]
         self.neighbour_legs = [int(p.neighbours[k]) for k in self.slots]
+        self.has_diagonal = int(getattr(p, "diagonal", -1)) >= 0
         self.lift = float(p.lift)
         self.lift_step = float(p.lift_speed) * self.clock.dt
         self.swing_step = float(p.swing_speed) * self.clock.dt
@@ -130,6 +137,8 @@ class Step(Behaviour):
         neighbours = [self.i.neighbour[k].value for k in self.slots]
         if self.previous_published < 0.0 or self.i.conflict.value:
             return
+        if self.has_diagonal and not supporting(self.i.diagonal_progress.value):
+            return  # the opposite corner is not supporting: lifting now leaves a Z of four
         # Near a tight turning centre a leg's AEP is close to its reference: its minimum step
         # shrinks with it, or that leg would never step.
         half_step = math.hypot(aep[0] - self.reference[0], aep[1] - self.reference[1]) / 2.0

@@ -1,0 +1,52 @@
+"""High blocks (issue 15): the walk level's diagonal condition, on the real robot.
+
+On 8 cm blocks the paper's neighbour rule alone lets two opposite corner legs (L1 and R3, or
+L3 and R1: not neighbours, and in different tripods) be off the ground together, leaving a Z of
+four feet whose diagonal edges pass a few centimetres from the centre of mass; that is how the
+robot fell on new seeds. walk.beh's DIAGONALS table wires each corner's `support_progress` to
+the opposite corner, and a corner leg lifts only while that one supports (docs/controller.md,
+"Terrain competence").
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from behgraph.runs.compile import compile_graph
+from behgraph.runs.session import RunOptions, run_session
+from behgraph.walking import phases
+
+GRAPHS = Path(__file__).resolve().parent.parent / "graphs"
+STEP = "lower.walk.step"
+DIAGONAL_OF = {0: 5, 5: 0, 2: 3, 3: 2}  # L1-R3, L3-R1
+
+
+def test_no_corner_leg_lifts_while_the_opposite_corner_is_off_the_ground() -> None:
+    # Seed 41, 8 cm blocks: without the diagonal condition R1 lifts at 0.54 s while L3 steps.
+    probes = [f"{STEP}[{leg}].{port}" for leg in range(6) for port in ("phase", "support_progress")]
+    options = RunOptions(
+        seconds=1.2,
+        terrain="rough",
+        terrain_params=(("height_range", 0.08),),
+        seed=41,
+        probes=tuple(probes),
+    )
+    result = run_session(compile_graph(GRAPHS / "lauron.beh"), options)
+    phase = np.stack([result.probes[f"{STEP}[{leg}].phase"] for leg in range(6)], axis=1)
+    progress = np.stack(
+        [result.probes[f"{STEP}[{leg}].support_progress"] for leg in range(6)], axis=1
+    )
+    lifts = [
+        (cycle, leg)
+        for cycle in range(1, len(phase))
+        for leg in DIAGONAL_OF
+        if phase[cycle, leg] == phases.LIFT and phase[cycle - 1, leg] == phases.SUPPORT
+    ]
+    assert lifts  # corner legs do step in this run
+    # The lift is decided on the diagonal's value of the cycle before (a delayed edge).
+    unsupported = [
+        (cycle, leg) for cycle, leg in lifts if progress[cycle - 1, DIAGONAL_OF[leg]] < 0.0
+    ]
+    assert unsupported == []
