@@ -9,6 +9,9 @@ AEP's distance from its reference, if less: inner legs of a tight turn) away fro
 (a leg that waited to be *behind* its reference would never start: the start-up deadlock),
 both (all) its neighbours are down, loaded and not resolving a conflict, and it is further along
 its support phase than each of them (ties, within `tie_margin`, go to the lower leg number).
+A corner leg with a `diagonal` (the opposite corner: L1-R3, L3-R1) also waits until that leg
+supports: in the tripod the two never swing together, and in a free gait on high blocks they
+did, leaving four feet in a Z whose diagonal edges pass close to the centre of mass.
 Neighbours exchange one number, `support_progress`: the distance still to travel back from the
 AEP while free to step, or −1 when not free. The exchange runs over edges delayed by one cycle,
 and each leg compares its neighbour's value with its own value of the same cycle, so that two
@@ -58,7 +61,9 @@ class Step(Behaviour):
     """`neighbour`: the support_progress of the neighbours, delayed one cycle. `aep`: the last
     one received holds; before any, and without a drive level, the reference moved forward by
     stride / 2. `target` while lifting and transferring; `phase` every cycle.
-    params     leg, neighbours (leg number in each neighbour slot, -1: none), lift (m),
+    `diagonal_progress`: the opposite corner's support_progress, delayed (with `diagonal`).
+    params     leg, neighbours (leg number in each neighbour slot, -1: none), diagonal (the
+               opposite corner leg, -1: none, the port is then not read), lift (m),
                lift_speed, swing_speed (m/s), min_step, tie_margin, reach_tolerance (m),
                stride (m), timeout (s per phase), robot
     """
