@@ -9,6 +9,9 @@ AEP's distance from its reference, if less: inner legs of a tight turn) away fro
 (a leg that waited to be *behind* its reference would never start: the start-up deadlock),
 both (all) its neighbours are down, loaded and not resolving a conflict, and it is further along
 its support phase than each of them (ties, within `tie_margin`, go to the lower leg number).
+A corner leg with a `diagonal` (the opposite corner: L1-R3, L3-R1) also waits until that leg
+supports: in the tripod the two never swing together, and in a free gait on high blocks they
+did, leaving four feet in a Z whose diagonal edges pass close to the centre of mass.
 Neighbours exchange one number, `support_progress`: the distance still to travel back from the
 AEP while free to step, or −1 when not free. The exchange runs over edges delayed by one cycle,
 and each leg compares its neighbour's value with its own value of the same cycle, so that two
@@ -49,11 +52,18 @@ def may_lift(
     return True
 
 
+def supporting(progress: float | None) -> bool:
+    """A leg's published `support_progress` says it is down, loaded and not in conflict."""
+    return progress is not None and progress >= 0.0
+
+
 class Step(Behaviour):
     """`neighbour`: the support_progress of the neighbours, delayed one cycle. `aep`: the last
     one received holds; before any, and without a drive level, the reference moved forward by
     stride / 2. `target` while lifting and transferring; `phase` every cycle.
-    params     leg, neighbours (leg number in each neighbour slot, -1: none), lift (m),
+    `diagonal_progress`: the opposite corner's support_progress, delayed (with `diagonal`).
+    params     leg, neighbours (leg number in each neighbour slot, -1: none), diagonal (the
+               opposite corner leg, -1: none, the port is then not read), lift (m),
                lift_speed, swing_speed (m/s), min_step, tie_margin, reach_tolerance (m),
                stride (m), timeout (s per phase), robot
     """
@@ -64,6 +74,7 @@ class Step(Behaviour):
         "sensor in foot_position: vec3",
         "sensor in foot_command: vec3",
         "sensor in neighbour[3]: float",
+        "sensor in diagonal_progress?: float",
         "sensor out support_progress: float",
         "control in aep?: vec3",
         "control out target: vec3",
@@ -76,6 +87,7 @@ class Step(Behaviour):
         # Slot k of the `neighbour` port array carries leg neighbours[k]; -1 marks an empty slot.
         self.slots = [k for k, n in enumerate(p.neighbours) if int(n) >= 0]
         self.neighbour_legs = [int(p.neighbours[k]) for k in self.slots]
+        self.has_diagonal = int(getattr(p, "diagonal", -1)) >= 0
         self.lift = float(p.lift)
         self.lift_step = float(p.lift_speed) * self.clock.dt
         self.swing_step = float(p.swing_speed) * self.clock.dt
@@ -130,6 +142,8 @@ class Step(Behaviour):
         neighbours = [self.i.neighbour[k].value for k in self.slots]
         if self.previous_published < 0.0 or self.i.conflict.value:
             return
+        if self.has_diagonal and not supporting(self.i.diagonal_progress.value):
+            return  # the opposite corner is not supporting: lifting now leaves a Z of four
         # Near a tight turning centre a leg's AEP is close to its reference: its minimum step
         # shrinks with it, or that leg would never step.
         half_step = math.hypot(aep[0] - self.reference[0], aep[1] - self.reference[1]) / 2.0
