@@ -53,14 +53,16 @@ class SizeCounter:
 
     def overflow(self, body: ast.Body) -> tuple[Size, ast.InstanceStmt | None]:
         """The body's size, and the instance statement that takes it past the limits."""
-        total = Size()
+        instances = ports = 0  # plain ints: a body may hold tens of thousands of statements
         for stmt in body.instances:
-            total += self._instance(stmt).times(self.count_of(stmt.size))
-            if total.too_large:
-                return total, stmt
+            size, count = self._instance(stmt), self.count_of(stmt.size)
+            instances += size.instances * count
+            ports += size.ports * count
+            if instances > MAX_INSTANCES or ports > MAX_PORTS:
+                return Size(instances, ports), stmt
         for decl in body.priorities:
-            total += Size(0, len(decl.slots) + 1).times(self.count_of(decl.size))
-        return total, None
+            ports += (len(decl.slots) + 1) * self.count_of(decl.size)
+        return Size(instances, ports), None
 
     def body(self, body: ast.Body) -> Size:
         return self.overflow(body)[0]

@@ -12,6 +12,7 @@ from typing import TypedDict, Unpack
 from pydantic import BaseModel, Field
 
 from behgraph.compiler.span import Span
+from behgraph.compiler.trusted import trusted
 
 
 class Severity(StrEnum):
@@ -136,22 +137,32 @@ class Extra(TypedDict, total=False):
     labels: list[Label]
 
 
-def _with_hint(code: str, extra: Extra) -> Extra:
-    if not extra.get("hint"):
-        extra["hint"] = f"see `{code}` in docs/language.md (Diagnostics)"
-    return extra
+def _diagnostic(
+    code: str, severity: Severity, message: str, span: Span | None, extra: Extra
+) -> Diagnostic:
+    """Built without re-validation (compiler/trusted.py): a file with errors on every line
+    makes one per line. The lists are copied, as validation would."""
+    return trusted(
+        Diagnostic,
+        {
+            "code": code,
+            "severity": severity,
+            "message": message,
+            "span": span,
+            "label": extra.get("label", ""),
+            "hint": extra.get("hint") or f"see `{code}` in docs/language.md (Diagnostics)",
+            "notes": list(extra.get("notes", ())),
+            "labels": list(extra.get("labels", ())),
+        },
+    )
 
 
 def error(code: str, message: str, span: Span | None, **extra: Unpack[Extra]) -> Diagnostic:
-    return Diagnostic(
-        code=code, severity=Severity.ERROR, message=message, span=span, **_with_hint(code, extra)
-    )
+    return _diagnostic(code, Severity.ERROR, message, span, extra)
 
 
 def warning(code: str, message: str, span: Span | None, **extra: Unpack[Extra]) -> Diagnostic:
-    return Diagnostic(
-        code=code, severity=Severity.WARNING, message=message, span=span, **_with_hint(code, extra)
-    )
+    return _diagnostic(code, Severity.WARNING, message, span, extra)
 
 
 class Diagnostics:

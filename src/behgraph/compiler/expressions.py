@@ -9,7 +9,6 @@ expression is E220 at its own span.
 from __future__ import annotations
 
 import math
-import operator
 from collections import Counter
 from collections.abc import Callable, Iterable
 from difflib import SequenceMatcher
@@ -89,17 +88,26 @@ def _best_match(name: str, candidates: list[str], cutoff: float) -> str | None:
     to the greatest candidate. difflib's matching blocks are a common subsequence, so its ratio
     is at most 2 * LCS / total: the exact ratio is computed only for candidates whose bound can
     still win, best bound first."""
-    positions = _positions(name)
+    mask = _positions(name).get
+    size = len(name)
+    full = (1 << size) - 1
     bounded: list[tuple[float, str]] = []
     for candidate in candidates:
-        total = len(candidate) + len(name)
-        if 2.0 * min(len(candidate), len(name)) / total < cutoff:
+        total = len(candidate) + size
+        if 2.0 * min(len(candidate), size) / total < cutoff:
             continue  # difflib's real_quick_ratio: the lengths alone rule it out
-        bound = 2.0 * _lcs_length(candidate, positions, len(name)) / total
+        # the longest common subsequence of candidate and name, bit-parallel (Allison and
+        # Dix): one big-integer step per character of the candidate
+        row = full
+        for char in candidate:
+            matched = row & mask(char, 0)
+            row = ((row + matched) | (row - matched)) & full
+        bound = 2.0 * (size - row.bit_count()) / total
         if bound >= cutoff:
             bounded.append((bound, candidate))
-    matcher = SequenceMatcher()
-    matcher.set_seq2(name)
+    if not bounded:
+        return None
+    matcher = SequenceMatcher(None, "", name)
     best: tuple[float, str] | None = None
     for bound, candidate in sorted(bounded, reverse=True):
         if best is not None and (bound, candidate) < best:
@@ -117,17 +125,6 @@ def _positions(text: str) -> dict[str, int]:
     for k, char in enumerate(text):
         masks[char] = masks.get(char, 0) | 1 << k
     return masks
-
-
-def _lcs_length(text: str, positions: dict[str, int], length: int) -> int:
-    """The longest common subsequence of `text` and the string of `positions` (`length` long):
-    the bit-parallel algorithm of Allison and Dix, one big-integer step per character."""
-    full = (1 << length) - 1
-    row = full
-    for char in text:
-        matched = row & positions.get(char, 0)
-        row = ((row + matched) | (row - matched)) & full
-    return length - row.bit_count()
 
 
 SHORTLIST = 24  # candidates compared exactly (difflib) per unknown name
@@ -161,10 +158,9 @@ class _SuggestionIndex:
             budget -= len(entries)
             if budget <= 0:
                 break
-        # most shared trigrams first, then by name: sorted in C, no key function per entry
-        counts = map(operator.neg, shared.values())
-        ranked = sorted(zip(counts, shared.keys(), strict=True))[:SHORTLIST]
-        return [candidate for _, candidate in ranked]
+        # most shared trigrams first, then by name: by name, then stably by count (two sorts
+        # in C with plain comparisons, no tuple per entry)
+        return sorted(sorted(shared), key=shared.__getitem__, reverse=True)[:SHORTLIST]
 
 
 def _trigrams(name: str) -> list[str]:
@@ -198,6 +194,8 @@ class Env:
         self.cost = cost if cost is not None else EvalCost()
 
     def with_index(self, index: int | None) -> Env:
+        if index is None and self.index is None:
+            return self  # an Env is never changed: the same names, the same (no) index
         return Env(self.lookup, self.names, index, self.cost)
 
 
@@ -209,10 +207,12 @@ def evaluate(expr: ast.Expr, env: Env) -> Value:
         if not math.isfinite(expr.value):
             raise EvalError("E207", "number out of range", expr.span)
         return expr.value
-    if isinstance(expr, ast.String | ast.Bool):
-        return expr.value
+    if isinstance(expr, ast.BinOp):  # the common kinds first
+        return _binop(expr, env)
     if isinstance(expr, ast.Ref):
         return env.lookup(expr.name, expr.span)
+    if isinstance(expr, ast.String | ast.Bool):
+        return expr.value
     if isinstance(expr, ast.IndexVar):
         if env.index is None:
             raise EvalError(
@@ -229,8 +229,6 @@ def evaluate(expr: ast.Expr, env: Env) -> Value:
     if isinstance(expr, ast.Neg):
         value = -_number(evaluate(expr.operand, env), expr.operand.span)
         return _in_range(value, expr.span) if isinstance(value, int) else value
-    if isinstance(expr, ast.BinOp):
-        return _binop(expr, env)
     if isinstance(expr, ast.Subscript):
         return _subscript(expr, env)
     raise AssertionError(expr)

@@ -20,6 +20,7 @@ from lark.lexer import PatternStr
 
 from behgraph.compiler import ast
 from behgraph.compiler.diagnostics import Diagnostic, error
+from behgraph.compiler.lark_tuning import tune
 from behgraph.compiler.schedule import PortClass
 from behgraph.compiler.span import Span
 from behgraph.compiler.trusted import trusted
@@ -122,7 +123,11 @@ class AstBuilder(Transformer):
 
     def number(self, c: Children) -> ast.Number:
         tok = c[0]
-        value: int | float = _integer(tok) if tok.type == "INT" else float(tok)
+        value: int | float
+        if tok.type != "INT":
+            value = float(tok)
+        else:
+            value = int(tok) if len(tok) <= MAX_INT_DIGITS else _integer(tok)
         return trusted(
             ast.Number, {"kind": "number", "value": value, "span": self._token_span(tok)}
         )
@@ -149,11 +154,23 @@ class AstBuilder(Transformer):
 
     def binop(self, c: Children) -> ast.BinOp:
         left, op, right = c
-        # the grammar's operator tokens are exactly BinOp's literals; pydantic checks them
-        node = ast.BinOp.model_validate(
-            {"op": str(op), "left": left, "right": right, "span": self._span(left, right)}
+        # ADD_OP and MUL_OP match exactly BinOp's literals: `+ - * /`
+        node = trusted(
+            ast.BinOp,
+            {
+                "kind": "binop",
+                "op": str(op),
+                "left": left,
+                "right": right,
+                "span": self._span(left, right),
+            },
         )
-        return self._nest(node, left, right)
+        depths = self._depth
+        depth = 1 + max(depths.get(id(left), 0), depths.get(id(right), 0))
+        if depth > MAX_EXPRESSION_DEPTH:
+            raise NestingTooDeep(node.span)
+        depths[id(node)] = depth
+        return node
 
     def neg(self, c: Children) -> ast.Neg:
         node = ast.Neg(operand=c[1], span=self._span(c[0], c[1]))
@@ -187,9 +204,6 @@ class AstBuilder(Transformer):
             unit=unit.value if unit else None,
             span=self._span(name, last),
         )
-
-    def inst_name(self, c: Children) -> Token:
-        return c[0]
 
     def slot(self, c: Children) -> ast.Slot:
         return ast.Slot(name=str(c[0]), span=self._token_span(c[0]))
@@ -278,21 +292,21 @@ class AstBuilder(Transformer):
     def arg(self, c: Children) -> ast.Arg:
         return trusted(ast.Arg, {"name": str(c[0]), "value": c[2], "span": self._span(c[0], c[2])})
 
-    def placement(self, c: Children) -> tuple[Token, ast.RateSpec | None]:
-        return (c[1], c[2] if len(c) > 2 else None)
-
     def instance_stmt(self, c: Children) -> ast.InstanceStmt:
         name = c[0]
         size = c[1] if isinstance(c[1], ast.Bracket) else None
         type_tok = c[3] if size is not None else c[2]
         args = []
-        placement = None
-        for x in c[4:-1]:
-            if isinstance(x, ast.Arg):
+        level_tok: Token | None = None
+        rate = None
+        for x in c[4:-1]:  # `(`, the arguments and commas, `)`, then `at` LEVEL and its rate
+            kind = type(x)
+            if kind is ast.Arg:
                 args.append(x)
-            elif isinstance(x, tuple):
-                placement = x
-        level_tok, rate = placement if placement else (None, None)
+            elif kind is ast.RateSpec:
+                rate = x
+            elif x.type == "NAME":  # the only name token after the `(`: the level's
+                level_tok = x
         return trusted(
             ast.InstanceStmt,
             {
@@ -475,6 +489,7 @@ def _parser_from(start: str) -> tuple[Lark, AstBuilder]:
         maybe_placeholders=False,
         start=start,
     )
+    tune(parser)
     return parser, builder
 
 

@@ -224,7 +224,11 @@ def _finish(diags: Diagnostics, loader: Loader) -> list[Diagnostic]:
 
     unique: dict[tuple[str, object, str], Diagnostic] = {}
     for diag in sorted(diags.items, key=key):
-        unique.setdefault((diag.code, diag.span, diag.message), diag)
+        span = diag.span  # as a tuple: a Span hashes in Python, slow for 100,000 diagnostics
+        where = (
+            None if span is None else (span.file, span.line, span.col, span.end_line, span.end_col)
+        )
+        unique.setdefault((diag.code, where, diag.message), diag)
     for diag in unique.values():
         _note_import(diag, loader.imported_from)
     return list(unique.values())

@@ -8,7 +8,13 @@ from typing import Literal, Protocol
 
 from behgraph.compiler import ast
 from behgraph.compiler.diagnostics import Diagnostics, Label
-from behgraph.compiler.expressions import EvalError, Value, close_match, did_you_mean
+from behgraph.compiler.expressions import (
+    EvalError,
+    Suggestions,
+    Value,
+    close_match,
+    did_you_mean,
+)
 from behgraph.compiler.graph import Copy, FlatArbiter, FlatPort, Graph
 from behgraph.compiler.schedule import PortClass, PortType, Timeout
 from behgraph.compiler.scope import (
@@ -60,6 +66,8 @@ class Wiring:
         self.graph = elaboration.graph
         self.port_infos = elaboration.port_infos
         self.writers: dict[int, list[Span]] = {}  # input port -> the spans of its writers
+        # per scope (kept alive here, so its id stays its own): its member names as indexed
+        self._member_names: dict[int, tuple[Scope, int, Suggestions]] = {}
 
     @property
     def rate(self) -> float:
@@ -88,12 +96,21 @@ class Wiring:
             self.excuse_endpoint(ep, scope)
         return resolved
 
+    def _member_suggestions(self, scope: Scope) -> Suggestions:
+        """The names of the scope's members, indexed once for all its unknown instances (and
+        again if members were added since)."""
+        known = self._member_names.get(id(scope))
+        if known is None or known[1] != len(scope.members):
+            known = (scope, len(scope.members), Suggestions(scope.members))
+            self._member_names[id(scope)] = known
+        return known[2]
+
     def _resolve_member(
         self, ep: ast.Endpoint, scope: Scope, allow_port_array: bool
     ) -> Resolved | PortSel | None:
         member = scope.members.get(ep.instance)
         if member is None:
-            meant = close_match(ep.instance, scope.members)
+            meant = self._member_suggestions(scope).close_match(ep.instance)
             if meant is not None:
                 self._excuse_meant(scope.members[meant], ep.port)
             self.diags.error(
