@@ -10,26 +10,26 @@ from one size to the next. Medians of several runs, measured side by side.
 Goals (issue 2): pipeline <= 1.5x the bare parse; 10x the size <= 11x the time; 1,000
 instances check in under 1 s.
 
-Measured 2026-12-12 on the shared 2-core machine (`--repeat 7`, CPU seconds, medians), two
-runs after the QA fixes (cheaper edges, one shared fields-set per trusted model, a fast path
-for `name.port` endpoints):
+Measured 2026-12-15 07:47 on the shared 2-core machine under a load of 6-7, `--repeat 3`,
+CPU seconds, medians: before (main at 378a0c9) and after the tuned parser (parser branch:
+compiler/lark_tuning.py drives lark's table and per-state lexers in one loop; fewer
+reductions in the grammar; the bare parses are stock lark's in both):
 
-    instances  edges  lark parse  no-GC parse  pipeline  ratio  no-GC ratio  growth
-          100    493       0.022        0.021     0.032   1.45         1.51       -
-         1000   4993       0.221        0.208     0.327   1.48         1.57   10.2x
-        10000  49993       3.427        2.225     3.322   0.97         1.49   10.2x
+    before  instances  edges  lark parse  no-GC parse  pipeline  ratio  no-GC ratio  growth
+                  100    493       0.023        0.022     0.034   1.50         1.56       -
+                 1000   4993       0.259        0.215     0.336   1.30         1.57    9.8x
+                10000  49993       3.939        2.317     3.555   0.90         1.53   10.6x
+    after         100    493       0.021        0.020     0.023   1.09         1.14       -
+                 1000   4993       0.212        0.198     0.224   1.06         1.13    9.8x
+                10000  49993       4.016        2.092     2.762   0.69         1.32   12.3x
 
-          100    493       0.022        0.021     0.031   1.43         1.49       -
-         1000   4993       0.227        0.229     0.344   1.51         1.50   11.1x
-        10000  49993       3.396        2.205     3.542   1.04         1.61   10.3x
-
-(before them: 1.51 / 1.66 / 1.06 against the normal parse, 1.59 / 1.66 / 1.50 no-GC).
-"lark parse" is lark's own tree parse of the text, as normally run (its collector slows
-large texts); "no-GC parse" the same with the cyclic collector off, the strictest baseline.
-The pipeline runs with the collector off (pipeline.py says why). Growth is linear; 1,000
-instances compile in about 0.33 s; the pipeline now costs about 1.5x the bare parse at 1,000
-instances (1.48-1.51 in two runs against the normal parse, 1.50-1.57 against the strict one:
-the run-to-run noise on the shared machine is as large as the remaining gap).
+The whole pipeline (parse, check, plan) now costs about what lark's bare parse of the same
+text does (1.1x at 100 and 1,000 instances, was 1.5x); 1,000 instances compile in 0.22 s
+(was 0.34 s). The 10,000-instance growth of 12.3x is this run's; the same texts timed alone,
+`compile_text` once each, gave 0.21 s and 2.15 s (10.4x; parse 10.6x, elaboration 9.9x),
+before: 0.33 s and 3.47 s. "lark parse" is lark's own tree parse, as normally run (its
+collector slows large texts); "no-GC parse" the same with the cyclic collector off, the
+strictest baseline. The pipeline runs with the collector off (pipeline.py says why).
 """
 
 from __future__ import annotations

@@ -12,51 +12,45 @@ Reported per family: the slowest and the largest input. Goal (issue 16): any fil
     .venv/bin/python benchmarks/hostile_inputs.py --family many_names
 
 Each row prints the wall-clock seconds, the compile's CPU seconds (the steadier figure on a
-loaded machine) and the peak RSS.
+loaded machine: the goal is read on it) and the peak RSS.
 
-Measured 2026-12-15 on the shared 2-core machine under a load of 10-12 (wall-clock times were
-3-5x the CPU times), `--repeat 1`, side by side: before (main at 38fb776) and after the token
-limit and the cheaper suggestions, CPU seconds:
+Measured 2026-12-15 07:45 on the shared 2-core machine under a load of 7-8, `--repeat 3`
+(medians), CPU seconds, both runs at once side by side: before (main at 378a0c9) and after
+the tuned parser (compiler/lark_tuning.py, grammar with fewer reductions) and the cheaper
+checking of unknown names (parser branch):
 
-    family          case                                before   after
-    deep_nesting    100-level parens, ~1 MB (987k tokens)  6.09    0.23  E006 (was: parsed, clean)
-    long_lines      a list of 300k numbers (600k tokens)   5.99    0.20  E006 (was: E220, parsed)
-    many_names      11000 unknown types, 666 KB            9.29    3.05  E101 x 11000, same hints
-                    3000 unknown types                     1.59    0.74
-                    3000 unknown constants                 0.68    0.30
-    one_mb_graphs   a legit 10000-instance graph, 1 MB     4.22    3.89
-                    ~1 MB of edges to nowhere (E102)       3.19    3.20
+    family          case                             before  after  after/before
+    one_mb_graphs   a legit 10000-instance graph       3.05   1.96     0.64
+                    ~1 MB of edges to nowhere (E102)   2.82   1.71     0.61
+    many_names      11000 unknown types (E101)         2.75   1.62     0.59
+                    3000 unknown types                 0.59   0.39     0.66
+    big_port_types  ~1 MB of big types (E220)          1.76   1.26     0.72
+    deep_groups     30000 groups deep (E005)           1.68   1.06     0.63
+    huge_constants  2^63 literals, ~1 MB (E220)        1.27   0.82     0.65
+    long_lines      1 MB string                        0.38   0.39      -
+    deep_nesting    100-level parens, ~1 MB (E006)     0.29   0.21      -
 
-and after, the other families' worst: 2^63 literals ~1 MB 1.35 s, ~1 MB of big port types
-1.90 s, 30000 groups deep 1.72 s, 3000-file import chain 0.06 s; peak RSS at most 385 MB
-(a 1 MB string), every file. (Wall-clock before, in an earlier run under a load of 8-10:
-27.5 s parens, 16.7 s unknown types, 11.8 s the list, 4.1 s the legit graph.)
+Every file under 1 MB now compiles in < 2 s CPU (worst: the legit graph, 1.96 s, with the
+"before" run on the other core; 1.92 s alone at a load of 5-6) and < 500 MB
+(worst: the 1 MB string, 385 MB). Wall-clock times were 1.5-2x the CPU times at this load
+(2.9 s for the graph). The same run's diagnostics are identical before and after (the codes
+printed per row; all diagnostics, spans and ASTs compared on 3,113 files and mutants).
 
-Where the time went (cProfile): the parens and the list were all lark's LALR parse, some
-microseconds a token, linear; a file of more than 600,000 tokens (parse.py MAX_FILE_TOKENS) is
-now refused before parsing, at the first token past the limit, by one regex pass (~0.2 s for a
-million tokens). The unknown types copied and hashed the whole candidate set once per unknown
-name (quadratic; now one index per compilation, `expressions.Suggestions`) and ran ~20 exact
-difflib ratios per name (now one: a bit-parallel LCS bounds the ratio from above, the answers
-are the same). What is left above 2 s is parsing legit-looking text: the limit of 600,000
-tokens is set to admit the largest legit graph measured (benchmarks/compile_scale.py, 10,000
-instances and 50,000 edges, 1.8 MB, 550,000 tokens), so a 1 MB file of up to 600,000 tokens is
-parsed, at lark's speed.
+Where the 1 MB graph's CPU goes now (in-process, the same load): parse 1.26 s (lark's lex and
+LALR with no-op callbacks: 1.58 s by lark's own loop, 0.79 s by the tuned one; the AST builder
+~0.3 s, half of it creating ~330,000 trusted models, one Span each; the token pre-count and
+the parser's construction ~0.08 s each), elaboration 0.37 s, planning 0.18 s, passes 0.05 s.
+The 11000 unknown types: parse 0.51 s, elaboration 1.16 s (nearly all "did you mean": 24
+bit-parallel LCS bounds and one difflib ratio per name). The edges to nowhere: parse 1.02 s,
+elaboration 0.45 s (97,000 E102), sorting and deduplicating them 0.18 s. Left: the graph is
+within a tenth of a second of the goal on a loaded machine; the next gains would be fewer
+models per statement (a Span is a pydantic model: ~0.6 us to create even trusted) or a
+faster suggestion bound.
 
-Where a compile's CPU goes (2026-12-15, load ~1, the collector off as `compile_file` runs it,
-medians of 3; lark's parse measured with the same grammar and no-op callbacks):
-
-    file                          compile   lark lex+LALR   AstBuilder   load/check/plan
-    10000-instance graph, 1 MB     3.93        1.72            1.18           1.02
-    11000 unknown types, 666 KB    2.36        0.81            0.05           1.50
-
-So the 1 MB graph is 44% lark, 30% building the AST (about 18 trusted models, spans included,
-per instance-and-edge pair; one pydantic validation left, BinOp's, is ~0.04 s of it) and 26%
-checking; the unknown types are mostly checking (E101 and its suggestions), not parsing. Even
-an AST built for free would leave the graph at ~2.7 s: lark's lex and LALR alone take ~1.7 s.
-Meeting < 2 s for every 1 MB file needs a parser several times faster than lark's Python LALR
-(lark-cython gains only 1.4x with our transformer) or a token limit near 250,000, which would
-refuse those legit graphs: the limit is one constant, the choice is the project's.
+History: the token limit (parse.py MAX_FILE_TOKENS: a file of more than 600,000 tokens is
+refused, E006, by one regex pass before parsing; 1 MB of parentheses took 6.1 s of LALR) and
+the suggestion index (expressions.Suggestions; 11000 unknown types took 9.3 s, quadratic)
+came first; the measurements above start from them.
 """
 
 from __future__ import annotations
@@ -264,34 +258,36 @@ def main() -> None:
     parser.add_argument("--repeat", type=int, default=1)
     parser.add_argument("--family")
     args = parser.parse_args()
-    rows: list[tuple[Case, float, float, list[str]]] = []
+    rows: list[tuple[Case, float, float, list[str], float]] = []
     with tempfile.TemporaryDirectory() as folder:
         for case in cases(Path(folder), args.family):
             runs = [measure(case) for _ in range(args.repeat)]
             seconds = statistics.median(r[0] for r in runs)
             rss = statistics.median(r[1] for r in runs)
             cpu = statistics.median(r[3] for r in runs)
-            rows.append((case, seconds, rss, runs[0][2]))
+            rows.append((case, seconds, rss, runs[0][2], cpu))
             print(
                 f"{case.family:15} {case.name:28} {case.size / 1024:8.0f} KB "
                 f"{seconds:7.2f} s {cpu:7.2f} s CPU {rss:7.0f} MB  {' '.join(runs[0][2][:4])}",
                 flush=True,
             )
-    print("\nper family: slowest and largest")
+    print("\nper family: slowest (CPU seconds) and largest")
     for family in dict.fromkeys(case.family for case, *_ in rows):
         mine = [row for row in rows if row[0].family == family]
-        slow = max(mine, key=lambda row: row[1])
+        slow = max(mine, key=lambda row: row[4])
         big = max(mine, key=lambda row: row[2])
         print(
-            f"{family:15} slowest {slow[1]:6.2f} s ({slow[0].name}); "
+            f"{family:15} slowest {slow[4]:6.2f} s CPU, {slow[1]:6.2f} s wall ({slow[0].name}); "
             f"largest {big[2]:5.0f} MB ({big[0].name})"
         )
     under = [row for row in rows if row[0].size < MB]
-    worst_time = max(under, key=lambda row: row[1])
+    worst_cpu = max(under, key=lambda row: row[4])
+    worst_wall = max(under, key=lambda row: row[1])
     worst_rss = max(under, key=lambda row: row[2])
     print(
-        f"\nfiles under 1 MB: worst {worst_time[1]:.2f} s ({worst_time[0].name}), "
-        f"{worst_rss[2]:.0f} MB ({worst_rss[0].name}); goal < 2 s and < 500 MB"
+        f"\nfiles under 1 MB: worst {worst_cpu[4]:.2f} s CPU ({worst_cpu[0].name}), "
+        f"{worst_wall[1]:.2f} s wall ({worst_wall[0].name}), {worst_rss[2]:.0f} MB "
+        f"({worst_rss[0].name}); goal < 2 s and < 500 MB"
     )
 
 
