@@ -173,14 +173,14 @@ class TunedParser(_Parser):
                 handover = pos < end  # lark's lexer raises its error there
                 break
             # the token, as lark's lexer makes it
-            kind = found.lastgroup
+            kind = matched = found.lastgroup
             value = found.group()
             stop = found.end()
             words = keywords.get(kind)
             if words is not None:
                 kind = words.get(value, kind)
             column = pos - line_start + 1
-            if kind in newline_types and "\n" in value:
+            if matched in newline_types and "\n" in value:  # lark tests the matched type
                 end_line = line + value.count("\n")
                 line_start = pos + value.rindex("\n") + 1
                 end_column = stop - line_start + 1

@@ -586,7 +586,7 @@ _ROUGH_TOKEN = re.compile(
 
 def _too_many_tokens(text: str, path: str) -> Diagnostic | None:
     """E006 at the first token past MAX_FILE_TOKENS, if the file has that many."""
-    if len(text) <= MAX_FILE_TOKENS or len(_ROUGH_TOKEN.findall(text)) <= MAX_FILE_TOKENS:
+    if len(text) <= MAX_FILE_TOKENS or _ROUGH_TOKEN.subn("", text)[1] <= MAX_FILE_TOKENS:
         return None
     past = next(islice(_ROUGH_TOKEN.finditer(text), MAX_FILE_TOKENS, None))
     line = text.count("\n", 0, past.start()) + 1
