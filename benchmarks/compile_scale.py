@@ -22,12 +22,15 @@ reductions in the grammar; the bare parses are stock lark's in both):
     after         100    493       0.021        0.020     0.023   1.09         1.14       -
                  1000   4993       0.212        0.198     0.224   1.06         1.13    9.8x
                 10000  49993       4.016        2.092     2.762   0.69         1.32   12.3x
+    after,        100    493       0.021        0.020     0.021   1.00         1.04       -
+    again        1000   4993       0.220        0.204     0.218   0.99        1.07   10.3x
+    (07:56)     10000  49993       3.484        2.086     2.247   0.64        1.08   10.3x
 
 The whole pipeline (parse, check, plan) now costs about what lark's bare parse of the same
-text does (1.1x at 100 and 1,000 instances, was 1.5x); 1,000 instances compile in 0.22 s
-(was 0.34 s). The 10,000-instance growth of 12.3x is this run's; the same texts timed alone,
-`compile_text` once each, gave 0.21 s and 2.15 s (10.4x; parse 10.6x, elaboration 9.9x),
-before: 0.33 s and 3.47 s. "lark parse" is lark's own tree parse, as normally run (its
+text does (1.0-1.1x at 100 and 1,000 instances, was 1.5x); 1,000 instances compile in 0.22 s
+(was 0.34 s); the 10,000-instance growth of the first "after" run (12.3x) was that run's
+noise (10.3x in the second; the same texts timed alone, `compile_text` once each: 0.21 s and
+2.15 s, before 0.33 s and 3.47 s). "lark parse" is lark's own tree parse, as normally run (its
 collector slows large texts); "no-GC parse" the same with the cyclic collector off, the
 strictest baseline. The pipeline runs with the collector off (pipeline.py says why).
 """
