@@ -223,3 +223,17 @@ def test_a_misplaced_brace_does_not_cascade_through_the_body() -> None:
     members = "".join(f"  sensor in m{i}: float;\n" for i in range(8))
     text = f'behaviour B {{\n  impl "x";\n  sensor in a: }} float;\n{members}{{ }}\n'
     assert len(syntax_errors(text)) <= 2  # the `}` and, at most, the rest of its line
+
+
+@pytest.mark.parametrize(("text", "col", "label"), [
+    # LALR merges the lookaheads of states with one core: `Hz` is listed after a number
+    # anywhere, `=` after any instance name. Restructuring the grammar changes these words.
+    ("rate 1 Hz; x = F(a = 2.0 at low;", 26,
+     "expected one of `)`, `*` or `/`, `+` or `-`, `,`, `;`, `Hz`, `[`, `]`, …"),
+    ("a.p -> b;", 9, "expected one of `.`, `=`, `[`"),
+    ("x = F(a = [1, 2);", 16, "expected one of `,`, `]`"),
+    ("behaviour B { sensor x: float; }", 22, "expected `in` or `out`"),
+])
+def test_e001_lists_what_the_parser_state_expects(text: str, col: int, label: str) -> None:
+    _, problems = parse_text(text, "t.beh")
+    assert [(p.code, p.span.col, p.label) for p in problems if p.span] == [("E001", col, label)]
