@@ -1,4 +1,5 @@
-"""Adaptation level: levelling, the uphill shift and the raise over an obstacle below."""
+"""Adaptation level: levelling, the uphill shift (held after a climb) and the body's height
+over an obstacle or a drop below."""
 
 from __future__ import annotations
 
@@ -16,6 +17,9 @@ PARAMS = {
     "ir_nominal": 0.15,
     "clearance": 0.03,
     "max_raise": 0.04,
+    "drop_clearance": 0.05,
+    "max_lower": 0.05,
+    "shift_release": 0.01,
 }
 
 
@@ -66,3 +70,47 @@ def test_descending_does_not_shift_the_body_back() -> None:
     inputs.inclination.value = np.array([0.0, 0.1])  # nose down
     posture.control()
     assert outputs.offset.value[0] == 0.0
+
+
+def test_the_climbing_shift_outlasts_the_climb_and_goes_back_at_the_release_rate() -> None:
+    posture, inputs, outputs = _posture()
+    inputs.ir_down.value = 0.15
+    inputs.inclination.value = np.array([0.0, -0.1])  # nose up: 2 cm of shift at once
+    posture.control()
+    assert outputs.offset.value[0] == pytest.approx(0.02, rel=0.01)
+    inputs.inclination.value = np.array([0.0, 0.1])  # nose down (over a box): no shift wanted
+    for _ in range(100):  # 1 s at 0.01 m/s: 1 cm back, not 2
+        posture.control()
+    assert outputs.offset.value[0] == pytest.approx(0.01, abs=0.001)
+    for _ in range(200):
+        posture.control()
+    assert outputs.offset.value[0] == 0.0  # and never behind the reference
+
+
+def test_a_drop_below_lowers_the_body_and_a_shallow_one_is_ignored() -> None:
+    posture, inputs, outputs = _posture()
+    inputs.inclination.value = np.zeros(2)
+    inputs.ir_down.value = 0.19  # 4 cm lower than the nominal ground: ignored
+    posture.control()
+    assert outputs.offset.value[2] == 0.0
+    inputs.ir_down.value = 0.21  # 6 cm: lower (at most 5 cm)
+    posture.control()
+    assert outputs.offset.value[2] == pytest.approx(-0.05)
+    inputs.ir_down.value = 0.15  # ground at the nominal height again: back to the reference
+    posture.control()
+    assert outputs.offset.value[2] == 0.0
+
+
+def test_a_trunk_pitched_nose_down_sees_no_obstacle_in_the_nearer_ground() -> None:
+    posture, inputs, outputs = _posture()
+    pitch = 0.2  # nose down: the ranger, 0.25 m ahead of the centre, dips 5 cm
+    origin = posture.ir_origin
+    # Flat ground seen from a trunk at its nominal height pitched nose-down.
+    centre = 0.15 - origin[2]
+    origin_z = -origin[0] * np.sin(pitch) + origin[2] * np.cos(pitch)
+    inputs.ir_down.value = (centre + origin_z) / np.cos(pitch)
+    assert 0.15 - inputs.ir_down.value > 0.03  # raw, it would pass for an obstacle
+    inputs.inclination.value = np.array([0.0, pitch])
+    posture.control()
+    assert outputs.offset.value[2] == 0.0
+    assert posture.ground_under_front(inputs.ir_down.value, 0.0, pitch) == pytest.approx(0.0)

@@ -8,7 +8,13 @@ from behgraph.walking import phases
 from behgraph.walking.compliance import GroundContact, StepHigher
 from walking_fixtures import bind, ports
 
-GC_PARAMS = {"descent_speed": 0.15, "support_speed": 0.01, "unloaded_ticks": 3, "max_depth": 0.12}
+GC_PARAMS = {
+    "descent_speed": 0.15,
+    "support_speed": 0.01,
+    "unloaded_ticks": 3,
+    "max_depth": 0.12,
+    "press_tolerance": 0.01,
+}
 
 
 def _ground_contact():
@@ -47,6 +53,16 @@ def test_supporting_foot_descends_slowly_and_only_after_several_unloaded_ticks()
     assert _tick(gc, inputs, outputs, command, command, False, phases.SUPPORT) is None
     target = _tick(gc, inputs, outputs, command, command, False, phases.SUPPORT)
     np.testing.assert_allclose(target, command - (0, 0, 0.0001))
+
+
+def test_a_loaded_foot_held_above_its_command_is_commanded_where_it_is() -> None:
+    gc, inputs, outputs = _ground_contact()
+    on_edge = np.array([0.2, 0.24, -0.117])  # held up by a box edge ...
+    pressed = np.array([0.2, 0.24, -0.136])  # ... while commanded 1.9 cm into the box
+    target = _tick(gc, inputs, outputs, pressed, on_edge, True, phases.SUPPORT)
+    np.testing.assert_allclose(target, on_edge)
+    within = np.array([0.2, 0.24, -0.125])  # 8 mm: a loaded leg's ordinary lag, left alone
+    assert _tick(gc, inputs, outputs, within, on_edge, True, phases.SUPPORT) is None
 
 
 def test_descent_stops_at_max_depth() -> None:

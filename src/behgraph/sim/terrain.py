@@ -26,7 +26,7 @@ FloatArray = NDArray[np.float64]
 BASE_SIZE = 20.0  # m, the flat floor under every terrain
 BASE_THICKNESS = 0.1
 BLOCK_DEPTH = 0.1  # m, how far blocks reach below z = 0
-RAMP_PLATEAU = 2.0  # m, the flat top after a ramp
+RAMP_PLATEAU = 4.0  # m, the flat top after a ramp (40 s of climbing stay on it)
 
 
 @dataclass(frozen=True)

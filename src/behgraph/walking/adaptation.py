@@ -3,11 +3,17 @@
 Balance only sees where the feet are relative to the body. `Posture` moves its target from the
 body's other sensors: it levels the trunk from the inclinometers (slowly, as an integrator, and
 only partly: a trunk level on a steep slope leaves the legs at the ends of their range), shifts
-the body forward in proportion to the ground's slope when climbing, and raises it when the
-downward infrared ranger sees an obstacle under the front of the trunk.
+the body forward in proportion to the ground's slope when climbing — at once, and back only
+slowly (`shift_release`), so that the shift outlasts a climb as short as a box, over which the
+trunk's pitch swings nose-up and nose-down within a step — and keeps the front of the trunk at
+its height above what lies below it: raised when the downward infrared ranger sees an obstacle,
+lowered when it sees the ground fall away (the far side of a box), so that the front legs
+reach down to it.
 """
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 
@@ -19,13 +25,32 @@ def clamp(value: float, limit: float) -> float:
     return max(-limit, min(limit, value))
 
 
+def released(target: float, current: float, release: float) -> float:
+    """Follow a larger target at once, a smaller one by at most `release` a cycle."""
+    return max(target, current - release)
+
+
+def elevation(
+    obstacle: float, clearance: float, max_raise: float, drop_clearance: float, max_lower: float
+) -> float:
+    """The body's height offset for what the downward ranger sees: `obstacle` (m) above the
+    nominal ground, negative for a drop. Obstacles lower than `clearance` and drops shallower
+    than `drop_clearance` leave the body where it is."""
+    if obstacle > clearance:
+        return min(max_raise, obstacle)
+    if obstacle < -drop_clearance:
+        return max(-max_lower, obstacle)
+    return 0.0
+
+
 class Posture(Behaviour):
     """`inclination`: roll, pitch (rad); `ir_down` (m); `offset`: the body's target relative to
     the reference stance.
     params     level_rate (1/s), max_tilt (rad), ramp_shift (m per rad of pitch), max_shift (m),
                ir_nominal (m, the downward range on flat ground; < 0: the robot's own, its
                stance height less the ranger's depth below the trunk origin), clearance (m),
-               max_raise (m), robot (robot file, "" = the built-in LAURON)
+               max_raise (m), drop_clearance (m), max_lower (m), shift_release (m/s),
+               robot (robot file, "" = the built-in LAURON)
     """
 
     expected_ports = declare_ports(
@@ -46,7 +71,22 @@ class Posture(Behaviour):
             self.ir_nominal = robot.stance_height + robot.config.sensors.ir_down_origin[2]
         self.clearance = float(p.clearance)
         self.max_raise = float(p.max_raise)
+        self.drop_clearance = float(p.drop_clearance)
+        self.max_lower = float(p.max_lower)
+        self.shift_release = float(p.shift_release) * self.clock.dt
+        self.ir_origin = kinematics(
+            getattr(p, "robot", "")
+        ).description.config.sensors.ir_down_origin
         self.offset = np.zeros(6)
+
+    def ground_under_front(self, ir_down: float, roll: float, pitch: float) -> float:
+        """How far the ground under the ranger lies above the nominal ground, measured along
+        the vertical from the trunk's centre: a trunk pitched nose-down brings the ranger
+        (ahead of the centre) nearer the ground, which is no obstacle; nose-up, the reverse."""
+        ox, _, oz = self.ir_origin
+        origin_z = -ox * math.sin(pitch) + oz * math.cos(pitch) * math.cos(roll)
+        centre_height = ir_down * math.cos(pitch) * math.cos(roll) - origin_z
+        return (self.ir_nominal - oz) - centre_height
 
     def control(self) -> None:
         inclination = self.i.inclination.value
@@ -60,9 +100,13 @@ class Posture(Behaviour):
             # Forward only: shifting the body back on a descent would bring every foot nearer
             # its AEP than a step's minimum, and no leg would step again.
             slope = pitch - self.offset[4]
-            self.offset[0] = min(self.max_shift, max(0.0, -self.ramp_shift * slope))
+            shift = min(self.max_shift, max(0.0, -self.ramp_shift * slope))
+            self.offset[0] = released(shift, self.offset[0], self.shift_release)
         ir_down = self.i.ir_down.value
         if ir_down is not None:
-            obstacle = self.ir_nominal - float(ir_down)
-            self.offset[2] = min(self.max_raise, obstacle) if obstacle > self.clearance else 0.0
+            roll, pitch = (0.0, 0.0) if inclination is None else (roll, pitch)
+            obstacle = self.ground_under_front(float(ir_down), roll, pitch)
+            self.offset[2] = elevation(
+                obstacle, self.clearance, self.max_raise, self.drop_clearance, self.max_lower
+            )
         self.o.offset.value = self.offset.copy()

@@ -5,7 +5,9 @@ descends until it has one. A descending foot (after a step) goes down fast; a su
 that lost its load goes down slowly and only after several unloaded ticks (faster would make
 it fight the balance level's height correction and rock the robot between tripods). When the
 foot touches down, the command is set to where the foot really is, so that balance, which
-continues from the last command, does not see a lagging leg.
+continues from the last command, does not see a lagging leg; and so it is whenever a loaded
+supporting foot is held more than `press_tolerance` above its command (a foot on a box edge,
+commanded into the box): otherwise the balance level waits for a lag that never ends.
 
 `StepHigher`: a leg in a long horizontal move (the transfer phase) whose foot meets a force
 raises it further and retries: while it does, its raised target suppresses the step's own on
@@ -26,7 +28,8 @@ from behgraph.walking import phases
 class GroundContact(Behaviour):
     """Without a walk level (no `phase`) every leg is supporting.
     params     descent_speed, support_speed (m/s), unloaded_ticks: int, max_depth (m below the
-               position where the foot started to descend)
+               position where the foot started to descend), press_tolerance (m: a loaded foot
+               held this far above its command is commanded where it is)
     """
 
     expected_ports = declare_ports(
@@ -42,6 +45,7 @@ class GroundContact(Behaviour):
         self.support_step = float(self.params.support_speed) * self.clock.dt
         self.unloaded_ticks = int(self.params.unloaded_ticks)
         self.max_depth = float(self.params.max_depth)
+        self.press_tolerance = float(self.params.press_tolerance)
         self.unloaded_for = 0
         self.lowest_z: float | None = None
         self.descending = False
@@ -58,9 +62,13 @@ class GroundContact(Behaviour):
             self._reset()
             return
         if self.i.loaded.value:
-            if self.descending or phase == phases.DESCEND:
-                # touch-down: command where the foot really is
-                self.o.foot_target.value = self.i.foot_position.value
+            position = self.i.foot_position.value
+            pressed = position is not None and (
+                float(command[2]) < float(position[2]) - self.press_tolerance
+            )
+            if self.descending or phase == phases.DESCEND or pressed:
+                # touch-down, or held up by the ground: command where the foot really is
+                self.o.foot_target.value = position
             self._reset()
             return
         self.unloaded_for += 1
