@@ -16,8 +16,22 @@ from behgraph.compiler.lark_tuning import TunedParser, tune
 from behgraph.compiler.parse import AstBuilder, _attempt, _parser, grammar_text
 
 ROOT = Path(__file__).resolve().parents[1]
+
+
+def _is_text(path: Path) -> bool:
+    """Files the lexer sees: the bad corpus also holds non-UTF-8 bytes, refused before lexing."""
+    try:
+        path.read_text(encoding="utf-8")
+    except (UnicodeDecodeError, OSError):
+        return False
+    return True
+
+
 SOURCES = sorted(
-    p for g in ("graphs/**/*.beh", "examples/**/*.beh", "tests/**/*.beh") for p in ROOT.glob(g)
+    p
+    for g in ("graphs/**/*.beh", "examples/**/*.beh", "tests/**/*.beh")
+    for p in ROOT.glob(g)
+    if _is_text(p)
 )
 # what a mutation inserts: pieces of the language, and characters the grammar has no use for
 PIECES = [
@@ -124,10 +138,7 @@ def _token(token: Token) -> tuple[Any, ...]:
 
 @pytest.mark.parametrize("path", SOURCES, ids=[p.name for p in SOURCES])
 def test_shipped_files_give_the_same_tree(path: Path) -> None:
-    try:
-        text = path.read_text(encoding="utf-8")
-    except (UnicodeDecodeError, OSError):
-        pytest.skip("not text (or not a file): the lexer never sees it")
+    text = path.read_text(encoding="utf-8")
     assert _outcome(TUNED, text) == _outcome(STOCK, text)
 
 
