@@ -134,3 +134,23 @@ def test_the_centralised_graph_walks_a_tripod_on_flat_ground() -> None:
     from behgraph.experiments.tripod import convergence
 
     assert convergence(outcome.trace)["cycles_to_tripod"] == 0
+
+
+def test_the_centralised_graph_holds_the_heading_with_the_drive_levels_hold() -> None:
+    """The same drive level as lauron.beh, heading hold on by default: `--heading` compiles
+    into its `drive.hold`, and real physics (4 s) turns the robot towards 15° left, where the
+    open loop (-D HEADING_HOLD=false) does not turn left."""
+    import behgraph
+    from behgraph.compiler.overrides import Overrides
+    from behgraph.experiments.base import CENTRALISED
+
+    schedule = behgraph.compile(CENTRALISED, heading_deg=15.0)
+    (hold,) = [inst for inst in schedule.instances if inst.path == "drive.hold"]
+    assert hold.params["hold"] is True and hold.params["heading_deg"] == 15.0
+    held = behgraph.run(schedule, seconds=4.0).summary["heading_change_deg"]
+    open_loop = behgraph.compile(
+        CENTRALISED, overrides=Overrides.of(defines={"HEADING_HOLD": False})
+    )
+    unheld = behgraph.run(open_loop, seconds=4.0).summary["heading_change_deg"]
+    assert held > 8.0
+    assert unheld < 1.0
