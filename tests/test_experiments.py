@@ -126,10 +126,11 @@ def test_cli_rejects_an_unknown_experiment_without_a_traceback() -> None:
 
 
 def test_report_holds_the_tables_plots_and_the_papers_figures(rotation) -> None:
+    from behgraph.experiments.presets import PresetSection
     from behgraph.experiments.report import write_report
 
     result, out = rotation
-    text = write_report([result], QUICK, out).read_text()
+    text = write_report([PresetSection("default", [result], "")], QUICK, out).read_text()
     assert "3 to 4 cm in FZI's implementation" in text
     assert "| coordinated |" in text
     assert "![rotation](rotation.png)" in text

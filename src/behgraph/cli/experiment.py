@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import sys
+import time
 from pathlib import Path
 from typing import Any
 
@@ -33,6 +34,8 @@ Examples:
   beh experiment report --out results/full            (report.md again from the JSON files)
   beh experiment turn --quick -D STRIDE=0.12          (every run's graph with STRIDE = 0.12)
   beh experiment terrain --quick --robot-preset realistic   (with realistic sensor noise)
+  beh experiment all --out docs/report --robot-preset default --robot-preset realistic --jobs 2
+                                                      (the shipped report: noise-free and noisy)
 """
 
 
@@ -73,9 +76,12 @@ Examples:
 )
 @click.option(
     "--robot-preset",
+    "robot_presets",
     type=click.Choice(list(PRESETS)),
+    multiple=True,
     help="every run (rotation: besides --actuators, which it keeps) on this robot preset, "
-    "e.g. realistic: the sensor noise of real parts (docs/robot.md)",
+    "e.g. realistic: the sensor noise of real parts (docs/robot.md); repeat it to run on each "
+    "(the first preset's results in --out, each further one's in --out/PRESET/, one report)",
 )
 @click.option("--debug", is_flag=True, help="show the traceback of an unexpected error")
 @override_options
@@ -89,7 +95,7 @@ def experiment_command(
     quick: bool,
     amplitude_deg: float,
     actuators: str,
-    robot_preset: str | None,
+    robot_presets: tuple[str, ...],
     debug: bool,
     overrides: Overrides,
     progress_mode: str,
@@ -107,7 +113,9 @@ def experiment_command(
     from rich.console import Console
 
     from behgraph.experiments.base import Options
+    from behgraph.experiments.presets import NOISE_FREE, run_on_presets
     from behgraph.experiments.registry import NAMES as EXPERIMENTS
+    from behgraph.experiments.report import write_report
 
     console = Console(stderr=True)
     options = Options(
@@ -116,7 +124,6 @@ def experiment_command(
         quick=quick,
         amplitude_deg=amplitude_deg,
         actuators=actuators,
-        robot_preset=robot_preset,
         overrides=overrides,
     )
     if name == "report":
@@ -125,41 +132,43 @@ def experiment_command(
     names = list(EXPERIMENTS) if name == "all" else [name]
     if name == "all" and out_dir is None:
         out_dir = Path("results") / ("experiments-quick" if quick else "experiments")
-    results = []
-    cache: dict = {}  # identical jobs of several experiments run once
-    with failures_as_messages(f"experiment {name}", debugging(debug)):
-        for each in names:
-            try:
-                progress = (progress_mode, progress_every)
-                result = _run_with_progress(
-                    each, options, out_dir, workers, console, cache, progress
-                )
-            except CompileError as error:  # every graph variant compiles before any run
-                report_compile_error(error, library_hint="; nothing was run")
-            _print_table(result.table)
-            results.append(result)
-    if name == "all" and out_dir is not None:
-        from behgraph.experiments.report import write_report
+    started = time.monotonic()
 
-        path = write_report(results, options, out_dir)
-        console.print(f"wrote {path}")
+    def run(each: str, opts: Any, out: Path | None, cache: dict) -> Any:
+        try:
+            progress = (progress_mode, progress_every)
+            result = _run_with_progress(each, opts, out, workers, console, cache, progress)
+        except CompileError as error:  # every graph variant compiles before any run
+            report_compile_error(error, library_hint="; nothing was run")
+        _print_table(result.table)
+        return result
+
+    with failures_as_messages(f"experiment {name}", debugging(debug)):
+        sections = run_on_presets(names, options, robot_presets or (NOISE_FREE,), out_dir, run)
+    minutes = (time.monotonic() - started) / 60.0
+    if name == "all" and out_dir is not None:
+        path = write_report(sections, options, out_dir)
+        console.print(f"wrote {path} ({minutes:.1f} min)")
     elif out_dir is not None:
-        console.print(f"wrote {out_dir}/{name}.json")
+        for section in sections:
+            where = out_dir / section.subdir if section.subdir else out_dir
+            console.print(f"wrote {where}/{name}.json")
 
 
 def _rebuild_report(out_dir: Path | None, options: Any, console: Any) -> None:
-    from behgraph.experiments.report import load_results, write_report
+    from behgraph.experiments.report import load_sections, options_of, write_report
 
     if out_dir is None or not out_dir.is_dir():
         console.print("[red]error:[/] `beh experiment report` needs --out DIR of an earlier run")
         sys.exit(2)
-    results = load_results(out_dir)
-    if not results:
+    sections = load_sections(out_dir)
+    if not sections:
         console.print(f"[red]error:[/] {out_dir}: no experiment results (NAME.json) found")
         sys.exit(2)
-    for result in results:
-        _print_table(result.table)
-    console.print(f"wrote {write_report(results, options, out_dir)}")
+    for section in sections:
+        for result in section.results:
+            _print_table(result.table)
+    console.print(f"wrote {write_report(sections, options_of(sections, options), out_dir)}")
 
 
 def _run_with_progress(

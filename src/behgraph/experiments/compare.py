@@ -7,6 +7,14 @@ both, with the same terrains and seeds, and is measured by the same functions. T
 test needs a balance level, which the centralised controller does not have; its stand-in is the
 `no_wait` variant of graphs/rotation.beh — the body motion executed as a precomputed trajectory
 of every foot, without monitoring the legs, as a centrally planned controller does it.
+
+Speed alone does not say which controller walks better: a controller that keeps its clock
+whatever its feet do covers ground while dragging them, and falls. Per terrain, besides the mean
+speed, compare reports the falls, the speed of the runs without a fall, the *useful speed* (the
+mean over all runs of the run's speed, a run that fell counted as 0: the robot is down), the
+mean and worst of the runs' largest stance slip and the tripod fraction; `speed_verdict` says,
+per terrain, whether the decentralised controller's useful speed is at least the centralised
+one's (issue 15's acceptance).
 """
 
 from __future__ import annotations
@@ -59,6 +67,7 @@ def analyse(outcomes: Sequence[Outcome], options: Options) -> dict[str, Any]:
         part = outcomes[start : start + len(section)]
         start += len(section)
         result[name] = _analyse_section(name, part, options)
+    result["speed_verdict"] = speed_verdict(result["terrain"])
     return result
 
 
@@ -75,8 +84,46 @@ def _analyse_section(name: str, part: Sequence[Outcome], options: Options) -> di
     groups = by_controller(part)
     if name == "terrain":
         goal = terrain.settings(options)[3]
-        return {c: terrain.figures(groups[c], goal) for c in CONTROLLERS}
+        return {c: _with_speed(terrain.figures(groups[c], goal)) for c in CONTROLLERS}
     return {c: WALKING[name].figures(groups[c]) for c in CONTROLLERS}
+
+
+def _with_speed(heights: dict[str, dict[str, Any]]) -> dict[str, dict[str, Any]]:
+    return {
+        height: {**entry, **speed_figures(entry["per_seed"])} for height, entry in heights.items()
+    }
+
+
+def speed_figures(runs: Sequence[dict[str, Any]]) -> dict[str, Any]:
+    """What one terrain's runs (walk_figures of each) say about speed beyond the mean: the
+    falls, the speed of the runs that did not fall, the useful speed (a fall counts as 0), the
+    worst stance slip."""
+    standing = [r for r in runs if not r["fell"]]
+    slips = [r["max_stance_slip_m"] for r in runs if r["max_stance_slip_m"] is not None]
+    return {
+        "runs": len(runs),
+        "falls": len(runs) - len(standing),
+        "mean_distance_m": mean([r["distance_m"] for r in runs]),
+        "speed_without_fall_mps": mean([r["mean_speed_mps"] for r in standing]),
+        "useful_speed_mps": mean([0.0 if r["fell"] else r["mean_speed_mps"] for r in runs]),
+        "worst_max_stance_slip_m": max(slips) if slips else None,
+    }
+
+
+def speed_verdict(terrains: dict[str, dict[str, dict[str, Any]]]) -> dict[str, dict[str, Any]]:
+    """Per terrain: both controllers' useful speed, and whether the decentralised one is at
+    least as fast (`terrains`: the compare result's "terrain" part)."""
+    out: dict[str, dict[str, Any]] = {}
+    for height, entry in terrains["decentralised"].items():
+        mine = entry["useful_speed_mps"]
+        theirs = terrains["centralised"].get(height, {}).get("useful_speed_mps")
+        not_slower = None if mine is None or theirs is None else bool(mine >= theirs)
+        out[height] = {
+            "decentralised_mps": mine,
+            "centralised_mps": theirs,
+            "decentralised_not_slower": not_slower,
+        }
+    return out
 
 
 def rows(result: dict[str, Any]) -> list[list[str]]:
@@ -98,23 +145,26 @@ def rows(result: dict[str, Any]) -> list[list[str]]:
     add("tripod", "flat: max stance slip mm", [_mm(v) for v in flat_slip])
     for height in result["terrain"]["decentralised"]:
         cells = [result["terrain"][c].get(height, {}) for c in CONTROLLERS]
-        label = "flat" if float(height) == 0.0 else f"{float(height) * 100:g} cm blocks"
-        add("terrain", f"{label}: success", [fmt(e.get("success_rate"), "{:.0%}") for e in cells])
-        add(
-            "terrain",
-            f"{label}: speed m/s",
-            [fmt(e.get("mean_speed_mps"), "{:.3f}") for e in cells],
+        label = terrain_name(height)
+        figures = (
+            ("success", "success_rate", "{:.0%}"),
+            ("distance m", "mean_distance_m", "{:.2f}"),
+            ("speed m/s", "mean_speed_mps", "{:.3f}"),
+            ("speed without a fall m/s", "speed_without_fall_mps", "{:.3f}"),
+            ("useful speed m/s", "useful_speed_mps", "{:.3f}"),
+            ("tripod fraction", "mean_tripod_fraction", "{:.2f}"),
+            ("min margin m", "mean_min_stability_margin_m", "{:.3f}"),
         )
-        slip = [e.get("mean_max_stance_slip_m") for e in cells]
+        add("terrain", f"{label}: falls", [_falls(e) for e in cells])
+        for figure, key, spec in figures:
+            add("terrain", f"{label}: {figure}", [fmt(e.get(key), spec) for e in cells])
         add(
             "terrain",
-            f"{label}: max slip mm",
-            [fmt(None if s is None else s * 1000, "{:.1f}") for s in slip],
-        )
-        add(
-            "terrain",
-            f"{label}: min margin m",
-            [fmt(e.get("mean_min_stability_margin_m"), "{:.3f}") for e in cells],
+            f"{label}: max stance slip mm, mean / worst",
+            [
+                f"{_mm(e.get('mean_max_stance_slip_m'))} / {_mm(e.get('worst_max_stance_slip_m'))}"
+                for e in cells
+            ],
         )
     for k, entry in enumerate(result["turn"]["decentralised"]):
         cells = [result["turn"][c][k] for c in CONTROLLERS]
@@ -130,10 +180,14 @@ def rows(result: dict[str, Any]) -> list[list[str]]:
             f"{float(height) * 100:g} cm box: crossed",
             [fmt(e.get("success")) for e in cells],
         )
+        add(
+            "obstacle", f"{float(height) * 100:g} cm box: fell", [fmt(e.get("fell")) for e in cells]
+        )
     for angle in result["ramp"]["decentralised"]["shift"]:
         cells = [result["ramp"][c]["shift"].get(angle, {}) for c in CONTROLLERS]
         way = f"{'down' if float(angle) < 0 else 'up'} {abs(float(angle)):g}°"
         add("ramp", f"{way}: whole slope", [fmt(e.get("success")) for e in cells])
+        add("ramp", f"{way}: fell", [fmt(e.get("fell")) for e in cells])
         add("ramp", f"{way}: speed m/s", [fmt(e.get("mean_speed_mps"), "{:.3f}") for e in cells])
         add(
             "ramp",
@@ -153,32 +207,49 @@ def _mm(value: float | None) -> str:
     return fmt(None if value is None else value * 1000, "{:.1f}")
 
 
+def _falls(entry: dict[str, Any]) -> str:
+    return "–" if "runs" not in entry else f"{entry['falls']}/{entry['runs']}"
+
+
+def terrain_name(height: str) -> str:
+    return "flat" if float(height) == 0.0 else f"{float(height) * 100:g} cm blocks"
+
+
 def table(result: dict[str, Any]) -> Table:
     return Table(
-        "compare: decentralised (lauron.beh) vs centralised (centralised.beh)",
+        "compare: decentralised (lauron.beh) vs centralised (centralised.beh); useful speed: "
+        "a run that fell counts 0",
         ["experiment", "figure", *CONTROLLERS],
         rows(result),
     )
+
+
+TERRAIN_PANELS = (
+    ("useful_speed_mps", "useful speed (m/s, a fall counts 0)", 1.0),
+    ("falls", "falls (runs)", 1.0),
+    ("worst_max_stance_slip_m", "worst stance slip (mm)", 1000.0),
+    ("mean_tripod_fraction", "tripod fraction", 1.0),
+)
 
 
 def plot(outcomes: Sequence[Outcome], result: dict[str, Any], out_dir: Path) -> list[str]:
     from behgraph.experiments.plotting import plt, save
 
     heights = list(result["terrain"]["decentralised"])
-    fig, axes = plt.subplots(1, 2, figsize=(10, 4))
-    for c, controller in enumerate(CONTROLLERS):
-        entries = [result["terrain"][controller][h] for h in heights]
-        x = [k + 0.38 * c for k in range(len(heights))]
-        axes[0].bar(x, [e["success_rate"] or 0 for e in entries], width=0.38, label=controller)
-        axes[1].bar(x, [e["mean_speed_mps"] or 0 for e in entries], width=0.38, label=controller)
-    for ax, ylabel in zip(axes, ("success rate", "mean speed (m/s)"), strict=True):
+    fig, axes = plt.subplots(1, len(TERRAIN_PANELS), figsize=(14, 3.8))
+    for ax, (key, ylabel, scale) in zip(axes, TERRAIN_PANELS, strict=True):
+        for c, controller in enumerate(CONTROLLERS):
+            entries = [result["terrain"][controller].get(h, {}) for h in heights]
+            values = [(e.get(key) or 0.0) * scale for e in entries]
+            x = [k + 0.38 * c for k in range(len(heights))]
+            ax.bar(x, values, width=0.38, label=controller)
         ax.set_xticks(
-            [k + 0.19 for k in range(len(heights))], [f"{float(h) * 100:g} cm" for h in heights]
+            [k + 0.19 for k in range(len(heights))],
+            [terrain_name(h).replace(" blocks", "") for h in heights],
         )
-        ax.set_ylabel(ylabel)
-        ax.legend(fontsize=8)
-    axes[0].set_title("rough terrain: success")
-    axes[1].set_title("rough terrain: speed")
+        ax.set_title(ylabel, fontsize=10)
+    axes[0].legend(fontsize=8)
+    fig.suptitle("rough terrain, decentralised vs centralised (same terrains and seeds)")
     return save(fig, out_dir, "compare_terrain.png")
 
 

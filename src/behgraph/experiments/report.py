@@ -1,9 +1,13 @@
 """The report of `beh experiment all`: every table and plot, the paper's figures beside ours.
 
-    path = write_report(results, options, out_dir)      # out_dir/report.md
+    path = write_report(sections, options, out_dir)     # out_dir/report.md
+    path = write_report(load_sections(out_dir), options_of(...), out_dir)   # again, from JSON
 
-Markdown, so that it reads in a terminal, on GitHub and in any converter; plots are the PNG files
-each experiment wrote beside it, tables are the ones the CLI prints.
+One section per robot preset (behgraph.experiments.presets: the noise-free robot's results in
+out_dir, a further preset's in out_dir/PRESET/); each experiment shows its table and plots on
+every preset, one after the other, and the acceptance is checked per preset. Markdown, so that
+it reads in a terminal, on GitHub and in any converter; plots are the PNG files each experiment
+wrote beside its JSON, tables are the ones the CLI prints.
 """
 
 from __future__ import annotations
@@ -14,6 +18,8 @@ from typing import Any
 
 from behgraph import atomic
 from behgraph.experiments.base import Options, Table
+from behgraph.experiments.compare import terrain_name
+from behgraph.experiments.presets import NOISE_FREE, PresetSection
 from behgraph.experiments.session import ExperimentResult
 
 PAPER_SAYS = {
@@ -47,8 +53,14 @@ def markdown_table(table: Table) -> str:
     return "\n".join(lines)
 
 
-def acceptance(results: Sequence[ExperimentResult]) -> list[str]:
-    """The issue's acceptance figures, checked against what was measured."""
+PRESET_NOTES = {
+    "rotation": "rotation keeps its own actuator setting (`--actuators`), so the preset does not "
+    "change its runs: these are the noise-free figures again.",
+}
+
+
+def acceptance(results: Sequence[ExperimentResult], preset: str = NOISE_FREE) -> list[str]:
+    """The issue's acceptance figures, checked against what was measured on `preset`."""
     found = {r.name: r.figures for r in results}
     lines = []
     if "rotation" in found:
@@ -121,7 +133,56 @@ def acceptance(results: Sequence[ExperimentResult]) -> list[str]:
                 f"full run) {'crossed' if entry['success'] else 'not crossed'}",
             )
         )
+    if "compare" in found and "speed_verdict" in found["compare"]:
+        lines.append(_speed_check(found["compare"]["speed_verdict"]))
+    if preset == "realistic" and "terrain" in found:
+        lines += _noise_checks(found["terrain"]["heights"])
     return lines
+
+
+def _speed_check(verdict: dict[str, dict[str, Any]]) -> str:
+    cells = [
+        f"{terrain_name(h)} {_speed(v['decentralised_mps'])} vs {_speed(v['centralised_mps'])}"
+        for h, v in verdict.items()
+    ]
+    ok = all(v["decentralised_not_slower"] for v in verdict.values())
+    return _check(
+        ok,
+        "compare: decentralised useful speed (a run that fell counts 0) ≥ centralised on every "
+        f"terrain, m/s: {'; '.join(cells)}",
+    )
+
+
+def _noise_checks(heights: dict[str, dict[str, Any]]) -> list[str]:
+    lines = []
+    if "0" in heights:
+        (flat,) = heights["0"]["per_seed"]
+        tripod, slip = flat["tripod_fraction"], flat["max_stance_slip_m"]
+        lines.append(
+            _check(
+                tripod is not None and tripod >= 0.9 and slip is not None and slip < 0.02,
+                f"noise: flat ground, tripod fraction {_num(tripod)} (≥ 0.9), max stance slip "
+                f"{_mm(slip)} mm (< 20 mm)",
+            )
+        )
+    if "0.04" in heights:
+        entry = heights["0.04"]
+        lines.append(
+            _check(
+                entry["falls"] == 0,
+                f"noise: 4 cm blocks, {entry['falls']} falls in {len(entry['per_seed'])} seeds "
+                "(none)",
+            )
+        )
+    return lines
+
+
+def _speed(value: float | None) -> str:
+    return "–" if value is None else f"{value:.3f}"
+
+
+def _mm(value: float | None) -> str:
+    return "–" if value is None else f"{value * 1000:.1f}"
 
 
 def _pct(value: float | None) -> str:
@@ -153,28 +214,96 @@ def load_results(out_dir: Path) -> list[ExperimentResult]:
     return results
 
 
-def write_report(results: Sequence[ExperimentResult], options: Options, out_dir: Path) -> Path:
+def load_sections(out_dir: Path) -> list[PresetSection]:
+    """The results of an earlier run in `out_dir`: its own, then those of each preset's
+    directory out_dir/PRESET/ (empty if there are none)."""
+    from behgraph.robot.config import PRESETS
+
+    sections = []
+    own = load_results(out_dir)
+    if own:
+        sections.append(PresetSection(_preset_of(own), own, ""))
+    for name in sorted(PRESETS):
+        results = load_results(out_dir / name) if (out_dir / name).is_dir() else []
+        if results:
+            sections.append(PresetSection(name, results, name))
+    return sections
+
+
+def _preset_of(results: Sequence[ExperimentResult]) -> str:
+    recorded = results[0].figures.get("options", {}).get("robot_preset")
+    return NOISE_FREE if recorded is None else str(recorded)
+
+
+def options_of(sections: Sequence[PresetSection], fallback: Options) -> Options:
+    """The options the results were made with (as each NAME.json records them)."""
+    for section in sections:
+        for result in section.results:
+            record = result.figures.get("options")
+            if isinstance(record, dict):
+                return Options(
+                    seeds=int(record.get("seeds", fallback.seeds)),
+                    first_seed=int(record.get("first_seed", 0)),
+                    quick=bool(record.get("quick", False)),
+                    amplitude_deg=float(record.get("amplitude_deg", fallback.amplitude_deg)),
+                    actuators=str(record.get("actuators", fallback.actuators)),
+                )
+    return fallback
+
+
+def command_line(sections: Sequence[PresetSection], options: Options, out_dir: Path) -> str:
+    """The `beh experiment all` command that makes this report."""
+    words = ["beh experiment all", f"--out {out_dir}", f"--seeds {options.seeds}"]
+    if options.first_seed:
+        words.append(f"--first-seed {options.first_seed}")
+    if options.quick:
+        words.append("--quick")
+    if len(sections) > 1 or (sections and sections[0].preset != NOISE_FREE):
+        words += [f"--robot-preset {section.preset}" for section in sections]
+    return " ".join(words)
+
+
+def write_report(sections: Sequence[PresetSection], options: Options, out_dir: Path) -> Path:
     mode = "quick" if options.quick else "full"
     cap = " capped at 1–3 per setting by --quick" if options.quick else ""
-    command = "beh experiment all" + (" --quick" if options.quick else "") + f" --out {out_dir}"
-    if options.robot_preset is not None:
-        command += f" --robot-preset {options.robot_preset}"
+    several = len(sections) > 1
     parts = [
         "# behgraph experiments: the paper's results, and the comparison it could not make",
         "",
-        f"Generated by `{command}` ({mode} run, --seeds {options.seeds}{cap}; rotation on "
-        f"`{options.actuators}` actuators, ±{options.amplitude_deg:g}°). Every figure is also in "
-        "`NAME.json` beside this file, with the parameters used. Definitions: docs/experiments.md.",
-        "",
-        "## Acceptance",
-        "",
-        *acceptance(results),
+        f"Generated by `{command_line(sections, options, out_dir)}` ({mode} run, --seeds "
+        f"{options.seeds}{cap}; rotation on `{options.actuators}` actuators, "
+        f"±{options.amplitude_deg:g}°). Every figure is also in `NAME.json` beside this file, "
+        "with the parameters used. Definitions: docs/experiments.md.",
     ]
-    for result in results:
-        parts += ["", f"## {result.name}", "", f"*Paper:* {PAPER_SAYS.get(result.name, '–')}", ""]
-        parts.append(markdown_table(result.table))
-        for plot in result.plots:
-            parts += ["", f"![{result.name}]({plot})"]
+    if several:
+        where = ", ".join(f"{s.label}: `{s.subdir or '.'}/`" for s in sections)
+        parts += ["", f"Robot presets, each experiment on each ({where}; docs/robot.md)."]
+    parts += ["", "## Acceptance"]
+    for section in sections:
+        if several:
+            parts += ["", f"### {section.label}"]
+        parts += ["", *acceptance(section.results, section.preset)]
+    for name in dict.fromkeys(r.name for s in sections for r in s.results):
+        parts += ["", f"## {name}", "", f"*Paper:* {PAPER_SAYS.get(name, '–')}"]
+        for section in sections:
+            parts += _experiment_part(name, section, several)
     path = out_dir / "report.md"
     atomic.write_text(path, "\n".join(parts) + "\n")
     return path
+
+
+def _experiment_part(name: str, section: PresetSection, several: bool) -> list[str]:
+    found = [r for r in section.results if r.name == name]
+    if not found:
+        return []
+    (result,) = found
+    parts = [""]
+    if several:
+        parts += [f"### {name}: {section.label}", ""]
+        if section.preset != NOISE_FREE and name in PRESET_NOTES:
+            parts += [f"*Note:* {PRESET_NOTES[name]}", ""]
+    parts.append(markdown_table(result.table))
+    prefix = f"{section.subdir}/" if section.subdir else ""
+    for plot in result.plots:
+        parts += ["", f"![{name}]({prefix}{plot})"]
+    return parts
