@@ -226,13 +226,15 @@ def table(result: dict[str, Any]) -> Table:
 
 TERRAIN_PANELS = (
     ("useful_speed_mps", "useful speed (m/s, a fall counts 0)", 1.0),
-    ("falls", "falls (runs)", 1.0),
+    ("falls", "falls (of the runs)", 1.0),
     ("worst_max_stance_slip_m", "worst stance slip (mm)", 1000.0),
     ("mean_tripod_fraction", "tripod fraction", 1.0),
 )
 
 
 def plot(outcomes: Sequence[Outcome], result: dict[str, Any], out_dir: Path) -> list[str]:
+    from matplotlib.ticker import MaxNLocator
+
     from behgraph.experiments.plotting import plt, save
 
     heights = list(result["terrain"]["decentralised"])
@@ -248,7 +250,10 @@ def plot(outcomes: Sequence[Outcome], result: dict[str, Any], out_dir: Path) -> 
             [terrain_name(h).replace(" blocks", "") for h in heights],
         )
         ax.set_title(ylabel, fontsize=10)
-    axes[0].legend(fontsize=8)
+    runs = max(e.get("runs", 1) for c in CONTROLLERS for e in result["terrain"][c].values())
+    axes[1].set_ylim(0, runs)
+    axes[1].yaxis.set_major_locator(MaxNLocator(integer=True))
+    axes[1].legend(fontsize=8, loc="upper left")
     fig.suptitle("rough terrain, decentralised vs centralised (same terrains and seeds)")
     return save(fig, out_dir, "compare_terrain.png")
 
