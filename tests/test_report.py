@@ -78,3 +78,4 @@ def test_the_speed_verdict_and_its_acceptance_line_name_the_slower_terrain() -> 
     result = ExperimentResult("compare", {"speed_verdict": verdict}, None, [])  # type: ignore[arg-type]
     (line,) = acceptance([result])
     assert line.startswith("- ❌ compare") and "4 cm blocks 0.070 vs 0.080" in line
+    assert line.endswith("not on 4 cm blocks")

@@ -145,11 +145,12 @@ def _speed_check(verdict: dict[str, dict[str, Any]]) -> str:
         f"{terrain_name(h)} {_speed(v['decentralised_mps'])} vs {_speed(v['centralised_mps'])}"
         for h, v in verdict.items()
     ]
-    ok = all(v["decentralised_not_slower"] for v in verdict.values())
+    slower = [terrain_name(h) for h, v in verdict.items() if not v["decentralised_not_slower"]]
+    exceptions = f" — not on {', '.join(slower)}" if slower else ""
     return _check(
-        ok,
+        not slower,
         "compare: decentralised useful speed (a run that fell counts 0) ≥ centralised on every "
-        f"terrain, m/s: {'; '.join(cells)}",
+        f"terrain, m/s: {'; '.join(cells)}{exceptions}",
     )
 
 
