@@ -23,9 +23,15 @@ ARGS = [
 ]  # fmt: skip
 
 
-def _start(out: Path, jobs: int) -> subprocess.Popen[str]:
+# The Ctrl-C test's sweep: long enough that it cannot finish between the second finished run and
+# the signal, even on a loaded machine (with ARGS' 12 runs it sometimes did).
+INTERRUPTED_RUNS = 32
+INTERRUPTED_ARGS = [*ARGS[:-4], "--seeds", str(INTERRUPTED_RUNS // 4), *ARGS[-2:]]
+
+
+def _start(out: Path, jobs: int, args: list[str] = ARGS) -> subprocess.Popen[str]:
     env = dict(os.environ, PYTHONPATH=str(ROOT / "src"))
-    command = [sys.executable, "-m", "behgraph", *ARGS, "--jobs", str(jobs), "--out", str(out)]
+    command = [sys.executable, "-m", "behgraph", *args, "--jobs", str(jobs), "--out", str(out)]
     return subprocess.Popen(
         command, cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
     )
@@ -45,8 +51,8 @@ def _stamps(out: Path) -> dict[str, tuple[int, int]]:
     return {p.name: (p.stat().st_ino, p.stat().st_mtime_ns) for p in (out / "runs").glob("*")}
 
 
-def _rerun(out: Path) -> str:
-    result = CliRunner().invoke(main, [*ARGS, "--jobs", "1", "--out", str(out)])
+def _rerun(out: Path, args: list[str] = ARGS) -> str:
+    result = CliRunner().invoke(main, [*args, "--jobs", "1", "--out", str(out)])
     assert result.exit_code == 0, result.output
     return result.output
 
@@ -73,7 +79,7 @@ def test_ctrl_c_stops_the_pool_keeps_what_finished_and_says_how_to_resume(
     tmp_path: Path, stop: signal.Signals
 ) -> None:
     out = tmp_path / "s"
-    process = _start(out, jobs=2)
+    process = _start(out, jobs=2, args=INTERRUPTED_ARGS)
     _wait_for_runs(out, 2, process)
     process.send_signal(stop)
     _, stderr = process.communicate(timeout=60)
@@ -81,10 +87,10 @@ def test_ctrl_c_stops_the_pool_keeps_what_finished_and_says_how_to_resume(
     assert "rerun the same command" in stderr
     assert "Traceback" not in stderr
     done = len(list((out / "runs").glob("*.json")))
-    assert 2 <= done < 12
+    assert 2 <= done < INTERRUPTED_RUNS
     assert len(pd.read_parquet(out / "runs.parquet")) == done  # the table of what finished
-    output = _rerun(out)
-    assert f"{done} done already, {12 - done} to run" in output
+    output = _rerun(out, INTERRUPTED_ARGS)
+    assert f"{done} done already, {INTERRUPTED_RUNS - done} to run" in output
 
 
 def _children(pid: int) -> list[int]:
