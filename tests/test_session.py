@@ -112,3 +112,40 @@ def test_the_sampled_feet_are_the_simulations_feet_of_each_cycle() -> None:
     radius = sim.robot.leg.foot_radius
     rest = [sim.terrain.foot_rest_height(x, y, radius, sim.seed) for x, y, _ in trace.feet[0]]
     assert trace.clearance[0] == pytest.approx(trace.feet[0, :, 2] - np.array(rest), abs=1e-12)
+
+
+def test_the_graph_s_plant_names_the_robot_it_simulates(tmp_path: Path) -> None:
+    """`plant = Lauron(robot = "...")` in a .beh file builds that robot, without --robot; a
+    `--robot` given to the run wins over it."""
+    import shutil
+
+    from behgraph.runs.session import make_plant, plant_robot
+
+    shutil.copy(GRAPHS / "plant.beh", tmp_path / "plant.beh")
+    low = tmp_path / "robots" / "low.toml"
+    low.parent.mkdir()
+    low.write_text("[stance]\nheight = 0.17\nwidth = 0.22\n")
+    hello = (ROOT / "examples" / "hello.beh").read_text()
+    graph = tmp_path / "graph.beh"
+    graph.write_text(
+        hello.replace('"../graphs/plant.beh"', '"plant.beh"').replace(
+            "plant = Lauron();", 'plant = Lauron(robot = "robots/low.toml");'
+        )
+    )
+    schedule = compile_graph(graph)
+    assert plant_robot(schedule) == low.resolve()
+    assert make_plant(RunOptions(), schedule).sim.robot.stance.height == 0.17
+    high = tmp_path / "high.toml"
+    high.write_text("[stance]\nheight = 0.19\nwidth = 0.22\n")
+    assert make_plant(RunOptions(robot=high), schedule).sim.robot.stance.height == 0.19
+
+
+def test_robot_sugar_reaches_the_plant_through_the_graph() -> None:
+    """`-D ROBOT=FILE` alone (no RunOptions.robot) is the robot the shipped graphs simulate."""
+    from behgraph.compiler.overrides import Overrides
+    from behgraph.runs.session import plant_robot
+
+    arachne = ROOT / "robots" / "arachne" / "arachne.toml"
+    schedule = compile_graph(GRAPHS / "lauron.beh", Overrides.of(defines={"ROBOT": str(arachne)}))
+    assert plant_robot(schedule) == arachne
+    assert plant_robot(compile_graph(GRAPHS / "lauron.beh")) is None

@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import os
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -32,6 +33,7 @@ from typing import Any
 
 import numpy as np
 
+from behgraph.compiler.file_access import graph_root
 from behgraph.compiler.overrides import Overrides
 from behgraph.compiler.schedule import Schedule
 from behgraph.robot.config import PRESETS
@@ -100,9 +102,30 @@ def graph_overrides_of(options: RunOptions) -> Overrides:
     )
 
 
-def robot_description(options: RunOptions) -> RobotDescription:
+def plant_robot(schedule: Schedule) -> Path | None:
+    """The robot file the graph's plant names (`plant = Lauron(robot = "...")`), or None.
+
+    The compiler checked it as a `path` parameter and recorded it relative to the graph's root
+    (or absolute), so it is found from any current directory."""
+    for inst in schedule.instances:
+        if inst.is_plant and "robot" in inst.paths:
+            root = graph_root(schedule.source)
+            return Path(os.path.normpath(os.path.join(root, str(inst.params["robot"]))))
+    return None
+
+
+def robot_file(options: RunOptions, schedule: Schedule | None = None) -> Path | None:
+    """The description the run simulates: `--robot` (options.robot) if given, else the one the
+    graph's plant names, else None (the built-in LAURON III)."""
+    if options.robot:
+        return Path(options.robot)
+    return plant_robot(schedule) if schedule is not None else None
+
+
+def robot_description(options: RunOptions, schedule: Schedule | None = None) -> RobotDescription:
     """The simulated robot: the description file (or the default), preset, actuator seed."""
-    robot = load_robot(options.robot) if options.robot else default_robot()
+    path = robot_file(options, schedule)
+    robot = load_robot(path) if path else default_robot()
     config = robot.config
     if options.actuators is not None:
         if options.actuators not in PRESETS:
@@ -125,13 +148,13 @@ def initial_feet(options: RunOptions, robot: RobotDescription) -> np.ndarray | N
     return offset_targets(robot.reference_feet, pose)
 
 
-def make_plant(options: RunOptions) -> Any:
-    """The simulated LAURON for these options (behgraph.sim.plant.LauronPlant)."""
+def make_plant(options: RunOptions, schedule: Schedule | None = None) -> Any:
+    """The simulated robot for these options and the graph's plant (behgraph.sim.plant)."""
     from behgraph.sim.plant import LauronPlant
     from behgraph.sim.terrain import make_terrain
     from behgraph.sim.world import Simulation
 
-    robot = robot_description(options)
+    robot = robot_description(options, schedule)
     terrain = make_terrain(options.terrain, **dict(options.terrain_params))
     feet = initial_feet(options, robot)
     sim = Simulation.create(terrain=terrain, robot=robot, seed=options.seed, initial_feet=feet)
@@ -277,7 +300,7 @@ def run_session(
     schedule: Schedule, options: RunOptions, progress: Progress | None = None
 ) -> RunResult:
     """Bind `schedule` to the simulated robot of `options`, run it, measure it."""
-    plant = make_plant(options)
+    plant = make_plant(options, schedule)
     executor = Executor(schedule, plant)
     dt = executor.clock.dt
     cycles = max(1, round(options.seconds / dt))

@@ -53,6 +53,9 @@ class LauronPlant(Plant):
         "joint_targets": ExpectedPort("control_in", "float[3]", count=LEG_COUNT),
     }
 
+    # the robot file the session built `sim` from, if the graph names one (runs/session.plant_robot)
+    path_params: ClassVar[frozenset[str]] = frozenset({"robot"})
+
     def __init__(self, sim: Simulation | None = None) -> None:
         self.sim = sim if sim is not None else Simulation.create()
         self._leg_outputs: dict[str, list[Port]] = {}
