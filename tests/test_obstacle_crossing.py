@@ -7,10 +7,13 @@ from __future__ import annotations
 import numpy as np
 
 import behgraph
+from behgraph.experiments.obstacle import DISTANCE_M
 from behgraph.robot.config import RobotConfig
 
 HEIGHT = RobotConfig().stance.height / 2  # 10 cm
-NEAR = 0.28
+# the experiment's seed-0 box: a box nearer than ~0.3 m meets the front feet in their first step
+# and tips the robot (docs/controller.md, "Boxes of half the stance height")
+NEAR = DISTANCE_M
 DEPTH = 0.2
 OFFSET = "lower.adaptation.posture.offset"
 
