@@ -168,3 +168,17 @@ def test_a_device_named_on_the_command_line_is_refused(device: str) -> None:
     result = compile_file(device)
     assert result.unreadable and [d.code for d in result.diagnostics] == ["E108"]
     assert "not a regular file (a device)" in result.diagnostics[0].message
+
+
+def test_beh_run_takes_the_search_path_too(tmp_path: Path) -> None:
+    """A graph whose imports are found only through `-I DIR` runs with `beh run -I DIR`, as it
+    lints with `beh lint -I DIR`; without it the run stops at the located import error."""
+    hello = (ROOT / "examples" / "hello.beh").read_text(encoding="utf-8")
+    graph = tmp_path / "hello.beh"
+    graph.write_text(hello.replace('"../graphs/plant.beh"', '"plant.beh"'), encoding="utf-8")
+    run = ["run", str(graph), "--seconds", "0.05"]
+    refused = CliRunner().invoke(main, run)
+    assert refused.exit_code == 1 and "plant.beh" in refused.output
+    found = CliRunner().invoke(main, [*run, "-I", str(ROOT / "graphs")])
+    assert found.exit_code == 0, found.output
+    assert "Traceback" not in refused.output + found.output

@@ -18,6 +18,7 @@ from behgraph.cli.common import (
     debugging,
     fail,
     failures_as_messages,
+    file_access_options,
     message_of,
     override_options,
     parse_numbers,
@@ -29,6 +30,7 @@ from behgraph.cli.view import rerun_of_run
 from behgraph.runtime.recording import RECORDING_NAME
 
 if TYPE_CHECKING:
+    from behgraph.compiler.file_access import FileAccess
     from behgraph.compiler.overrides import Overrides
 
 EXAMPLE = """
@@ -155,7 +157,7 @@ def _load_robot(robot: Path | None) -> dict[str, Any] | None:
     return tomllib.loads(robot.read_text(encoding="utf-8"))
 
 
-def _compile_graph(graph: Path, overrides: Any) -> Any:
+def _compile_graph(graph: Path, overrides: Any, access: FileAccess) -> Any:
     """Compile GRAPH (once) as `beh compile` does: its diagnostics, and exit unless it can run."""
     if graph.suffix == ".json":
         fail(
@@ -164,7 +166,9 @@ def _compile_graph(graph: Path, overrides: Any) -> Any:
             f"{graph}`)",
             EXIT_USAGE,
         )
-    result = compile_or_exit(str(graph), library_hint="; nothing to run", overrides=overrides)
+    result = compile_or_exit(
+        str(graph), library_hint="; nothing to run", overrides=overrides, access=access
+    )
     return result.schedule
 
 
@@ -255,6 +259,7 @@ def _compile_graph(graph: Path, overrides: Any) -> Any:
     help="stream the run live to a Rerun viewer: HOST:PORT or its rerun+http:// URL",
 )
 @override_options
+@file_access_options
 @click.option("--no-animation", is_flag=True, help="skip the animation (faster)")
 @click.option("--force", is_flag=True, help="replace another run's files in DIR")
 @click.option("--debug", is_flag=True, help="show the traceback of an unexpected error")
@@ -276,6 +281,7 @@ def run(
     no_animation: bool,
     debug: bool,
     overrides: Overrides,
+    access: FileAccess,
     force: bool,
     rerun_file: str | None,
     rerun_connect: str | None,
@@ -315,7 +321,7 @@ def run(
         waypoint=_waypoint(waypoint),
         overrides=overrides,
     )
-    schedule = _compile_graph(graph, graph_overrides_of(options))
+    schedule = _compile_graph(graph, graph_overrides_of(options), access)
     out_dir = _output_dir(out_dir, record, graph, force)
     options = dataclasses.replace(
         options,
