@@ -83,17 +83,10 @@ class Trace:
         feet_local: FloatArray,
     ) -> None:
         k = self.count
-        if k == self.capacity:
-            raise IndexError("trace full")
-        self.time[k] = t
-        self.trunk[k] = trunk
-        self.tilt[k] = tilt
+        self.add_trunk(t, trunk, tilt, com, trunk_contact)
         self.feet[k] = feet
         self.clearance[k] = clearance
-        self.com[k] = com
-        self.trunk_contact[k] = trunk_contact
         self.feet_local[k] = feet_local
-        self.count = k + 1
 
     def add_trunk(
         self, t: float, trunk: FloatArray, tilt: FloatArray, com: FloatArray, trunk_contact: bool
