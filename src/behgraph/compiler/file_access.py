@@ -33,6 +33,10 @@ class TooLarge(Refused):
     """A regular file beyond the size bound."""
 
 
+class NotRegular(Refused):
+    """A directory, FIFO, device or socket where a file was named."""
+
+
 @dataclass(frozen=True)
 class FileAccess:
     """Where named files may be: `roots` (the graph's directory first, then the search path)."""
@@ -124,7 +128,7 @@ def read_regular_prefix(path: str, count: int) -> bytes:
 def refuse_irregular(mode: int) -> None:
     if stat.S_ISREG(mode):
         return
-    raise Refused(f"not a regular file (a {_kind(mode)})")
+    raise NotRegular(f"not a regular file (a {_kind(mode)})")
 
 
 def _kind(mode: int) -> str:

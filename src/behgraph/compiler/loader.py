@@ -11,7 +11,13 @@ from collections.abc import Iterator
 
 from behgraph.compiler import ast
 from behgraph.compiler.diagnostics import Diagnostic, Diagnostics, Label, error
-from behgraph.compiler.file_access import FileAccess, Refused, TooLarge, read_regular_prefix
+from behgraph.compiler.file_access import (
+    FileAccess,
+    NotRegular,
+    Refused,
+    TooLarge,
+    read_regular_prefix,
+)
 from behgraph.compiler.parse import MAX_FILE_BYTES, decode_source, parse_text
 from behgraph.compiler.span import Span
 
@@ -218,7 +224,7 @@ class Loader:
                 f"import of `{imp.path}` refused: {exc}",
                 imp.span,
                 label="imported here",
-                hint=_refused_hint(str(exc)),
+                hint=_refused_hint(exc),
             )
             return None
         except OSError as exc:
@@ -245,8 +251,8 @@ class _Uncached:
 _NO_CACHE = _Uncached()
 
 
-def _refused_hint(reason: str) -> str:
-    if "regular file" in reason:
+def _refused_hint(exc: Refused) -> str:
+    if isinstance(exc, NotRegular):
         return "an import names a .beh file (not a directory, FIFO or device)"
     return (
         "imports stay inside the graph's directory; add a library directory with `-I DIR`, "

@@ -26,7 +26,7 @@ import os
 
 from behgraph.compiler.diagnostics import Diagnostics, Label
 from behgraph.compiler.expressions import Text, Value
-from behgraph.compiler.file_access import FileAccess, Refused, read_regular_prefix
+from behgraph.compiler.file_access import FileAccess, NotRegular, Refused, read_regular_prefix
 from behgraph.compiler.overrides_read import COMMAND_LINE
 from behgraph.compiler.span import Span
 
@@ -128,7 +128,7 @@ def _unreadable(exc: OSError) -> str:
 
 
 def _refused_hint(exc: Refused) -> str:
-    if "regular file" in str(exc):
+    if isinstance(exc, NotRegular):
         return "a path parameter names a file (not a directory, FIFO or device)"
     return _REFUSED_HINT
 
