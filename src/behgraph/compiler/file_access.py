@@ -92,6 +92,12 @@ def graph_root(graph_file: str) -> str:
     return FileAccess().rooted_at(graph_file).roots[0]
 
 
+def rooted_path(root: str, recorded: str) -> str:
+    """The file a Schedule's recorded `path` parameter names: relative to `root` (the graph's
+    root, `graph_root`), or absolute as recorded (compiler/paths.py)."""
+    return os.path.normpath(os.path.join(root, recorded))
+
+
 def project_root(folder: str) -> str:
     """The nearest of `folder` and its parents holding a ROOT_MARKERS entry, else `folder`."""
     start = _real(folder)

@@ -24,7 +24,6 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import os
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -33,7 +32,7 @@ from typing import Any
 
 import numpy as np
 
-from behgraph.compiler.file_access import graph_root
+from behgraph.compiler.file_access import graph_root, rooted_path
 from behgraph.compiler.overrides import Overrides
 from behgraph.compiler.schedule import Schedule
 from behgraph.robot.config import PRESETS
@@ -109,8 +108,7 @@ def plant_robot(schedule: Schedule) -> Path | None:
     (or absolute), so it is found from any current directory."""
     for inst in schedule.instances:
         if inst.is_plant and "robot" in inst.paths:
-            root = graph_root(schedule.source)
-            return Path(os.path.normpath(os.path.join(root, str(inst.params["robot"]))))
+            return Path(rooted_path(graph_root(schedule.source), str(inst.params["robot"])))
     return None
 
 

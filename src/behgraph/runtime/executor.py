@@ -21,13 +21,12 @@ from __future__ import annotations
 
 import copy
 import math
-import os
 import re
 from collections.abc import Callable
 from dataclasses import dataclass
 from types import SimpleNamespace
 
-from behgraph.compiler.file_access import graph_root
+from behgraph.compiler.file_access import graph_root, rooted_path
 from behgraph.compiler.schedule import (
     SCHEDULE_FORMAT,
     ArbitrateStep,
@@ -278,7 +277,7 @@ class Executor:
         if inst.paths and self._root is None:
             self._root = graph_root(self.schedule.source)
         for name in inst.paths:
-            params[name] = os.path.normpath(os.path.join(self._root or "", str(params[name])))
+            params[name] = rooted_path(self._root or "", str(params[name]))
         return params
 
     def _namespace(self, path: str, named_ports: dict[str, int]) -> SimpleNamespace:
