@@ -65,18 +65,16 @@ class Posture(Behaviour):
         self.max_tilt = float(p.max_tilt)
         self.ramp_shift = float(p.ramp_shift)
         self.max_shift = float(p.max_shift)
+        robot = kinematics(getattr(p, "robot", "")).description
+        self.ir_origin = robot.config.sensors.ir_down_origin
         self.ir_nominal = float(p.ir_nominal)
         if self.ir_nominal < 0.0:
-            robot = kinematics(getattr(p, "robot", "")).description
-            self.ir_nominal = robot.stance_height + robot.config.sensors.ir_down_origin[2]
+            self.ir_nominal = robot.stance_height + self.ir_origin[2]
         self.clearance = float(p.clearance)
         self.max_raise = float(p.max_raise)
         self.drop_clearance = float(p.drop_clearance)
         self.max_lower = float(p.max_lower)
         self.shift_release = float(p.shift_release) * self.clock.dt
-        self.ir_origin = kinematics(
-            getattr(p, "robot", "")
-        ).description.config.sensors.ir_down_origin
         self.offset = np.zeros(6)
 
     def ground_under_front(self, ir_down: float, roll: float, pitch: float) -> float:
