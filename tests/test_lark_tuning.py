@@ -13,7 +13,7 @@ from lark.exceptions import UnexpectedInput
 
 from behgraph.compiler import ast
 from behgraph.compiler.lark_tuning import TunedParser, tune
-from behgraph.compiler.parse import AstBuilder, _attempt, _parser, grammar_text
+from behgraph.compiler.parse import AstBuilder, _attempt, _parser, ast_parser, grammar_text
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -193,18 +193,8 @@ def _builder_outcome(tuned: bool, text: str) -> Any:
 def _ast_parsers() -> dict[bool, tuple[Lark, AstBuilder]]:
     parsers = {}
     for tuned in (False, True):
-        builder = AstBuilder()
+        parser, builder = ast_parser(tuned=tuned)
         builder.file = "t.beh"
-        parser = Lark(
-            grammar_text(),
-            parser="lalr",
-            lexer="contextual",
-            keep_all_tokens=True,
-            transformer=builder,
-            maybe_placeholders=False,
-        )
-        if tuned:
-            tune(parser)
         parsers[tuned] = (parser, builder)
     return parsers
 

@@ -468,17 +468,19 @@ def _unquote(token: Token) -> str:
 
 @cache
 def _parser() -> tuple[Lark, AstBuilder]:
-    return _parser_from("start")
+    return ast_parser("start")
 
 
 @cache
 def _expression_parser() -> tuple[Lark, AstBuilder]:
     """The grammar started at `expr`: built only when an override's value is parsed."""
-    return _parser_from("expr")
+    return ast_parser("expr")
 
 
-def _parser_from(start: str) -> tuple[Lark, AstBuilder]:
-    """The LALR parser of the grammar from rule `start`, building the AST as it parses."""
+def ast_parser(start: str = "start", tuned: bool = True) -> tuple[Lark, AstBuilder]:
+    """The LALR parser of the grammar from rule `start`, building the AST as it parses; driven
+    by compiler/lark_tuning.py unless `tuned` is False (lark's own loop, which
+    tests/test_lark_tuning.py compares it with)."""
     builder = AstBuilder()
     parser = Lark(
         grammar_text(),
@@ -489,7 +491,8 @@ def _parser_from(start: str) -> tuple[Lark, AstBuilder]:
         maybe_placeholders=False,
         start=start,
     )
-    tune(parser)
+    if tuned:
+        tune(parser)
     return parser, builder
 
 
