@@ -83,7 +83,7 @@ def crossing(outcome: Outcome) -> dict[str, Any]:
     height, near = box["height"], box["distance"]
     trace = outcome.trace
     x = trace.trunk[:, 0]
-    far = near + DEPTH_M
+    far = near + box["depth"]
     beyond = np.flatnonzero(x >= far + BEYOND_M)
     feet = trace.feet
     over = (feet[:, :, 0] >= near) & (feet[:, :, 0] <= far)
@@ -175,12 +175,12 @@ def plot(outcomes: Sequence[Outcome], result: dict[str, Any], out_dir: Path) -> 
         firsts.setdefault(outcome.job.label, outcome)
     fig, axes = plt.subplots(1, len(firsts), figsize=(5 * len(firsts), 3.6), squeeze=False)
     for ax, outcome in zip(axes[0], firsts.values(), strict=True):
-        height = dict(outcome.job.options.terrain_params)["height"]
+        box = dict(outcome.job.options.terrain_params)
+        height, near = box["height"], box["distance"]
         for leg, name in enumerate(("L1", "L2", "L3")):
             feet = outcome.trace.feet[:, leg]
             ax.plot(feet[:, 0], feet[:, 2], lw=0.8, label=name)
-        near = dict(outcome.job.options.terrain_params)["distance"]
-        ax.fill_between([near, near + DEPTH_M], 0, height, color="gray", alpha=0.5)
+        ax.fill_between([near, near + box["depth"]], 0, height, color="gray", alpha=0.5)
         crossed = "crossed" if crossing(outcome)["success"] else "not crossed"
         title = (
             f"{height * 100:g} cm box at {near:g} m (seed {outcome.job.options.seed}), {crossed}"
