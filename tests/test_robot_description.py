@@ -313,6 +313,82 @@ def test_a_robot_that_is_not_a_hexapod_is_refused_with_what_was_found(
     assert str(tmp_path / "robot.urdf") in str(error.value)
 
 
+ZERO_INERTIA = 'ixx="0" iyy="0" izz="0" ixy="0" ixz="0" iyz="0"'
+LEG_INERTIA = 'ixx="1e-5" iyy="1e-5" izz="1e-5" ixy="0" ixz="0" iyz="0"'
+
+
+def _massless_leaf(text: str) -> str:
+    """leg 0's last link and its welded foot (what leg0_j2 moves) of mass 0."""
+    head, _, tail = text.partition('<link name="leg0_link2">')
+    tail = tail.replace('<mass value="0.05"/>', '<mass value="0"/>', 1)
+    tail = tail.replace(LEG_INERTIA, ZERO_INERTIA, 1).replace(
+        '<link name="leg0_foot">',
+        f'<link name="leg0_foot"><inertial><mass value="0"/><inertia {ZERO_INERTIA}/></inertial>',
+    )
+    return head + '<link name="leg0_link2">' + tail
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        (
+            radial_urdf().replace('<mass value="0.05"/>', '<mass value="-0.05"/>', 1),
+            "robot.urdf:3: link 'leg0_link0': <mass> value='-0.05': a mass is not negative",
+        ),
+        (
+            radial_urdf().replace('ixx="1e-5"', 'ixx="-1e-5"', 1),
+            "link 'leg0_link0': <inertia> ixx='-1e-5': a moment of inertia is not negative",
+        ),
+        (
+            radial_urdf().replace('<box size="0.2 0.2 0.04"/>', '<box size="0.2 0 0.04"/>'),
+            "link 'base': <box> size='0.2 0 0.04': sizes are positive",
+        ),
+        (
+            radial_urdf().replace('<sphere radius="0.01"/>', '<sphere radius="-0.01"/>', 1),
+            "link 'leg0_foot': <sphere> radius='-0.01': sizes are positive",
+        ),
+        (
+            _massless_leaf(radial_urdf()),
+            "joint 'leg0_j2' moves no mass (links leg0_link2, leg0_foot)",
+        ),
+        (
+            radial_urdf().replace('<mass value="1"/>', '<mass value="0"/>', 1),
+            "the trunk (links base) has no mass",
+        ),
+        (
+            # leg 0's first joint hangs off its own last link: a loop cut off from the base
+            radial_urdf().replace(
+                '<parent link="base"/><child link="leg0_link0"/>',
+                '<parent link="leg0_link2"/><child link="leg0_link0"/>',
+            ),
+            "links not connected to the root link 'base' (a joint loop): leg0_link0",
+        ),
+        (
+            radial_urdf()
+            .replace('<child link="leg1_foot"/>', '<child link="leg0_foot"/>')
+            .replace('<link name="leg1_foot">', '<link name="leg1_foot_unused">'),
+            "link 'leg0_foot' is the child of two joints: leg0_foot_joint, leg1_foot_joint",
+        ),
+    ],
+)
+def test_impossible_masses_sizes_and_joint_trees_are_refused_naming_the_field(
+    tmp_path: Path, text: str, message: str
+) -> None:
+    with pytest.raises(RobotDescriptionError) as error:
+        load_robot(write(tmp_path, text))
+    assert message in str(error.value)
+    assert str(tmp_path / "robot.urdf") in str(error.value)
+
+
+def test_a_massless_link_welded_to_a_massive_one_is_accepted(tmp_path: Path) -> None:
+    # a frame link of zero mass (a foot marker) is common; only a joint moving nothing is refused
+    text = radial_urdf().replace(
+        '<link name="leg0_foot">',
+        f'<link name="leg0_foot"><inertial><mass value="0"/><inertia {ZERO_INERTIA}/></inertial>',
+    )
+    assert len(load_robot(write(tmp_path, text)).legs) == 6
+
+
 def test_a_foot_list_of_the_wrong_length_says_how_many_feet(tmp_path: Path) -> None:
     write(tmp_path, radial_urdf())
     toml = write(

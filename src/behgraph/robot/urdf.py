@@ -48,6 +48,7 @@ class Geometry:
 class Link:
     name: str
     mass: float = 0.0
+    inertial: bool = False  # the file gives <inertial> (else the simulation gives it 1 g)
     com: FloatArray = field(default_factory=lambda: np.zeros(3))  # link frame
     inertia: FloatArray = field(default_factory=lambda: np.zeros((3, 3)))  # about the COM
     collisions: tuple[Geometry, ...] = ()
@@ -194,14 +195,40 @@ def _element_lines(text: str) -> list[int]:
 
 
 def _root_link(path: Path, links: dict[str, Link], joints: dict[str, Joint]) -> str:
-    children = {j.child for j in joints.values()}
-    roots = [name for name in links if name not in children]
+    parents: dict[str, list[str]] = {}
+    for joint in joints.values():
+        parents.setdefault(joint.child, []).append(joint.name)
+    for child, names in parents.items():
+        if len(names) > 1:
+            raise UrdfError(
+                f"{path}: link {child!r} is the child of two joints: {', '.join(names)}; "
+                "a URDF is a tree"
+            )
+    roots = [name for name in links if name not in parents]
     if len(roots) != 1:
         found = ", ".join(roots) or "none (a joint loop)"
         raise UrdfError(
             f"{path}: a URDF has exactly one root link (no parent joint); found {found}"
         )
+    reached = _reachable(roots[0], joints)
+    cut_off = [name for name in links if name not in reached]
+    if cut_off:
+        raise UrdfError(
+            f"{path}: links not connected to the root link {roots[0]!r} (a joint loop): "
+            f"{', '.join(cut_off)}"
+        )
     return roots[0]
+
+
+def _reachable(root: str, joints: dict[str, Joint]) -> set[str]:
+    reached, pending = {root}, [root]
+    while pending:
+        parent = pending.pop()
+        for joint in joints.values():
+            if joint.parent == parent and joint.child not in reached:
+                reached.add(joint.child)
+                pending.append(joint.child)
+    return reached
 
 
 class _Reader:
@@ -242,18 +269,30 @@ class _Reader:
             mass_element = inertial.find("mass")
             if mass_element is not None:
                 mass = self.numbers(mass_element, "value", 1, "")[0]
+                if mass < 0:
+                    raise UrdfError(
+                        f"{self.where(mass_element)}: link {name!r}: <mass> value="
+                        f"{mass_element.get('value')!r}: a mass is not negative (kg)"
+                    )
             placement = self.origin(inertial)
             com = placement[:3, 3].copy()
             moment = inertial.find("inertia")
             if moment is not None:
                 names = ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
                 ixx, ixy, ixz, iyy, iyz, izz = (self.numbers(moment, n, 1, "0")[0] for n in names)
+                for key, value in (("ixx", ixx), ("iyy", iyy), ("izz", izz)):
+                    if value < 0:
+                        raise UrdfError(
+                            f"{self.where(moment)}: link {name!r}: <inertia> {key}="
+                            f"{moment.get(key)!r}: a moment of inertia is not negative (kg*m^2)"
+                        )
                 local = np.array(((ixx, ixy, ixz), (ixy, iyy, iyz), (ixz, iyz, izz)))
                 rotation = placement[:3, :3]
                 inertia = rotation @ local @ rotation.T
         return Link(
             name=name,
             mass=mass,
+            inertial=inertial is not None,
             com=com,
             inertia=inertia,
             collisions=tuple(self.geometry(e, name) for e in element.findall("collision")),
@@ -274,12 +313,12 @@ class _Reader:
         if shape is None:
             raise UrdfError(f"{self.where(element)}: link {link!r}: <{element.tag}> has no shape")
         if shape.tag == "box":
-            return Geometry("box", origin, tuple(self.numbers(shape, "size", 3, "")))
+            return Geometry("box", origin, tuple(self.sizes(shape, link, "size", 3)))
         if shape.tag == "cylinder":
-            radius = self.numbers(shape, "radius", 1, "")[0]
-            return Geometry("cylinder", origin, (radius, self.numbers(shape, "length", 1, "")[0]))
+            radius = self.sizes(shape, link, "radius", 1)[0]
+            return Geometry("cylinder", origin, (radius, self.sizes(shape, link, "length", 1)[0]))
         if shape.tag == "sphere":
-            return Geometry("sphere", origin, (self.numbers(shape, "radius", 1, "")[0],))
+            return Geometry("sphere", origin, (self.sizes(shape, link, "radius", 1)[0],))
         if shape.tag == "mesh":
             scale = self.numbers(shape, "scale", 3, "1 1 1")
             mesh = self.mesh_file(shape, link)
@@ -288,6 +327,15 @@ class _Reader:
             f"{self.where(shape)}: link {link!r}: unknown geometry <{shape.tag}> "
             "(URDF has box, cylinder, sphere, mesh)"
         )
+
+    def sizes(self, shape: ET.Element, link: str, attribute: str, count: int) -> list[float]:
+        values = self.numbers(shape, attribute, count, "")
+        if min(values) <= 0:
+            raise UrdfError(
+                f"{self.where(shape)}: link {link!r}: <{shape.tag}> {attribute}="
+                f"{shape.get(attribute)!r}: sizes are positive (m)"
+            )
+        return values
 
     def mesh_file(self, element: ET.Element, link: str) -> Path:
         filename = element.get("filename", "")

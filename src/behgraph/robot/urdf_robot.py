@@ -83,6 +83,7 @@ def find_legs(
             f"{model.root!r}: {names}); a hexapod has {LEG_COUNT}"
         )
     raw = [_follow(model, base, joint, number, where) for number, joint in enumerate(starts, 1)]
+    _check_masses(model, base, raw, where)
     feet = _feet(model, raw, foot_links, foot_radius, where)
     order = _order(raw, where)
     chains, links = [], []
@@ -108,6 +109,30 @@ def find_legs(
         trunk_size=size,
         trunk_mass=mass,
     )
+
+
+def _massless(model: UrdfModel, links: list[str]) -> bool:
+    """No mass: every link gives an <inertial> of mass 0 (one without gets 1 g in the sim)."""
+    return all(model.links[link].inertial and model.links[link].mass == 0 for link in links)
+
+
+def _check_masses(
+    model: UrdfModel, base: dict[str, FloatArray], legs: list[_RawLeg], where: str
+) -> None:
+    """A trunk and every joint's moved links need mass: DART cannot accelerate nothing."""
+    if _massless(model, list(base)):
+        raise UrdfError(
+            f"{where}: the trunk (links {', '.join(base)}) has no mass; give it a positive "
+            "<inertial><mass value=..>"
+        )
+    for leg in legs:
+        for index, joint in enumerate(leg.joints):
+            moved = [link for segment in leg.segments[index:] for link in segment]
+            if _massless(model, moved):
+                raise UrdfError(
+                    f"{where}:{joint.line}: joint {joint.name!r} moves no mass (links "
+                    f"{', '.join(moved)}); give one of them a positive <inertial><mass value=..>"
+                )
 
 
 def _follow(
