@@ -121,6 +121,17 @@ def test_cli_writes_json_plot_and_table(tmp_path: Path) -> None:
     assert (tmp_path / "turn.png").is_file()
 
 
+def test_cli_refuses_an_out_dir_it_cannot_create_before_running_anything(tmp_path: Path) -> None:
+    (tmp_path / "a_file").write_text("", encoding="utf-8")
+    out = tmp_path / "a_file" / "results"
+    result = CliRunner().invoke(
+        main, ["experiment", "turn", "--quick", "--jobs", "1", "--out", str(out)]
+    )
+    assert result.exit_code == 2, result.output
+    assert f"--out {out}: cannot create the directory" in result.output
+    assert "simulated" not in result.output  # refused before the first run, not after the last
+
+
 def test_cli_rejects_an_unknown_experiment_without_a_traceback() -> None:
     result = CliRunner().invoke(main, ["experiment", "walkabout"])
     assert result.exit_code != 0

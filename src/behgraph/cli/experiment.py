@@ -14,6 +14,7 @@ from behgraph.cli.common import (
     debugging,
     failures_as_messages,
     override_options,
+    prepare_output_dir,
     progress_options,
     report_compile_error,
     simulated_seconds_bar,
@@ -132,6 +133,8 @@ def experiment_command(
     names = list(EXPERIMENTS) if name == "all" else [name]
     if name == "all" and out_dir is None:
         out_dir = Path("results") / ("experiments-quick" if quick else "experiments")
+    if out_dir is not None:
+        prepare_output_dir(out_dir)  # before the first run: a bad --out loses no work
     started = time.monotonic()
 
     def run(each: str, opts: Any, out: Path | None, cache: dict) -> Any:
