@@ -64,7 +64,7 @@ class BehLexer(RegexLexer):
     tokens: ClassVar[dict[str, list]] = {
         "root": [
             (r"\s+", Whitespace),
-            (r"//[^\n]*", Comment.Single),
+            (r"//[^\r\n]*", Comment.Single),
             (r"/\*", Comment.Multiline, "block_comment"),
             (r'"', String.Double, "string"),
             # `behaviour Step {`, `plant Hexapod {`, `group Leg {`
@@ -119,9 +119,9 @@ class BehLexer(RegexLexer):
         ],
         "string": [
             (r'\\["\\]', String.Escape),
-            (r'[^"\\\n]+', String.Double),
+            (r'[^"\\\r\n]+', String.Double),
             (r'"', String.Double, "#pop"),
-            (r"\n", Text, "#pop"),  # unterminated: end the string at the line's end
+            (r"\r\n|\r|\n", Text, "#pop"),  # unterminated: the string ends with its line
             (r"\\", String.Double),
         ],
     }

@@ -9,6 +9,7 @@ examples/bad.beh:7:9: error[E101]: unknown behaviour type or group `GrondContact
 
 from __future__ import annotations
 
+import re
 from collections.abc import Callable
 from functools import lru_cache
 
@@ -86,11 +87,18 @@ def render(diag: Diagnostic, sources: dict[str, str], highlight: Highlighter | N
     return out
 
 
+_LINE_END = re.compile(r"\r\n|\r|\n")
+
+
+def source_lines(text: str) -> list[str]:
+    """`text`'s lines as the parser counts them: `\n`, `\r\n` and a lone `\r` each end one."""
+    return list(_lines(text))
+
+
 @lru_cache(maxsize=16)
-def _lines(text: str) -> list[str]:
-    """A file split into lines once, not once per diagnostic (str hashes are cached); `\n`,
-    `\r\n` and a lone `\r` each end a line, as in the parser."""
-    return [part for line in text.split("\n") for part in line.removesuffix("\r").split("\r")]
+def _lines(text: str) -> tuple[str, ...]:
+    """A file split into lines once, not once per diagnostic (str hashes are cached)."""
+    return tuple(_LINE_END.split(text))
 
 
 def render_plain(diag: Diagnostic, sources: dict[str, str]) -> str:

@@ -19,6 +19,7 @@ from dataclasses import dataclass, field
 from typing import Literal
 
 from behgraph.compiler import ast
+from behgraph.compiler.render import source_lines
 from behgraph.compiler.span import Span
 
 Kind = Literal[
@@ -119,7 +120,7 @@ class _Member:
 class _Indexer:
     def __init__(self, modules: list[ast.Module], sources: dict[str, str]) -> None:
         self.modules = modules
-        self.lines = {file: text.split("\n") for file, text in sources.items()}
+        self.lines = {file: source_lines(text) for file, text in sources.items()}
         self.index = SymbolIndex()
         self.globals: dict[str, Symbol] = {}
         self.groups: dict[str, ast.GroupDecl] = {}

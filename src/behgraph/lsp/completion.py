@@ -15,6 +15,7 @@ from lsprotocol import types
 from behgraph.compiler import ast
 from behgraph.compiler.schedule import PortClass
 from behgraph.lsp.documents import Analysis
+from behgraph.lsp.positions import text_lines
 
 _NAME = r"[A-Za-z_][A-Za-z0-9_]*"
 _AFTER_DOT = re.compile(rf"({_NAME})\s*(?:\[[^\]]*\])?\s*\.\s*({_NAME})?$")
@@ -39,7 +40,7 @@ def complete(
     analysis: Analysis, text: str, line: int, col: int, impl_names: Iterable[str]
 ) -> list[types.CompletionItem]:
     """Completions at (line, col) (1-based) of `text`, the document as it is now."""
-    lines = text.split("\n")
+    lines = text_lines(text)
     current = lines[line - 1][: col - 1] if line <= len(lines) else ""
     prefix = _prefix(lines, line, col)
     cut = max(prefix.rfind(";"), prefix.rfind("{"), prefix.rfind("}"))

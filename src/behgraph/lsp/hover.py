@@ -15,6 +15,7 @@ from behgraph.compiler.symbols import Occurrence
 from behgraph.compiler.wording import number_text, type_ref_text
 from behgraph.lsp.documents import Analysis
 from behgraph.lsp.navigation import definition_of
+from behgraph.lsp.positions import text_lines
 
 _COMMENT = re.compile(r"^\s*//\s?(.*)$")
 _TRAILING = re.compile(r"//\s?(.*)$")
@@ -241,7 +242,7 @@ def _comment(analysis: Analysis, definition: Occurrence | None) -> str:
     text = analysis.result.sources.get(definition.span.file)
     if text is None:
         return ""
-    lines = text.split("\n")
+    lines = text_lines(text)
     k = definition.span.line - 1
     trailing = _TRAILING.search(lines[k]) if k < len(lines) else None
     above: list[str] = []
@@ -261,7 +262,7 @@ def _type_text_of(ref: ast.TypeRef) -> str:
 
 def _expr_text(analysis: Analysis, expr: ast.Expr) -> str:
     text = analysis.result.sources.get(expr.span.file, "")
-    lines = text.split("\n")
+    lines = text_lines(text)
     span = expr.span
     if span.line == span.end_line and span.line <= len(lines):
         return lines[span.line - 1][span.col - 1 : span.end_col - 1]

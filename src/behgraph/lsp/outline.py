@@ -22,7 +22,7 @@ from behgraph.authoring.lexer import BehLexer
 from behgraph.compiler.span import Span
 from behgraph.compiler.symbols import Occurrence
 from behgraph.lsp.documents import Analysis
-from behgraph.lsp.positions import span_range
+from behgraph.lsp.positions import span_range, text_lines
 
 TOKEN_TYPES = [
     "keyword", "type", "class", "property", "variable", "number", "string", "comment",
@@ -120,7 +120,7 @@ def semantic_tokens(text: str, units: Callable[[str], int] = len) -> list[int]:
     line = col = 0
     for _, token_type, value in BehLexer().get_tokens_unprocessed(text):
         kind = _kind(token_type)
-        for k, part in enumerate(value.split("\n")):
+        for k, part in enumerate(text_lines(value)):
             if k > 0:
                 line, col = line + 1, 0
             if kind is not None and part.strip():

@@ -5,7 +5,6 @@ ClientColumns converts at the boundary to the client's position encoding."""
 from __future__ import annotations
 
 import os
-import re
 from collections.abc import Callable
 from typing import Any, TypeVar, cast
 
@@ -14,6 +13,7 @@ from lsprotocol import types
 from pygls.uris import from_fs_path, to_fs_path
 from pygls.workspace.position_codec import PositionCodec
 
+from behgraph.compiler.render import source_lines
 from behgraph.compiler.span import Span
 
 T = TypeVar("T")
@@ -49,7 +49,9 @@ def start_of(path: str) -> types.Location:
     return types.Location(uri=path_uri(path), range=types.Range(start=point, end=point))
 
 
-_LINE_END = re.compile(r"\r\n|\r|\n")  # the compiler's line ends (a lone `\r` ends a line too)
+def text_lines(text: str) -> list[str]:
+    """`text`'s lines, split where the compiler splits them (`\n`, `\r\n`, a lone `\r`)."""
+    return source_lines(text)
 
 
 class ClientColumns:
@@ -127,5 +129,5 @@ class ClientColumns:
         lines = self._lines.get(uri)
         if lines is None:
             text = self.text_of(uri_path(uri))
-            lines = self._lines[uri] = _LINE_END.split(text) if text is not None else []
+            lines = self._lines[uri] = text_lines(text) if text is not None else []
         return lines[number] if 0 <= number < len(lines) else ""

@@ -10,7 +10,7 @@ from lsprotocol import types
 
 from behgraph.compiler import ast
 from behgraph.lsp.documents import Analysis
-from behgraph.lsp.positions import line_col, path_uri, span_range
+from behgraph.lsp.positions import line_col, path_uri, span_range, text_lines
 
 _MEANT = re.compile(r"did you mean `([^`]+)`\?")
 _BACKTICKED = re.compile(r"`([^`]+)`")
@@ -124,7 +124,7 @@ def _action(
 
 
 def _last_word_in(text: str, where: types.Range, word: str) -> types.Range | None:
-    lines = text.split("\n")
+    lines = text_lines(text)
     if where.start.line != where.end.line or where.start.line >= len(lines):
         return None
     line = lines[where.start.line]
@@ -143,7 +143,7 @@ def _last_word_in(text: str, where: types.Range, word: str) -> types.Range | Non
 
 
 def _char_at(text: str, position: types.Position) -> str:
-    lines = text.split("\n")
+    lines = text_lines(text)
     if position.line >= len(lines):
         return ""
     return lines[position.line][position.character : position.character + 1]
