@@ -40,6 +40,12 @@ def ensure_venv() -> None:
     STAMP.write_text(_project_hash())
 
 
+def walk_arguments(extra: list[str]) -> list[str]:
+    """`beh run`'s arguments for the walk; each walk replaces the last one's results/walk/."""
+    return ["run", "graphs/lauron.beh", "--terrain", "flat", "--seconds", "20",
+            "--out", "results/walk", "--force", *extra]
+
+
 def main(argv: list[str]) -> int:
     if not argv or argv[0] not in {"walk", "test", "setup"}:
         print(__doc__, file=sys.stderr)
@@ -49,8 +55,7 @@ def main(argv: list[str]) -> int:
     if job == "setup":
         return 0
     if job == "walk":
-        command = [str(BIN / "beh"), "run", "graphs/lauron.beh", "--terrain", "flat",
-                   "--seconds", "20", "--out", "results/walk", *extra]
+        command = [str(BIN / "beh"), *walk_arguments(extra)]
     else:
         command = [str(BIN / "python"), "-m", "pytest", *extra]
     return subprocess.run(command, cwd=ROOT).returncode
