@@ -276,6 +276,42 @@ def test_actuator_and_stance_sections_apply_on_top_of_a_urdf(tmp_path: Path) -> 
     assert robot.reference_feet[:, 2] == pytest.approx(0.01 - 0.1)
 
 
+@pytest.mark.parametrize(
+    ("actuators", "message"),
+    [
+        ('force_limit = "x"', "actuators.force_limit: Input should be a valid tuple"),
+        ('force_limit = ["a", 1, 1]', "actuators.force_limit.0: Input should be a valid number"),
+        ("force_limit = [1, 1]", "actuators.force_limit.2: Field required"),
+        ("velocity_limit = -1", "actuators.velocity_limit: Input should be greater than 0"),
+    ],
+)
+def test_bad_actuator_limits_on_a_urdf_robot_are_a_message_not_a_traceback(
+    tmp_path: Path, actuators: str, message: str
+) -> None:
+    write(tmp_path, radial_urdf())
+    toml = write(tmp_path, f'urdf = "robot.urdf"\n[actuators]\n{actuators}\n', "robot.toml")
+    with pytest.raises(RobotDescriptionError) as error:
+        load_robot(toml)
+    assert f"{toml}: invalid robot configuration" in str(error.value)
+    assert message in str(error.value)
+
+
+def test_the_toml_limits_stand_in_for_a_urdfs_zero_effort_and_velocity(tmp_path: Path) -> None:
+    # the refusal of zero limits in the URDF says "or as [actuators] force_limit / velocity_limit"
+    write(
+        tmp_path,
+        radial_urdf().replace('effort="2"', 'effort="0"').replace('velocity="6"', 'velocity="0"'),
+    )
+    toml = write(
+        tmp_path,
+        'urdf = "robot.urdf"\n[actuators]\nforce_limit = [3.0, 3.0, 3.0]\nvelocity_limit = 5.0\n',
+        "robot.toml",
+    )
+    robot = load_robot(toml)
+    assert robot.effort_limits == pytest.approx(np.full((6, 3), 3.0))
+    assert robot.velocity_limits == pytest.approx(np.full((6, 3), 5.0))
+
+
 def test_the_derived_stance_is_reachable_and_symmetric(tmp_path: Path) -> None:
     robot = load_robot(write(tmp_path, radial_urdf()))
     kin = HexapodKinematics(robot)

@@ -216,8 +216,8 @@ def _urdf_robot(
         found = find_legs(model, options.feet.links, options.feet.radius)
     except UrdfError as error:
         raise RobotDescriptionError(str(error)) from None
-    chains = _with_actuator_overrides(found.chains, options.actuators, source)
     config = _settings(options, found.foot_radius, found.trunk_size, found.trunk_mass, source)
+    chains = _with_actuator_overrides(found.chains, options.actuators, config, source)
     height, feet = _stance(chains, options.stance, source)
     description = RobotDescription(
         name=model.name,
@@ -240,19 +240,20 @@ def _urdf_robot(
 
 
 def _with_actuator_overrides(
-    chains: tuple[LegChain, ...], actuators: dict[str, Any], source: Path
+    chains: tuple[LegChain, ...], actuators: dict[str, Any], config: RobotConfig, source: Path
 ) -> tuple[LegChain, ...]:
-    """The URDF's effort and velocity limits, replaced by the TOML's where it gives them."""
+    """The URDF's effort and velocity limits, replaced by the TOML's where it gives them (the
+    values `config` validated)."""
     import dataclasses
 
-    force = actuators.get("force_limit")
-    speed = actuators.get("velocity_limit")
+    force = config.actuators.force_limit if "force_limit" in actuators else None
+    speed = config.actuators.velocity_limit if "velocity_limit" in actuators else None
     missing = [
         f"{leg.name} {name}"
         for leg in chains
         for name, effort, velocity in zip(leg.joint_names, leg.effort, leg.velocity, strict=True)
-        if ((force is None and not math.isfinite(effort)) or effort <= 0)
-        or ((speed is None and not math.isfinite(velocity)) or velocity <= 0)
+        if (force is None and not (math.isfinite(effort) and effort > 0))
+        or (speed is None and not (math.isfinite(velocity) and velocity > 0))
     ]
     if missing:
         raise RobotDescriptionError(
