@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import re
 from pathlib import Path
 
@@ -149,3 +150,10 @@ def test_robot_sugar_reaches_the_plant_through_the_graph() -> None:
     schedule = compile_graph(GRAPHS / "lauron.beh", Overrides.of(defines={"ROBOT": str(arachne)}))
     assert plant_robot(schedule) == arachne
     assert plant_robot(compile_graph(GRAPHS / "lauron.beh")) is None
+
+
+@pytest.mark.parametrize("seconds", [0.0, -1.0, math.nan, math.inf, 3600.5])
+def test_a_run_length_beh_run_would_refuse_is_refused_from_python_too(seconds: float) -> None:
+    # `beh run --seconds` takes (0, 3600]; RunOptions (behgraph.run, sweeps) holds the same rule
+    with pytest.raises(ValueError, match="seconds"):
+        RunOptions(seconds=seconds)

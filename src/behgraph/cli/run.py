@@ -27,6 +27,7 @@ from behgraph.cli.common import (
     simulated_seconds_bar,
 )
 from behgraph.cli.view import rerun_of_run
+from behgraph.runs import MAX_SECONDS
 from behgraph.runtime.recording import RECORDING_NAME
 
 if TYPE_CHECKING:
@@ -58,7 +59,6 @@ Unexpected errors print a one-line message; --debug (or BEH_DEBUG=1) shows the t
 """
 
 PHYSICS_HZ = 1000.0  # the simulation's 1 ms step: a controller rate must divide it
-MAX_SECONDS = 3600.0  # the trace is kept in memory: one hour of simulated time at most
 MIN_TURN_RADIUS_M = 1e-6  # the drive cannot turn about the trunk's centre
 SUMMARY_KEYS = (
     ("distance_m", "distance", "{:.3f} m"),

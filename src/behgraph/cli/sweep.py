@@ -154,6 +154,7 @@ def _values_text(value: Any) -> str:
 
 
 def _spec(graph: str, settings: dict[str, Any]) -> Any:
+    from behgraph.runs import MAX_SECONDS
     from behgraph.sweeps.axes import Axis, AxisError
     from behgraph.sweeps.plan import SweepSpec
 
@@ -174,8 +175,8 @@ def _spec(graph: str, settings: dict[str, Any]) -> Any:
             _check_robot(str(path))
         axes.append(robot)
     seconds = float(settings.get("seconds") or 5.0)
-    if not 0 < seconds <= 3600:
-        raise AxisError(f"--seconds {seconds:g}: must be > 0 and at most 3600")
+    if not 0 < seconds <= MAX_SECONDS:
+        raise AxisError(f"--seconds {seconds:g}: must be > 0 and at most {MAX_SECONDS:g}")
     return SweepSpec(
         graph=graph,
         axes=tuple(axes),

@@ -7,3 +7,6 @@ overrides, `session.run_session(schedule, options)` is the one run pipeline that
 experiments, the benchmarks and the Python API (`behgraph.run`) all use. Metrics come from the
 simulator's ground truth, never from the controller's sensors.
 """
+
+MAX_SECONDS = 3600.0  # a run's simulated time at most: the trace is kept in memory
+

@@ -37,7 +37,7 @@ from behgraph.compiler.overrides import Overrides
 from behgraph.compiler.schedule import Schedule
 from behgraph.robot.config import PRESETS
 from behgraph.robot.description import RobotDescription, default_robot, load_robot
-from behgraph.runs import metrics
+from behgraph.runs import MAX_SECONDS, metrics
 from behgraph.runs.sugar import graph_overrides, turning
 from behgraph.runtime.executor import Executor
 from behgraph.runtime.runner import CycleRecorder, run
@@ -77,6 +77,13 @@ class RunOptions:
     stop_delay: float = 0.0
     snapshots: bool = False  # keep ground-truth snapshots (for the animation)
     record: Path | None = None  # write the port log here
+
+    def __post_init__(self) -> None:
+        if not 0.0 < self.seconds <= MAX_SECONDS:  # False for NaN too
+            raise ValueError(
+                f"seconds = {self.seconds}: a run lasts more than 0 and at most "
+                f"{MAX_SECONDS:g} simulated seconds"
+            )
 
 
 @dataclass
