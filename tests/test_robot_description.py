@@ -437,6 +437,25 @@ def test_a_foot_list_of_the_wrong_length_says_how_many_feet(tmp_path: Path) -> N
         load_robot(toml)
 
 
+@pytest.mark.parametrize(
+    ("name", "text", "hint"),
+    [
+        ("robot.xml", radial_urdf(), "this looks like XML: a URDF file is read by its .urdf name"),
+        (
+            "robot.xacro",
+            radial_urdf().replace('<robot name="test">', '<robot xmlns:xacro="x" name="t">'),
+            "this is a xacro file: expand it first",
+        ),
+    ],
+)
+def test_a_urdf_under_another_name_says_what_to_do(
+    tmp_path: Path, name: str, text: str, hint: str
+) -> None:
+    with pytest.raises(RobotDescriptionError) as error:
+        load_robot(write(tmp_path, text, name))
+    assert f"{tmp_path / name}: invalid TOML" in str(error.value) and hint in str(error.value)
+
+
 def test_geometry_sections_are_refused_on_a_urdf_robot(tmp_path: Path) -> None:
     write(tmp_path, radial_urdf())
     toml = write(tmp_path, 'urdf = "robot.urdf"\n[leg]\nfemur_length = 0.2\n', "robot.toml")

@@ -289,13 +289,23 @@ def read_robot_toml(path: Path) -> dict[str, Any]:
     except Refused as error:
         raise RobotConfigError(f"{path}: cannot read: {error}") from None
     try:
-        return tomllib.loads(data.decode("utf-8"))
+        text = data.decode("utf-8")
+        return tomllib.loads(text)
     except UnicodeDecodeError as error:
         raise RobotConfigError(
             f"{path}: not UTF-8 text (byte {error.start}); a robot file is UTF-8 TOML"
         ) from None
     except tomllib.TOMLDecodeError as error:
-        raise RobotConfigError(f"{path}: invalid TOML: {error}") from None
+        raise RobotConfigError(f"{path}: invalid TOML: {error}{_xml_hint(text)}") from None
+
+
+def _xml_hint(text: str) -> str:
+    """For an XML file given where TOML is read: the file is XML, what to do about it."""
+    if not text.lstrip().startswith("<"):
+        return ""
+    if "xmlns:xacro" in text or "<xacro:" in text:
+        return "; this is a xacro file: expand it first (`xacro FILE > robot.urdf`)"
+    return "; this looks like XML: a URDF file is read by its .urdf name"
 
 
 def preset(name: str) -> RobotConfig:
