@@ -266,6 +266,35 @@ async def test_formatting_is_beh_fmt(client: LanguageClient, workspace: Path) ->
     assert apply_edits(messy, edits) == format_text(messy)
 
 
+async def test_requests_on_a_document_never_opened_are_answered_empty(
+    client: LanguageClient, tmp_path: Path
+) -> None:
+    # not on disk, or not text: nothing is read for it (pygls would read the disk and raise)
+    (tmp_path / "binary.beh").write_bytes(b"\xff\xfe\x00")
+    for name in ("missing.beh", "binary.beh"):
+        doc = types.TextDocumentIdentifier(uri=(tmp_path / name).as_uri())
+        options = types.FormattingOptions(tab_size=4, insert_spaces=True)
+        assert (
+            await client.text_document_formatting_async(
+                types.DocumentFormattingParams(doc, options)
+            )
+            is None
+        )
+        tokens = await client.text_document_semantic_tokens_full_async(
+            types.SemanticTokensParams(doc)
+        )
+        assert tokens is not None and list(tokens.data) == []
+        everything = types.Range(types.Position(0, 0), types.Position(1, 0))
+        actions = await client.text_document_code_action_async(
+            types.CodeActionParams(doc, everything, types.CodeActionContext(diagnostics=[]))
+        )
+        assert not actions
+        found = await client.text_document_completion_async(
+            types.CompletionParams(doc, types.Position(0, 0))
+        )
+        assert found is not None and list(found.items) == []
+
+
 async def test_a_cycle_offers_to_delay_an_edge(client: LanguageClient, workspace: Path) -> None:
     text = SMALL + (
         'behaviour Loop { impl "walking.balance_dof"; control in i: float; '

@@ -87,6 +87,11 @@ class BehServer(LanguageServer):
         return None
 
     # ---- queries ----------------------------------------------------------------------------
+    def buffer(self, uri: str) -> str | None:
+        """The open document's text; None for one never opened (not read from disk, which
+        may hold nothing or bytes that are not text)."""
+        return self.files.texts.get(uri_path(uri))
+
     def analysis(self, uri: str) -> Analysis | None:
         return self.files.for_queries(uri_path(uri))
 
@@ -248,12 +253,12 @@ def _register(server: BehServer) -> None:
     )
     def completion(ls: BehServer, params: types.CompletionParams) -> types.CompletionList:
         analysis = ls.analysis(params.text_document.uri)
-        document = ls.workspace.get_text_document(params.text_document.uri)
+        text = ls.buffer(params.text_document.uri)
         items = []
         uri = params.text_document.uri
-        if analysis is not None:
+        if analysis is not None and text is not None:
             line, col = line_col(ls.columns().inward(uri, params.position))
-            items = complete(analysis, document.source, line, col, ls.impl_names)
+            items = complete(analysis, text, line, col, ls.impl_names)
         return ls.columns().outward(types.CompletionList(is_incomplete=False, items=items), uri)
 
     @server.feature(types.TEXT_DOCUMENT_DOCUMENT_SYMBOL)
@@ -265,16 +270,18 @@ def _register(server: BehServer) -> None:
 
     @server.feature(types.TEXT_DOCUMENT_SEMANTIC_TOKENS_FULL, LEGEND)
     def tokens(ls: BehServer, params: types.SemanticTokensParams) -> types.SemanticTokens:
-        document = ls.workspace.get_text_document(params.text_document.uri)
+        text = ls.buffer(params.text_document.uri)
         units = ls.columns().units
-        return types.SemanticTokens(data=semantic_tokens(document.source, units))
+        return types.SemanticTokens(data=semantic_tokens(text, units) if text is not None else [])
 
     @server.feature(types.TEXT_DOCUMENT_FORMATTING)
     def formatting(
         ls: BehServer, params: types.DocumentFormattingParams
     ) -> list[types.TextEdit] | None:
-        document = ls.workspace.get_text_document(params.text_document.uri)
-        edits = format_document(document.source, uri_path(params.text_document.uri))
+        text = ls.buffer(params.text_document.uri)
+        if text is None:
+            return None
+        edits = format_document(text, uri_path(params.text_document.uri))
         return ls.columns().outward(edits, params.text_document.uri) if edits else edits
 
     @server.feature(
@@ -283,13 +290,13 @@ def _register(server: BehServer) -> None:
     )
     def code_actions(ls: BehServer, params: types.CodeActionParams) -> list[types.CodeAction]:
         analysis = ls.analysis(params.text_document.uri)
-        if analysis is None:
-            return []
         uri = params.text_document.uri
-        document = ls.workspace.get_text_document(uri)
+        text = ls.buffer(uri)
+        if analysis is None or text is None:
+            return []
         columns = ls.columns()
         shown = columns.inward_all(list(params.context.diagnostics), uri)
-        return columns.outward(quick_fixes(analysis, document.source, shown), uri)
+        return columns.outward(quick_fixes(analysis, text, shown), uri)
 
 
 def serve(tcp_port: int | None = None, host: str = "127.0.0.1") -> None:
