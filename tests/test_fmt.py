@@ -230,6 +230,30 @@ def test_cli_check_lists_files_that_would_change_and_exits_1(tmp_path: Path) -> 
     assert CliRunner().invoke(main, ["fmt", "--check", str(tidy)]).exit_code == 0
 
 
+CRLF_SOURCE = (
+    "// a graph\r\nrate 1  Hz;levels a;\r\n/* two\r\n   lines */\r\nconst A = 1;  // one\r\n"
+)
+
+
+def test_a_crlf_file_keeps_its_line_ends_and_formats_once() -> None:
+    formatted = format_text(CRLF_SOURCE)
+    assert formatted == format_text(CRLF_SOURCE.replace("\r\n", "\n")).replace("\n", "\r\n")
+    assert format_text(formatted) == formatted
+    assert comments_of(formatted) == comments_of(CRLF_SOURCE)
+
+
+def test_cli_check_passes_a_formatted_crlf_file(tmp_path: Path) -> None:
+    # a Windows checkout (git's autocrlf) of a formatted file is formatted, not "would reformat"
+    path = tmp_path / "win.beh"
+    path.write_bytes(format_text(CRLF_SOURCE.replace("\r\n", "\n")).replace("\n", "\r\n").encode())
+    result = CliRunner().invoke(main, ["fmt", "--check", str(path)])
+    assert result.exit_code == 0, result.output
+    messy = tmp_path / "messy.beh"
+    messy.write_bytes(CRLF_SOURCE.encode())
+    assert CliRunner().invoke(main, ["fmt", str(messy)]).exit_code == 0
+    assert messy.read_bytes() == path.read_bytes()
+
+
 def test_cli_skips_hidden_directories(tmp_path: Path) -> None:
     (tmp_path / ".venv").mkdir()
     hidden = _write(tmp_path / ".venv", "x.beh", "rate 1  Hz;\n")

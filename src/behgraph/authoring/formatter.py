@@ -23,6 +23,7 @@ The layout:
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, field, replace
 from functools import lru_cache
 
@@ -133,6 +134,18 @@ def format_text(text: str, path: str = "<string>") -> str:
     tree, comments = _parse(text)
     formatted = _Layout().run(_pieces(tree), comments)
     _check_same_program(tree, comments, formatted)
+    return _with_line_ends_of(text, formatted)
+
+
+_LINE_END = re.compile(r"\r\n|\r|\n")
+
+
+def _with_line_ends_of(original: str, formatted: str) -> str:
+    """`formatted` with `\r\n` line ends if `original`'s first line ends so (a Windows checkout
+    stays as it is), else with `\n`."""
+    first = _LINE_END.search(original)
+    if first is not None and first.group() == "\r\n":
+        return _LINE_END.sub("\r\n", formatted)
     return formatted
 
 
