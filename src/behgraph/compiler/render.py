@@ -9,7 +9,6 @@ examples/bad.beh:7:9: error[E101]: unknown behaviour type or group `GrondContact
 
 from __future__ import annotations
 
-import re
 from collections.abc import Callable
 from functools import lru_cache
 
@@ -87,9 +86,6 @@ def render(diag: Diagnostic, sources: dict[str, str], highlight: Highlighter | N
     return out
 
 
-_LINE_END = re.compile(r"\r\n|\r|\n")
-
-
 def source_lines(text: str) -> list[str]:
     """`text`'s lines as the parser counts them: `\n`, `\r\n` and a lone `\r` each end one."""
     return list(_lines(text))
@@ -98,7 +94,12 @@ def source_lines(text: str) -> list[str]:
 @lru_cache(maxsize=16)
 def _lines(text: str) -> tuple[str, ...]:
     """A file split into lines once, not once per diagnostic (str hashes are cached)."""
-    return tuple(_LINE_END.split(text))
+    parts = text.split("\n")
+    lines: list[str] = []
+    for k, part in enumerate(parts):
+        ended_by_newline = k < len(parts) - 1
+        lines += (part.removesuffix("\r") if ended_by_newline else part).split("\r")
+    return tuple(lines)
 
 
 def render_plain(diag: Diagnostic, sources: dict[str, str]) -> str:
