@@ -102,6 +102,9 @@ def test_presets_and_a_file_starting_from_one(tmp_path: Path) -> None:
         ("[mount]\nz = nan\n", "mount.z"),
         ("[trunk]\nmass = -9.0\n", "trunk.mass"),
         ("[leg]\ntibia_length = 0.0\n", "leg.tibia_length"),
+        # numpy's generators take no negative seed: the run failed, naming neither file nor field
+        ("[sensors]\nnoise_seed = -1\n", "sensors.noise_seed"),
+        ("[actuators]\nseed = -5\n", "actuators.seed"),
     ],
 )
 def test_non_finite_and_unphysical_values_are_refused(

@@ -130,7 +130,7 @@ class ActuatorConfig(_Section):
     strength_spread: float = Field(0.0, ge=0, lt=1, description="relative spread of force limits")
     dead_band_deg: float = Field(0.0, ge=0, description="position errors below this are ignored")
     joint_damping: float = Field(0.0, ge=0, description="viscous joint damping (N*m*s/rad)")
-    seed: int = Field(0, description="seed of the per-joint spread")
+    seed: int = Field(0, ge=0, description="seed of the per-joint spread")
 
     @model_validator(mode="after")
     def _positive_limits(self) -> Self:
@@ -165,7 +165,7 @@ class SensorConfig(_Section):
     yaw_rate_noise: float = Field(0.0, ge=0, description="gyro std dev (rad/s)")
     heading_drift: float = Field(0.0, description="integrated gyro bias (rad/s)")
     heading_walk: float = Field(0.0, ge=0, description="heading angle random walk (rad/sqrt(s))")
-    noise_seed: int = 0
+    noise_seed: int = Field(0, ge=0, description="seed of the sensor noise")
     ir_forward_origin: Triple = Field((0.25, 0.0, 0.0), description="trunk frame (m)")
     ir_forward_range: float = Field(1.0, gt=0, description="max range, forward along +x (m)")
     ir_down_origin: Triple = Field((0.25, 0.0, -0.05), description="trunk frame (m)")
