@@ -269,6 +269,30 @@ def test_cli_diff_prints_changes_and_writes_nothing(tmp_path: Path) -> None:
     assert path.read_text() == "rate 1  Hz;\n"
 
 
+def test_cli_reports_a_file_it_cannot_write_and_formats_the_others(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    # the OS refusing the write (a read-only directory; root ignores chmod, so it is staged)
+    from behgraph import atomic
+
+    locked = _write(tmp_path, "locked.beh", "rate 1  Hz;\n")
+    other = _write(tmp_path, "other.beh", "rate 1  Hz;\n")
+    write_text = atomic.write_text
+
+    def refusing(path: Path, text: str, mode: int | None = None) -> None:
+        if Path(path) == locked:
+            raise PermissionError(13, "Permission denied", str(path))
+        write_text(path, text, mode)
+
+    monkeypatch.setattr(atomic, "write_text", refusing)
+    result = CliRunner().invoke(main, ["fmt", str(tmp_path)])
+    assert result.exit_code == 2, result.output
+    assert f"{locked}: error: cannot write: Permission denied" in result.stderr
+    assert isinstance(result.exception, SystemExit)  # an exit, not an uncaught error
+    assert other.read_text() == "rate 1 Hz;\n" and locked.read_text() == "rate 1  Hz;\n"
+    assert "1 file reformatted, 0 unchanged, 1 with errors left untouched" in result.stderr
+
+
 def test_cli_leaves_a_file_with_syntax_errors_untouched_and_reports_it(tmp_path: Path) -> None:
     text = "rate 100 Hz;\nlevels a b;\n"
     path = _write(tmp_path, "bad.beh", text)

@@ -57,17 +57,18 @@ def fmt(paths: tuple[Path, ...], check: bool, show_diff: bool) -> None:
     files = _expand(paths)
     outcomes = [_format_file(path) for path in files]
     changed = [o for o in outcomes if o.changed]
-    failed = [o for o in outcomes if o.problem is not None]
-    for outcome in failed:
-        click.echo(outcome.problem, err=True)
+    for outcome in outcomes:
+        if outcome.problem is not None:
+            click.echo(outcome.problem, err=True)
     for outcome in changed:
         if show_diff:
             click.echo(_diff(outcome), nl=False)
         if check:
             click.echo(f"would reformat {outcome.path}")
-        elif not show_diff:
-            _write(Path(outcome.path), outcome.formatted or "")
+        elif not show_diff and _written(outcome):
             click.echo(f"reformatted {outcome.path}", err=True)
+    changed = [o for o in changed if o.problem is None]
+    failed = [o for o in outcomes if o.problem is not None]
     click.echo(_summary(len(outcomes), len(changed), len(failed), check or show_diff), err=True)
     if any(o.unreadable for o in failed):
         sys.exit(EXIT_USAGE)
@@ -145,9 +146,18 @@ def _diff(outcome: _Outcome) -> str:
     return "".join(lines)
 
 
-def _write(path: Path, text: str) -> None:
-    """Replace the file atomically, keeping its permissions."""
-    atomic.write_text(path, text, mode=path.stat().st_mode & 0o7777)
+def _written(outcome: _Outcome) -> bool:
+    """Replace the file atomically, keeping its permissions; a file that cannot be written is
+    reported (exit 2) and left as it was."""
+    path = Path(outcome.path)
+    try:
+        atomic.write_text(path, outcome.formatted or "", mode=path.stat().st_mode & 0o7777)
+    except OSError as error:
+        outcome.problem = f"{path}: error: cannot write: {error.strerror or error}"
+        outcome.unreadable = True
+        click.echo(outcome.problem, err=True)
+        return False
+    return True
 
 
 def _summary(total: int, changed: int, failed: int, dry_run: bool) -> str:
