@@ -24,3 +24,16 @@ def test_without_pygls_it_says_how_to_install_it() -> None:
     assert done.returncode == 2
     assert "pip install 'behgraph[lsp]'" in done.stderr
     assert "Traceback" not in done.stderr
+
+
+def test_a_tcp_port_in_use_is_a_usage_error_without_a_traceback() -> None:
+    import socket
+
+    with socket.socket() as taken:
+        taken.bind(("127.0.0.1", 0))
+        taken.listen()
+        port = taken.getsockname()[1]
+        result = CliRunner().invoke(main, ["lsp", "--tcp", str(port)])
+    assert result.exit_code == 2, result.output
+    assert f"--tcp {port}: cannot listen on 127.0.0.1:{port}" in result.output
+    assert isinstance(result.exception, SystemExit)

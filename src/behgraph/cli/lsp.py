@@ -33,4 +33,12 @@ def lsp(tcp_port: int | None, stdio: bool) -> None:
         if (missing.name or "").split(".")[0] not in SERVER_LIBRARIES:
             raise
         fail(f"error: {INSTALL_HINT}", EXIT_USAGE)
-    serve(tcp_port=None if stdio else tcp_port)
+    port = None if stdio else tcp_port
+    try:
+        serve(tcp_port=port)
+    except OSError as error:
+        if port is None:
+            raise
+        fail(
+            f"error: --tcp {port}: cannot listen on 127.0.0.1:{port}: {error.strerror}", EXIT_USAGE
+        )
