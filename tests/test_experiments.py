@@ -132,6 +132,20 @@ def test_cli_refuses_an_out_dir_it_cannot_create_before_running_anything(tmp_pat
     assert "simulated" not in result.output  # refused before the first run, not after the last
 
 
+@pytest.mark.parametrize(
+    ("text", "reason"),
+    [("{bad", "Expecting property name"), ("{}", "missing 'amplitude_deg'"), ("[1]", "list")],
+)
+def test_report_names_a_result_file_that_is_not_one(tmp_path: Path, text: str, reason: str) -> None:
+    (tmp_path / "rotation.json").write_text(text, encoding="utf-8")
+    result = CliRunner().invoke(main, ["experiment", "report", "--out", str(tmp_path)])
+    assert result.exit_code == 2, result.output
+    assert (
+        f"{tmp_path / 'rotation.json'}: not a result of `beh experiment rotation`" in result.output
+    )
+    assert reason in result.output and isinstance(result.exception, SystemExit)
+
+
 def test_cli_rejects_an_unknown_experiment_without_a_traceback() -> None:
     result = CliRunner().invoke(main, ["experiment", "walkabout"])
     assert result.exit_code != 0

@@ -10,9 +10,12 @@ from typing import Any
 import click
 
 from behgraph.cli.common import (
+    EXIT_USAGE,
     Number,
     debugging,
+    fail,
     failures_as_messages,
+    message_of,
     override_options,
     prepare_output_dir,
     progress_options,
@@ -164,7 +167,10 @@ def _rebuild_report(out_dir: Path | None, options: Any, console: Any) -> None:
     if out_dir is None or not out_dir.is_dir():
         console.print("[red]error:[/] `beh experiment report` needs --out DIR of an earlier run")
         sys.exit(2)
-    sections = load_sections(out_dir)
+    try:
+        sections = load_sections(out_dir)
+    except (ValueError, OSError) as error:  # a NAME.json that is not an experiment's result
+        fail(f"error: {message_of(error)}", EXIT_USAGE)
     if not sections:
         console.print(f"[red]error:[/] {out_dir}: no experiment results (NAME.json) found")
         sys.exit(2)

@@ -209,9 +209,16 @@ def load_results(out_dir: Path) -> list[ExperimentResult]:
         path = out_dir / f"{name}.json"
         if not path.is_file():
             continue
-        figures = json.loads(path.read_text(encoding="utf-8"))
+        try:
+            figures = json.loads(path.read_text(encoding="utf-8"))
+            table = experiment(name).table(figures)
+        except (ValueError, KeyError, TypeError, AttributeError) as error:
+            reason = f"missing {error}" if isinstance(error, KeyError) else str(error)
+            raise ValueError(
+                f"{path}: not a result of `beh experiment {name}` ({reason})"
+            ) from None
         plots = sorted(p.name for p in out_dir.glob(f"{name}*.png"))
-        results.append(ExperimentResult(name, figures, experiment(name).table(figures), plots))
+        results.append(ExperimentResult(name, figures, table, plots))
     return results
 
 
