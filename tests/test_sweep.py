@@ -101,18 +101,6 @@ def test_bad_sweep_options_are_usage_errors(tmp_path: Path) -> None:
     assert result.exit_code == 2 and "unknown key 'terrian'" in result.output
 
 
-def test_a_bad_robot_file_is_a_usage_error_before_any_run(tmp_path: Path) -> None:
-    good = Path("robots/lauron/lauron.urdf").read_text(encoding="utf-8")
-    bad = tmp_path / "heavy.urdf"
-    bad.write_text(good.replace('<mass value="0.6"/>', '<mass value="-1"/>', 1), encoding="utf-8")
-    code, output = sweep(
-        "--robot", f"robots/lauron/lauron.urdf,{bad}", "--out", str(tmp_path / "s")
-    )
-    assert code == 2, output
-    assert f"--robot: {bad}:" in output and "a mass is not negative" in output
-    assert not (tmp_path / "s" / "runs.parquet").exists()
-
-
 def test_keep_runs_gives_each_run_its_own_directory(tmp_path: Path) -> None:
     out = tmp_path / "s"
     code, output = sweep("--seeds", "2", "--seconds", "0.2", "--jobs", "1", "--keep-runs",

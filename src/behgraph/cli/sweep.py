@@ -171,8 +171,6 @@ def _spec(graph: str, settings: dict[str, Any]) -> Any:
         missing = [r for r in robot.values if not Path(r).is_file()]
         if missing:
             raise AxisError(f"--robot {missing[0]}: no such file")
-        for path in robot.values:
-            _check_robot(str(path))
         axes.append(robot)
     seconds = float(settings.get("seconds") or 5.0)
     if not 0 < seconds <= MAX_SECONDS:
@@ -184,18 +182,6 @@ def _spec(graph: str, settings: dict[str, Any]) -> Any:
         seconds=seconds,
         zip=bool(settings.get("zipped")),
     )
-
-
-def _check_robot(path: str) -> None:
-    """A robot file every run would refuse, refused once now (as `beh run --robot` does)."""
-    from behgraph.robot.config import RobotConfigError
-    from behgraph.robot.description import load_robot
-    from behgraph.sweeps.axes import AxisError
-
-    try:
-        load_robot(path)
-    except RobotConfigError as error:
-        raise AxisError(f"--robot: {error}") from None
 
 
 def _run(spec: Any, out_dir: Path, settings: dict[str, Any]) -> None:
