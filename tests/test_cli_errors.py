@@ -68,6 +68,24 @@ def test_an_output_naming_a_directory_is_refused(verb: str, tmp_path: Path) -> N
     assert not (tmp_path / "dir.html").exists()
 
 
+def test_compile_to_dash_is_stdout_and_no_file_is_named_dash(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.chdir(tmp_path)
+    code, out, _ = beh("compile", HELLO, "-o", "-")
+    assert code == 0 and out == beh("compile", HELLO)[1] and out.startswith("{")
+    assert not (tmp_path / "-").exists()
+
+
+def test_a_verb_writing_files_refuses_dash_as_an_output(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.chdir(tmp_path)
+    code, _, err = beh("graph", HELLO, "--format", "dot", "-o", "-")
+    assert code == 2 and "-o -: give a file name" in err
+    assert not (tmp_path / "-").exists()
+
+
 def test_graph_usage_errors_exit_2(tmp_path: Path) -> None:
     assert beh("graph", HELLO, "--level", "nosuch")[0] == 2
     assert beh("graph", HELLO, "-o", str(tmp_path / "x.txt"))[0] == 2

@@ -303,7 +303,10 @@ def _hidden(relative: Path) -> bool:
 
 
 def output_file(path: str, option: str = "-o") -> Path:
-    """An output file name, refused (exit 2) if it names a directory."""
+    """An output file name, refused (exit 2) if it names a directory, or is `-` (standard
+    output: only `beh compile` writes there, without -o)."""
+    if path == STDIN:
+        fail(f"error: {option} -: give a file name (this verb writes a file, not to stdout)")
     if path.endswith(("/", os.sep)) or Path(path).is_dir():
         fail(f"error: {option} {path}: is a directory; give a file name")
     return Path(path)

@@ -42,7 +42,7 @@ def compile_command(
     recorded in it (`overrides`). Diagnostics go to stderr. Exit status: 0 written, 1 errors
     (nothing written), 2 usage error or unreadable/unwritable file.
     """
-    target = output_file(output) if output is not None else None
+    target = output_file(output) if output not in (None, "-") else None  # `-`: stdout
     schedule = compile_or_exit(file, overrides=overrides, access=access).schedule
     assert schedule is not None
     text = schedule.to_json()
