@@ -121,6 +121,31 @@ def test_cli_writes_json_plot_and_table(tmp_path: Path) -> None:
     assert (tmp_path / "turn.png").is_file()
 
 
+def test_cli_refuses_an_out_dir_it_cannot_create_before_running_anything(tmp_path: Path) -> None:
+    (tmp_path / "a_file").write_text("", encoding="utf-8")
+    out = tmp_path / "a_file" / "results"
+    result = CliRunner().invoke(
+        main, ["experiment", "turn", "--quick", "--jobs", "1", "--out", str(out)]
+    )
+    assert result.exit_code == 2, result.output
+    assert f"--out {out}: cannot create the directory" in result.output
+    assert "simulated" not in result.output  # refused before the first run, not after the last
+
+
+@pytest.mark.parametrize(
+    ("text", "reason"),
+    [("{bad", "Expecting property name"), ("{}", "missing 'amplitude_deg'"), ("[1]", "list")],
+)
+def test_report_names_a_result_file_that_is_not_one(tmp_path: Path, text: str, reason: str) -> None:
+    (tmp_path / "rotation.json").write_text(text, encoding="utf-8")
+    result = CliRunner().invoke(main, ["experiment", "report", "--out", str(tmp_path)])
+    assert result.exit_code == 2, result.output
+    assert (
+        f"{tmp_path / 'rotation.json'}: not a result of `beh experiment rotation`" in result.output
+    )
+    assert reason in result.output and isinstance(result.exception, SystemExit)
+
+
 def test_cli_rejects_an_unknown_experiment_without_a_traceback() -> None:
     result = CliRunner().invoke(main, ["experiment", "walkabout"])
     assert result.exit_code != 0

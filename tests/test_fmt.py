@@ -230,6 +230,30 @@ def test_cli_check_lists_files_that_would_change_and_exits_1(tmp_path: Path) -> 
     assert CliRunner().invoke(main, ["fmt", "--check", str(tidy)]).exit_code == 0
 
 
+CRLF_SOURCE = (
+    "// a graph\r\nrate 1  Hz;levels a;\r\n/* two\r\n   lines */\r\nconst A = 1;  // one\r\n"
+)
+
+
+def test_a_crlf_file_keeps_its_line_ends_and_formats_once() -> None:
+    formatted = format_text(CRLF_SOURCE)
+    assert formatted == format_text(CRLF_SOURCE.replace("\r\n", "\n")).replace("\n", "\r\n")
+    assert format_text(formatted) == formatted
+    assert comments_of(formatted) == comments_of(CRLF_SOURCE)
+
+
+def test_cli_check_passes_a_formatted_crlf_file(tmp_path: Path) -> None:
+    # a Windows checkout (git's autocrlf) of a formatted file is formatted, not "would reformat"
+    path = tmp_path / "win.beh"
+    path.write_bytes(format_text(CRLF_SOURCE.replace("\r\n", "\n")).replace("\n", "\r\n").encode())
+    result = CliRunner().invoke(main, ["fmt", "--check", str(path)])
+    assert result.exit_code == 0, result.output
+    messy = tmp_path / "messy.beh"
+    messy.write_bytes(CRLF_SOURCE.encode())
+    assert CliRunner().invoke(main, ["fmt", str(messy)]).exit_code == 0
+    assert messy.read_bytes() == path.read_bytes()
+
+
 def test_cli_skips_hidden_directories(tmp_path: Path) -> None:
     (tmp_path / ".venv").mkdir()
     hidden = _write(tmp_path / ".venv", "x.beh", "rate 1  Hz;\n")
@@ -243,6 +267,30 @@ def test_cli_diff_prints_changes_and_writes_nothing(tmp_path: Path) -> None:
     assert result.exit_code == 0
     assert "-rate 1  Hz;" in result.stdout and "+rate 1 Hz;" in result.stdout
     assert path.read_text() == "rate 1  Hz;\n"
+
+
+def test_cli_reports_a_file_it_cannot_write_and_formats_the_others(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    # the OS refusing the write (a read-only directory; root ignores chmod, so it is staged)
+    from behgraph import atomic
+
+    locked = _write(tmp_path, "locked.beh", "rate 1  Hz;\n")
+    other = _write(tmp_path, "other.beh", "rate 1  Hz;\n")
+    write_text = atomic.write_text
+
+    def refusing(path: Path, text: str, mode: int | None = None) -> None:
+        if Path(path) == locked:
+            raise PermissionError(13, "Permission denied", str(path))
+        write_text(path, text, mode)
+
+    monkeypatch.setattr(atomic, "write_text", refusing)
+    result = CliRunner().invoke(main, ["fmt", str(tmp_path)])
+    assert result.exit_code == 2, result.output
+    assert f"{locked}: error: cannot write: Permission denied" in result.stderr
+    assert isinstance(result.exception, SystemExit)  # an exit, not an uncaught error
+    assert other.read_text() == "rate 1 Hz;\n" and locked.read_text() == "rate 1  Hz;\n"
+    assert "1 file reformatted, 0 unchanged, 1 with errors left untouched" in result.stderr
 
 
 def test_cli_leaves_a_file_with_syntax_errors_untouched_and_reports_it(tmp_path: Path) -> None:

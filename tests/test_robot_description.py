@@ -276,6 +276,42 @@ def test_actuator_and_stance_sections_apply_on_top_of_a_urdf(tmp_path: Path) -> 
     assert robot.reference_feet[:, 2] == pytest.approx(0.01 - 0.1)
 
 
+@pytest.mark.parametrize(
+    ("actuators", "message"),
+    [
+        ('force_limit = "x"', "actuators.force_limit: Input should be a valid tuple"),
+        ('force_limit = ["a", 1, 1]', "actuators.force_limit.0: Input should be a valid number"),
+        ("force_limit = [1, 1]", "actuators.force_limit.2: Field required"),
+        ("velocity_limit = -1", "actuators.velocity_limit: Input should be greater than 0"),
+    ],
+)
+def test_bad_actuator_limits_on_a_urdf_robot_are_a_message_not_a_traceback(
+    tmp_path: Path, actuators: str, message: str
+) -> None:
+    write(tmp_path, radial_urdf())
+    toml = write(tmp_path, f'urdf = "robot.urdf"\n[actuators]\n{actuators}\n', "robot.toml")
+    with pytest.raises(RobotDescriptionError) as error:
+        load_robot(toml)
+    assert f"{toml}: invalid robot configuration" in str(error.value)
+    assert message in str(error.value)
+
+
+def test_the_toml_limits_stand_in_for_a_urdfs_zero_effort_and_velocity(tmp_path: Path) -> None:
+    # the refusal of zero limits in the URDF says "or as [actuators] force_limit / velocity_limit"
+    write(
+        tmp_path,
+        radial_urdf().replace('effort="2"', 'effort="0"').replace('velocity="6"', 'velocity="0"'),
+    )
+    toml = write(
+        tmp_path,
+        'urdf = "robot.urdf"\n[actuators]\nforce_limit = [3.0, 3.0, 3.0]\nvelocity_limit = 5.0\n',
+        "robot.toml",
+    )
+    robot = load_robot(toml)
+    assert robot.effort_limits == pytest.approx(np.full((6, 3), 3.0))
+    assert robot.velocity_limits == pytest.approx(np.full((6, 3), 5.0))
+
+
 def test_the_derived_stance_is_reachable_and_symmetric(tmp_path: Path) -> None:
     robot = load_robot(write(tmp_path, radial_urdf()))
     kin = HexapodKinematics(robot)
@@ -313,6 +349,82 @@ def test_a_robot_that_is_not_a_hexapod_is_refused_with_what_was_found(
     assert str(tmp_path / "robot.urdf") in str(error.value)
 
 
+ZERO_INERTIA = 'ixx="0" iyy="0" izz="0" ixy="0" ixz="0" iyz="0"'
+LEG_INERTIA = 'ixx="1e-5" iyy="1e-5" izz="1e-5" ixy="0" ixz="0" iyz="0"'
+
+
+def _massless_leaf(text: str) -> str:
+    """leg 0's last link and its welded foot (what leg0_j2 moves) of mass 0."""
+    head, _, tail = text.partition('<link name="leg0_link2">')
+    tail = tail.replace('<mass value="0.05"/>', '<mass value="0"/>', 1)
+    tail = tail.replace(LEG_INERTIA, ZERO_INERTIA, 1).replace(
+        '<link name="leg0_foot">',
+        f'<link name="leg0_foot"><inertial><mass value="0"/><inertia {ZERO_INERTIA}/></inertial>',
+    )
+    return head + '<link name="leg0_link2">' + tail
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        (
+            radial_urdf().replace('<mass value="0.05"/>', '<mass value="-0.05"/>', 1),
+            "robot.urdf:3: link 'leg0_link0': <mass> value='-0.05': a mass is not negative",
+        ),
+        (
+            radial_urdf().replace('ixx="1e-5"', 'ixx="-1e-5"', 1),
+            "link 'leg0_link0': <inertia> ixx='-1e-5': a moment of inertia is not negative",
+        ),
+        (
+            radial_urdf().replace('<box size="0.2 0.2 0.04"/>', '<box size="0.2 0 0.04"/>'),
+            "link 'base': <box> size='0.2 0 0.04': sizes are positive",
+        ),
+        (
+            radial_urdf().replace('<sphere radius="0.01"/>', '<sphere radius="-0.01"/>', 1),
+            "link 'leg0_foot': <sphere> radius='-0.01': sizes are positive",
+        ),
+        (
+            _massless_leaf(radial_urdf()),
+            "joint 'leg0_j2' moves no mass (links leg0_link2, leg0_foot)",
+        ),
+        (
+            radial_urdf().replace('<mass value="1"/>', '<mass value="0"/>', 1),
+            "the trunk (links base) has no mass",
+        ),
+        (
+            # leg 0's first joint hangs off its own last link: a loop cut off from the base
+            radial_urdf().replace(
+                '<parent link="base"/><child link="leg0_link0"/>',
+                '<parent link="leg0_link2"/><child link="leg0_link0"/>',
+            ),
+            "links not connected to the root link 'base' (a joint loop): leg0_link0",
+        ),
+        (
+            radial_urdf()
+            .replace('<child link="leg1_foot"/>', '<child link="leg0_foot"/>')
+            .replace('<link name="leg1_foot">', '<link name="leg1_foot_unused">'),
+            "link 'leg0_foot' is the child of two joints: leg0_foot_joint, leg1_foot_joint",
+        ),
+    ],
+)
+def test_impossible_masses_sizes_and_joint_trees_are_refused_naming_the_field(
+    tmp_path: Path, text: str, message: str
+) -> None:
+    with pytest.raises(RobotDescriptionError) as error:
+        load_robot(write(tmp_path, text))
+    assert message in str(error.value)
+    assert str(tmp_path / "robot.urdf") in str(error.value)
+
+
+def test_a_massless_link_welded_to_a_massive_one_is_accepted(tmp_path: Path) -> None:
+    # a frame link of zero mass (a foot marker) is common; only a joint moving nothing is refused
+    text = radial_urdf().replace(
+        '<link name="leg0_foot">',
+        f'<link name="leg0_foot"><inertial><mass value="0"/><inertia {ZERO_INERTIA}/></inertial>',
+    )
+    assert len(load_robot(write(tmp_path, text)).legs) == 6
+
+
 def test_a_foot_list_of_the_wrong_length_says_how_many_feet(tmp_path: Path) -> None:
     write(tmp_path, radial_urdf())
     toml = write(
@@ -323,6 +435,25 @@ def test_a_foot_list_of_the_wrong_length_says_how_many_feet(tmp_path: Path) -> N
     )
     with pytest.raises(RobotDescriptionError, match="found 4 feet"):
         load_robot(toml)
+
+
+@pytest.mark.parametrize(
+    ("name", "text", "hint"),
+    [
+        ("robot.xml", radial_urdf(), "this looks like XML: a URDF file is read by its .urdf name"),
+        (
+            "robot.xacro",
+            radial_urdf().replace('<robot name="test">', '<robot xmlns:xacro="x" name="t">'),
+            "this is a xacro file: expand it first",
+        ),
+    ],
+)
+def test_a_urdf_under_another_name_says_what_to_do(
+    tmp_path: Path, name: str, text: str, hint: str
+) -> None:
+    with pytest.raises(RobotDescriptionError) as error:
+        load_robot(write(tmp_path, text, name))
+    assert f"{tmp_path / name}: invalid TOML" in str(error.value) and hint in str(error.value)
 
 
 def test_geometry_sections_are_refused_on_a_urdf_robot(tmp_path: Path) -> None:

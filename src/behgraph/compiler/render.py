@@ -86,11 +86,20 @@ def render(diag: Diagnostic, sources: dict[str, str], highlight: Highlighter | N
     return out
 
 
+def source_lines(text: str) -> list[str]:
+    """`text`'s lines as the parser counts them: `\n`, `\r\n` and a lone `\r` each end one."""
+    return list(_lines(text))
+
+
 @lru_cache(maxsize=16)
-def _lines(text: str) -> list[str]:
-    """A file split into lines once, not once per diagnostic (str hashes are cached); `\n`,
-    `\r\n` and a lone `\r` each end a line, as in the parser."""
-    return [part for line in text.split("\n") for part in line.removesuffix("\r").split("\r")]
+def _lines(text: str) -> tuple[str, ...]:
+    """A file split into lines once, not once per diagnostic (str hashes are cached)."""
+    parts = text.split("\n")
+    lines: list[str] = []
+    for k, part in enumerate(parts):
+        ended_by_newline = k < len(parts) - 1
+        lines += (part.removesuffix("\r") if ended_by_newline else part).split("\r")
+    return tuple(lines)
 
 
 def render_plain(diag: Diagnostic, sources: dict[str, str]) -> str:
