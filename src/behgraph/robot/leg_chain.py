@@ -209,15 +209,33 @@ class PlanarLeg:
         return np.array(origins), np.array(axes)
 
     def joint_frames(self, q: FloatArray) -> tuple[list[Point], list[Point]]:
-        """`joint_axes` as plain floats: numpy's overhead dominates on 3-vectors."""
-        points = self._joint_points(q)
-        alpha = float(q[0])
+        """`joint_axes` as plain floats: numpy's overhead dominates on 3-vectors.
+
+        The same arithmetic as `_joint_points` and `planar` (the knee only, not the foot),
+        written out: this runs for every leg in contact, every cycle.
+        """
+        alpha, beta = float(q[0]), float(q[1])
         c, s = math.cos(alpha), math.sin(alpha)
-        _, (ux, uy, uz), (wx, wy, wz), e_z = self._e
+        femur = self.femur0 - self.s1 * beta
+        ku = self.u1 + self.femur * math.cos(femur)
+        kz = self.z1 + self.femur * math.sin(femur)
+        o, (ux, uy, uz), (wx, wy, wz), e_z = self._e
+        ox, oy, oz = o
+        zx, zy, zz = e_z
+        points: list[Point] = [o]
+        for u, w, z in ((self.u1, self.w1, self.z1), (ku, self.w2, kz)):
+            x, y = u * c - w * s, u * s + w * c
+            points.append(
+                (
+                    ox + x * ux + y * wx + z * zx,
+                    oy + x * uy + y * wy + z * zy,
+                    oz + x * uz + y * wz + z * zz,
+                )
+            )
         px, py, pz = -s * ux + c * wx, -s * uy + c * wy, -s * uz + c * wz  # e_w turned by alpha
         s1, s2 = self.s1, self.s2
         axes = [e_z, (s1 * px, s1 * py, s1 * pz), (s2 * px, s2 * py, s2 * pz)]
-        return list(points[:3]), axes
+        return points, axes
 
     def jacobian(self, q: FloatArray) -> FloatArray:
         return _jacobian_from_axes(self, q)

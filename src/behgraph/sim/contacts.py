@@ -51,28 +51,46 @@ class ContactReader:
         return entry[1]
 
     def update(self, robot_contacts: list[RobotContact] | None = None) -> None:
-        """Recompute the readings; if a list is given, append every contact on the robot."""
-        foot_force = self.foot_force
-        foot_force.fill(0.0)
-        self.leg_touch.fill(False)
-        self.trunk_touch = False
+        """Recompute the readings; if a list is given, append every contact on the robot.
+
+        The foot forces are summed in plain floats, contact by contact in DART's order: the
+        same additions (starting from 0.0) as numpy's row by row, without its per-call cost.
+        """
+        sums = [[0.0, 0.0, 0.0] for _ in range(LEG_COUNT)]
+        leg_touch = [False] * LEG_COUNT
+        trunk_touch = False
+        part_of_object = self._part_of_object
         for contact in self._world.getLastCollisionResult().getContacts():
-            part1 = self._part(contact.collisionObject1)
-            part2 = self._part(contact.collisionObject2)
+            object1, object2 = contact.collisionObject1, contact.collisionObject2
+            entry1, entry2 = part_of_object.get(id(object1)), part_of_object.get(id(object2))
+            part1 = entry1[1] if entry1 is not None else self._part(object1)
+            part2 = entry2[1] if entry2 is not None else self._part(object2)
             if part1 == OTHER and part2 == OTHER:
                 continue
             force = contact.force  # on object 1; object 2 receives the opposite
-            for part, on_part in ((part1, force), (part2, -force)):
+            fx, fy, fz = force.tolist()
+            for part, sign in ((part1, 1.0), (part2, -1.0)):
                 if part == OTHER:
                     continue
                 if part < LEG_COUNT:
-                    foot_force[part] += on_part
+                    row = sums[part]
+                    if sign > 0:
+                        row[0] += fx
+                        row[1] += fy
+                        row[2] += fz
+                    else:
+                        row[0] += -fx
+                        row[1] += -fy
+                        row[2] += -fz
                 elif part == TRUNK:
-                    self.trunk_touch = True
+                    trunk_touch = True
                 else:
-                    self.leg_touch[part_leg(part)[0]] = True
+                    leg_touch[part_leg(part)[0]] = True
                 if robot_contacts is not None:
-                    robot_contacts.append((part, contact.point, on_part))
+                    robot_contacts.append((part, contact.point, force if sign > 0 else -force))
+        self.foot_force = np.array(sums)
+        self.leg_touch = np.array(leg_touch)
+        self.trunk_touch = trunk_touch
 
 
 def foot_part(leg: int) -> int:

@@ -194,26 +194,33 @@ class SensorSuite:
         torques = [0.0] * (LEG_COUNT * JOINTS_PER_LEG)
         frames: dict[int, tuple[list[Point], list[Point]]] = {}
         tx, ty, tz = translation
+        (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = rotation
         for part, point, force in self._robot_contacts:
             if part == TRUNK:
                 continue
             leg, joints = part_leg(part)
-            px, py, pz = point.tolist()
-            p = _to_trunk(rotation, [px - tx, py - ty, pz - tz])
-            f = _to_trunk(rotation, force.tolist())
+            # p = Rᵀ·(point − translation), f = Rᵀ·force
+            vx, vy, vz = point.tolist()
+            vx, vy, vz = vx - tx, vy - ty, vz - tz
+            p0 = r00 * vx + r10 * vy + r20 * vz
+            p1 = r01 * vx + r11 * vy + r21 * vz
+            p2 = r02 * vx + r12 * vy + r22 * vz
+            vx, vy, vz = force.tolist()
+            f0 = r00 * vx + r10 * vy + r20 * vz
+            f1 = r01 * vx + r11 * vy + r21 * vz
+            f2 = r02 * vx + r12 * vy + r22 * vz
             frame = frames.get(leg)
             if frame is None:
                 first = JOINTS_PER_LEG * leg
                 frame = frames[leg] = kin.joint_frames(leg, q[first : first + JOINTS_PER_LEG])
-            for j, ((ox, oy, oz), (ax, ay, az)) in enumerate(zip(*frame, strict=True)):
-                if j == joints:
-                    break
+            origins, axes = frame
+            base = JOINTS_PER_LEG * leg
+            for j in range(min(joints, len(origins))):
+                (ox, oy, oz), (ax, ay, az) = origins[j], axes[j]
                 # axis · ((p − o) × f)
-                lx, ly, lz = p[0] - ox, p[1] - oy, p[2] - oz
-                torques[JOINTS_PER_LEG * leg + j] += (
-                    ax * (ly * f[2] - lz * f[1])
-                    + ay * (lz * f[0] - lx * f[2])
-                    + az * (lx * f[1] - ly * f[0])
+                lx, ly, lz = p0 - ox, p1 - oy, p2 - oz
+                torques[base + j] += (
+                    ax * (ly * f2 - lz * f1) + ay * (lz * f0 - lx * f2) + az * (lx * f1 - ly * f0)
                 )
         return np.array(torques).reshape(LEG_COUNT, JOINTS_PER_LEG)
 
@@ -272,15 +279,6 @@ class HeadingTracker:
         self._total += math.remainder(yaw - self._last, math.tau)
         self._last = yaw
         return self._total
-
-
-def _to_trunk(rotation: list[list[float]], v: list[float]) -> tuple[float, float, float]:
-    """Rᵀ·v for a row-major rotation matrix R."""
-    return (
-        rotation[0][0] * v[0] + rotation[1][0] * v[1] + rotation[2][0] * v[2],
-        rotation[0][1] * v[0] + rotation[1][1] * v[1] + rotation[2][1] * v[2],
-        rotation[0][2] * v[0] + rotation[1][2] * v[1] + rotation[2][2] * v[2],
-    )
 
 
 def _clip_range(value: float, max_range: float) -> float:

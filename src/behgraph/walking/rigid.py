@@ -16,6 +16,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numpy.linalg import _umath_linalg
 from numpy.typing import NDArray
 
 FloatArray = NDArray[np.float64]
@@ -72,7 +73,7 @@ def rigid_fit(
         return np.eye(3), centre_q - centre_p
     a = (points - centre_p) * w[:, None]
     covariance = a.T.dot(targets - centre_q)
-    u, singular, vt = np.linalg.svd(covariance)
+    u, singular, vt = svd3(covariance)
     if singular[1] < 1e-12:  # collinear: the rotation is not determined
         return np.eye(3), centre_q - centre_p
     v = vt.T.copy()
@@ -83,6 +84,20 @@ def rigid_fit(
 
 
 _FLIP_LAST = np.array((1.0, 1.0, -1.0))
+
+
+def svd3(matrix: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """`np.linalg.svd(matrix)` of a float64 3 × 3 matrix: the same LAPACK call (numpy's own
+    gufunc), without the wrapper's checks, casts and error-state context (~2/3 of its cost).
+    A result that is not finite (LAPACK did not converge, or the input was not finite) goes
+    through np.linalg.svd, which raises LinAlgError or returns the same NaNs."""
+    u, singular, vt = _umath_linalg.svd_f(matrix, signature="d->ddd")
+    if not math.isfinite(float(_sum(singular))):
+        return np.linalg.svd(matrix)
+    return u, singular, vt
+
+
+_sum = np.add.reduce
 
 
 def _det3(m: FloatArray) -> float:
