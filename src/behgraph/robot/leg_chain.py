@@ -241,7 +241,9 @@ class PlanarLeg:
         return _jacobian_from_axes(self, q)
 
     def solve(self, position: FloatArray) -> tuple[FloatArray, str | None]:
-        d = np.asarray(position, dtype=float) - self.o0
+        if type(position) is not np.ndarray or position.dtype != np.float64:
+            position = np.asarray(position, dtype=float)
+        d = position - self.o0
         # ndarray.dot: the same BLAS dot as `@`, without the matmul ufunc's overhead
         hu, hw, zt = float(d.dot(self.e_u)), float(d.dot(self.e_w)), float(d.dot(self.e_z))
         rho2 = hu * hu + hw * hw

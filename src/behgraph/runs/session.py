@@ -160,14 +160,16 @@ def make_plant(options: RunOptions, schedule: Schedule | None = None) -> Any:
 
 
 class GroundTruthSampler:
-    """The runner's per-cycle hook: one ground-truth sample into the trace, and progress.
+    """The runner's per-cycle hook: one ground-truth sample, and progress.
 
-    Each cycle stores what the figures need straight from the simulation (trunk transform,
-    joint positions, centre of mass, the trunk contact flag of this cycle's contact update);
-    the feet — through the same kinematics the model is built from — and their clearance
-    above the terrain are computed in one vectorised batch by `finish()` (call it before
-    reading the trace's feet). Full snapshots are kept every SNAPSHOT_EVERY cycles for the
-    animation when asked for.
+    Each cycle stores only what the figures need, straight from the simulation (the trunk's
+    world transform as one 4 × 4 matrix, the skeleton's positions, the centre of mass, the time
+    and the trunk contact flag of this cycle's contact update) into preallocated buffers; the
+    trace is filled from them in one batch by `finish()` (call it before reading the trace):
+    the trunk's roll, pitch and yaw, and the feet — through the same kinematics the model is
+    built from — with their clearance above the terrain. Progress reports finish the samples
+    taken so far first. Full snapshots are kept every SNAPSHOT_EVERY cycles for the animation
+    when asked for.
     """
 
     def __init__(
@@ -188,9 +190,17 @@ class GroundTruthSampler:
         self.snapshots: list[Any] = []
         self._rest = sim.terrain.foot_rest_height
         self._rest_cache: list[tuple[float, float, float]] = [(math.inf, math.inf, 0.0)] * 6
-        self._rotations = np.zeros((trace.capacity, 3, 3))
-        self._joints = np.zeros((trace.capacity, metrics.LEGS * 3))
-        self._finished = 0  # samples whose feet are in the trace
+        model = sim.model
+        self._trunk, self._skeleton, self._leg_dofs = model.trunk, model.skeleton, model.leg_dofs
+        self._contacts = sim.sensors.contacts
+        capacity = trace.capacity - trace.count
+        self._poses = np.zeros((capacity, 4, 4))
+        self._positions = np.zeros((capacity, model.skeleton.getNumDofs()))
+        self._com = np.zeros((capacity, 3))
+        self._times: list[float] = []
+        self._trunk_touch: list[bool] = []
+        self._first = trace.count  # the trace's sample of this sampler's first cycle
+        self._finished = 0  # samples already in the trace
 
     def _rest_height(self, leg: int, x: float, y: float) -> float:
         """The terrain's rest height under a foot, recomputed only when it moved 0.5 mm."""
@@ -203,47 +213,54 @@ class GroundTruthSampler:
 
     def __call__(self, executor: Executor) -> bool:
         sim = self.sim
-        if self.keep_snapshots and self.trace.count % SNAPSHOT_EVERY == 0:
+        k = len(self._times)
+        if self.keep_snapshots and (self._first + k) % SNAPSHOT_EVERY == 0:
             self.snapshots.append(sim.ground_truth())
-        model = sim.model
-        transform = model.trunk.getWorldTransform()
-        rotation, position = transform.rotation(), transform.translation()
-        k = self.trace.count
-        self._rotations[k] = rotation
-        self._joints[k] = model.skeleton.getPositions()[model.leg_dofs]
-        (r00, _, _), (r10, _, _), (r20, r21, r22) = rotation.tolist()
-        roll = math.atan2(r21, r22)
-        pitch = -math.asin(max(-1.0, min(1.0, r20)))
-        yaw = math.atan2(r10, r00)
-        self.trace.add_trunk(
-            sim.time,
-            position,
-            np.array((roll, pitch, yaw)),
-            model.skeleton.getCOM(),
-            bool(sim.sensors.contacts.trunk_touch),
-        )
-        done = self.trace.count
+        pose = self._trunk.getWorldTransform().matrix()
+        self._poses[k] = pose  # raises IndexError when full, as the trace would
+        self._positions[k] = self._skeleton.getPositions()
+        self._com[k] = self._skeleton.getCOM()
+        self._times.append(sim.time)
+        self._trunk_touch.append(bool(self._contacts.trunk_touch))
+        done = self._first + k + 1
         if self.progress is not None and (done % self.report_every == 0 or done == self.cycles):
+            self.finish()
             self.progress(done * self.trace.dt, self.cycles * self.trace.dt, self.figures())
-        return not math.isfinite(position[2])  # a broken state ends the run (a fall)
+        return not math.isfinite(pose[2, 3])  # a broken state ends the run (a fall)
 
     def finish(self) -> None:
-        """Put the feet of every sample taken so far into the trace (trunk and world frame,
-        clearance above the terrain)."""
-        start, end = self._finished, self.trace.count
+        """Put every sample taken so far into the trace: trunk (position, roll, pitch, yaw,
+        centre of mass, contact) and feet (trunk and world frame, clearance above the
+        terrain)."""
+        start, end = self._finished, len(self._times)
         if end == start:
             return
-        joints = self._joints[start:end].reshape(end - start, metrics.LEGS, 3)
+        trace, first = self.trace, self.trace.count
+        poses = self._poses[start:end]
+        for k, (rows, com) in enumerate(zip(poses.tolist(), self._com[start:end], strict=True)):
+            (r00, _, _, x), (r10, _, _, y), (r20, r21, r22, z), _ = rows
+            roll = math.atan2(r21, r22)
+            pitch = -math.asin(max(-1.0, min(1.0, r20)))
+            yaw = math.atan2(r10, r00)
+            touch = self._trunk_touch[start + k]
+            trace.add_trunk(
+                self._times[start + k],
+                np.array((x, y, z)),
+                np.array((roll, pitch, yaw)),
+                com,
+                touch,
+            )
+        joints = self._positions[start:end][:, self._leg_dofs].reshape(end - start, metrics.LEGS, 3)
         local = self.sim.kinematics.foot_positions_many(joints)
-        rotations = self._rotations[start:end]
-        feet = local @ rotations.transpose(0, 2, 1) + self.trace.trunk[start:end, None, :]
+        rotations = np.ascontiguousarray(poses[:, :3, :3])
+        feet = local @ rotations.transpose(0, 2, 1) + trace.trunk[first : trace.count, None, :]
         clearance = np.array(
             [
                 [z - self._rest_height(leg, x, y) for leg, (x, y, z) in enumerate(sample)]
                 for sample in feet.tolist()
             ]
         )
-        self.trace.set_feet(start, feet, clearance, local)
+        trace.set_feet(first, feet, clearance, local)
         self._finished = end
 
     def figures(self) -> dict[str, float]:

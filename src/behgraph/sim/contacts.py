@@ -38,8 +38,14 @@ class ContactReader:
         self._part_of_name = dict(shape_parts)
         self._part_of_object: dict[int, tuple[object, int]] = {}
         self.foot_force: FloatArray = np.zeros((LEG_COUNT, 3))  # world frame, on the foot
-        self.leg_touch = np.zeros(LEG_COUNT, dtype=bool)  # femur or tibia (not foot) touching
+        self._leg_touch = [False] * LEG_COUNT
         self.trunk_touch = False
+
+    @property
+    def leg_touch(self) -> NDArray[np.bool_]:
+        """(6,) femur or tibia (not foot) touching, a new array (built when asked for: the
+        controller's sensors do not need it)."""
+        return np.array(self._leg_touch)
 
     def _part(self, collision_object: Any) -> int:  # a dartpy CollisionObject (untyped)
         entry = self._part_of_object.get(id(collision_object))
@@ -89,7 +95,7 @@ class ContactReader:
                 if robot_contacts is not None:
                     robot_contacts.append((part, contact.point, force if sign > 0 else -force))
         self.foot_force = np.array(sums)
-        self.leg_touch = np.array(leg_touch)
+        self._leg_touch = leg_touch
         self.trunk_touch = trunk_touch
 
 

@@ -22,6 +22,7 @@ from numpy.typing import NDArray
 FloatArray = NDArray[np.float64]
 
 _SMALL_ANGLE = 1e-9
+_sum = np.add.reduce
 
 
 def rotation_matrix(rotvec: FloatArray) -> FloatArray:
@@ -62,7 +63,7 @@ def rigid_fit(
     With fewer than three weighted points (or collinear ones) the rotation is left at identity
     and only the translation is fitted.
     """
-    total = float(weights.sum())
+    total = float(_sum(weights))  # what ndarray.sum calls, without its Python wrapper
     if total <= 0.0:
         return np.eye(3), np.zeros(3)
     w = weights / total
@@ -92,12 +93,9 @@ def svd3(matrix: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
     A result that is not finite (LAPACK did not converge, or the input was not finite) goes
     through np.linalg.svd, which raises LinAlgError or returns the same NaNs."""
     u, singular, vt = _umath_linalg.svd_f(matrix, signature="d->ddd")
-    if not math.isfinite(float(_sum(singular))):
+    if not all(map(math.isfinite, singular.tolist())):
         return np.linalg.svd(matrix)
     return u, singular, vt
-
-
-_sum = np.add.reduce
 
 
 def _det3(m: FloatArray) -> float:
