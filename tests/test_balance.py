@@ -13,6 +13,7 @@ from behgraph.walking.rigid import (
     feet_after_body_step,
     rotation_matrix,
     rotation_vector,
+    svd3,
 )
 from behgraph.walking.robot_model import kinematics
 from walking_fixtures import bind, clear, ports
@@ -224,3 +225,17 @@ def test_an_unknown_criterion_is_refused_at_setup() -> None:
             inputs,
             ports(correction=None),
         )
+
+
+def test_svd3_is_numpys_svd_bit_for_bit() -> None:
+    """The fit's SVD calls numpy's LAPACK gufunc without np.linalg.svd's wrapper: the same
+    factors exactly, on random and on rank-deficient matrices; a matrix LAPACK cannot
+    factor raises np.linalg.svd's LinAlgError."""
+    rng = np.random.default_rng(3)
+    matrices = list(rng.normal(size=(300, 3, 3)))
+    matrices += [np.outer(rng.normal(size=3), rng.normal(size=3)), np.zeros((3, 3))]
+    for matrix in matrices:
+        for ours, numpys in zip(svd3(matrix), np.linalg.svd(matrix), strict=True):
+            assert np.array_equal(ours, numpys)
+    with pytest.raises(np.linalg.LinAlgError):
+        svd3(np.full((3, 3), np.nan))

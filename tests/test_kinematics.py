@@ -147,3 +147,28 @@ def test_batched_forward_kinematics_and_float_joint_frames_agree_with_single_pos
         array_origins, array_axes = KIN.joint_axes(leg, q[0, leg])
         assert np.array_equal(np.array(origins), array_origins)
         assert np.array_equal(np.array(axes), array_axes)
+
+
+def test_written_out_fk_and_joint_frames_equal_the_composed_plain_float_path() -> None:
+    """`foot_position` and `joint_frames` write out `planar` and `_point` (the path of
+    `joint_points`) for speed: bit for bit the same points, on random poses of every leg."""
+    rng = np.random.default_rng(11)
+    for q in rng.uniform(-1.5, 1.5, size=(400, 6, 3)):
+        for leg, solver in enumerate(KIN.legs):
+            points = solver.joint_points(q[leg])
+            assert np.array_equal(KIN.foot_position(leg, q[leg]), points[3])
+            origins, _ = KIN.joint_frames(leg, q[leg])
+            assert np.array_equal(np.array(origins), points[:3])
+
+
+def test_ik_of_a_list_equals_ik_of_an_array() -> None:
+    """The IK converts only what is not already a float64 array: lists and int arrays give the
+    same angles."""
+    target = KIN.reference_feet()[2]
+    q, reason = KIN.solve(2, target)
+    q_list, reason_list = KIN.solve(2, target.tolist())
+    assert reason is None and reason_list is None
+    assert np.array_equal(q, q_list)
+    q_int, _ = KIN.solve(2, np.array((0, 1, 0)))
+    q_float, _ = KIN.solve(2, np.array((0.0, 1.0, 0.0)))
+    assert np.array_equal(q_int, q_float)

@@ -205,3 +205,50 @@ def test_realistic_noise_is_deterministic_per_seed_and_differs_between_seeds() -
     assert not np.allclose(a.foot_force, c.foot_force)
     clean = Simulation.create(settle_time=0.1, seed=1).read_sensors()
     assert 0.1 < np.std(a.foot_force - clean.foot_force) < 1.5  # 0.5 N configured
+
+
+def test_contact_sums_and_torques_in_plain_floats_equal_the_numpy_computation() -> None:
+    """The contact reader sums the foot forces, and the sensors take the contacts' Jᵀf off the
+    joint torques, in plain floats for speed: the sums must be numpy's row additions bit for
+    bit, the torques numpy's cross and dot products (to rounding). A knee against a wall and
+    feet on the ground: contacts on feet and on a tibia or femur."""
+    from behgraph.sim.contacts import OTHER, TRUNK, part_leg
+
+    wall = ObstacleTerrain(distance=0.3, height=0.4, depth=0.1, width=1.0)
+    sim = Simulation.create(terrain=wall)
+    q = sim.kinematics.reference_joint_angles()
+    q[0, 1] += 0.6
+    q[0, 2] -= 0.9
+    sim.set_joint_targets(q)
+    sim.advance(0.3)
+    q[0, 0] = -0.65
+    sim.set_joint_targets(q)
+    sim.advance(0.5)
+    sensors, parts = sim.sensors, sim.model.shape_parts
+    robot_contacts: list = []
+    sensors.contacts.update(robot_contacts)
+    expected = np.zeros((6, 3))
+    for contact in sim.world.getLastCollisionResult().getContacts():
+        for obj, sign in ((contact.collisionObject1, 1.0), (contact.collisionObject2, -1.0)):
+            part = parts.get(obj.getShapeFrame().getName(), OTHER)
+            if part != OTHER and part < 6:
+                expected[part] += sign * contact.force
+    assert np.array_equal(sensors.contacts.foot_force, expected)
+    assert any(part > TRUNK for part, _, _ in robot_contacts)  # the knee on the wall
+
+    transform = sim.model.trunk.getWorldTransform()
+    rotation, translation = transform.rotation(), transform.translation()
+    angles = sim.model.skeleton.getPositions()[sim.model.leg_dofs]
+    sensors.robot_contacts[:] = robot_contacts
+    torques = sensors._contact_torques(rotation.tolist(), translation.tolist(), angles)
+    reference = np.zeros((6, 3))
+    for part, point, force in robot_contacts:
+        if part == TRUNK:
+            continue
+        leg, joints = part_leg(part)
+        origins, axes = sim.kinematics.joint_axes(leg, angles.reshape(6, 3)[leg])
+        p, f = rotation.T @ (point - translation), rotation.T @ force
+        for j in range(joints):
+            reference[leg, j] += axes[j] @ np.cross(p - origins[j], f)
+    assert torques == pytest.approx(reference, rel=1e-9, abs=1e-12)
+    assert np.abs(reference).max() > 0.01

@@ -154,9 +154,6 @@ class PlanarLeg:
         femur = self.femur0 - self.s1 * beta
         return femur, self.tibia0 - self.s1 * beta - self.s2 * gamma
 
-    def _to_trunk(self, alpha: float, u: float, w: float, z: float) -> FloatArray:
-        return np.array(self._point(math.cos(alpha), math.sin(alpha), u, w, z))
-
     def _point(self, c: float, s: float, u: float, w: float, z: float) -> Point:
         """The trunk-frame point (u, w, z) of the leg plane turned by alpha (c, s its cos, sin)."""
         x, y = u * c - w * s, u * s + w * c
@@ -175,8 +172,24 @@ class PlanarLeg:
         return ku, kz, ku + self.tibia * math.cos(tibia), kz + self.tibia * math.sin(tibia)
 
     def foot_position(self, q: FloatArray) -> FloatArray:
-        _, _, fu, fz = self.planar(q)
-        return self._to_trunk(float(q[0]), fu, self.wp, fz)
+        """`planar` then `_to_trunk`, written out (every leg, several times a cycle)."""
+        beta = float(q[1])
+        femur = self.femur0 - self.s1 * beta
+        tibia = self.tibia0 - self.s1 * beta - self.s2 * float(q[2])
+        ku = self.u1 + self.femur * math.cos(femur)
+        kz = self.z1 + self.femur * math.sin(femur)
+        u, z = ku + self.tibia * math.cos(tibia), kz + self.tibia * math.sin(tibia)
+        alpha, w = float(q[0]), self.wp
+        c, s = math.cos(alpha), math.sin(alpha)
+        x, y = u * c - w * s, u * s + w * c
+        (ox, oy, oz), (ux, uy, uz), (wx, wy, wz), (zx, zy, zz) = self._e
+        return np.array(
+            (
+                ox + x * ux + y * wx + z * zx,
+                oy + x * uy + y * wy + z * zy,
+                oz + x * uz + y * wz + z * zz,
+            )
+        )
 
     def foot_positions(self, q: FloatArray) -> FloatArray:
         """`foot_position` of many configurations at once: (n, 3) angles, (n, 3) feet."""

@@ -90,12 +90,14 @@ _FLIP_LAST = np.array((1.0, 1.0, -1.0))
 def svd3(matrix: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
     """`np.linalg.svd(matrix)` of a float64 3 × 3 matrix: the same LAPACK call (numpy's own
     gufunc), without the wrapper's checks, casts and error-state context (~2/3 of its cost).
-    A result that is not finite (LAPACK did not converge, or the input was not finite) goes
-    through np.linalg.svd, which raises LinAlgError or returns the same NaNs."""
-    u, singular, vt = _umath_linalg.svd_f(matrix, signature="d->ddd")
-    if not all(map(math.isfinite, singular.tolist())):
-        return np.linalg.svd(matrix)
-    return u, singular, vt
+    A matrix that is not finite, or a result that is not (LAPACK did not converge), goes
+    through np.linalg.svd, which raises its LinAlgError."""
+    total = float(_sum(matrix, axis=None))
+    if total - total == 0.0:  # NaN or ±inf anywhere makes the sum NaN or ±inf
+        u, singular, vt = _umath_linalg.svd_f(matrix, signature="d->ddd")
+        if all(map(math.isfinite, singular.tolist())):
+            return u, singular, vt
+    return np.linalg.svd(matrix)
 
 
 def _det3(m: FloatArray) -> float:
