@@ -28,14 +28,11 @@ from behgraph.walking.robot_model import kinematics
 LEGS = 6
 
 
-def support_weights(loaded: list[bool], phase: list[int | None]) -> np.ndarray:
-    """1 for each leg that supports the body (loaded and not stepping), 0 otherwise."""
-    return np.array(
-        [
-            1.0 if loaded[i] and (phase[i] is None or phase[i] == phases.SUPPORT) else 0.0
-            for i in range(LEGS)
-        ]
-    )
+def supporting_legs(loaded: list[bool], phase: list[int | None]) -> list[bool]:
+    """For each leg: does it support the body (loaded and not stepping)?"""
+    return [
+        bool(loaded[i]) and (phase[i] is None or phase[i] == phases.SUPPORT) for i in range(LEGS)
+    ]
 
 
 def limited_step(
@@ -84,9 +81,10 @@ class BalanceFit(Behaviour):
             return
         for leg, port in enumerate(source):
             self.feet[leg] = port.value
-        weights = support_weights(_values(self.i.loaded, False), _phases(self.i))
-        if weights.sum() < 3:
+        support = supporting_legs(_values(self.i.loaded, False), _phases(self.i))
+        if sum(support) < 3:
             return  # too few feet on the ground to say where the body belongs
+        weights = np.array([1.0 if s else 0.0 for s in support])
         offset = getattr(self.i, "offset", None)
         targets = self.references
         if offset is not None and offset.value is not None:
@@ -190,9 +188,8 @@ class LagWatch(Behaviour):
     def control(self) -> None:
         if not self.coordinated:
             return
-        weights = support_weights(_values(self.i.loaded, False), _phases(self.i))
+        support = supporting_legs(_values(self.i.loaded, False), _phases(self.i))
         if any(
-            weights[leg] > 0 and (self.i.lag[leg].value or 0.0) > self.threshold
-            for leg in range(LEGS)
+            support[leg] and (self.i.lag[leg].value or 0.0) > self.threshold for leg in range(LEGS)
         ):
             self.o.wait.value = True

@@ -98,9 +98,9 @@ def low_pass(state: np.ndarray | None, sample: object, weight: float) -> np.ndar
     Element by element in plain floats: the same values as the numpy expression, for a
     fraction of its per-call overhead on 2- and 3-vectors.
     """
-    values = np.asarray(sample, dtype=float)
     if state is None:
-        return values.copy()
+        return np.array(sample, dtype=float)
+    values = sample if type(sample) is np.ndarray else np.asarray(sample, dtype=float)
     pairs = zip(state.tolist(), values.tolist(), strict=True)
     return np.array([s + weight * (v - s) for s, v in pairs])
 
