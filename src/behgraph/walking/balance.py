@@ -77,10 +77,10 @@ class BalanceFit(Behaviour):
 
     def control(self) -> None:
         source = self.i.foot_command if self.coordinated else self.i.foot_position
-        if any(p.value is None for p in source):
+        feet = [p.value for p in source]
+        if any(foot is None for foot in feet):
             return
-        for leg, port in enumerate(source):
-            self.feet[leg] = port.value
+        self.feet = np.array(feet)  # (6, 3): one conversion, cheaper than six row copies
         support = supporting_legs(_values(self.i.loaded, False), _phases(self.i))
         if sum(support) < 3:
             return  # too few feet on the ground to say where the body belongs
@@ -157,8 +157,7 @@ class BalanceLegs(Behaviour):
             moving = moving or value is not None
         if not moving:
             return
-        for leg, port in enumerate(source):
-            self.feet[leg] = port.value
+        self.feet = np.array([p.value for p in source])
         moved = feet_after_body_step(self.feet, self.step)
         for leg, port in enumerate(self.o.foot_target):
             port.value = moved[leg]
