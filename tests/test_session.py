@@ -149,3 +149,51 @@ def test_robot_sugar_reaches_the_plant_through_the_graph() -> None:
     schedule = compile_graph(GRAPHS / "lauron.beh", Overrides.of(defines={"ROBOT": str(arachne)}))
     assert plant_robot(schedule) == arachne
     assert plant_robot(compile_graph(GRAPHS / "lauron.beh")) is None
+
+
+def test_the_sampled_trunk_is_the_simulations_trunk_of_each_cycle() -> None:
+    """The sampler keeps the trunk's matrix, the COM, time and trunk contact per cycle and fills
+    the trace in the batch: the same positions and COM as the ground truth of each cycle, the
+    tilt to rounding; a progress report finishes the samples taken so far first."""
+    from behgraph.runs import metrics
+    from behgraph.runs.session import GroundTruthSampler, make_plant
+
+    plant = make_plant(RunOptions(terrain="rough", seed=4))
+    sim = plant.sim
+    trace = metrics.Trace(20, 0.01)
+    reports: list[tuple[float, dict[str, float]]] = []
+    sampler = GroundTruthSampler(
+        sim, trace, 20, lambda done, _total, figures: reports.append((done, figures)), False
+    )
+    truths = []
+    for cycle in range(20):
+        sim.set_joint_targets(sim.servos.targets.reshape(6, 3) + 0.004 * (cycle % 5))
+        sim.advance(0.01)
+        sim.sensors.read()  # the cycle's contact update, as the plant's sense pass does
+        sampler(None)  # type: ignore[arg-type]  # the executor is not used
+        truths.append(sim.ground_truth())
+    assert trace.count == 20  # report_every is 1 here: each report finished its cycle
+    assert [done for done, _ in reports] == pytest.approx([0.01 * (k + 1) for k in range(20)])
+    sampler.finish()
+    assert np.array_equal(trace.trunk, np.array([t.trunk_position for t in truths]))
+    assert np.array_equal(trace.com, np.array([t.com for t in truths]))
+    assert np.array_equal(trace.time, np.array([t.time for t in truths]))
+    assert trace.tilt == pytest.approx(np.array([t.trunk_rpy for t in truths]), abs=1e-12)
+    assert trace.trunk_contact.tolist() == [t.trunk_contact for t in truths]
+
+
+def test_without_progress_the_trace_fills_only_in_the_batch() -> None:
+    from behgraph.runs import metrics
+    from behgraph.runs.session import GroundTruthSampler, make_plant
+
+    sim = make_plant(RunOptions()).sim
+    trace = metrics.Trace(5, 0.01)
+    sampler = GroundTruthSampler(sim, trace, 5, None, snapshots=False)
+    for _ in range(5):
+        sim.advance(0.01)
+        sampler(None)  # type: ignore[arg-type]
+    assert trace.count == 0
+    sampler.finish()
+    assert trace.count == 5 and trace.time[-1] == pytest.approx(sim.time)
+    sampler.finish()  # nothing new: a second batch adds nothing
+    assert trace.count == 5

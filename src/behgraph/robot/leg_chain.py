@@ -96,8 +96,11 @@ def _point_of(vector: FloatArray) -> Point:
     return float(x), float(y), float(z)
 
 
+_PI, _TAU = math.pi, 2 * math.pi
+
+
 def _wrap(angle: float) -> float:
-    return (angle + math.pi) % (2 * math.pi) - math.pi
+    return (angle + _PI) % _TAU - _PI
 
 
 def _limit_reason(q: FloatArray, limits: FloatArray) -> str | None:
@@ -141,6 +144,9 @@ class PlanarLeg:
         self.tibia = math.hypot(up - u2, zp - z2)
         self.femur0 = math.atan2(z2 - z1, u2 - u1)
         self.tibia0 = math.atan2(zp - z2, up - u2)
+        # the IK's law of cosines, its constant terms once
+        self._femur2, self._tibia2 = self.femur**2, self.tibia**2
+        self._bend_divisor = 2 * self.femur * self.tibia
         bend = _wrap(self.tibia0 - self.femur0)
         self.knee_sign = 1.0 if bend > 0 else -1.0
         self.yaw_origin = o0
@@ -267,10 +273,10 @@ class PlanarLeg:
                 f"offset {abs(self.wp):.4f} m"
             )
         u = math.sqrt(max(rho2 - self.wp * self.wp, 0.0))
-        alpha = _wrap(math.atan2(hw, hu) - math.atan2(self.wp, u))
+        alpha = (math.atan2(hw, hu) - math.atan2(self.wp, u) + _PI) % _TAU - _PI  # _wrap
         du, dz = u - self.u1, zt - self.z1
         reach = math.hypot(du, dz)
-        cos_bend = (reach * reach - self.femur**2 - self.tibia**2) / (2 * self.femur * self.tibia)
+        cos_bend = (reach * reach - self._femur2 - self._tibia2) / self._bend_divisor
         if reason is None and cos_bend > 1 + _REACH_EPS:
             reason = f"{reach:.4f} m from the beta axis, more than the leg's reach"
         elif reason is None and cos_bend < -1 - _REACH_EPS:
@@ -280,8 +286,8 @@ class PlanarLeg:
             self.tibia * math.sin(bend), self.femur + self.tibia * math.cos(bend)
         )
         tibia = femur + bend
-        beta = _wrap(self.s1 * (self.femur0 - femur))
-        gamma = _wrap(self.s2 * (self.tibia0 - self.s1 * beta - tibia))
+        beta = (self.s1 * (self.femur0 - femur) + _PI) % _TAU - _PI  # _wrap, written out
+        gamma = (self.s2 * (self.tibia0 - self.s1 * beta - tibia) + _PI) % _TAU - _PI
         q = (alpha, beta, gamma)
         # plain floats: np.clip and the array comparisons cost more than the whole IK
         (low0, high0), (low1, high1), (low2, high2) = self._bounds
