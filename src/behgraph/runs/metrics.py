@@ -102,6 +102,25 @@ class Trace:
         self.trunk_contact[k] = trunk_contact
         self.count = k + 1
 
+    def add_trunks(
+        self,
+        t: FloatArray,
+        trunk: FloatArray,
+        tilt: FloatArray,
+        com: FloatArray,
+        trunk_contact: BoolArray,
+    ) -> None:
+        """`add_trunk` of n samples at once ((n,), (n, 3), (n, 3), (n, 3), (n,))."""
+        k, n = self.count, len(t)
+        if k + n > self.capacity:
+            raise IndexError("trace full")
+        self.time[k : k + n] = t
+        self.trunk[k : k + n] = trunk
+        self.tilt[k : k + n] = tilt
+        self.com[k : k + n] = com
+        self.trunk_contact[k : k + n] = trunk_contact
+        self.count = k + n
+
     def set_feet(
         self, start: int, feet: FloatArray, clearance: FloatArray, feet_local: FloatArray
     ) -> None:

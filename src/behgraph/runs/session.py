@@ -237,19 +237,17 @@ class GroundTruthSampler:
             return
         trace, first = self.trace, self.trace.count
         poses = self._poses[start:end]
-        for k, (rows, com) in enumerate(zip(poses.tolist(), self._com[start:end], strict=True)):
-            (r00, _, _, x), (r10, _, _, y), (r20, r21, r22, z), _ = rows
-            roll = math.atan2(r21, r22)
+        tilt = []
+        for (r00, _, _), (r10, _, _), (r20, r21, r22) in poses[:, :3, :3].tolist():
             pitch = -math.asin(max(-1.0, min(1.0, r20)))
-            yaw = math.atan2(r10, r00)
-            touch = self._trunk_touch[start + k]
-            trace.add_trunk(
-                self._times[start + k],
-                np.array((x, y, z)),
-                np.array((roll, pitch, yaw)),
-                com,
-                touch,
-            )
+            tilt.append((math.atan2(r21, r22), pitch, math.atan2(r10, r00)))
+        trace.add_trunks(
+            np.array(self._times[start:end]),
+            poses[:, :3, 3],
+            np.array(tilt),
+            self._com[start:end],
+            np.array(self._trunk_touch[start:end], dtype=bool),
+        )
         joints = self._positions[start:end][:, self._leg_dofs].reshape(end - start, metrics.LEGS, 3)
         local = self.sim.kinematics.foot_positions_many(joints)
         rotations = np.ascontiguousarray(poses[:, :3, :3])
