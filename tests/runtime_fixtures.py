@@ -319,6 +319,7 @@ class Faulty(Behaviour):
             raise ZeroDivisionError("the leg is confused")
         self.o.out.value = {
             "vec_nan": np.array([0.0, np.nan, 1.0]),
+            "vec2_inf": np.array([[0.0, 1.0, 2.0], [3.0, np.inf, 5.0]]),
             "vec_float32": np.ones(3, dtype=np.float32),
             "vec_float16": np.ones(3, dtype=np.float16),
             "vec_float64": np.ones(3, dtype=np.float64),

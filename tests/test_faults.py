@@ -86,6 +86,14 @@ def test_a_non_finite_vector_stops_the_run() -> None:
     )
 
 
+def test_a_non_finite_array_of_vectors_stops_the_run() -> None:
+    """The check concatenates 1-D arrays as they are and ravels 2-D ones: both are checked."""
+    fault = run_until_fault(
+        faulty_graph("vec2_inf", at=0, out_type=PortType(base="vec3", shape=[2]))
+    )
+    assert fault.cycle == 0 and "non-finite value" in fault.reason
+
+
 INT2 = PortType(base="int", shape=[2])
 
 

@@ -105,6 +105,7 @@ class PassCheck:
     __slots__ = (
         "_arrays",
         "_clock",
+        "_concat_axis",
         "_finite",
         "_floats",
         "_others",
@@ -125,6 +126,8 @@ class PassCheck:
             if _group(p.type) == "float_array"
         )
         self._others = tuple((p.port, p.check) for p in ports if _group(p.type) == "other")
+        # all 1-D (vec3, pose, float[n]): concatenated as they are, without ravelling each
+        self._concat_axis: int | None = 0 if all(len(s) == 1 for _, s, _ in self._arrays) else None
         self._warned: set[str] = set()
 
     def __call__(self) -> None:
@@ -198,7 +201,7 @@ class PassCheck:
         if self._finite and present:
             # NaN or ±inf anywhere makes the sum NaN or ±inf (as for the floats, an overflowing
             # sum only sends the check down the precise path)
-            total = float(_sum(np.concatenate(present, axis=None)))
+            total = float(_sum(np.concatenate(present, axis=self._concat_axis)))
             if total - total != 0.0:
                 self.raise_first_bad()
 
