@@ -96,8 +96,11 @@ def _point_of(vector: FloatArray) -> Point:
     return float(x), float(y), float(z)
 
 
+_PI, _TAU = math.pi, 2 * math.pi
+
+
 def _wrap(angle: float) -> float:
-    return (angle + math.pi) % (2 * math.pi) - math.pi
+    return (angle + _PI) % _TAU - _PI
 
 
 def _limit_reason(q: FloatArray, limits: FloatArray) -> str | None:
@@ -141,6 +144,9 @@ class PlanarLeg:
         self.tibia = math.hypot(up - u2, zp - z2)
         self.femur0 = math.atan2(z2 - z1, u2 - u1)
         self.tibia0 = math.atan2(zp - z2, up - u2)
+        # the IK's law of cosines, its constant terms once
+        self._femur2, self._tibia2 = self.femur**2, self.tibia**2
+        self._bend_divisor = 2 * self.femur * self.tibia
         bend = _wrap(self.tibia0 - self.femur0)
         self.knee_sign = 1.0 if bend > 0 else -1.0
         self.yaw_origin = o0
@@ -153,9 +159,6 @@ class PlanarLeg:
     def _angles(self, beta: float, gamma: float) -> tuple[float, float]:
         femur = self.femur0 - self.s1 * beta
         return femur, self.tibia0 - self.s1 * beta - self.s2 * gamma
-
-    def _to_trunk(self, alpha: float, u: float, w: float, z: float) -> FloatArray:
-        return np.array(self._point(math.cos(alpha), math.sin(alpha), u, w, z))
 
     def _point(self, c: float, s: float, u: float, w: float, z: float) -> Point:
         """The trunk-frame point (u, w, z) of the leg plane turned by alpha (c, s its cos, sin)."""
@@ -175,8 +178,24 @@ class PlanarLeg:
         return ku, kz, ku + self.tibia * math.cos(tibia), kz + self.tibia * math.sin(tibia)
 
     def foot_position(self, q: FloatArray) -> FloatArray:
-        _, _, fu, fz = self.planar(q)
-        return self._to_trunk(float(q[0]), fu, self.wp, fz)
+        """`planar` then `_to_trunk`, written out (every leg, several times a cycle)."""
+        beta = float(q[1])
+        femur = self.femur0 - self.s1 * beta
+        tibia = self.tibia0 - self.s1 * beta - self.s2 * float(q[2])
+        ku = self.u1 + self.femur * math.cos(femur)
+        kz = self.z1 + self.femur * math.sin(femur)
+        u, z = ku + self.tibia * math.cos(tibia), kz + self.tibia * math.sin(tibia)
+        alpha, w = float(q[0]), self.wp
+        c, s = math.cos(alpha), math.sin(alpha)
+        x, y = u * c - w * s, u * s + w * c
+        (ox, oy, oz), (ux, uy, uz), (wx, wy, wz), (zx, zy, zz) = self._e
+        return np.array(
+            (
+                ox + x * ux + y * wx + z * zx,
+                oy + x * uy + y * wy + z * zy,
+                oz + x * uz + y * wz + z * zz,
+            )
+        )
 
     def foot_positions(self, q: FloatArray) -> FloatArray:
         """`foot_position` of many configurations at once: (n, 3) angles, (n, 3) feet."""
@@ -209,21 +228,41 @@ class PlanarLeg:
         return np.array(origins), np.array(axes)
 
     def joint_frames(self, q: FloatArray) -> tuple[list[Point], list[Point]]:
-        """`joint_axes` as plain floats: numpy's overhead dominates on 3-vectors."""
-        points = self._joint_points(q)
-        alpha = float(q[0])
+        """`joint_axes` as plain floats: numpy's overhead dominates on 3-vectors.
+
+        The same arithmetic as `_joint_points` and `planar` (the knee only, not the foot),
+        written out: this runs for every leg in contact, every cycle.
+        """
+        alpha, beta = float(q[0]), float(q[1])
         c, s = math.cos(alpha), math.sin(alpha)
-        _, (ux, uy, uz), (wx, wy, wz), e_z = self._e
+        femur = self.femur0 - self.s1 * beta
+        ku = self.u1 + self.femur * math.cos(femur)
+        kz = self.z1 + self.femur * math.sin(femur)
+        o, (ux, uy, uz), (wx, wy, wz), e_z = self._e
+        ox, oy, oz = o
+        zx, zy, zz = e_z
+        points: list[Point] = [o]
+        for u, w, z in ((self.u1, self.w1, self.z1), (ku, self.w2, kz)):
+            x, y = u * c - w * s, u * s + w * c
+            points.append(
+                (
+                    ox + x * ux + y * wx + z * zx,
+                    oy + x * uy + y * wy + z * zy,
+                    oz + x * uz + y * wz + z * zz,
+                )
+            )
         px, py, pz = -s * ux + c * wx, -s * uy + c * wy, -s * uz + c * wz  # e_w turned by alpha
         s1, s2 = self.s1, self.s2
         axes = [e_z, (s1 * px, s1 * py, s1 * pz), (s2 * px, s2 * py, s2 * pz)]
-        return list(points[:3]), axes
+        return points, axes
 
     def jacobian(self, q: FloatArray) -> FloatArray:
         return _jacobian_from_axes(self, q)
 
     def solve(self, position: FloatArray) -> tuple[FloatArray, str | None]:
-        d = np.asarray(position, dtype=float) - self.o0
+        if type(position) is not np.ndarray or position.dtype != np.float64:
+            position = np.asarray(position, dtype=float)
+        d = position - self.o0
         # ndarray.dot: the same BLAS dot as `@`, without the matmul ufunc's overhead
         hu, hw, zt = float(d.dot(self.e_u)), float(d.dot(self.e_w)), float(d.dot(self.e_z))
         rho2 = hu * hu + hw * hw
@@ -234,10 +273,10 @@ class PlanarLeg:
                 f"offset {abs(self.wp):.4f} m"
             )
         u = math.sqrt(max(rho2 - self.wp * self.wp, 0.0))
-        alpha = _wrap(math.atan2(hw, hu) - math.atan2(self.wp, u))
+        alpha = (math.atan2(hw, hu) - math.atan2(self.wp, u) + _PI) % _TAU - _PI  # _wrap
         du, dz = u - self.u1, zt - self.z1
         reach = math.hypot(du, dz)
-        cos_bend = (reach * reach - self.femur**2 - self.tibia**2) / (2 * self.femur * self.tibia)
+        cos_bend = (reach * reach - self._femur2 - self._tibia2) / self._bend_divisor
         if reason is None and cos_bend > 1 + _REACH_EPS:
             reason = f"{reach:.4f} m from the beta axis, more than the leg's reach"
         elif reason is None and cos_bend < -1 - _REACH_EPS:
@@ -247,8 +286,8 @@ class PlanarLeg:
             self.tibia * math.sin(bend), self.femur + self.tibia * math.cos(bend)
         )
         tibia = femur + bend
-        beta = _wrap(self.s1 * (self.femur0 - femur))
-        gamma = _wrap(self.s2 * (self.tibia0 - self.s1 * beta - tibia))
+        beta = (self.s1 * (self.femur0 - femur) + _PI) % _TAU - _PI  # _wrap, written out
+        gamma = (self.s2 * (self.tibia0 - self.s1 * beta - tibia) + _PI) % _TAU - _PI
         q = (alpha, beta, gamma)
         # plain floats: np.clip and the array comparisons cost more than the whole IK
         (low0, high0), (low1, high1), (low2, high2) = self._bounds

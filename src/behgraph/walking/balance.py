@@ -28,14 +28,11 @@ from behgraph.walking.robot_model import kinematics
 LEGS = 6
 
 
-def support_weights(loaded: list[bool], phase: list[int | None]) -> np.ndarray:
-    """1 for each leg that supports the body (loaded and not stepping), 0 otherwise."""
-    return np.array(
-        [
-            1.0 if loaded[i] and (phase[i] is None or phase[i] == phases.SUPPORT) else 0.0
-            for i in range(LEGS)
-        ]
-    )
+def supporting_legs(loaded: list[bool], phase: list[int | None]) -> list[bool]:
+    """For each leg: does it support the body (loaded and not stepping)?"""
+    return [
+        bool(loaded[i]) and (phase[i] is None or phase[i] == phases.SUPPORT) for i in range(LEGS)
+    ]
 
 
 def limited_step(
@@ -80,13 +77,14 @@ class BalanceFit(Behaviour):
 
     def control(self) -> None:
         source = self.i.foot_command if self.coordinated else self.i.foot_position
-        if any(p.value is None for p in source):
+        feet = [p.value for p in source]
+        if any(foot is None for foot in feet):
             return
-        for leg, port in enumerate(source):
-            self.feet[leg] = port.value
-        weights = support_weights(_values(self.i.loaded, False), _phases(self.i))
-        if weights.sum() < 3:
+        self.feet = np.array(feet)  # (6, 3): one conversion, cheaper than six row copies
+        support = supporting_legs(_values(self.i.loaded, False), _phases(self.i))
+        if sum(support) < 3:
             return  # too few feet on the ground to say where the body belongs
+        weights = np.array([1.0 if s else 0.0 for s in support])
         offset = getattr(self.i, "offset", None)
         targets = self.references
         if offset is not None and offset.value is not None:
@@ -159,8 +157,7 @@ class BalanceLegs(Behaviour):
             moving = moving or value is not None
         if not moving:
             return
-        for leg, port in enumerate(source):
-            self.feet[leg] = port.value
+        self.feet = np.array([p.value for p in source])
         moved = feet_after_body_step(self.feet, self.step)
         for leg, port in enumerate(self.o.foot_target):
             port.value = moved[leg]
@@ -190,9 +187,8 @@ class LagWatch(Behaviour):
     def control(self) -> None:
         if not self.coordinated:
             return
-        weights = support_weights(_values(self.i.loaded, False), _phases(self.i))
+        support = supporting_legs(_values(self.i.loaded, False), _phases(self.i))
         if any(
-            weights[leg] > 0 and (self.i.lag[leg].value or 0.0) > self.threshold
-            for leg in range(LEGS)
+            support[leg] and (self.i.lag[leg].value or 0.0) > self.threshold for leg in range(LEGS)
         ):
             self.o.wait.value = True

@@ -16,11 +16,13 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numpy.linalg import _umath_linalg
 from numpy.typing import NDArray
 
 FloatArray = NDArray[np.float64]
 
 _SMALL_ANGLE = 1e-9
+_sum = np.add.reduce
 
 
 def rotation_matrix(rotvec: FloatArray) -> FloatArray:
@@ -61,7 +63,7 @@ def rigid_fit(
     With fewer than three weighted points (or collinear ones) the rotation is left at identity
     and only the translation is fitted.
     """
-    total = float(weights.sum())
+    total = float(_sum(weights))  # what ndarray.sum calls, without its Python wrapper
     if total <= 0.0:
         return np.eye(3), np.zeros(3)
     w = weights / total
@@ -72,7 +74,7 @@ def rigid_fit(
         return np.eye(3), centre_q - centre_p
     a = (points - centre_p) * w[:, None]
     covariance = a.T.dot(targets - centre_q)
-    u, singular, vt = np.linalg.svd(covariance)
+    u, singular, vt = svd3(covariance)
     if singular[1] < 1e-12:  # collinear: the rotation is not determined
         return np.eye(3), centre_q - centre_p
     v = vt.T.copy()
@@ -83,6 +85,19 @@ def rigid_fit(
 
 
 _FLIP_LAST = np.array((1.0, 1.0, -1.0))
+
+
+def svd3(matrix: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """`np.linalg.svd(matrix)` of a float64 3 × 3 matrix: the same LAPACK call (numpy's own
+    gufunc), without the wrapper's checks, casts and error-state context (~2/3 of its cost).
+    A matrix that is not finite, or a result that is not (LAPACK did not converge), goes
+    through np.linalg.svd, which raises its LinAlgError."""
+    total = float(_sum(matrix, axis=None))
+    if total - total == 0.0:  # NaN or ±inf anywhere makes the sum NaN or ±inf
+        u, singular, vt = _umath_linalg.svd_f(matrix, signature="d->ddd")
+        if all(map(math.isfinite, singular.tolist())):
+            return u, singular, vt
+    return np.linalg.svd(matrix)
 
 
 def _det3(m: FloatArray) -> float:
