@@ -3,8 +3,8 @@
     .venv/bin/python benchmarks/sim_speed.py [--seconds 2] [--repeats 3]
 
 Per terrain, measured side by side in one loop (medians over repeats):
-- physics: 1 ms steps with the servo command recomputed every step (what the plant's advance
-  does), the robot holding a gently swaying pose so contacts change;
+- physics: steps of PHYSICS_TIME_STEP (2 ms) with the servo command recomputed every step
+  (what the plant's advance does), the robot holding a gently swaying pose so contacts change;
 - + sensors: plus every sensor read once per 10 ms (the controller rate) and written to the
   plant's ports, as `LauronPlant.sense()` does;
 - real-time factors (simulated / CPU seconds of this process) and the ratio
@@ -24,6 +24,7 @@ import numpy as np
 from behgraph.runtime.behaviour import Port
 from behgraph.sim.plant import LEG_PORT_ARRAYS, SCALAR_PORTS, LauronPlant
 from behgraph.sim.terrain import FlatTerrain, ObstacleTerrain, RampTerrain, RoughTerrain
+from behgraph.sim.time_step import PHYSICS_TIME_STEP
 from behgraph.sim.world import Simulation
 
 TERRAINS = {
@@ -106,13 +107,14 @@ def main() -> None:
     args = parser.parse_args()
     names = args.terrain or list(TERRAINS)
     print(
-        f"{args.seconds:g} s simulated per run, median of {args.repeats}, 1 ms physics, "
+        f"{args.seconds:g} s simulated per run, median of {args.repeats}, "
+        f"{PHYSICS_TIME_STEP * 1e3:g} ms physics, "
         f"sensors at {1 / CONTROL_PERIOD:g} Hz"
     )
     header = f"{'terrain':9} {'detector':8} {'physics µs/step':>15} {'RTF':>6} "
     header += f"{'+sensors µs/step':>16} {'RTF':>6} {'ratio':>6}"
     print(header)
-    steps = args.seconds / 0.001
+    steps = args.seconds / PHYSICS_TIME_STEP
     for name in names:
         runs = [timed_run(name, args.seconds, args.detector) for _ in range(args.repeats)]
         p = statistics.median(physics for physics, _ in runs)

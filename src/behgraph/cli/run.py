@@ -28,6 +28,7 @@ from behgraph.cli.common import (
 )
 from behgraph.cli.view import rerun_of_run
 from behgraph.runtime.recording import RECORDING_NAME
+from behgraph.sim import time_step as sim_time_step
 
 if TYPE_CHECKING:
     from behgraph.compiler.file_access import FileAccess
@@ -57,7 +58,7 @@ the run failed (a behaviour fault), 2 a usage error or a file that cannot be rea
 Unexpected errors print a one-line message; --debug (or BEH_DEBUG=1) shows the traceback.
 """
 
-PHYSICS_HZ = 1000.0  # the simulation's 1 ms step: a controller rate must divide it
+PHYSICS_HZ = sim_time_step.PHYSICS_HZ  # a controller rate must divide the physics rate
 MAX_SECONDS = 3600.0  # the trace is kept in memory: one hour of simulated time at most
 MIN_TURN_RADIUS_M = 1e-6  # the drive cannot turn about the trunk's centre
 SUMMARY_KEYS = (
@@ -134,7 +135,7 @@ def _check_rate(rate_hz: float | None) -> None:
     if rate_hz > PHYSICS_HZ or abs(divisor - round(divisor)) > 1e-9:
         raise click.BadParameter(
             f"{rate_hz:g} Hz does not divide the physics rate ({PHYSICS_HZ:g} Hz): "
-            "use e.g. 50, 100, 200",
+            "use e.g. 50, 100, 250",
             param_hint="--rate",
         )
 

@@ -28,9 +28,14 @@ from behgraph.sim.terrain import GroundGeometry, TerrainBox
 FloatArray = NDArray[np.float64]
 
 CULL_MIN_BOXES = 16  # fewer boxes than this: culling gains nothing, the group stays whole
-UPDATE_EVERY = 10  # physics steps between updates of the near set
-MARGIN = 0.05  # m: covers 5 m/s of any robot point over UPDATE_EVERY 1 ms steps
+UPDATE_PERIOD = 0.01  # s of simulated time between updates of the near set
+MARGIN = 0.05  # m: covers 5 m/s of any robot point over UPDATE_PERIOD
 RAY_MARGIN = 0.1  # m: how far a ray may move before its group is recomputed
+
+
+def update_every(time_step: float) -> int:
+    """Physics steps between updates of the near set: UPDATE_PERIOD at this time step."""
+    return max(1, round(UPDATE_PERIOD / time_step))
 
 
 class TerrainBoxes:

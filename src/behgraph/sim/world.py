@@ -5,7 +5,7 @@
 
     sim = Simulation.create(terrain=RoughTerrain(height_range=0.05), seed=3)
     sim.set_leg_target(0, q)          # (3,) rad; the servos track it from the next step
-    sim.advance(0.01)                 # ten 1 ms physics steps, servo command every step
+    sim.advance(0.01)                 # five 2 ms physics steps, servo command every step
     readings = sim.read_sensors()     # the controller's view (behgraph.sim.sensors)
     truth = sim.ground_truth()        # the metrics' view (GroundTruth), kept apart
 
@@ -27,10 +27,11 @@ from behgraph.robot.config import JOINTS_PER_LEG, LEG_COUNT, LEG_NAMES, RobotCon
 from behgraph.robot.description import RobotDescription, describe_config
 from behgraph.robot.kinematics import HexapodKinematics
 from behgraph.sim.actuators import ServoBank
-from behgraph.sim.culling import CULL_MIN_BOXES, UPDATE_EVERY, GroundCulling, TerrainBoxes
+from behgraph.sim.culling import CULL_MIN_BOXES, GroundCulling, TerrainBoxes, update_every
 from behgraph.sim.model import HexapodModel, build_model
 from behgraph.sim.sensors import SensorReadings, SensorSuite, roll_pitch
 from behgraph.sim.terrain import FlatTerrain, GroundGeometry, Terrain, build_ground
+from behgraph.sim.time_step import PHYSICS_TIME_STEP
 
 FloatArray = NDArray[np.float64]
 
@@ -105,7 +106,8 @@ class Simulation:
         self._time_origin = 0.0
         self._owed = 0.0  # simulated seconds asked for but not yet stepped
         self.culling = culling
-        self._steps = 0  # physics steps taken (the culling updates every UPDATE_EVERY)
+        self._steps = 0  # physics steps taken (the culling updates every `_cull_every`)
+        self._cull_every = update_every(self.time_step)
 
     @classmethod
     def create(
@@ -114,7 +116,7 @@ class Simulation:
         robot: RobotDescription | RobotConfig | None = None,
         seed: int = 0,
         *,
-        time_step: float = 0.001,
+        time_step: float = PHYSICS_TIME_STEP,
         detector: str = "auto",
         initial_joint_angles: FloatArray | None = None,
         initial_feet: FloatArray | None = None,
@@ -125,6 +127,8 @@ class Simulation:
 
         terrain: FlatTerrain() by default; seed: the terrain's seed and, with `robot`'s
         noise_seed, the sensor noise's (the actuator spread has its own seed in `robot`).
+        time_step: the physics step (s), PHYSICS_TIME_STEP (2 ms) by default
+        (behgraph.sim.time_step says why; 0.001 gives the 1 kHz world).
         detector: "auto" (the terrain's preferred one),
         "dart" or "bullet" (both support the IR ray casts). initial_joint_angles (6, 3) rad, or
         initial_feet (6, 3) trunk-frame foot positions whose z is replaced by the ground below
@@ -220,7 +224,7 @@ class Simulation:
         """`steps` physics steps, servo command every step."""
         servos, world, origin, culling = self.servos, self.world, self._time_origin, self.culling
         for _ in range(steps):
-            if culling is not None and self._steps % UPDATE_EVERY == 0:
+            if culling is not None and self._steps % self._cull_every == 0:
                 culling.update()
             servos.apply(world.getTime() - origin)
             world.step()
