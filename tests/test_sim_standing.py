@@ -68,7 +68,7 @@ def test_starts_from_given_joint_angles() -> None:
 def test_advance_keeps_time_at_periods_that_are_not_whole_steps() -> None:
     sim = Simulation.create(settle_time=0.0)
     for _ in range(30):
-        sim.advance(1 / 30)  # 16.7 physics steps per call
+        sim.advance(1 / 30)  # 33.3 physics steps per call
     assert sim.time == pytest.approx(1.0, abs=1e-3)
     sim.advance(0.01)
     assert sim.time == pytest.approx(1.01, abs=1e-3)

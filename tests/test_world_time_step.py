@@ -1,9 +1,9 @@
-"""The physics time step: 2 ms by default (behgraph.sim.time_step), 1 ms on request.
+"""The physics time step: PHYSICS_TIME_STEP (1 ms) by default, 2 ms on request.
 
 The walking figures at 2 ms against 1 ms are a benchmark (benchmarks/physics_fidelity.py,
-docs/robot.md "Physics time step"); here: the default is applied, the robot stands the same at
-both steps, the culling keeps its update period in simulated time, and `beh run --rate` is
-checked against the physics rate that follows from the step.
+docs/robot.md "Physics time step"); here: the default is applied, the robot stands alike at
+both steps, the culling keeps its update period in simulated time (and stays bit-identical at
+2 ms), and `beh run --rate` is checked against the physics rate that follows from the step.
 """
 
 from __future__ import annotations
@@ -21,6 +21,7 @@ from behgraph.sim.time_step import PHYSICS_HZ, PHYSICS_TIME_STEP
 from behgraph.sim.world import Simulation
 
 GRAPH = str(Path(__file__).parent.parent / "graphs" / "lauron.beh")
+COARSE = 0.002  # s: the step measured against the default
 
 
 def stood(time_step: float | None, seconds: float = 1.0) -> Simulation:
@@ -31,16 +32,18 @@ def stood(time_step: float | None, seconds: float = 1.0) -> Simulation:
 
 def test_the_default_world_steps_at_the_physics_time_step() -> None:
     sim = Simulation.create(settle_time=0.0)
-    assert PHYSICS_TIME_STEP == 0.002
+    assert PHYSICS_TIME_STEP == 0.001
     assert sim.world.getTimeStep() == sim.time_step == PHYSICS_TIME_STEP
-    steps_before = round(sim.world.getTime() / PHYSICS_TIME_STEP)
-    sim.advance(0.01)
-    assert round(sim.world.getTime() / PHYSICS_TIME_STEP) - steps_before == 5
+    coarse = Simulation.create(settle_time=0.0, time_step=COARSE)
+    for world, steps in ((sim, 10), (coarse, 5)):
+        before = round(world.world.getTime() / world.time_step)
+        world.advance(0.01)
+        assert round(world.world.getTime() / world.time_step) - before == steps
 
 
 def test_the_robot_stands_alike_at_one_and_two_milliseconds() -> None:
-    fine, coarse = stood(0.001), stood(None)
-    assert fine.world.getTimeStep() == 0.001
+    fine, coarse = stood(None), stood(COARSE)
+    assert coarse.world.getTimeStep() == COARSE
     for sim in (fine, coarse):
         truth = sim.ground_truth()
         assert not truth.trunk_contact and not truth.leg_contact.any()
@@ -59,10 +62,10 @@ def test_culling_updates_every_ten_milliseconds_at_any_step() -> None:
     assert update_every(0.02) == 1
 
 
-def test_a_culled_one_millisecond_run_is_bit_identical_to_the_full_one() -> None:
+def test_a_culled_two_millisecond_run_is_bit_identical_to_the_full_one() -> None:
     def walked(cull: bool) -> np.ndarray:
         sim = Simulation.create(
-            terrain=RoughTerrain(), seed=4, time_step=0.001, cull_terrain=cull, settle_time=0.2
+            terrain=RoughTerrain(), seed=4, time_step=COARSE, cull_terrain=cull, settle_time=0.2
         )
         reference = sim.kinematics.reference_joint_angles()
         for cycle in range(30):
@@ -74,7 +77,8 @@ def test_a_culled_one_millisecond_run_is_bit_identical_to_the_full_one() -> None
 
 
 def test_run_rates_must_divide_the_physics_rate() -> None:
-    assert PHYSICS_HZ == 500.0
-    result = CliRunner().invoke(main, ["run", GRAPH, "--rate", "200", "--seconds", "0.1"])
+    assert PHYSICS_HZ == 1.0 / PHYSICS_TIME_STEP
+    rate = PHYSICS_HZ / 2.5  # a period of 2.5 physics steps
+    result = CliRunner().invoke(main, ["run", GRAPH, "--rate", f"{rate:g}", "--seconds", "0.1"])
     assert result.exit_code == 2
-    assert "does not divide the physics rate (500 Hz)" in result.stderr
+    assert f"does not divide the physics rate ({PHYSICS_HZ:g} Hz)" in result.stderr

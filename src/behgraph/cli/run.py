@@ -135,7 +135,7 @@ def _check_rate(rate_hz: float | None) -> None:
     if rate_hz > PHYSICS_HZ or abs(divisor - round(divisor)) > 1e-9:
         raise click.BadParameter(
             f"{rate_hz:g} Hz does not divide the physics rate ({PHYSICS_HZ:g} Hz): "
-            "use e.g. 50, 100, 250",
+            f"use a divisor of {PHYSICS_HZ:g}, e.g. 50 or 100",
             param_hint="--rate",
         )
 
