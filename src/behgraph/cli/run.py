@@ -29,6 +29,7 @@ from behgraph.cli.common import (
 from behgraph.cli.view import rerun_of_run
 from behgraph.runs import MAX_SECONDS
 from behgraph.runtime.recording import RECORDING_NAME
+from behgraph.sim import time_step as sim_time_step
 
 if TYPE_CHECKING:
     from behgraph.compiler.file_access import FileAccess
@@ -58,7 +59,7 @@ the run failed (a behaviour fault), 2 a usage error or a file that cannot be rea
 Unexpected errors print a one-line message; --debug (or BEH_DEBUG=1) shows the traceback.
 """
 
-PHYSICS_HZ = 1000.0  # the simulation's 1 ms step: a controller rate must divide it
+PHYSICS_HZ = sim_time_step.PHYSICS_HZ  # a controller rate must divide the physics rate
 MIN_TURN_RADIUS_M = 1e-6  # the drive cannot turn about the trunk's centre
 SUMMARY_KEYS = (
     ("distance_m", "distance", "{:.3f} m"),
@@ -134,7 +135,7 @@ def _check_rate(rate_hz: float | None) -> None:
     if rate_hz > PHYSICS_HZ or abs(divisor - round(divisor)) > 1e-9:
         raise click.BadParameter(
             f"{rate_hz:g} Hz does not divide the physics rate ({PHYSICS_HZ:g} Hz): "
-            "use e.g. 50, 100, 200",
+            f"use a divisor of {PHYSICS_HZ:g}, e.g. 50 or 100",
             param_hint="--rate",
         )
 
