@@ -218,7 +218,8 @@ def test_the_walk_level_states_the_neighbour_relation_once() -> None:
     module, _ = parse_text((GRAPHS / "levels" / "walk.beh").read_text(), "walk.beh")
     assert module is not None
     (walk,) = module.groups
-    assert walk.edges == []
+    # its plain edges (the support polygon's, support.py) carry no neighbour or diagonal
+    assert {e.dst.port for e in walk.edges} == {"progress", "lift_margin"}
     assert [t.table for t in walk.table_edges] == ["NEIGHBOURS", "DIAGONALS"]
 
 
@@ -257,6 +258,7 @@ def test_the_drawing_shows_the_expanded_neighbour_edges() -> None:
     assert schedule is not None
     folded = [e for e in build_drawing(schedule).edges if e.src[1] == "support_progress"]
     assert [(e.dst[1], e.delayed, e.count) for e in folded] == [
+        ("progress[*]", True, 6),  # the support polygon's (support.py)
         ("neighbour[*]", True, 14),
         ("diagonal_progress", True, 4),
     ]
@@ -264,4 +266,4 @@ def test_the_drawing_shows_the_expanded_neighbour_edges() -> None:
     pairs = {(e.src[0], e.dst) for e in expanded if e.src[1] == "support_progress"}
     assert ("lower.walk.step[3]", ("lower.walk.step[0]", "neighbour[1]")) in pairs
     assert ("lower.walk.step[5]", ("lower.walk.step[0]", "diagonal_progress")) in pairs
-    assert len(pairs) == 18
+    assert len(pairs) == 24  # 14 neighbour, 4 diagonal, 6 to the support polygon

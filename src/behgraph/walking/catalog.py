@@ -13,6 +13,7 @@ IMPLEMENTATIONS: dict[str, str] = {
     "walking.ground_contact": "behgraph.walking.compliance:GroundContact",
     "walking.step_higher": "behgraph.walking.compliance:StepHigher",
     "walking.step": "behgraph.walking.walk:Step",
+    "walking.lift_margin": "behgraph.walking.support:LiftMargin",
     "walking.drive": "behgraph.walking.drive:Drive",
     "walking.turn_centre": "behgraph.walking.heading:TurnCentre",
     "walking.odometry": "behgraph.walking.heading:Odometry",

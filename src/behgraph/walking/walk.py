@@ -62,10 +62,12 @@ class Step(Behaviour):
     one received holds; before any, and without a drive level, the reference moved forward by
     stride / 2. `target` while lifting and transferring; `phase` every cycle.
     `diagonal_progress`: the opposite corner's support_progress, delayed (with `diagonal`).
+    `lift_margin`: how far inside the polygon of the feet left supporting the centre of mass
+    would be after this leg's lift (support.py); below `min_margin` the leg stays down.
     params     leg, neighbours (leg number in each neighbour slot, -1: none), diagonal (the
                opposite corner leg, -1: none, the port is then not read), lift (m),
                lift_speed, swing_speed (m/s), min_step, tie_margin, reach_tolerance (m),
-               stride (m), timeout (s per phase), robot
+               stride (m), timeout (s per phase), min_margin (m), robot
     """
 
     expected_ports = declare_ports(
@@ -75,6 +77,7 @@ class Step(Behaviour):
         "sensor in foot_command: vec3",
         "sensor in neighbour[3]: float",
         "sensor in diagonal_progress?: float",
+        "sensor in lift_margin?: float",
         "sensor out support_progress: float",
         "control in aep?: vec3",
         "control out target: vec3",
@@ -88,6 +91,7 @@ class Step(Behaviour):
         self.slots = [k for k, n in enumerate(p.neighbours) if int(n) >= 0]
         self.neighbour_legs = [int(p.neighbours[k]) for k in self.slots]
         self.has_diagonal = int(getattr(p, "diagonal", -1)) >= 0
+        self.min_margin = float(getattr(p, "min_margin", -math.inf))
         self.lift = float(p.lift)
         self.lift_step = float(p.lift_speed) * self.clock.dt
         self.swing_step = float(p.swing_speed) * self.clock.dt
@@ -148,6 +152,8 @@ class Step(Behaviour):
         # shrinks with it, or that leg would never step.
         half_step = math.hypot(aep[0] - self.reference[0], aep[1] - self.reference[1]) / 2.0
         min_step = min(self.min_step, half_step)
+        if not self._stable_without_me():
+            return
         if may_lift(
             self.previous_published,
             neighbours,
@@ -160,11 +166,26 @@ class Step(Behaviour):
             self.top_z = max(float(command[2]), float(aep[2])) + self.lift
             self._enter(phases.LIFT)
 
+    def _stable_without_me(self) -> bool:
+        """The support polygon left by this lift keeps the centre of mass `min_margin` inside
+        (support.py); without a `lift_margin` input, always."""
+        port = getattr(self.i, "lift_margin", None)
+        margin = None if port is None else port.value
+        return margin is None or margin >= self.min_margin
+
     def _lift(self, position: np.ndarray, aep: np.ndarray) -> None:
+        if self.ticks_in_phase == 1:
+            self._lift_from_where_the_foot_is(position)
         self.point[2] = min(self.top_z, self.point[2] + self.lift_step)
         risen = position[2] >= self.top_z - self.tolerance
         if self.point[2] >= self.top_z and (risen or self.ticks_in_phase > self.timeout_ticks):
             self._enter(phases.TRANSFER)
+
+    def _lift_from_where_the_foot_is(self, position: np.ndarray) -> None:
+        """The lift rises from the measured foot, not from its command: a foot held back by a
+        block's face while its command lies inside the block would otherwise press on the face
+        all the way up, and the friction of that push drags the trunk down at its corner."""
+        self.point[0], self.point[1] = float(position[0]), float(position[1])
 
     def _transfer(self, position: np.ndarray, aep: np.ndarray) -> None:
         dx, dy = aep[0] - self.point[0], aep[1] - self.point[1]

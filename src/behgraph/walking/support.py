@@ -1,0 +1,135 @@
+"""The walk level's support polygon: how much stability each leg's lift would leave.
+
+Paper, section 2: "as a general rule to grant robot stability, a leg will only enter the
+transfer phase after their two neighbouring legs have finished their descent to the ground and
+are supporting the robot". On flat ground the neighbour rule is enough; on high blocks the
+trunk's tilt and the adaptation level's shift move the centre of mass several centimetres
+towards one edge of the polygon of the supporting feet, and a leg that lifts there tips the
+robot over that edge. `LiftMargin` tells each leg how far inside the polygon of the feet that
+would still support the robot after its lift the centre of mass would be; the step (walk.py)
+waits while that margin is below its `min_margin`.
+
+The centre of mass is taken at the trunk's origin (the legs are light), projected along
+gravity: the feet, measured in the trunk frame, are turned by the inclinometers' roll and pitch.
+The legs that may lift in the same cycle (candidates) are those the neighbour rule lets lift
+(walk.may_lift, from the same delayed progress the steps hear); they are ranked by their
+progress (ties to the lower leg number), and each leg's polygon leaves out itself and every
+candidate ranked before it. So the first candidate is judged alone, and the last of a tripod
+against the other tripod.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+from behgraph.runtime.behaviour import Behaviour, declare_ports
+from behgraph.walking.walk import may_lift
+
+NO_SUPPORT = -1.0  # margin when fewer than three feet would remain (m)
+
+
+def _cross(o: tuple[float, float], a: tuple[float, float], b: tuple[float, float]) -> float:
+    return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+
+
+def polygon_margin(points: Sequence[tuple[float, float]]) -> float:
+    """Signed distance of the origin from the nearest edge of the points' convex hull
+    (+ inside); NO_SUPPORT for fewer than three points."""
+    ordered = sorted(set(points))
+    if len(ordered) < 3:
+        return NO_SUPPORT
+    lower: list[tuple[float, float]] = []
+    upper: list[tuple[float, float]] = []
+    for p in ordered:
+        while len(lower) >= 2 and _cross(lower[-2], lower[-1], p) <= 0.0:
+            lower.pop()
+        lower.append(p)
+    for p in reversed(ordered):
+        while len(upper) >= 2 and _cross(upper[-2], upper[-1], p) <= 0.0:
+            upper.pop()
+        upper.append(p)
+    hull = lower[:-1] + upper[:-1]  # counter-clockwise: the inside is left of each edge
+    if len(hull) < 3:
+        return NO_SUPPORT
+    margin = math.inf
+    for k, a in enumerate(hull):
+        b = hull[(k + 1) % len(hull)]
+        ex, ey = b[0] - a[0], b[1] - a[1]
+        length = math.hypot(ex, ey)
+        margin = min(margin, (ex * (0.0 - a[1]) - ey * (0.0 - a[0])) / length)
+    return margin
+
+
+def ground_projection(foot: Sequence[float], roll: float, pitch: float) -> tuple[float, float]:
+    """A foot measured in the trunk frame, in the trunk-centred horizontal frame (x, y)."""
+    x, y, z = float(foot[0]), float(foot[1]), float(foot[2])
+    cr, sr, cp, sp = math.cos(roll), math.sin(roll), math.cos(pitch), math.sin(pitch)
+    z_rolled = y * sr + z * cr
+    return (x * cp + z_rolled * sp, y * cr - z * sr)
+
+
+def lift_margins(
+    feet: Sequence[tuple[float, float]],
+    progress: Sequence[float | None],
+    neighbours: Sequence[Sequence[int]],
+    candidate_step: float,
+    tie_margin: float,
+) -> list[float]:
+    """Per leg, the margin of the polygon of the supporting feet (progress >= 0) without that
+    leg and without the candidates (legs the neighbour rule lets lift) ranked before it."""
+    supporting = [k for k, p in enumerate(progress) if p is not None and p >= 0.0]
+    candidates = []
+    for k in supporting:
+        legs = [n for n in neighbours[k] if n >= 0]
+        others = [progress[n] for n in legs]
+        if may_lift(float(progress[k] or 0.0), others, legs, k, candidate_step, tie_margin):
+            candidates.append(k)
+
+    def before(other: int, leg: int) -> bool:
+        own, theirs = float(progress[leg] or 0.0), float(progress[other] or 0.0)
+        if abs(theirs - own) <= tie_margin:
+            return other < leg
+        return theirs > own
+
+    margins = []
+    for leg in range(len(feet)):
+        lifted = {leg} | {k for k in candidates if k != leg and before(k, leg)}
+        margins.append(polygon_margin([feet[k] for k in supporting if k not in lifted]))
+    return margins
+
+
+class LiftMargin(Behaviour):
+    """`progress`: each step's support_progress (delayed, as the neighbours hear it);
+    `foot_position`: the feet in the trunk frame; `inclination`: roll, pitch (rad);
+    `margin`: per leg, the stability margin its lift would leave (m).
+    params     neighbours (per leg, its neighbours; -1: none), candidate_step (m: the steps'
+               min_step), tie_margin (m: the steps' tie margin)
+    """
+
+    expected_ports = declare_ports(
+        "sensor in foot_position[6]: vec3",
+        "sensor in progress[6]: float",
+        "sensor in inclination?: float[2]",
+        "sensor out margin[6]: float",
+    )
+
+    def setup(self) -> None:
+        self.neighbours = [[int(n) for n in row] for row in self.params.neighbours]
+        self.candidate_step = float(self.params.candidate_step)
+        self.tie_margin = float(self.params.tie_margin)
+
+    def sense(self) -> None:
+        positions = [self.i.foot_position[k].value for k in range(6)]
+        if any(position is None for position in positions):
+            return
+        tilt_port = getattr(self.i, "inclination", None)
+        tilt = None if tilt_port is None else tilt_port.value
+        roll, pitch = (0.0, 0.0) if tilt is None else (float(tilt[0]), float(tilt[1]))
+        feet = [ground_projection(p, roll, pitch) for p in positions]
+        progress = [self.i.progress[k].value for k in range(6)]
+        margins = lift_margins(
+            feet, progress, self.neighbours, self.candidate_step, self.tie_margin
+        )
+        for k, margin in enumerate(margins):
+            self.o.margin[k].value = margin
