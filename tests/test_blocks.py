@@ -50,3 +50,35 @@ def test_no_corner_leg_lifts_while_the_opposite_corner_is_off_the_ground() -> No
         (cycle, leg) for cycle, leg in lifts if progress[cycle - 1, DIAGONAL_OF[leg]] < 0.0
     ]
     assert unsupported == []
+
+
+def test_no_leg_lifts_where_its_lift_would_leave_the_centre_of_mass_near_an_edge() -> None:
+    # Seed 68, 8 cm blocks: on main the robot tipped backwards at 9.0 s, R3 having lifted while
+    # the L3-R2 edge of the feet left passed 1 cm from the centre of mass (the trunk pitched
+    # 10 deg nose-up). The walk level's support polygon (LiftMargin) holds such a lift.
+    probes = [f"{STEP}[{leg}].phase" for leg in range(6)]
+    probes += [f"lower.walk.support.margin[{leg}]" for leg in range(6)]
+    options = RunOptions(
+        seconds=9.6,
+        terrain="rough",
+        terrain_params=(("height_range", 0.08),),
+        seed=68,
+        probes=tuple(probes),
+    )
+    schedule = compile_graph(GRAPHS / "lauron.beh")
+    step = next(i for i in schedule.instances if i.path == f"{STEP}[0]")
+    min_margin = float(step.params["min_margin"])
+    result = run_session(schedule, options)
+    assert not result.summary["fell"]
+    phase = np.stack([result.probes[f"{STEP}[{leg}].phase"] for leg in range(6)], axis=1)
+    margin = np.stack(
+        [result.probes[f"lower.walk.support.margin[{leg}]"] for leg in range(6)], axis=1
+    )
+    lifts = [
+        (cycle, leg)
+        for cycle in range(1, len(phase))
+        for leg in range(6)
+        if phase[cycle, leg] == phases.LIFT and phase[cycle - 1, leg] == phases.SUPPORT
+    ]
+    assert len(lifts) > 20
+    assert [(c, leg) for c, leg in lifts if margin[c, leg] < min_margin] == []

@@ -94,11 +94,44 @@ def test_stepping_leg_is_left_to_the_step() -> None:
     assert _tick(gc, inputs, outputs, command, command, False, phases.TRANSFER) is None
 
 
-def _step_higher():
+def _step_higher(retreat: float = 0.0):
     inputs = ports(foot_force=None, foot_position=None, step_target=None, phase=None)
     outputs = ports(foot_target=None, conflict=None)
     params = {"force_threshold": 8.0, "raise_by": 0.03, "max_raise": 0.09, "tolerance": 0.01}
+    params["retreat"] = retreat
     return bind(StepHigher(), params, inputs, outputs), inputs, outputs
+
+
+def test_a_foot_raised_against_a_face_first_draws_back_from_it() -> None:
+    sh, inputs, outputs = _step_higher(retreat=0.02)
+    inputs.step_target.value = np.array([0.1, 0.24, -0.14])
+    inputs.phase.value = phases.TRANSFER
+    inputs.foot_force.value = np.array([-15.0, 0.0, 1.0])  # a face in front of the foot
+    inputs.foot_position.value = np.array([0.05, 0.24, -0.14])
+    sh.control()
+    np.testing.assert_allclose(outputs.foot_target.value, [0.03, 0.24, -0.11])  # back, up
+
+
+def _lifting(force: list[float]) -> tuple[np.ndarray | None, bool]:
+    """One lift cycle of a foot at (0.05, 0.24, -0.14) under `force`: target, conflict."""
+    sh, inputs, outputs = _step_higher(retreat=0.02)
+    inputs.step_target.value = np.array([0.05, 0.24, -0.13])
+    inputs.phase.value = phases.LIFT
+    inputs.foot_force.value = np.array(force)
+    inputs.foot_position.value = np.array([0.05, 0.24, -0.14])
+    sh.control()
+    sh.sense()
+    return outputs.foot_target.value, bool(outputs.conflict.value)
+
+
+def test_a_foot_dragged_up_a_face_while_it_lifts_draws_back_and_lifts_from_there() -> None:
+    # The face pushes the foot back (-x) and its friction pulls it down (-z): seed 47 on 8 cm
+    # blocks, R1 lifting from a block edge, 85-135 N back and 55-190 N down.
+    target, conflict = _lifting([-100.0, 0.0, -150.0])
+    assert conflict
+    np.testing.assert_allclose(target, [0.03, 0.24, -0.13])
+    # A foot lifting off a top, still loaded (internal forces sideways): the step's own lift.
+    assert _lifting([-40.0, 10.0, 60.0]) == (None, False)
 
 
 def test_step_higher_is_silent_without_collision_so_the_step_target_passes() -> None:

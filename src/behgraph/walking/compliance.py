@@ -12,7 +12,11 @@ commanded into the box): otherwise the balance level waits for a lag that never 
 `StepHigher`: a leg in a long horizontal move (the transfer phase) whose foot meets a force
 raises it further and retries: while it does, its raised target suppresses the step's own on
 the way to the leg's priority module (wiring, not a choice made here). It reports the conflict
-upwards so that the walk level lifts no other leg meanwhile.
+upwards so that the walk level lifts no other leg meanwhile. A foot raised against a face
+first draws back from it by `retreat` (along the face's horizontal push), and so does a foot
+that meets a face while it lifts (dragged up a block's side: the face pushes it away and its
+friction pulls it down): raised straight up along the face, the friction of the leg's push
+drags the trunk down at that corner, and on high blocks the robot tipped over it.
 """
 
 from __future__ import annotations
@@ -101,7 +105,8 @@ class StepHigher(Behaviour):
     """`step_target`: the step behaviour's command; `foot_target`: only while it raises the
     foot (it suppresses the step's target); `conflict`: a collision is being resolved.
     params     force_threshold (N, horizontal), raise_by (m per collision), max_raise (m),
-               tolerance (m: how close to the raised height before the move resumes)
+               tolerance (m: how close to the raised height before the move resumes),
+               retreat (m: how far a raised or lifting foot draws back from the face it met)
 
     Which target wins is wiring: `step.target -> ... suppressed by higher.foot_target`.
     """
@@ -120,6 +125,8 @@ class StepHigher(Behaviour):
         self.raise_by = float(self.params.raise_by)
         self.max_raise = float(self.params.max_raise)
         self.tolerance = float(self.params.tolerance)
+        self.retreat = float(getattr(self.params, "retreat", 0.0))
+        self.lift_xy: tuple[float, float] | None = None
         self.extra = 0.0
         self.raising = False
         self.hold_xy: tuple[float, float] = (0.0, 0.0)
@@ -132,13 +139,17 @@ class StepHigher(Behaviour):
         target = self.i.step_target.value
         if target is None or self.i.phase.value not in (phases.LIFT, phases.TRANSFER):
             self.extra, self.raising, self.conflict = 0.0, False, False
+            self.lift_xy = None
             return
         position = self.i.foot_position.value
+        if self.i.phase.value == phases.LIFT:
+            self._lift_clear_of_a_face(target, position)
+            return
         if self.i.phase.value == phases.TRANSFER and self._collided():
             if not self.raising and self.extra < self.max_raise:
                 self.extra = min(self.max_raise, self.extra + self.raise_by)
                 self.raising = True
-                self.hold_xy = (float(position[0]), float(position[1]))
+                self.hold_xy = self._drawn_back(position)
             self.conflict = True
         raised_z = float(target[2]) + self.extra
         if self.raising:
@@ -149,6 +160,30 @@ class StepHigher(Behaviour):
                 return
         if self.extra != 0.0:
             self.o.foot_target.value = np.array((target[0], target[1], raised_z))
+
+    def _drawn_back(self, position: np.ndarray) -> tuple[float, float]:
+        """The foot's place moved `retreat` along the horizontal force on it (off the face)."""
+        force = self.i.foot_force.value
+        x, y = float(position[0]), float(position[1])
+        if force is None:
+            return (x, y)
+        fx, fy = float(force[0]), float(force[1])
+        push = math.hypot(fx, fy)
+        if push <= 0.0:
+            return (x, y)
+        return (x + self.retreat * fx / push, y + self.retreat * fy / push)
+
+    def _lift_clear_of_a_face(self, target: np.ndarray, position: np.ndarray) -> None:
+        """While lifting: a foot dragged up a face (horizontal force above the threshold and
+        friction pulling it down) draws back from it and lifts from there."""
+        force = self.i.foot_force.value
+        if self.retreat > 0.0 and self.lift_xy is None and force is not None:
+            dragged = float(force[2]) < -self.force_threshold
+            if dragged and self._collided():
+                self.lift_xy = self._drawn_back(position)
+                self.conflict = True
+        if self.lift_xy is not None:
+            self.o.foot_target.value = np.array((*self.lift_xy, float(target[2])))
 
     def _collided(self) -> bool:
         force = self.i.foot_force.value

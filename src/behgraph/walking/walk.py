@@ -179,6 +179,7 @@ class Step(Behaviour):
         self.point[2] = min(self.top_z, self.point[2] + self.lift_step)
         risen = position[2] >= self.top_z - self.tolerance
         if self.point[2] >= self.top_z and (risen or self.ticks_in_phase > self.timeout_ticks):
+            self._lift_from_where_the_foot_is(position)  # it may have drawn back from a face
             self._enter(phases.TRANSFER)
 
     def _lift_from_where_the_foot_is(self, position: np.ndarray) -> None:
