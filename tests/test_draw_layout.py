@@ -107,9 +107,10 @@ def test_lauron_folded_has_every_level_and_its_fig5_arbitration() -> None:
     then step-higher's raised target suppress; the waiting is an inhibition."""
     drawing = _drawing("graphs/lauron.beh")
     svg = to_svg(drawing)
-    # 22: the plant, the behaviours folded per array, the arbiters — with the contact and
-    # inclination filters and the drive level's fixed centre, odometry, hold and `centre`.
-    assert len(re.findall(r'<g id="n\d+" class="node', svg)) == len(drawing.nodes) == 22
+    # 23: the plant, the behaviours folded per array, the arbiters — with the contact and
+    # inclination filters, the drive level's fixed centre, odometry, hold and `centre`, and the
+    # walk level's support polygon.
+    assert len(re.findall(r'<g id="n\d+" class="node', svg)) == len(drawing.nodes) == 23
     assert len(re.findall(r'<g id="e\d+" class="edge', svg)) == len(drawing.edges)
     priority = drawing.position("lower.body.target[*]")
     module = re.search(rf'<g id="n{priority}" class="node priority".*?</g></g>', svg, re.S)
