@@ -82,3 +82,21 @@ def test_no_leg_lifts_where_its_lift_would_leave_the_centre_of_mass_near_an_edge
     ]
     assert len(lifts) > 20
     assert [(c, leg) for c, leg in lifts if margin[c, leg] < min_margin] == []
+
+
+def test_a_foot_lifting_from_a_block_edge_does_not_drag_the_trunk_over() -> None:
+    # Seed 67, 8 cm blocks, the realistic preset: L1 lifts from a block edge and its foot is
+    # dragged up the block's face (80-140 N back, 140-180 N down: the face's friction); the
+    # leg pulls the trunk's front-left corner down and the robot tipped forward at 10.0 s, with
+    # or without the support polygon. Drawn back from the face first (StepHigher.retreat) the
+    # foot lifts free.
+    options = RunOptions(
+        seconds=10.5,
+        terrain="rough",
+        terrain_params=(("height_range", 0.08),),
+        seed=67,
+        actuators="realistic",
+    )
+    result = run_session(compile_graph(GRAPHS / "lauron.beh"), options)
+    assert not result.summary["fell"]
+    assert result.summary["distance_m"] > 0.8
