@@ -87,9 +87,10 @@ def test_no_leg_lifts_where_its_lift_would_leave_the_centre_of_mass_near_an_edge
 def test_a_foot_lifting_from_a_block_edge_does_not_drag_the_trunk_over() -> None:
     # Seed 67, 8 cm blocks, the realistic preset: L1 lifts from a block edge and its foot is
     # dragged up the block's face (80-140 N back, 140-180 N down: the face's friction); the
-    # leg pulls the trunk's front-left corner down and the robot tipped forward at 10.0 s, with
-    # or without the support polygon. Drawn back from the face first (StepHigher.retreat) the
-    # foot lifts free.
+    # leg pulls the trunk's front-left corner down and the robot tipped forward at 10.0 s (on
+    # main, and with the support polygon and the lift from the measured foot alone). With the
+    # draw-back from a face (StepHigher.retreat) and the transfer going on from where the foot
+    # is, it walks on.
     options = RunOptions(
         seconds=10.5,
         terrain="rough",
