@@ -114,3 +114,18 @@ def test_a_trunk_pitched_nose_down_sees_no_obstacle_in_the_nearer_ground() -> No
     posture.control()
     assert outputs.offset.value[2] == 0.0
     assert posture.ground_under_front(inputs.ir_down.value, 0.0, pitch) == pytest.approx(0.0)
+
+
+def test_the_posture_says_when_the_ranger_sees_an_obstacle_below() -> None:
+    # what raises the body (more than `clearance` above the nominal ground), in the sense pass:
+    # the walk level's front corners read it (stacks.beh FourLevels)
+    posture, inputs, _ = _posture()
+    outputs = ports(offset=None, obstacle_below=None)
+    posture.o = outputs
+    seen = []
+    for ir_down in (0.15, 0.14, 0.10, 0.21):  # flat, 1 cm (ignored), 5 cm box, a drop
+        inputs.ir_down.value = ir_down
+        inputs.inclination.value = np.array([0.0, 0.0])
+        posture.sense()
+        seen.append(outputs.obstacle_below.value)
+    assert seen == [False, False, True, False]

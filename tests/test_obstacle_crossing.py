@@ -7,13 +7,14 @@ from __future__ import annotations
 import numpy as np
 
 import behgraph
-from behgraph.experiments.obstacle import DISTANCE_M
+from behgraph.experiments.obstacle import BEYOND_M, DISTANCE_M
 from behgraph.robot.config import RobotConfig
 
 HEIGHT = RobotConfig().stance.height / 2  # 10 cm
-# the experiment's seed-0 box: a box nearer than ~0.3 m meets the front feet in their first step
-# and tips the robot (docs/controller.md, "Boxes of half the stance height")
+# the experiment's seed-0 box
 NEAR = DISTANCE_M
+# the nearest box of the experiment's range: the front feet meet its face in their first step
+NEAREST = 0.28
 DEPTH = 0.2
 OFFSET = "lower.adaptation.posture.offset"
 
@@ -40,3 +41,18 @@ def test_front_feet_climb_a_10_cm_box_and_the_forward_shift_outlasts_the_nose_up
     after = slice(int(climbing[0]), n)
     assert (pitch[after] > -0.02).any()  # the nose came down again: no slope to shift for ...
     assert (shift[after] > 0.0).all()  # ... yet the shift held
+
+
+def test_a_robot_starting_0_28_m_from_a_10_cm_box_crosses_it_without_falling() -> None:
+    # Before the front corners climbed without waiting for their diagonal at an obstacle the
+    # ranger sees (stacks.beh FourLevels), the robot tipped over backwards on the face at ~4 s
+    # (docs/controller.md, "Front corners at a box face").
+    run = behgraph.run(
+        "graphs/lauron.beh",
+        terrain="obstacle",
+        terrain_params={"height": HEIGHT, "distance": NEAREST, "depth": DEPTH},
+        seconds=14.0,
+    )
+    trunk = run.result.trace.trunk[: run.result.trace.count]
+    assert not run.summary["fell"]
+    assert trunk[-1, 0] > NEAREST + DEPTH + BEYOND_M  # the experiment's "crossed"

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from behgraph.runtime.behaviour import Port
 from behgraph.walking import phases
 from behgraph.walking.robot_model import kinematics
 from behgraph.walking.walk import Step, may_lift
@@ -130,6 +131,29 @@ def test_a_corner_leg_waits_while_the_opposite_corner_does_not_support() -> None
     assert _phases_beside_a_diagonal([None, -1.0, -1.0, -1.0]) == [phases.SUPPORT] * 4
     assert _phases_beside_a_diagonal([-1.0, -1.0, 0.09])[-1] == phases.LIFT
     assert _phases_beside_a_diagonal([-1.0, 0.0, 0.0])[-1] == phases.LIFT
+
+
+def test_a_corner_leg_at_an_obstacle_does_not_wait_for_the_opposite_corner() -> None:
+    # L1 ready to lift, R3 stepping: it waits, unless the graph's `at_obstacle` says it stands
+    # at an obstacle (the ranger sees one below the trunk's nose), and only while it says so.
+    step, inputs, outputs = _step(diagonal=5)
+    inputs.at_obstacle = Port("at_obstacle")
+    foot = REFERENCES[0] - (0.04, 0.0, 0.0)
+    seen = []
+    for at_obstacle in (None, False, False, True):
+        inputs.foot_position.value = foot
+        inputs.foot_command.value = foot
+        inputs.loaded.value = True
+        inputs.conflict.value = False
+        inputs.aep.value = REFERENCES[0] + (0.06, 0.0, 0.0)
+        for port in inputs.neighbour:
+            port.value = 0.0
+        inputs.diagonal_progress.value = -1.0
+        inputs.at_obstacle.value = at_obstacle
+        step.sense()
+        step.control()
+        seen.append(outputs.phase.value)
+    assert seen == [phases.SUPPORT] * 3 + [phases.LIFT]
 
 
 def test_a_middle_leg_has_no_diagonal_to_wait_for() -> None:

@@ -8,7 +8,8 @@ slowly (`shift_release`), so that the shift outlasts a climb as short as a box, 
 trunk's pitch swings nose-up and nose-down within a step — and keeps the front of the trunk at
 its height above what lies below it: raised when the downward infrared ranger sees an obstacle,
 lowered when it sees the ground fall away (the far side of a box), so that the front legs
-reach down to it.
+reach down to it. It also says so (`obstacle_below`, in the sense pass): the walk level lets a
+front corner leg climb without waiting for its diagonal while the ranger sees an obstacle.
 """
 
 from __future__ import annotations
@@ -45,7 +46,8 @@ def elevation(
 
 class Posture(Behaviour):
     """`inclination`: roll, pitch (rad); `ir_down` (m); `offset`: the body's target relative to
-    the reference stance.
+    the reference stance; `obstacle_below`: the ranger sees ground more than `clearance` above
+    the nominal ground (what raises the body), every cycle it has a range.
     params     level_rate (1/s), max_tilt (rad), ramp_shift (m per rad of pitch), max_shift (m),
                ir_nominal (m, the downward range on flat ground; < 0: the robot's own, its
                stance height less the ranger's depth below the trunk origin), clearance (m),
@@ -57,6 +59,7 @@ class Posture(Behaviour):
         "sensor in inclination: float[2]",
         "sensor in ir_down: float",
         "control out offset: pose",
+        "sensor out obstacle_below?: bool",
     )
 
     def setup(self) -> None:
@@ -85,6 +88,15 @@ class Posture(Behaviour):
         origin_z = -ox * math.sin(pitch) + oz * math.cos(pitch) * math.cos(roll)
         centre_height = ir_down * math.cos(pitch) * math.cos(roll) - origin_z
         return (self.ir_nominal - oz) - centre_height
+
+    def sense(self) -> None:
+        out = getattr(self.o, "obstacle_below", None)
+        ir_down, inclination = self.i.ir_down.value, self.i.inclination.value
+        if out is None or ir_down is None:
+            return
+        roll, pitch = (0.0, 0.0) if inclination is None else (inclination[0], inclination[1])
+        obstacle = self.ground_under_front(float(ir_down), float(roll), float(pitch))
+        out.value = obstacle > self.clearance
 
     def control(self) -> None:
         inclination = self.i.inclination.value

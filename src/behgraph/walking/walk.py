@@ -62,6 +62,7 @@ class Step(Behaviour):
     one received holds; before any, and without a drive level, the reference moved forward by
     stride / 2. `target` while lifting and transferring; `phase` every cycle.
     `diagonal_progress`: the opposite corner's support_progress, delayed (with `diagonal`).
+    `at_obstacle`: while true, the leg does not wait for its diagonal (the graph wires it).
     params     leg, neighbours (leg number in each neighbour slot, -1: none), diagonal (the
                opposite corner leg, -1: none, the port is then not read), lift (m),
                lift_speed, swing_speed (m/s), min_step, tie_margin, reach_tolerance (m),
@@ -75,6 +76,7 @@ class Step(Behaviour):
         "sensor in foot_command: vec3",
         "sensor in neighbour[3]: float",
         "sensor in diagonal_progress?: float",
+        "sensor in at_obstacle?: bool",
         "sensor out support_progress: float",
         "control in aep?: vec3",
         "control out target: vec3",
@@ -142,7 +144,7 @@ class Step(Behaviour):
         neighbours = [self.i.neighbour[k].value for k in self.slots]
         if self.previous_published < 0.0 or self.i.conflict.value:
             return
-        if self.has_diagonal and not supporting(self.i.diagonal_progress.value):
+        if self.waits_for_diagonal():
             return  # the opposite corner is not supporting: lifting now leaves a Z of four
         # Near a tight turning centre a leg's AEP is close to its reference: its minimum step
         # shrinks with it, or that leg would never step.
@@ -159,6 +161,15 @@ class Step(Behaviour):
             self.point[:] = command
             self.top_z = max(float(command[2]), float(aep[2])) + self.lift
             self._enter(phases.LIFT)
+
+    def waits_for_diagonal(self) -> bool:
+        """A corner leg waits while its opposite corner does not support, unless the graph tells
+        it that it stands at an obstacle (`at_obstacle`: it must climb, and waiting for the rear
+        diagonal there holds it back into a three-leg step on the obstacle's face)."""
+        if not self.has_diagonal or supporting(self.i.diagonal_progress.value):
+            return False
+        at_obstacle = getattr(self.i, "at_obstacle", None)
+        return not (at_obstacle is not None and bool(at_obstacle.value))
 
     def _lift(self, position: np.ndarray, aep: np.ndarray) -> None:
         self.point[2] = min(self.top_z, self.point[2] + self.lift_step)
