@@ -64,6 +64,24 @@ def test_fig5_arbitration_is_wired_per_leg_in_the_graph() -> None:
         ]
 
 
+@pytest.mark.parametrize("name", ["lauron.beh", "four_levels.beh"])
+def test_only_the_front_corners_hear_of_an_obstacle_below(name: str) -> None:
+    """L1 and R1 (not the middle or rear legs) climb an obstacle the ranger sees without waiting
+    for their diagonal: the waiver is an edge from the posture (stacks.beh FourLevels)."""
+    schedule = compile_file(str(GRAPHS / name), known_impls=implementation_names()).schedule
+    assert schedule is not None
+    writers = _writers(schedule)
+    steps = {i.path: i for i in schedule.instances if ".walk.step[" in i.path}
+    heard = {
+        path: writers.get(step.ports["at_obstacle"])
+        for path, step in steps.items()
+        if "at_obstacle" in step.ports
+    }
+    wired = {path: writer for path, writer in heard.items() if writer is not None}
+    assert sorted(wired) == [p for p in sorted(steps) if p.endswith(("step[0]", "step[3]"))]
+    assert all(writer.endswith("adaptation.posture") for writer in wired.values())
+
+
 @pytest.mark.parametrize("name", ["lauron.beh", "balance_only.beh", "rotation.beh"])
 def test_the_legs_wait_for_a_lagging_one_through_an_inhibition(name: str) -> None:
     """Paper section 4 as wiring: LagWatch's `wait` inhibits each body step on its way to
