@@ -31,6 +31,15 @@ def released(target: float, current: float, release: float) -> float:
     return max(target, current - release)
 
 
+def levelled(correction: float, tilt: float, rate: float, unwind: float, limit: float) -> float:
+    """One step of the levelling integrator: against the measured `tilt` by `rate` a cycle, or
+    by `unwind` while the correction leans the trunk the way it already tilts (wound up on a
+    climb that has ended: over a box's crest the trunk pitches nose-down while the correction
+    taken on the way up still pitches it further down)."""
+    step = unwind if correction * tilt > 0.0 else rate
+    return clamp(correction - step * tilt, limit)
+
+
 def elevation(
     obstacle: float, clearance: float, max_raise: float, drop_clearance: float, max_lower: float
 ) -> float:
@@ -48,7 +57,9 @@ class Posture(Behaviour):
     """`inclination`: roll, pitch (rad); `ir_down` (m); `offset`: the body's target relative to
     the reference stance; `obstacle_below`: the ranger sees ground more than `clearance` above
     the nominal ground (what raises the body), every cycle it has a range.
-    params     level_rate (1/s), max_tilt (rad), ramp_shift (m per rad of pitch), max_shift (m),
+    params     level_rate (1/s), unwind_rate (1/s: a correction leaning the trunk the way it
+               tilts goes back this fast), max_tilt (rad), ramp_shift (m per rad of pitch),
+               max_shift (m),
                ir_nominal (m, the downward range on flat ground; < 0: the robot's own, its
                stance height less the ranger's depth below the trunk origin), clearance (m),
                max_raise (m), drop_clearance (m), max_lower (m), shift_release (m/s),
@@ -65,6 +76,7 @@ class Posture(Behaviour):
     def setup(self) -> None:
         p = self.params
         self.level_rate = float(p.level_rate) * self.clock.dt
+        self.unwind_rate = float(getattr(p, "unwind_rate", p.level_rate)) * self.clock.dt
         self.max_tilt = float(p.max_tilt)
         self.ramp_shift = float(p.ramp_shift)
         self.max_shift = float(p.max_shift)
@@ -103,8 +115,9 @@ class Posture(Behaviour):
         if inclination is not None:
             roll, pitch = float(inclination[0]), float(inclination[1])
             # Rotating the target against the measured tilt levels the trunk over time.
-            self.offset[3] = clamp(self.offset[3] - self.level_rate * roll, self.max_tilt)
-            self.offset[4] = clamp(self.offset[4] - self.level_rate * pitch, self.max_tilt)
+            rate, unwind, limit = self.level_rate, self.unwind_rate, self.max_tilt
+            self.offset[3] = levelled(self.offset[3], roll, rate, unwind, limit)
+            self.offset[4] = levelled(self.offset[4], pitch, rate, unwind, limit)
             # The ground's slope is the trunk's pitch minus the pitch the leveller added to the
             # target. Nose-up is negative about +y: climbing, shift the body forward (uphill).
             # Forward only: shifting the body back on a descent would bring every foot nearer
