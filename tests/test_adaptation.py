@@ -11,6 +11,7 @@ from walking_fixtures import bind, ports
 
 PARAMS = {
     "level_rate": 0.5,
+    "unwind_rate": 2.0,
     "max_tilt": 0.08,
     "ramp_shift": 0.2,
     "max_shift": 0.04,
@@ -129,3 +130,19 @@ def test_the_posture_says_when_the_ranger_sees_an_obstacle_below() -> None:
         posture.sense()
         seen.append(outputs.obstacle_below.value)
     assert seen == [False, False, True, False]
+
+
+def test_a_levelling_correction_leaning_the_trunk_the_way_it_tilts_is_taken_back_faster() -> None:
+    # Wound up on a climb (the target pitched nose-down against a nose-up trunk), then over the
+    # crest the trunk pitches nose-down: the correction now adds to the tilt and goes back at
+    # unwind_rate; while it still opposes the tilt it moves at level_rate.
+    posture, inputs, outputs = _posture()
+    inputs.ir_down.value = 0.15
+    posture.offset[4] = 0.06
+    inputs.inclination.value = np.array([0.0, -0.05])  # still nose-up: keep levelling
+    posture.control()
+    assert outputs.offset.value[4] == pytest.approx(0.06 + 0.5 * 0.01 * 0.05)
+    inputs.inclination.value = np.array([0.0, 0.05])  # nose-down over the crest
+    before = posture.offset[4]
+    posture.control()
+    assert outputs.offset.value[4] == pytest.approx(before - 2.0 * 0.01 * 0.05)
