@@ -9,9 +9,11 @@ runs/metrics.fell), crossed (the trunk ended `obstacle.BEYOND_M` past the far fa
 experiment's criterion), the trunk's final x and the largest pitch (deg). `beh experiment obstacle`
 draws its distances from the seed; this script walks them in order.
 
-Measured 2026-12-15, main after the blocks and box changes, 10 cm, 23 boxes 0.28-0.555 m:
-all 23 crossed, 19 without a fall (0.28 and 0.29 m tip the robot, pitch 45-53 deg; 0.44 and
-0.52 m touch the box with the trunk).
+Measured 2026-12-15, 10 cm, 23 boxes 0.28-0.555 m, `--jobs 1`: main after the blocks and box
+changes: all 23 crossed, 19 without a fall (0.28 and 0.29 m tip the robot, pitch 45-53 deg;
+0.44 and 0.52 m touch the box with the trunk); with the front corners climbing without their
+diagonal wait at an obstacle and the leveller's faster unwinding (docs/controller.md, "Front
+corners at a box face"): all 23 crossed, 23 without a fall.
 """
 
 from __future__ import annotations
