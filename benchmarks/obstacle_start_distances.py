@@ -12,8 +12,9 @@ draws its distances from the seed; this script walks them in order.
 Measured 2026-12-15, 10 cm, 23 boxes 0.28-0.555 m, `--jobs 1`: main after the blocks and box
 changes: all 23 crossed, 19 without a fall (0.28 and 0.29 m tip the robot, pitch 45-53 deg;
 0.44 and 0.52 m touch the box with the trunk); with the front corners climbing without their
-diagonal wait at an obstacle and the leveller's faster unwinding (docs/controller.md, "Front
-corners at a box face"): all 23 crossed, 23 without a fall.
+diagonal wait at an obstacle (docs/controller.md, "Front corners at a box face"): all 23
+crossed, 22 without a fall (0.4425 m: the trunk's nose into the ground beyond the box); with
+also `lower.adaptation.posture.unwind_rate=2` (not the default): 23 without a fall.
 """
 
 from __future__ import annotations
