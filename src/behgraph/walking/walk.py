@@ -64,6 +64,7 @@ class Step(Behaviour):
     `diagonal_progress`: the opposite corner's support_progress, delayed (with `diagonal`).
     `lift_margin`: how far inside the polygon of the feet left supporting the centre of mass
     would be after this leg's lift (support.py); below `min_margin` the leg stays down.
+    `at_obstacle`: while true, the leg does not wait for its diagonal (the graph wires it).
     params     leg, neighbours (leg number in each neighbour slot, -1: none), diagonal (the
                opposite corner leg, -1: none, the port is then not read), lift (m),
                lift_speed, swing_speed (m/s), min_step, tie_margin, reach_tolerance (m),
@@ -78,6 +79,7 @@ class Step(Behaviour):
         "sensor in neighbour[3]: float",
         "sensor in diagonal_progress?: float",
         "sensor in lift_margin?: float",
+        "sensor in at_obstacle?: bool",
         "sensor out support_progress: float",
         "control in aep?: vec3",
         "control out target: vec3",
@@ -146,7 +148,7 @@ class Step(Behaviour):
         neighbours = [self.i.neighbour[k].value for k in self.slots]
         if self.previous_published < 0.0 or self.i.conflict.value:
             return
-        if self.has_diagonal and not supporting(self.i.diagonal_progress.value):
+        if self.waits_for_diagonal():
             return  # the opposite corner is not supporting: lifting now leaves a Z of four
         # Near a tight turning centre a leg's AEP is close to its reference: its minimum step
         # shrinks with it, or that leg would never step.
@@ -172,6 +174,15 @@ class Step(Behaviour):
         port = getattr(self.i, "lift_margin", None)
         margin = None if port is None else port.value
         return margin is None or margin >= self.min_margin
+
+    def waits_for_diagonal(self) -> bool:
+        """A corner leg waits while its opposite corner does not support, unless the graph tells
+        it that it stands at an obstacle (`at_obstacle`: it must climb, and waiting for the rear
+        diagonal there holds it back into a three-leg step on the obstacle's face)."""
+        if not self.has_diagonal or supporting(self.i.diagonal_progress.value):
+            return False
+        at_obstacle = getattr(self.i, "at_obstacle", None)
+        return not (at_obstacle is not None and bool(at_obstacle.value))
 
     def _lift(self, position: np.ndarray, aep: np.ndarray) -> None:
         if self.ticks_in_phase == 1:
