@@ -79,7 +79,7 @@ Examples:
     "robot_presets",
     type=click.Choice(list(PRESETS)),
     multiple=True,
-    help="every run (rotation: besides --actuators, which it keeps) on this robot preset, "
+    help="every run (rotation: its sensors only, it keeps --actuators) on this robot preset, "
     "e.g. realistic: the sensor noise of real parts (docs/robot.md); repeat it to run on each "
     "(the first preset's results in --out, each further one's in --out/PRESET/, one report)",
 )

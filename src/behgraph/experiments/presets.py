@@ -5,8 +5,8 @@
 The first preset's results go to `out` itself, every further preset's to `out/PRESET/`, so that
 a run on one preset writes where it always did. `default` is the robot as shipped (noise-free);
 it runs as no preset at all, so its jobs are those of a plain run (and shared with it).
-Identical jobs of two presets (rotation keeps its own actuator setting, so the preset does not
-change its runs) run once.
+Identical jobs of two presets run once (rotation keeps its own actuator setting and takes only
+a preset's sensors, so a preset without sensor settings, e.g. `strong`, does not change its runs).
 """
 
 from __future__ import annotations

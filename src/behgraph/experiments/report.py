@@ -54,8 +54,8 @@ def markdown_table(table: Table) -> str:
 
 
 PRESET_NOTES = {
-    "rotation": "rotation keeps its own actuator setting (`--actuators`), so the preset does not "
-    "change its runs: these are the noise-free figures again.",
+    "rotation": "rotation keeps its own actuator setting (`--actuators`) and takes only the "
+    "preset's sensors (its noise).",
 }
 
 

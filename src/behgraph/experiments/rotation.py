@@ -3,7 +3,11 @@
 Legs stand at their reference positions; graphs/rotation.beh has the balance level rotate the
 body about the vertical axis, first to −A, then to +A (A = 15° by default). Three variants of
 the balance level, each on the same actuators (`Options.actuators`, default "uneven": a robot
-preset of behgraph.robot.config.PRESETS) and seeds (the seed of the per-joint actuator spread):
+preset of behgraph.robot.config.PRESETS) and seeds (the seed of the per-joint actuator spread,
+and of the sensor noise). The actuators are the experiment's own, so a robot preset
+(`Options.robot_preset`, `--robot-preset realistic`) gives only its sensors: with `realistic`
+the sweep runs on the uneven servos and the sensor noise of real parts, as every other
+experiment runs with that noise:
 
 - `coordinated`: the paper's mechanism — new commands from the last *commanded* foot positions,
   and every leg waits while a supporting leg lags its command by more than the threshold;
@@ -56,6 +60,7 @@ def jobs(options: Options) -> list[Job]:
         for seed in range(seed_count(options)):
             run = RunOptions(
                 seconds=0.5 + 2 * TIMEOUT_S + 1.0,
+                seed=seed,  # flat ground: the seed of the sensor noise alone
                 actuators=options.actuators,
                 actuator_seed=seed,
                 coordinated=coordinated,
@@ -100,6 +105,7 @@ def analyse(outcomes: Sequence[Outcome], options: Options) -> dict[str, Any]:
             "setting": options.actuators,
             "overrides": PRESETS[options.actuators].get("actuators", {}),
         },
+        "sensors": options.robot_preset or "default",
         "seeds": seed_count(options),
         "paper": PAPER,
     }
@@ -141,6 +147,7 @@ def table(result: dict[str, Any]) -> Table:
     rows.append(["paper: FZI's implementation", "30 – 40", "", "", "", ""])
     title = (
         f"rotation ±{result['amplitude_deg']:g}° ({result['actuators']['setting']} actuators, "
+        f"{result.get('sensors', 'default')} sensors, "
         f"{result['seeds']} seed(s)); paper: < 10 mm coordinated, 30–40 mm FZI"
     )
     columns = [

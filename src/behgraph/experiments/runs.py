@@ -64,10 +64,15 @@ class Job:
         )
 
     def with_preset(self, name: str | None) -> Job:
-        """This job on the robot preset `name`, unless it chose its own (rotation does)."""
-        if name is None or self.options.actuators is not None:
+        """This job on the robot preset `name`; a job that chose its own actuators (rotation
+        does) keeps them and takes only the preset's sensors (its noise)."""
+        if name is None:
             return self
-        return dataclasses.replace(self, options=dataclasses.replace(self.options, actuators=name))
+        if self.options.actuators is not None:
+            options = dataclasses.replace(self.options, sensors=name)
+        else:
+            options = dataclasses.replace(self.options, actuators=name)
+        return dataclasses.replace(self, options=options)
 
     def overrides(self) -> Overrides:
         """What the job's graph is compiled with (its overrides and sugar)."""
@@ -92,4 +97,5 @@ def run_job(job: Job, progress: JobProgress | None = None) -> Outcome:
     result = run_session(job.schedule(), job.options, report)
     summary = {k: v for k, v in result.summary.items() if k not in WALL_CLOCK_KEYS}
     summary["actuators"] = job.options.actuators or "default"
+    summary["sensors"] = job.options.sensors or job.options.actuators or "default"
     return Outcome(job=job, summary=summary, trace=result.trace, probes=result.probes)

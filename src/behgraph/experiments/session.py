@@ -30,6 +30,14 @@ class ExperimentResult:
     plots: list[str]
 
 
+def experiment_jobs(name: str, options: Options) -> list[Job]:
+    """The jobs experiment `name` runs: its own, with the options' overrides and robot preset."""
+    return [
+        job.with_overrides(options.overrides).with_preset(options.robot_preset)
+        for job in experiment(name).jobs(options)
+    ]
+
+
 def run_experiment(
     name: str,
     options: Options,
@@ -41,10 +49,7 @@ def run_experiment(
     """Run experiment `name`. Jobs found in `cache` (outcomes of identical jobs run before, e.g.
     by another experiment of `beh experiment all`) are not run again; new ones are added."""
     spec = experiment(name)
-    jobs = [
-        job.with_overrides(options.overrides).with_preset(options.robot_preset)
-        for job in spec.jobs(options)
-    ]
+    jobs = experiment_jobs(name, options)
     cache = {} if cache is None else cache
     missing = list(dict.fromkeys(job for job in jobs if job not in cache))
     for job in missing:  # every graph variant compiles (or fails) before anything runs

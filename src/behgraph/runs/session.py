@@ -62,6 +62,7 @@ class RunOptions:
     seconds: float = 20.0  # simulated; a limit when a stop port is given
     robot: Path | None = None  # robot description (TOML) the plant is built from
     actuators: str | None = None  # a robot preset (behgraph.robot.config.PRESETS) over it
+    sensors: str | None = None  # a robot preset whose sensor settings alone go over that
     actuator_seed: int | None = None  # seed of the per-joint actuator spread
     initial_offset: tuple[float, ...] | None = None  # body pose (x, y, z, roll, pitch, yaw)
     initial_feet: tuple[tuple[float, float, float], ...] | None = None  # trunk frame; z: ground
@@ -120,16 +121,23 @@ def robot_file(options: RunOptions, schedule: Schedule | None = None) -> Path | 
     return plant_robot(schedule) if schedule is not None else None
 
 
+def known_preset(name: str, role: str) -> str:
+    """`name` if it is a robot preset, else ValueError naming the known ones."""
+    if name not in PRESETS:
+        raise ValueError(f"unknown {role} preset {name!r}; choose {', '.join(PRESETS)}")
+    return name
+
+
 def robot_description(options: RunOptions, schedule: Schedule | None = None) -> RobotDescription:
-    """The simulated robot: the description file (or the default), preset, actuator seed."""
+    """The simulated robot: the description file (or the default), presets, actuator seed."""
     path = robot_file(options, schedule)
     robot = load_robot(path) if path else default_robot()
     config = robot.config
     if options.actuators is not None:
-        if options.actuators not in PRESETS:
-            known = ", ".join(PRESETS)
-            raise ValueError(f"unknown actuator preset {options.actuators!r}; choose {known}")
-        config = config.with_overrides(PRESETS[options.actuators])
+        config = config.with_overrides(PRESETS[known_preset(options.actuators, "actuator")])
+    if options.sensors is not None:
+        sensors = PRESETS[known_preset(options.sensors, "sensor")].get("sensors", {})
+        config = config.with_overrides({"sensors": sensors})
     if options.actuator_seed is not None:
         config = config.with_overrides({"actuators": {"seed": options.actuator_seed}})
     return dataclasses.replace(robot, config=config) if config is not robot.config else robot
