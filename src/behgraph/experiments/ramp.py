@@ -8,7 +8,11 @@ shift is where the trunk sits ahead of its feet: the trunk-frame x of the trunk'
 the mean x of the feet, averaged over the climb (trunk between 0.2 m past the ramp's foot and
 the top). Decentralised runs come in two variants: with the adaptation level's ramp shift
 (the `posture` instance as shipped) and without it (`--set lower.adaptation.posture.ramp_shift=0`),
-to show what it buys.
+to show what it buys. The ramp itself has no seed: the seeds (`--first-seed`, `--seeds`) are the
+sensor noise's, so on the noise-free robot every seed runs the same climb, and on the realistic
+preset (`--robot-preset realistic`) each seed is another draw of the noise. Each angle's figures
+are over its seeds (`success`: every seed walked the whole slope without a fall; `per_seed`:
+each seed's); the `no_shift` variant runs the first seed only.
 """
 
 from __future__ import annotations
@@ -43,12 +47,19 @@ QUICK_LENGTH_M = 0.5
 NO_SHIFT = Overrides.of(sets={"lower.adaptation.posture.ramp_shift": 0.0})
 
 
+def seeds(options: Options) -> list[int]:
+    """The noise seeds of the `shift` runs (one when quick)."""
+    return list(
+        range(options.first_seed, options.first_seed + (1 if options.quick else options.seeds))
+    )
+
+
 def make_jobs(options: Options, graph: str) -> list[Job]:
     angles, seconds = (QUICK_ANGLES_DEG, 16.0) if options.quick else (ANGLES_DEG, 40.0)
     length = QUICK_LENGTH_M if options.quick else LENGTH_M
-    variants: list[tuple[str, Overrides]] = [("shift", Overrides())]
+    variants: list[tuple[str, Overrides, list[int]]] = [("shift", Overrides(), seeds(options))]
     if graph == DECENTRALISED and not options.quick:
-        variants.append(("no_shift", NO_SHIFT))
+        variants.append(("no_shift", NO_SHIFT, seeds(options)[:1]))
     return [
         Job(
             graph=graph,
@@ -61,12 +72,14 @@ def make_jobs(options: Options, graph: str) -> list[Job]:
                     ("length", length),
                     ("descending", float(a < 0.0)),
                 ),
+                seed=seed,
                 overrides=overrides,
             ),
             label=f"{a:g}/{variant}",
         )
         for a in angles
-        for variant, overrides in variants
+        for variant, overrides, variant_seeds in variants
+        for seed in variant_seeds
     ]
 
 
@@ -89,6 +102,7 @@ def climb(outcome: Outcome) -> dict[str, Any]:
     figures = walk_figures(outcome)
     figures.update(
         {
+            "seed": outcome.job.options.seed,
             "angle_deg": params["angle_deg"] * (-1.0 if params.get("descending") else 1.0),
             "length_m": length,
             "success": (not figures["fell"]) and bool((x >= START_M + length).any()),
@@ -105,13 +119,41 @@ def climb(outcome: Outcome) -> dict[str, Any]:
     return figures
 
 
+def over_seeds(runs: Sequence[dict[str, Any]]) -> dict[str, Any]:
+    """One angle's figures over its seeds: the first seed's, with every figure the table and
+    the report show taken over all of them."""
+    known = [r for r in runs if r["body_shift_m"] is not None]
+    margins = [r["min_margin_climbing_m"] for r in runs if r["min_margin_climbing_m"] is not None]
+    entry = dict(runs[0])
+    entry.update(
+        {
+            "success": all(r["success"] for r in runs),
+            "successes": sum(bool(r["success"]) for r in runs),
+            "fell": any(r["fell"] for r in runs),
+            "falls": sum(bool(r["fell"]) for r in runs),
+            "mean_speed_mps": float(np.mean([r["mean_speed_mps"] for r in runs])),
+            "body_shift_m": float(np.mean([r["body_shift_m"] for r in known])) if known else None,
+            "body_shift_vs_flat_m": (
+                float(np.mean([r["body_shift_vs_flat_m"] for r in known])) if known else None
+            ),
+            "min_margin_climbing_m": min(margins) if margins else None,
+            "seeds": [r["seed"] for r in runs],
+            "per_seed": list(runs),
+        }
+    )
+    return entry
+
+
 def figures(outcomes: Sequence[Outcome]) -> dict[str, Any]:
-    out: dict[str, Any] = {}
+    runs: dict[str, dict[str, list[dict[str, Any]]]] = {}
     for outcome in outcomes:
         _, rest = split_label(outcome.job.label)
         angle, variant = rest.split("/")
-        out.setdefault(variant, {})[angle] = climb(outcome)
-    return out
+        runs.setdefault(variant, {}).setdefault(angle, []).append(climb(outcome))
+    return {
+        variant: {angle: over_seeds(seeded) for angle, seeded in angles.items()}
+        for variant, angles in runs.items()
+    }
 
 
 def analyse(outcomes: Sequence[Outcome], options: Options) -> dict[str, Any]:
@@ -127,7 +169,7 @@ def table(result: dict[str, Any]) -> Table:
         [
             f"{'down' if float(angle) < 0 else 'up'} {abs(float(angle)):g}°",
             variant,
-            fmt(e["success"]),
+            f"{e['successes']}/{len(e['per_seed'])}",
             fmt(e["body_shift_m"], "{:.3f}"),
             fmt(e["body_shift_vs_flat_m"], "{:+.3f}"),
             fmt(e["min_margin_climbing_m"], "{:.3f}"),
@@ -139,7 +181,7 @@ def table(result: dict[str, Any]) -> Table:
     columns = [
         "ramp",
         "adaptation",
-        "whole slope",
+        "whole slope (seeds)",
         "body shift m",
         "vs flat m",
         "min margin m",
@@ -157,7 +199,8 @@ def plot(outcomes: Sequence[Outcome], result: dict[str, Any], out_dir: Path) -> 
         window = max(1, round(1.0 / outcome.trace.dt))  # a one-second mean: one step cycle
         smooth = np.convolve(shift, np.ones(window) / window, mode="valid")
         x = outcome.trace.trunk[window - 1 :, 0]
-        ax.plot(x, smooth * 100, lw=1.0, label=outcome.job.label)
+        label = f"{outcome.job.label} (seed {outcome.job.options.seed})"
+        ax.plot(x, smooth * 100, lw=1.0, label=label)
     ax.axvline(START_M, color="k", ls=":", lw=1)
     ax.set_xlabel("trunk x (m)")
     ax.set_ylabel("body ahead of the feet, 1 s mean (cm)")

@@ -119,7 +119,9 @@ def acceptance(results: Sequence[ExperimentResult], preset: str = NOISE_FREE) ->
                         bool(entry["success"]),
                         f"ramp: 20° {way}, whole {entry['length_m']} m slope "
                         f"{'walked' if entry['success'] else 'not walked'}, "
-                        f"{'a fall' if entry['fell'] else 'no fall'}",
+                        f"{'a fall' if entry['fell'] else 'no fall'}"
+                        f" ({entry.get('successes', int(entry['success']))}/"
+                        f"{len(entry.get('per_seed', [entry]))} seeds)",
                     )
                 )
     if "obstacle" in found:

@@ -77,14 +77,22 @@ class Posture(Behaviour):
         self.shift_release = float(p.shift_release) * self.clock.dt
         self.offset = np.zeros(6)
 
-    def ground_under_front(self, ir_down: float, roll: float, pitch: float) -> float:
-        """How far the ground under the ranger lies above the nominal ground, measured along
-        the vertical from the trunk's centre: a trunk pitched nose-down brings the ranger
-        (ahead of the centre) nearer the ground, which is no obstacle; nose-up, the reverse."""
+    def ground_under_front(
+        self, ir_down: float, roll: float, pitch: float, uphill: float = 0.0
+    ) -> float:
+        """How far the ground under the ranger lies above the ground the robot stands on,
+        measured along the vertical from the trunk's centre: a trunk pitched nose-down brings
+        the ranger (ahead of the centre) nearer the ground, which is no obstacle; nose-up, the
+        reverse. `uphill` (rad, > 0 climbing) is the slope being climbed: ground that rises
+        ahead with the slope, as far as the beam reaches forward of the centre, is no obstacle
+        either (it takes a rise down to the ground level, never below: a drop stays a drop)."""
         ox, _, oz = self.ir_origin
         origin_z = -ox * math.sin(pitch) + oz * math.cos(pitch) * math.cos(roll)
         centre_height = ir_down * math.cos(pitch) * math.cos(roll) - origin_z
-        return (self.ir_nominal - oz) - centre_height
+        ground = (self.ir_nominal - oz) - centre_height
+        ahead = ox * math.cos(pitch) + (oz - ir_down) * math.sin(pitch)  # the beam's foot
+        slope_rise = ahead * math.tan(max(0.0, uphill))
+        return ground - min(slope_rise, max(ground, 0.0))
 
     def control(self) -> None:
         inclination = self.i.inclination.value
@@ -103,7 +111,8 @@ class Posture(Behaviour):
         ir_down = self.i.ir_down.value
         if ir_down is not None:
             roll, pitch = (0.0, 0.0) if inclination is None else (roll, pitch)
-            obstacle = self.ground_under_front(float(ir_down), roll, pitch)
+            uphill = 0.0 if inclination is None else -slope
+            obstacle = self.ground_under_front(float(ir_down), roll, pitch, uphill)
             self.offset[2] = elevation(
                 obstacle, self.clearance, self.max_raise, self.drop_clearance, self.max_lower
             )
