@@ -116,25 +116,39 @@ def test_a_trunk_pitched_nose_down_sees_no_obstacle_in_the_nearer_ground() -> No
     assert posture.ground_under_front(inputs.ir_down.value, 0.0, pitch) == pytest.approx(0.0)
 
 
-def test_ground_rising_ahead_with_the_slope_being_climbed_is_no_obstacle() -> None:
-    posture, inputs, outputs = _posture()
-    pitch = -0.2  # nose up, on a 0.2 rad slope (nothing levelled yet)
+def _range_to_slope(posture: Posture, pitch: float, slope: float) -> float:
+    """The downward range from a trunk at its nominal height (0.15 m + the ranger's depth) over
+    ground rising at `slope` (z = x tan slope), pitched `pitch` (nose up < 0)."""
     ox, _, oz = posture.ir_origin
-    # The trunk's centre at its nominal height over the slope (ground z = x tan 0.2); the beam,
-    # along the trunk's -z, meets the slope ahead of the centre.
     x0 = ox * np.cos(pitch) + oz * np.sin(pitch)
     z0 = (0.15 - oz) - ox * np.sin(pitch) + oz * np.cos(pitch)
-    ir_down = (z0 - x0 * np.tan(0.2)) / (np.cos(pitch) - np.sin(pitch) * np.tan(0.2))
-    raw = posture.ground_under_front(ir_down, 0.0, pitch)
-    assert raw > 0.03  # on flat ground it would pass for an obstacle
+    return (z0 - x0 * np.tan(slope)) / (np.cos(pitch) - np.sin(pitch) * np.tan(slope))
+
+
+def test_ground_rising_ahead_with_the_slope_being_climbed_is_no_obstacle() -> None:
+    posture = _posture()[0]
+    pitch = -0.2  # nose up, on a 0.2 rad slope
+    ir_down = _range_to_slope(posture, pitch, 0.2)
+    assert posture.ground_under_front(ir_down, 0.0, pitch) > 0.03  # on flat ground: a box
     assert posture.ground_under_front(ir_down, 0.0, pitch, uphill=0.2) == pytest.approx(
         0.0, abs=0.01
     )
-    inputs.inclination.value = np.array([0.0, pitch])
-    inputs.ir_down.value = ir_down
-    posture.control()
-    assert outputs.offset.value[2] == 0.0
     # A box on the slope still stands out of it; a drop stays a drop.
     assert posture.ground_under_front(ir_down - 0.06, 0.0, pitch, uphill=0.2) > 0.05
     drop = posture.ground_under_front(0.25, 0.0, 0.0)
     assert posture.ground_under_front(0.25, 0.0, 0.0, uphill=0.2) == pytest.approx(drop)
+
+
+def test_the_slope_is_trusted_as_far_as_the_leveller_has_followed_it() -> None:
+    posture, inputs, outputs = _posture()
+    inputs.ir_down.value = _range_to_slope(posture, -0.2, 0.2)
+    inputs.inclination.value = np.array([0.0, -0.2])
+    posture.control()  # nose up, nothing levelled yet: a box's front edge, or a slope's foot
+    assert outputs.offset.value[2] > 0.03
+    for _ in range(2000):  # the slope persists: levelled as far as allowed (0.08 rad)
+        pitch = -0.2 + posture.offset[4]
+        inputs.inclination.value = np.array([0.0, pitch])
+        inputs.ir_down.value = _range_to_slope(posture, pitch, 0.2)
+        posture.control()
+    assert posture.offset[4] == pytest.approx(0.08)
+    assert outputs.offset.value[2] == 0.0

@@ -111,7 +111,10 @@ class Posture(Behaviour):
         ir_down = self.i.ir_down.value
         if ir_down is not None:
             roll, pitch = (0.0, 0.0) if inclination is None else (roll, pitch)
-            uphill = 0.0 if inclination is None else -slope
+            # Trusted as far as the leveller has followed it: a slope persists, a box's
+            # nose-up passes within a step or two.
+            levelled = min(1.0, max(0.0, self.offset[4] / self.max_tilt))
+            uphill = 0.0 if inclination is None else -slope * levelled
             obstacle = self.ground_under_front(float(ir_down), roll, pitch, uphill)
             self.offset[2] = elevation(
                 obstacle, self.clearance, self.max_raise, self.drop_clearance, self.max_lower
