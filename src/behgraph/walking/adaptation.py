@@ -8,7 +8,10 @@ slowly (`shift_release`), so that the shift outlasts a climb as short as a box, 
 trunk's pitch swings nose-up and nose-down within a step — and keeps the front of the trunk at
 its height above what lies below it: raised when the downward infrared ranger sees an obstacle,
 lowered when it sees the ground fall away (the far side of a box), so that the front legs
-reach down to it.
+reach down to it. The ground rising ahead with a slope being climbed is no obstacle: on a 20°
+ramp the ranger, ahead of the trunk's centre, sees the slope ~8 cm higher than the ground under
+the centre, and raising the body for it left the legs stretched downhill at the end of their
+range (docs/controller.md, "Ramps of 20° with sensor noise").
 """
 
 from __future__ import annotations
@@ -96,6 +99,7 @@ class Posture(Behaviour):
 
     def control(self) -> None:
         inclination = self.i.inclination.value
+        uphill = 0.0  # the slope being climbed (rad), as far as the ranger should discount it
         if inclination is not None:
             roll, pitch = float(inclination[0]), float(inclination[1])
             # Rotating the target against the measured tilt levels the trunk over time.
@@ -108,13 +112,13 @@ class Posture(Behaviour):
             slope = pitch - self.offset[4]
             shift = min(self.max_shift, max(0.0, -self.ramp_shift * slope))
             self.offset[0] = released(shift, self.offset[0], self.shift_release)
-        ir_down = self.i.ir_down.value
-        if ir_down is not None:
-            roll, pitch = (0.0, 0.0) if inclination is None else (roll, pitch)
             # Trusted as far as the leveller has followed it: a slope persists, a box's
             # nose-up passes within a step or two.
             levelled = min(1.0, max(0.0, self.offset[4] / self.max_tilt))
-            uphill = 0.0 if inclination is None else -slope * levelled
+            uphill = -slope * levelled
+        ir_down = self.i.ir_down.value
+        if ir_down is not None:
+            roll, pitch = (0.0, 0.0) if inclination is None else (roll, pitch)
             obstacle = self.ground_under_front(float(ir_down), roll, pitch, uphill)
             self.offset[2] = elevation(
                 obstacle, self.clearance, self.max_raise, self.drop_clearance, self.max_lower
