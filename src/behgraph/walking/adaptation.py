@@ -112,8 +112,8 @@ class Posture(Behaviour):
             slope = pitch - self.offset[4]
             shift = min(self.max_shift, max(0.0, -self.ramp_shift * slope))
             self.offset[0] = released(shift, self.offset[0], self.shift_release)
-            # Trusted as far as the leveller has followed it: a slope persists, a box's
-            # nose-up passes within a step or two.
+            # Trusted as far as the leveller has followed it: a slope persists; the nose-up
+            # of a box's front climb, while the raise carries the trunk over it, is new.
             levelled = min(1.0, max(0.0, self.offset[4] / self.max_tilt))
             uphill = -slope * levelled
         ir_down = self.i.ir_down.value
