@@ -8,8 +8,12 @@ slowly (`shift_release`), so that the shift outlasts a climb as short as a box, 
 trunk's pitch swings nose-up and nose-down within a step — and keeps the front of the trunk at
 its height above what lies below it: raised when the downward infrared ranger sees an obstacle,
 lowered when it sees the ground fall away (the far side of a box), so that the front legs
-reach down to it. It also says so (`obstacle_below`, in the sense pass): the walk level lets a
-front corner leg climb without waiting for its diagonal while the ranger sees an obstacle.
+reach down to it. The ground rising ahead with a slope being climbed is no obstacle: on a 20°
+ramp the ranger, ahead of the trunk's centre, sees the slope ~8 cm higher than the ground under
+the centre, and raising the body for it left the legs stretched downhill at the end of their
+range (docs/controller.md, "Ramps of 20° with sensor noise"). It also says when it sees an
+obstacle (`obstacle_below`, in the sense pass): the walk level lets a front corner leg climb
+without waiting for its diagonal while the ranger sees one.
 """
 
 from __future__ import annotations
@@ -91,15 +95,24 @@ class Posture(Behaviour):
         self.max_lower = float(p.max_lower)
         self.shift_release = float(p.shift_release) * self.clock.dt
         self.offset = np.zeros(6)
+        self.uphill = 0.0  # rad, the climbed slope the ranger discounts (set by control)
 
-    def ground_under_front(self, ir_down: float, roll: float, pitch: float) -> float:
-        """How far the ground under the ranger lies above the nominal ground, measured along
-        the vertical from the trunk's centre: a trunk pitched nose-down brings the ranger
-        (ahead of the centre) nearer the ground, which is no obstacle; nose-up, the reverse."""
+    def ground_under_front(
+        self, ir_down: float, roll: float, pitch: float, uphill: float = 0.0
+    ) -> float:
+        """How far the ground under the ranger lies above the ground the robot stands on,
+        measured along the vertical from the trunk's centre: a trunk pitched nose-down brings
+        the ranger (ahead of the centre) nearer the ground, which is no obstacle; nose-up, the
+        reverse. `uphill` (rad, > 0 climbing) is the slope being climbed: ground that rises
+        ahead with the slope, as far as the beam reaches forward of the centre, is no obstacle
+        either (it takes a rise down to the ground level, never below: a drop stays a drop)."""
         ox, _, oz = self.ir_origin
         origin_z = -ox * math.sin(pitch) + oz * math.cos(pitch) * math.cos(roll)
         centre_height = ir_down * math.cos(pitch) * math.cos(roll) - origin_z
-        return (self.ir_nominal - oz) - centre_height
+        ground = (self.ir_nominal - oz) - centre_height
+        ahead = ox * math.cos(pitch) + (oz - ir_down) * math.sin(pitch)  # the beam's foot
+        slope_rise = ahead * math.tan(max(0.0, uphill))
+        return ground - min(slope_rise, max(ground, 0.0))
 
     def sense(self) -> None:
         out = getattr(self.o, "obstacle_below", None)
@@ -107,11 +120,13 @@ class Posture(Behaviour):
         if out is None or ir_down is None:
             return
         roll, pitch = (0.0, 0.0) if inclination is None else (inclination[0], inclination[1])
-        obstacle = self.ground_under_front(float(ir_down), float(roll), float(pitch))
+        # the slope discount of the last control pass: a ramp climbed is no obstacle here either
+        obstacle = self.ground_under_front(float(ir_down), float(roll), float(pitch), self.uphill)
         out.value = obstacle > self.clearance
 
     def control(self) -> None:
         inclination = self.i.inclination.value
+        uphill = 0.0  # the slope being climbed (rad), as far as the ranger should discount it
         if inclination is not None:
             roll, pitch = float(inclination[0]), float(inclination[1])
             # Rotating the target against the measured tilt levels the trunk over time.
@@ -125,10 +140,15 @@ class Posture(Behaviour):
             slope = pitch - self.offset[4]
             shift = min(self.max_shift, max(0.0, -self.ramp_shift * slope))
             self.offset[0] = released(shift, self.offset[0], self.shift_release)
+            # Trusted as far as the leveller has followed it: a slope persists; the nose-up
+            # of a box's front climb, while the raise carries the trunk over it, is new.
+            followed = min(1.0, max(0.0, self.offset[4] / self.max_tilt))
+            uphill = -slope * followed
+        self.uphill = uphill
         ir_down = self.i.ir_down.value
         if ir_down is not None:
             roll, pitch = (0.0, 0.0) if inclination is None else (roll, pitch)
-            obstacle = self.ground_under_front(float(ir_down), roll, pitch)
+            obstacle = self.ground_under_front(float(ir_down), roll, pitch, uphill)
             self.offset[2] = elevation(
                 obstacle, self.clearance, self.max_raise, self.drop_clearance, self.max_lower
             )
