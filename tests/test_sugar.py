@@ -121,3 +121,30 @@ def test_beh_run_rejects_a_malformed_waypoint() -> None:
     result = CliRunner().invoke(main, ["run", str(LAURON), "--waypoint", "1", "--seconds", "0.1"])
     assert result.exit_code == 2
     assert "--waypoint" in result.output
+
+
+def test_beh_run_refuses_a_waypoint_within_reach_of_the_start() -> None:
+    """Within the hold's reach (0.1 m) a waypoint counts as reached at once and the robot walks
+    straight on: a usage error, as --turn-centre 0,0 is."""
+    for waypoint in ("0,0", "0.05,-0.05"):
+        result = CliRunner().invoke(
+            main, ["run", str(LAURON), "--waypoint", waypoint, "--seconds", "0.1"]
+        )
+        assert result.exit_code == 2, result.output
+        assert "--waypoint" in result.stderr and "reached at once" in result.stderr
+        assert "Traceback" not in result.output
+
+
+def test_an_undeclared_sugar_constant_names_the_option_typed() -> None:
+    """--robot on a graph without `const ROBOT` is E113 about --robot, not about a -D the user
+    never typed; a -D typed is still named as -D."""
+    hello = LAURON.parent.parent / "examples" / "hello.beh"
+    robot = LAURON.parent.parent / "robots" / "lauron" / "lauron.urdf"
+    result = CliRunner().invoke(main, ["run", str(hello), "--robot", str(robot)])
+    assert result.exit_code == 1, result.output
+    assert "error[E113]: --robot: the graph declares no constant `ROBOT`" in result.stderr
+    assert "hint: --robot works on a graph" in result.stderr
+    typed = CliRunner().invoke(main, ["run", str(hello), "-D", "ROBOT=1"])
+    assert typed.exit_code == 1, typed.output
+    assert "error[E113]: -D ROBOT: the graph declares no constant `ROBOT`" in typed.stderr
+    assert "--robot" not in typed.stderr

@@ -9,14 +9,19 @@
 This is the one place that maps them (the CLI's `beh run` and the Python API `behgraph.run`
 both call `graph_overrides`). The names are constants the walking graphs declare, never
 implementation or parameter names: a graph that does not declare one gets the compiler's
-located diagnostic for an unknown constant, like any `-D` would.
+located diagnostic for an unknown constant (E113), worded by `name_the_options` to name the
+option the user typed (`--robot: the graph declares no constant ROBOT, ...`).
 """
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from pathlib import Path
 
+from behgraph.compiler.diagnostics import Diagnostic
 from behgraph.compiler.overrides import Overrides, OverrideValue
+from behgraph.compiler.overrides_read import COMMAND_LINE
+from behgraph.compiler.pipeline import CompileResult
 
 TURNING, TURN_X, TURN_Y = "TURNING", "TURN_X", "TURN_Y"
 HEADING_HOLD, HEADING_DEG = "HEADING_HOLD", "HEADING_DEG"
@@ -34,25 +39,90 @@ def sugar_defines(
 ) -> dict[str, OverrideValue]:
     """The constants the sugar options stand for (only those given)."""
     defines: dict[str, OverrideValue] = {}
+    for _, option_defines in _sugar(turn_centre, coordinated, robot, heading_deg, waypoint):
+        defines.update(option_defines)
+    return defines
+
+
+def sugar_options(
+    turn_centre: tuple[float, float] | None = None,
+    coordinated: bool | None = None,
+    robot: Path | str | None = None,
+    heading_deg: float | None = None,
+    waypoint: tuple[float, float] | None = None,
+) -> dict[str, str]:
+    """The option each of those constants comes from (constant -> `--robot`, ...)."""
+    options: dict[str, str] = {}
+    for option, option_defines in _sugar(turn_centre, coordinated, robot, heading_deg, waypoint):
+        options.update(dict.fromkeys(option_defines, option))
+    return options
+
+
+def _sugar(
+    turn_centre: tuple[float, float] | None,
+    coordinated: bool | None,
+    robot: Path | str | None,
+    heading_deg: float | None,
+    waypoint: tuple[float, float] | None,
+) -> list[tuple[str, dict[str, OverrideValue]]]:
+    """(option, the constants it stands for), for each sugar option given, in this order."""
+    given: list[tuple[str, dict[str, OverrideValue]]] = []
     if turn_centre is not None:
-        defines.update(
-            {TURNING: True, TURN_X: float(turn_centre[0]), TURN_Y: float(turn_centre[1])}
+        given.append(
+            (
+                "--turn-centre",
+                {TURNING: True, TURN_X: float(turn_centre[0]), TURN_Y: float(turn_centre[1])},
+            )
         )
     if heading_deg is not None:
-        defines.update({HEADING_HOLD: True, HEADING_DEG: float(heading_deg)})
+        given.append(("--heading", {HEADING_HOLD: True, HEADING_DEG: float(heading_deg)}))
     if waypoint is not None:
-        defines.update(
-            {
-                HEADING_HOLD: True,
-                TO_WAYPOINT: True,
-                WAYPOINT: [float(waypoint[0]), float(waypoint[1])],
-            }
+        given.append(
+            (
+                "--waypoint",
+                {
+                    HEADING_HOLD: True,
+                    TO_WAYPOINT: True,
+                    WAYPOINT: [float(waypoint[0]), float(waypoint[1])],
+                },
+            )
         )
     if coordinated is not None:
-        defines[COORDINATED] = coordinated
+        given.append(("--uncoordinated", {COORDINATED: coordinated}))
     if robot is not None:
-        defines[ROBOT] = str(robot)
-    return defines
+        given.append(("--robot", {ROBOT: str(robot)}))
+    return given
+
+
+def name_the_options(result: CompileResult, options: Mapping[str, str]) -> None:
+    """Reword each E113 (`-D NAME` names no declared constant) whose NAME a sugar option set
+    (`options`: constant -> option, from `sugar_options`) to name the option the user typed;
+    the code, span and caret stay."""
+    for index, diagnostic in enumerate(result.diagnostics):
+        name = _define_name(diagnostic, result.sources)
+        option = options.get(name or "")
+        if diagnostic.code != "E113" or name is None or option is None:
+            continue
+        result.diagnostics[index] = diagnostic.model_copy(
+            update={
+                "message": f"{option}: the graph declares no constant `{name}`, which "
+                f"{option} sets (it stands for the -D shown here)",
+                "hint": f"{option} works on a graph built on the walking levels, which declare "
+                f"`const {name}` (graphs/lauron.beh, graphs/centralised.beh); this graph "
+                "does not",
+            }
+        )
+
+
+def _define_name(diagnostic: Diagnostic, sources: Mapping[str, str]) -> str | None:
+    """The constant name under a diagnostic's caret on the `<command line>` (else None)."""
+    span = diagnostic.span
+    if span is None or span.file != COMMAND_LINE or span.line != span.end_line:
+        return None
+    lines = sources.get(COMMAND_LINE, "").splitlines()
+    if not 0 < span.line <= len(lines):
+        return None
+    return lines[span.line - 1][span.col - 1 : span.end_col - 1]
 
 
 def graph_overrides(
