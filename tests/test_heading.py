@@ -17,6 +17,7 @@ from behgraph.walking.heading import (
     HeadingHold,
     Odometry,
     TurnCentre,
+    inside_turning_circle,
     steering_centre,
 )
 from behgraph.walking.robot_model import kinematics
@@ -105,6 +106,26 @@ def test_heading_hold_aims_at_the_waypoint_until_it_is_reached() -> None:
     assert hold.target == pytest.approx(math.pi / 4, abs=0.05)
 
 
+def test_a_waypoint_inside_the_sharpest_turn_is_walked_away_from_then_turned_to() -> None:
+    """90 deg left at 1 m is inside the 0.6 m circle of the sharpest turn (0.4 m from its
+    centre): turning to it would circle it. The hold walks straight on until it is outside the
+    1.5 times larger circle, then turns to it."""
+    assert inside_turning_circle(0.0, 1.0, 0.6) and not inside_turning_circle(-1.0, 0.0, 0.6)
+    assert inside_turning_circle(-0.2, -0.5, 0.6)  # behind to the right, as close
+    hold = _hold(to_waypoint=True, waypoint=[0.0, 1.0])
+    hold.i.heading.value = 0.0
+    hold.i.position.value = np.array((0.0, 0.0))
+    hold.control()
+    assert hold.o.turn_centre.value[1] == MAX_RADIUS  # straight on
+    hold.i.position.value = np.array((0.6, 0.0))  # outside the 0.6 m circle, not yet the 0.9 m
+    hold.control()
+    assert hold.o.turn_centre.value[1] == MAX_RADIUS
+    hold.i.position.value = np.array((1.0, 0.0))  # outside the 0.9 m circle: turn left to it
+    hold.control()
+    assert hold.target == pytest.approx(math.radians(135))
+    assert 0 < hold.o.turn_centre.value[1] < 1.0
+
+
 def test_odometry_integrates_the_stance_feet_backwards_motion() -> None:
     inputs = ports(joint_angles=6, ground_contact=6, heading=None)
     odometry = bind(Odometry(), {"robot": ""}, inputs, ports(position=None))
@@ -133,6 +154,20 @@ def test_drive_follows_the_centre_it_is_given_and_walks_straight_without() -> No
     drive.control()
     turning = anterior_extreme_positions(references, 0.12, (0.0, 1.0))
     np.testing.assert_allclose(np.array([p.value for p in outputs.aep]), turning)
+
+
+def test_the_closed_loop_reaches_a_waypoint_behind_it() -> None:
+    """Real physics, 36 s: a waypoint behind on the left, 0.3 m back and 0.5 m left, inside the
+    circle of the sharpest left turn. The hold walks on until it is outside, then turns round
+    and reaches it (within the 0.1 m reach, at about 34.6 s); turning at once circled it (the
+    closest in 45 s: 0.28 m)."""
+    waypoint = (-0.3, 0.5)
+    run = behgraph.run(LAURON, waypoint=waypoint, seconds=36.0)
+    trunk = np.column_stack([run.trace.trunk_x, run.trace.trunk_y])
+    trunk -= trunk[0]
+    closest = np.hypot(trunk[:, 0] - waypoint[0], trunk[:, 1] - waypoint[1]).min()
+    assert not run.summary["fell"]
+    assert closest < 0.1
 
 
 def _heading_change(seconds: float, **defines: object) -> float:

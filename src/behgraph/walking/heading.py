@@ -21,6 +21,9 @@ from behgraph.runtime.behaviour import Behaviour, declare_ports
 from behgraph.walking.robot_model import kinematics
 
 MAX_RADIUS = 1000.0  # m: the "straight ahead" centre (a 12 cm stride turns it by 0.007 deg)
+# A waypoint inside the sharpest turning circle is walked away from until it lies outside the
+# circle this many times larger (a margin: the legs answer a new centre a step late).
+CLEARANCE = 1.5
 
 
 def steering_centre(
@@ -34,6 +37,12 @@ def steering_centre(
     if abs(angle) * MAX_RADIUS < half:
         return (0.0, math.copysign(MAX_RADIUS, angle if angle != 0.0 else 1.0))
     return (0.0, half / angle)
+
+
+def inside_turning_circle(ahead: float, left: float, radius: float) -> bool:
+    """A point `ahead` m in front and `left` m to the left of the trunk lies inside the circle
+    of `radius` the trunk would turn on towards it: turning there would circle it for ever."""
+    return ahead * ahead + left * left < 2.0 * abs(left) * radius
 
 
 class TurnCentre(Behaviour):
@@ -130,23 +139,32 @@ class HeadingHold(Behaviour):
         self.stride = float(p.stride)
         self.gain = float(p.gain)
         self.max_angle = float(p.max_angle)
+        self.clearing = False  # walking away from a waypoint inside the sharpest turn
 
     def control(self) -> None:
         heading = _value(self.i, "heading")
         if not self.hold or heading is None:
             return
         if self.to_waypoint:
-            self._aim_at_waypoint(_value(self.i, "position"))
+            self._aim_at_waypoint(float(heading), _value(self.i, "position"))
         error = math.remainder(self.target - float(heading), math.tau)
         centre = steering_centre(error, self.stride, self.gain, self.max_angle)
         self.o.turn_centre.value = np.array(centre)
 
-    def _aim_at_waypoint(self, position: np.ndarray | None) -> None:
+    def _aim_at_waypoint(self, heading: float, position: np.ndarray | None) -> None:
         if position is None:
             return
         dx, dy = self.waypoint[0] - position[0], self.waypoint[1] - position[1]
         if math.hypot(dx, dy) < self.reach:
             self.to_waypoint = False  # arrived: keep the bearing it arrived with
+            return
+        c, s = math.cos(heading), math.sin(heading)
+        ahead, left = c * dx + s * dy, -s * dx + c * dy
+        sharpest = self.stride / 2.0 / self.max_angle  # the radius of a saturated correction
+        margin = CLEARANCE if self.clearing else 1.0
+        self.clearing = inside_turning_circle(ahead, left, margin * sharpest)
+        if self.clearing:
+            self.target = heading  # walk straight on until the waypoint is outside the circle
             return
         self.target = math.atan2(dy, dx)
 
