@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from functools import cache
 from pathlib import Path
 from typing import Any
 
@@ -50,6 +51,17 @@ FloatArray = NDArray[np.float64]
 # below the horizontal (LAURON's hand-set stance is 0.62 of its reach, 65 degrees down).
 STANCE_REACH_FRACTION = 0.65
 STANCE_ANGLE_DEG = 60.0
+
+# The gait scale (`RobotDescription.gait_scale`): the stride room (how far each foot can travel
+# along the trunk's x axis through its reference position, searched in steps of WORKSPACE_STEP up
+# to WORKSPACE_LIMIT either way; the smallest of the six legs) relative to GAIT_ROOM_FRACTION of
+# the built-in LAURON III's, at most 1, rounded to GAIT_SCALE_QUANTUM. A robot whose feet have
+# at least that fraction of LAURON's room keeps LAURON's gait lengths (Arachne has 0.76 and
+# walks tripod at LAURON's stride); a smaller one's shrink with its room.
+GAIT_ROOM_FRACTION = 0.75
+WORKSPACE_STEP = 0.005
+WORKSPACE_LIMIT = 0.4
+GAIT_SCALE_QUANTUM = 0.01
 
 
 class RobotDescriptionError(RobotConfigError):
@@ -107,6 +119,53 @@ class RobotDescription:
     @property
     def body_length(self) -> float:
         return self.trunk_size[0]
+
+    @property
+    def stride_room(self) -> float:
+        """The shortest x travel (m) any foot has through its reference position within the
+        joint limits, at the reference height (`foot_stride_room`)."""
+        return min(
+            foot_stride_room(leg, foot)
+            for leg, foot in zip(self.legs, self.reference_feet, strict=True)
+        )
+
+    @property
+    def gait_scale(self) -> float:
+        """The factor the walk controller's gait lengths (stride, min step, lift margin; given
+        for LAURON III in the graphs) are multiplied by for this robot: `stride_room` relative
+        to GAIT_ROOM_FRACTION of the built-in LAURON's, at most 1, rounded to
+        GAIT_SCALE_QUANTUM. Exactly 1.0 for LAURON III (built in or from robots/lauron) and
+        for any robot with that much room."""
+        return gait_scale(self.stride_room)
+
+
+def foot_stride_room(chain: LegChain, foot: FloatArray) -> float:
+    """How far (m) the foot can move along x, forward plus back, from `foot` at its height
+    while the leg's solver reaches it (searched in WORKSPACE_STEP steps)."""
+    solver = leg_solver(chain)
+    room = 0.0
+    for direction in (1.0, -1.0):
+        steps = 0
+        while (steps + 1) * WORKSPACE_STEP <= WORKSPACE_LIMIT:
+            point = foot + np.array((direction * (steps + 1) * WORKSPACE_STEP, 0.0, 0.0))
+            if solver.solve(point)[1] is not None:
+                break
+            steps += 1
+        room += steps * WORKSPACE_STEP
+    return room
+
+
+@cache
+def lauron_stride_room() -> float:
+    return default_robot().stride_room
+
+
+def gait_scale(stride_room: float) -> float:
+    """`stride_room` relative to GAIT_ROOM_FRACTION of LAURON III's, at most 1.0, rounded to
+    GAIT_SCALE_QUANTUM."""
+    room = stride_room / (GAIT_ROOM_FRACTION * lauron_stride_room())
+    steps = round(room / GAIT_SCALE_QUANTUM)
+    return round(steps * GAIT_SCALE_QUANTUM, 6) if steps < round(1.0 / GAIT_SCALE_QUANTUM) else 1.0
 
 
 def describe_config(config: RobotConfig, source: Path | None = None) -> RobotDescription:

@@ -13,7 +13,7 @@ import math
 import numpy as np
 
 from behgraph.runtime.behaviour import Behaviour, declare_ports
-from behgraph.walking.robot_model import kinematics
+from behgraph.walking.robot_model import gait_scale, kinematics
 
 
 def anterior_extreme_positions(
@@ -42,7 +42,7 @@ def anterior_extreme_positions(
 class Drive(Behaviour):
     """The AEPs for the turning centre of this cycle (`turn_centre`; no message: straight).
 
-    params      stride (m), robot
+    params      stride (m, LAURON's: times the robot's `gait_scale`), robot
     """
 
     expected_ports = declare_ports(
@@ -52,8 +52,9 @@ class Drive(Behaviour):
 
     def setup(self) -> None:
         p = self.params
-        self.stride = float(p.stride)
-        self.references = kinematics(getattr(p, "robot", "")).reference_feet()
+        robot = getattr(p, "robot", "")
+        self.stride = float(p.stride) * gait_scale(robot)  # LAURON's stride; 1.0 for LAURON
+        self.references = kinematics(robot).reference_feet()
         self.centre: tuple[float, float] | None = None
         self.messages = self._messages(None)
 

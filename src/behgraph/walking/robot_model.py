@@ -18,3 +18,11 @@ from behgraph.robot.kinematics import HexapodKinematics
 def kinematics(robot: str = "") -> HexapodKinematics:
     """Kinematics of the built-in robot (""), or of a `.urdf` / robot `.toml` file's robot."""
     return HexapodKinematics(load_robot(robot) if robot else default_robot())
+
+
+@cache
+def gait_scale(robot: str = "") -> float:
+    """The factor the graphs' gait lengths (LAURON III's) are multiplied by for this robot:
+    `RobotDescription.gait_scale`, exactly 1.0 for LAURON III (docs/controller.md, "Other
+    robots")."""
+    return kinematics(robot).description.gait_scale

@@ -26,7 +26,7 @@ import numpy as np
 
 from behgraph.runtime.behaviour import Behaviour, declare_ports
 from behgraph.walking import phases
-from behgraph.walking.robot_model import kinematics
+from behgraph.walking.robot_model import gait_scale, kinematics
 
 NOT_FREE = -1.0
 
@@ -68,7 +68,8 @@ class Step(Behaviour):
     params     leg, neighbours (leg number in each neighbour slot, -1: none), diagonal (the
                opposite corner leg, -1: none, the port is then not read), lift (m),
                lift_speed, swing_speed (m/s), min_step, tie_margin, reach_tolerance (m),
-               stride (m), timeout (s per phase), min_margin (m), robot
+               stride (m), timeout (s per phase), min_margin (m), robot; stride, min_step
+               and min_margin are LAURON's, times the robot's `gait_scale`
     """
 
     expected_ports = declare_ports(
@@ -93,17 +94,19 @@ class Step(Behaviour):
         self.slots = [k for k, n in enumerate(p.neighbours) if int(n) >= 0]
         self.neighbour_legs = [int(p.neighbours[k]) for k in self.slots]
         self.has_diagonal = int(getattr(p, "diagonal", -1)) >= 0
-        self.min_margin = float(getattr(p, "min_margin", -math.inf))
+        robot = getattr(p, "robot", "")
+        scale = gait_scale(robot)  # the gait lengths are LAURON's; 1.0 for LAURON
+        self.min_margin = float(getattr(p, "min_margin", -math.inf)) * scale
         self.lift = float(p.lift)
         self.lift_step = float(p.lift_speed) * self.clock.dt
         self.swing_step = float(p.swing_speed) * self.clock.dt
-        self.min_step = float(p.min_step)
+        self.min_step = float(p.min_step) * scale
         self.tie_margin = float(p.tie_margin)
         self.tolerance = float(p.reach_tolerance)
         self.timeout_ticks = max(1, round(float(p.timeout) / self.clock.dt))
-        reference = kinematics(getattr(p, "robot", "")).reference_feet()[self.leg]
+        reference = kinematics(robot).reference_feet()[self.leg]
         self.reference = reference
-        self.aep = reference + np.array((float(p.stride) / 2.0, 0.0, 0.0))  # until told
+        self.aep = reference + np.array((float(p.stride) * scale / 2.0, 0.0, 0.0))  # until told
         self.phase = phases.SUPPORT
         self.progress = 0.0
         self.published = NOT_FREE
