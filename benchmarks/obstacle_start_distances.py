@@ -15,6 +15,8 @@ changes: all 23 crossed, 19 without a fall (0.28 and 0.29 m tip the robot, pitch
 diagonal wait at an obstacle (docs/controller.md, "Front corners at a box face"): all 23
 crossed, 22 without a fall (0.4425 m: the trunk's nose into the ground beyond the box); with
 also `lower.adaptation.posture.unwind_rate=2` (not the default): 23 without a fall.
+After merging that with the support-polygon lift rule (blocks) and the ramp slope discount:
+all 23 crossed, 21 without a fall (0.38 and 0.455 m fell; pitch 30 and 33 deg).
 """
 
 from __future__ import annotations
