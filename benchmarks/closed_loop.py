@@ -25,8 +25,6 @@ import argparse
 import json
 import os
 import statistics
-import subprocess
-import sys
 import tempfile
 import time
 from collections import defaultdict
@@ -45,8 +43,8 @@ from behgraph.runs.session import (
 )
 from behgraph.runtime.executor import Executor
 from behgraph.runtime.runner import run
+from side_by_side import ROOT, baseline_tree, run_in_tree
 
-ROOT = Path(__file__).resolve().parent.parent
 GRAPH = ROOT / "graphs" / "lauron.beh"
 TERRAINS = ("flat", "rough")
 
@@ -157,7 +155,7 @@ def side_by_side(baseline: str, runs: int, seconds: float) -> dict[str, Any]:
     samples: dict[str, dict[str, list[dict[str, float]]]] = {t: {} for t in TERRAINS}
     load_before = os.getloadavg()
     with tempfile.TemporaryDirectory(prefix="closed-loop-baseline-") as scratch:
-        trees = {"baseline": _baseline_tree(baseline, Path(scratch)), "current": ROOT}
+        trees = {"baseline": baseline_tree(baseline, Path(scratch)), "current": ROOT}
         for terrain in TERRAINS:
             samples[terrain] = {name: [] for name in trees}
         for _ in range(runs):
@@ -186,23 +184,11 @@ def _compare(by_tree: dict[str, list[dict[str, float]]], key: str) -> dict[str, 
     }
 
 
-def _baseline_tree(baseline: str, scratch: Path) -> Path:
-    if (Path(baseline) / "src").is_dir():
-        return Path(baseline).resolve()
-    archive = subprocess.run(
-        ["git", "-C", str(ROOT), "archive", baseline], check=True, capture_output=True
-    ).stdout
-    subprocess.run(["tar", "-x", "-C", str(scratch)], input=archive, check=True)
-    return scratch
-
-
 def _worker_run(tree: Path, terrain: str, seconds: float) -> dict[str, float]:
     """One uninstrumented timed run of `tree`'s code and graph in a fresh interpreter."""
-    environment = dict(os.environ, PYTHONPATH=str(tree / "src"))
-    command = [sys.executable, __file__, "--worker", terrain, "--seconds", str(seconds)]
-    command += ["--graph", str(tree / "graphs" / "lauron.beh")]
-    output = subprocess.run(command, env=environment, check=True, capture_output=True, text=True)
-    result: dict[str, float] = json.loads(output.stdout)
+    graph = str(tree / "graphs" / "lauron.beh")
+    arguments = ["--worker", terrain, "--seconds", str(seconds), "--graph", graph]
+    result: dict[str, float] = run_in_tree(tree, __file__, arguments)
     return result
 
 

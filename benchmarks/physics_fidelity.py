@@ -22,16 +22,14 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
-import os
 import statistics
-import subprocess
-import sys
 import tempfile
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 from typing import Any
 
-ROOT = Path(__file__).resolve().parent.parent
+from side_by_side import ROOT, baseline_tree, run_in_tree
+
 OBSTACLE_HEIGHT_M = 0.1
 KINDS = ("flat", "blocks", "obstacle")
 BLOCKS_GOAL_M = 0.75  # the terrain experiment's goal for its 30 s runs
@@ -97,23 +95,16 @@ def run_one(index: int, seeds: int, first_seed: int, box_seed: int, quick: bool)
     return figures
 
 
-def _baseline_tree(baseline: str, scratch: Path) -> Path:
-    if (Path(baseline) / "src").is_dir():
-        return Path(baseline).resolve()
-    archive = subprocess.run(
-        ["git", "-C", str(ROOT), "archive", baseline], check=True, capture_output=True
-    ).stdout
-    subprocess.run(["tar", "-x", "-C", str(scratch)], input=archive, check=True)
-    return scratch
-
-
 def _worker(tree: Path, index: int, args: argparse.Namespace) -> dict[str, Any]:
-    environment = dict(os.environ, PYTHONPATH=str(tree / "src"))
-    command = [sys.executable, __file__, "--worker", str(index), "--seeds", str(args.seeds)]
-    command += ["--first-seed", str(args.first_seed), "--box-first-seed", str(args.box_first_seed)]
-    command += ["--quick"] if args.quick else []
-    output = subprocess.run(command, env=environment, check=True, capture_output=True, text=True)
-    result: dict[str, Any] = json.loads(output.stdout)
+    arguments = ["--worker", str(index), "--seeds", str(args.seeds)]
+    arguments += [
+        "--first-seed",
+        str(args.first_seed),
+        "--box-first-seed",
+        str(args.box_first_seed),
+    ]
+    arguments += ["--quick"] if args.quick else []
+    result: dict[str, Any] = run_in_tree(tree, __file__, arguments)
     return result
 
 
@@ -175,7 +166,7 @@ def main() -> None:
     jobs = job_list(args.seeds, args.first_seed, args.box_first_seed, args.quick)
     chosen = [index for index, (kind, _) in enumerate(jobs) if kind in args.kinds]
     with tempfile.TemporaryDirectory(prefix="physics-fidelity-") as scratch:
-        trees = {"baseline": _baseline_tree(args.baseline, Path(scratch)), "current": ROOT}
+        trees = {"baseline": baseline_tree(args.baseline, Path(scratch)), "current": ROOT}
         tasks = [(name, index) for index in chosen for name in trees]
         with ThreadPoolExecutor(args.jobs) as pool:
             results = list(pool.map(lambda t: _worker(trees[t[0]], t[1], args), tasks))

@@ -18,14 +18,13 @@ import argparse
 import json
 import os
 import statistics
-import subprocess
-import sys
 import tempfile
 import time
 from pathlib import Path
 from typing import Any
 
-ROOT = Path(__file__).resolve().parent.parent
+from side_by_side import ROOT, baseline_tree, run_in_tree
+
 TERRAINS = ("flat", "rough")
 CONTROL_PERIOD = 0.01
 
@@ -60,21 +59,9 @@ def timed_run(terrain: str, seconds: float) -> dict[str, float]:
     }
 
 
-def _baseline_tree(baseline: str, scratch: Path) -> Path:
-    if (Path(baseline) / "src").is_dir():
-        return Path(baseline).resolve()
-    archive = subprocess.run(
-        ["git", "-C", str(ROOT), "archive", baseline], check=True, capture_output=True
-    ).stdout
-    subprocess.run(["tar", "-x", "-C", str(scratch)], input=archive, check=True)
-    return scratch
-
-
 def _worker_run(tree: Path, terrain: str, seconds: float) -> dict[str, float]:
-    environment = dict(os.environ, PYTHONPATH=str(tree / "src"))
-    command = [sys.executable, __file__, "--worker", terrain, "--seconds", str(seconds)]
-    output = subprocess.run(command, env=environment, check=True, capture_output=True, text=True)
-    result: dict[str, float] = json.loads(output.stdout)
+    arguments = ["--worker", terrain, "--seconds", str(seconds)]
+    result: dict[str, float] = run_in_tree(tree, __file__, arguments)
     return result
 
 
@@ -117,7 +104,7 @@ def main() -> None:
     with tempfile.TemporaryDirectory(prefix="physics-step-baseline-") as scratch:
         trees = {"current": ROOT}
         if args.baseline:
-            trees = {"baseline": _baseline_tree(args.baseline, Path(scratch)), "current": ROOT}
+            trees = {"baseline": baseline_tree(args.baseline, Path(scratch)), "current": ROOT}
         report = compare(trees, args.runs, args.seconds)
     report["baseline"] = args.baseline
     report["load_average_1min"] = {"before": load_before, "after": os.getloadavg()[0]}

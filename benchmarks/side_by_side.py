@@ -1,0 +1,42 @@
+"""Timing two source trees side by side: the baseline tree and a worker run in a tree.
+
+Used by the benchmarks that take `--baseline REV` (closed_loop.py, physics_step.py,
+physics_fidelity.py); a script imports it from its own directory, which Python puts first on
+`sys.path`.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+from typing import Any
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def baseline_tree(baseline: str, scratch: Path) -> Path:
+    """`baseline` itself if it is a directory holding `src/`, else git revision `baseline` of
+    this repository unpacked into `scratch`."""
+    if (Path(baseline) / "src").is_dir():
+        return Path(baseline).resolve()
+    archive = subprocess.run(
+        ["git", "-C", str(ROOT), "archive", baseline], check=True, capture_output=True
+    ).stdout
+    subprocess.run(["tar", "-x", "-C", str(scratch)], input=archive, check=True)
+    return scratch
+
+
+def run_in_tree(tree: Path, script: str, arguments: list[str]) -> Any:
+    """Run `script` with `arguments` in a fresh interpreter on `tree`'s `src`; its stdout, JSON."""
+    environment = dict(os.environ, PYTHONPATH=str(tree / "src"))
+    output = subprocess.run(
+        [sys.executable, script, *arguments],
+        env=environment,
+        check=True,
+        capture_output=True,
+        text=True,
+    )
+    return json.loads(output.stdout)
