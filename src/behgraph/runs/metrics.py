@@ -33,6 +33,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
+from behgraph.robot.support_polygon import support_margin
+
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
 
@@ -211,44 +213,12 @@ def tripod_fraction(swings: list[list[tuple[int, int]]], first_sample: int) -> f
     return clean / total if total else None
 
 
-def _convex_hull(points: FloatArray) -> FloatArray:
-    """Counter-clockwise hull of 2-D points (monotone chain)."""
-    pts = sorted(map(tuple, points))
-    if len(pts) < 3:
-        return np.array(pts)
-
-    def cross(o: tuple, a: tuple, b: tuple) -> float:
-        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
-
-    lower: list[tuple] = []
-    for p in pts:
-        while len(lower) >= 2 and cross(lower[-2], lower[-1], p) <= 0:
-            lower.pop()
-        lower.append(p)
-    upper: list[tuple] = []
-    for p in reversed(pts):
-        while len(upper) >= 2 and cross(upper[-2], upper[-1], p) <= 0:
-            upper.pop()
-        upper.append(p)
-    return np.array(lower[:-1] + upper[:-1])
-
-
 def stability_margin(com_xy: FloatArray, feet_xy: FloatArray) -> float:
-    """Signed distance of the COM projection to the support polygon's nearest edge (+ inside)."""
-    hull = _convex_hull(feet_xy)
-    if len(hull) < 3:
-        return math.nan
-    margin = math.inf
-    for k in range(len(hull)):
-        a, b = hull[k], hull[(k + 1) % len(hull)]
-        edge = b - a
-        length = math.hypot(edge[0], edge[1])
-        if length < 1e-12:
-            continue
-        # Counter-clockwise hull: the inside is to the left of each edge.
-        distance = (edge[0] * (com_xy[1] - a[1]) - edge[1] * (com_xy[0] - a[0])) / length
-        margin = min(margin, distance)
-    return margin
+    """Signed distance of the COM projection to the support polygon's nearest edge (+ inside);
+    NaN without a polygon (robot/support_polygon.py)."""
+    px, py = com_xy.tolist()
+    margin = support_margin((px, py), [(x, y) for x, y in feet_xy.tolist()])
+    return math.nan if margin is None else margin
 
 
 def fitted_turn_radius(path_xy: FloatArray) -> float | None:

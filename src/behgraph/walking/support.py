@@ -23,42 +23,18 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 
+from behgraph.robot.support_polygon import support_margin
 from behgraph.runtime.behaviour import Behaviour, declare_ports
 from behgraph.walking.walk import may_lift
 
 NO_SUPPORT = -1.0  # margin when fewer than three feet would remain (m)
 
 
-def _cross(o: tuple[float, float], a: tuple[float, float], b: tuple[float, float]) -> float:
-    return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
-
-
 def polygon_margin(points: Sequence[tuple[float, float]]) -> float:
-    """Signed distance of the origin from the nearest edge of the points' convex hull
-    (+ inside); NO_SUPPORT for fewer than three points."""
-    ordered = sorted(set(points))
-    if len(ordered) < 3:
-        return NO_SUPPORT
-    lower: list[tuple[float, float]] = []
-    upper: list[tuple[float, float]] = []
-    for p in ordered:
-        while len(lower) >= 2 and _cross(lower[-2], lower[-1], p) <= 0.0:
-            lower.pop()
-        lower.append(p)
-    for p in reversed(ordered):
-        while len(upper) >= 2 and _cross(upper[-2], upper[-1], p) <= 0.0:
-            upper.pop()
-        upper.append(p)
-    hull = lower[:-1] + upper[:-1]  # counter-clockwise: the inside is left of each edge
-    if len(hull) < 3:
-        return NO_SUPPORT
-    margin = math.inf
-    for k, a in enumerate(hull):
-        b = hull[(k + 1) % len(hull)]
-        ex, ey = b[0] - a[0], b[1] - a[1]
-        length = math.hypot(ex, ey)
-        margin = min(margin, (ex * (0.0 - a[1]) - ey * (0.0 - a[0])) / length)
-    return margin
+    """Signed distance of the origin (the trunk's centre) from the nearest edge of the points'
+    convex hull (+ inside); NO_SUPPORT for fewer than three points (no polygon)."""
+    margin = support_margin((0.0, 0.0), points)
+    return NO_SUPPORT if margin is None else margin
 
 
 def ground_projection(foot: Sequence[float], roll: float, pitch: float) -> tuple[float, float]:
