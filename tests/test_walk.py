@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from behgraph.runtime.behaviour import Port
@@ -60,6 +62,21 @@ def _step(leg: int = 0, diagonal: int = -1, neighbours: tuple[int, ...] = (1, 3,
     return bind(Step(), params, inputs, outputs), inputs, outputs
 
 
+def _ready_cycle(step: Step, inputs: Any, leg: int = 0, conflict: bool = False) -> None:
+    """One cycle of a leg ready to lift: loaded, 4 cm behind its reference with its AEP 6 cm
+    ahead, the neighbours down and behind it (progress 0)."""
+    foot = REFERENCES[leg] - (0.04, 0.0, 0.0)
+    inputs.foot_position.value = foot
+    inputs.foot_command.value = foot
+    inputs.loaded.value = True
+    inputs.conflict.value = conflict
+    inputs.aep.value = REFERENCES[leg] + (0.06, 0.0, 0.0)
+    for port in inputs.neighbour:
+        port.value = 0.0
+    step.sense()
+    step.control()
+
+
 def test_a_step_lifts_carries_the_foot_to_the_aep_and_leaves_the_descent() -> None:
     step, inputs, outputs = _step()
     foot = REFERENCES[0] - (0.04, 0.0, 0.0)  # behind its reference
@@ -90,17 +107,8 @@ def test_a_step_lifts_carries_the_foot_to_the_aep_and_leaves_the_descent() -> No
 
 def test_no_lift_while_the_leg_resolves_a_conflict() -> None:
     step, inputs, outputs = _step()
-    foot = REFERENCES[0] - (0.04, 0.0, 0.0)
     for _ in range(5):
-        inputs.foot_position.value = foot
-        inputs.foot_command.value = foot
-        inputs.loaded.value = True
-        inputs.conflict.value = True
-        inputs.aep.value = REFERENCES[0] + (0.06, 0.0, 0.0)
-        for port in inputs.neighbour:
-            port.value = 0.0
-        step.sense()
-        step.control()
+        _ready_cycle(step, inputs, conflict=True)
         assert outputs.phase.value == phases.SUPPORT
         assert outputs.support_progress.value == -1.0
 
@@ -108,19 +116,10 @@ def test_no_lift_while_the_leg_resolves_a_conflict() -> None:
 def _phases_beside_a_diagonal(diagonal_progress: list[float | None]) -> list[int]:
     """L1, ready to lift (neighbours down and behind it), one cycle per diagonal value."""
     step, inputs, outputs = _step(diagonal=5)
-    foot = REFERENCES[0] - (0.04, 0.0, 0.0)
     seen = []
     for value in diagonal_progress:
-        inputs.foot_position.value = foot
-        inputs.foot_command.value = foot
-        inputs.loaded.value = True
-        inputs.conflict.value = False
-        inputs.aep.value = REFERENCES[0] + (0.06, 0.0, 0.0)
-        for port in inputs.neighbour:
-            port.value = 0.0
         inputs.diagonal_progress.value = value
-        step.sense()
-        step.control()
+        _ready_cycle(step, inputs)
         seen.append(outputs.phase.value)
     return seen
 
@@ -138,35 +137,17 @@ def test_a_corner_leg_at_an_obstacle_does_not_wait_for_the_opposite_corner() -> 
     # at an obstacle (the ranger sees one below the trunk's nose), and only while it says so.
     step, inputs, outputs = _step(diagonal=5)
     inputs.at_obstacle = Port("at_obstacle")
-    foot = REFERENCES[0] - (0.04, 0.0, 0.0)
     seen = []
     for at_obstacle in (None, False, False, True):
-        inputs.foot_position.value = foot
-        inputs.foot_command.value = foot
-        inputs.loaded.value = True
-        inputs.conflict.value = False
-        inputs.aep.value = REFERENCES[0] + (0.06, 0.0, 0.0)
-        for port in inputs.neighbour:
-            port.value = 0.0
         inputs.diagonal_progress.value = -1.0
         inputs.at_obstacle.value = at_obstacle
-        step.sense()
-        step.control()
+        _ready_cycle(step, inputs)
         seen.append(outputs.phase.value)
     assert seen == [phases.SUPPORT] * 3 + [phases.LIFT]
 
 
 def test_a_middle_leg_has_no_diagonal_to_wait_for() -> None:
     step, inputs, outputs = _step(leg=1, neighbours=(0, 2, 4))
-    foot = REFERENCES[1] - (0.04, 0.0, 0.0)
     for _ in range(3):
-        inputs.foot_position.value = foot
-        inputs.foot_command.value = foot
-        inputs.loaded.value = True
-        inputs.conflict.value = False
-        inputs.aep.value = REFERENCES[1] + (0.06, 0.0, 0.0)
-        for port in inputs.neighbour:
-            port.value = 0.0
-        step.sense()
-        step.control()
+        _ready_cycle(step, inputs, leg=1)
     assert inputs.diagonal_progress.value is None and outputs.phase.value == phases.LIFT
