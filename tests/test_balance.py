@@ -239,3 +239,17 @@ def test_svd3_is_numpys_svd_bit_for_bit() -> None:
             assert np.array_equal(ours, numpys)
     with pytest.raises(np.linalg.LinAlgError):
         svd3(np.full((3, 3), np.nan))
+
+
+def test_svd3_without_numpys_private_gufunc_is_np_linalg_svd(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    # a numpy that no longer has numpy.linalg._umath_linalg.svd_f: the public call, same result
+    from behgraph.walking import rigid
+
+    monkeypatch.setattr(rigid, "_SVD_GUFUNC", None)
+    matrix = np.random.default_rng(3).normal(size=(3, 3))
+    for ours, numpys in zip(svd3(matrix), np.linalg.svd(matrix), strict=True):
+        assert np.array_equal(ours, numpys)
+    with pytest.raises(np.linalg.LinAlgError):
+        svd3(np.full((3, 3), np.nan))

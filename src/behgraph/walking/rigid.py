@@ -16,8 +16,15 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numpy.linalg import _umath_linalg
 from numpy.typing import NDArray
+
+_SVD_GUFUNC: np.ufunc | None
+try:  # numpy's private LAPACK gufunc behind np.linalg.svd (numpy 1.26 and 2.x)
+    from numpy.linalg import _umath_linalg
+
+    _SVD_GUFUNC = _umath_linalg.svd_f
+except (ImportError, AttributeError):  # a numpy without it: np.linalg.svd, the same result
+    _SVD_GUFUNC = None
 
 FloatArray = NDArray[np.float64]
 
@@ -93,8 +100,8 @@ def svd3(matrix: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
     A matrix that is not finite, or a result that is not (LAPACK did not converge), goes
     through np.linalg.svd, which raises its LinAlgError."""
     total = float(_sum(matrix, axis=None))
-    if total - total == 0.0:  # NaN or ±inf anywhere makes the sum NaN or ±inf
-        u, singular, vt = _umath_linalg.svd_f(matrix, signature="d->ddd")
+    if _SVD_GUFUNC is not None and total - total == 0.0:  # NaN or ±inf makes the sum so
+        u, singular, vt = _SVD_GUFUNC(matrix, signature="d->ddd")
         if all(map(math.isfinite, singular.tolist())):
             return u, singular, vt
     return np.linalg.svd(matrix)
