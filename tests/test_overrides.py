@@ -409,3 +409,32 @@ def test_every_override_diagnostic_has_a_listed_code() -> None:
     found = {d.code for d in result.diagnostics}
     assert found == {"E113", "E209", "E107", "E116", "E003", "E114", "E115", "E203", "E306"}
     assert found <= set(CODES)
+
+
+def test_a_define_given_by_an_option_is_named_by_that_option_in_its_diagnostics() -> None:
+    """An option that stands for defines (`--heading` = -D HEADING_HOLD/HEADING_DEG) gives them
+    that origin, and the compiler's E113/E209 name it rather than a -D the user never typed."""
+    overrides = Overrides.of(defines={"HEADING_DEG": 30.0, "STRIDE": "x"}, origin="--heading")
+    result = compile_file(WALKER, overrides=overrides)
+    unknown, ill_typed = result.diagnostics
+    assert render_plain(unknown, result.sources) == (
+        "<command line>:1:4: error[E113]: --heading (-D HEADING_DEG): the graph declares no "
+        "constant `HEADING_DEG`\n"
+        "  |\n"
+        "1 | -D HEADING_DEG=30.0\n"
+        "  |    ^^^^^^^^^^^ not a declared constant\n"
+        "  = hint: --heading sets the constant `HEADING_DEG`: it works on a graph that declares "
+        "`const HEADING_DEG` (or imports a file that does), as the walking levels do; this "
+        "graph does not\n"
+    )
+    assert (ill_typed.code, *where(ill_typed)) == ("E209", COMMAND_LINE, 2, 11)
+    assert ill_typed.message == '--heading (-D STRIDE): expected a float, found a string ("x")'
+    typed = compile_file(WALKER, overrides=Overrides.of(defines={"HEADING_DEG": 30.0}))
+    assert only_error(typed).message == (
+        "-D HEADING_DEG: the graph declares no constant `HEADING_DEG`"
+    )
+
+
+def test_an_origin_names_a_defined_constant() -> None:
+    with pytest.raises(ValueError, match="origins of constants not defined: STRIDE"):
+        Overrides(defines={"LEGS": "2"}, origins={"STRIDE": "--fast"})

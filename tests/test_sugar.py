@@ -15,7 +15,7 @@ from click.testing import CliRunner
 import behgraph
 from behgraph.cli import main
 from behgraph.compiler.overrides import Overrides
-from behgraph.runs.sugar import combined, graph_overrides, turning
+from behgraph.runs.sugar import combined, graph_overrides, turning, waypoint_reach
 
 GRAPHS = Path(__file__).resolve().parent.parent / "graphs"
 LAURON = GRAPHS / "lauron.beh"
@@ -137,14 +137,60 @@ def test_beh_run_refuses_a_waypoint_within_reach_of_the_start() -> None:
 
 def test_an_undeclared_sugar_constant_names_the_option_typed() -> None:
     """--robot on a graph without `const ROBOT` is E113 about --robot, not about a -D the user
-    never typed; a -D typed is still named as -D."""
+    never typed (the compiler's own diagnostic: the define carries its origin); a -D typed is
+    still named as -D."""
     hello = LAURON.parent.parent / "examples" / "hello.beh"
     robot = LAURON.parent.parent / "robots" / "lauron" / "lauron.urdf"
     result = CliRunner().invoke(main, ["run", str(hello), "--robot", str(robot)])
     assert result.exit_code == 1, result.output
-    assert "error[E113]: --robot: the graph declares no constant `ROBOT`" in result.stderr
-    assert "hint: --robot works on a graph" in result.stderr
+    assert result.stderr == (
+        "<command line>:1:4: error[E113]: --robot (-D ROBOT): the graph declares no constant "
+        "`ROBOT`\n"
+        "  |\n"
+        f'1 | -D ROBOT="{robot}"\n'
+        "  |    ^^^^^ not a declared constant\n"
+        "  = hint: --robot sets the constant `ROBOT`: it works on a graph that declares "
+        "`const ROBOT` (or imports a file that does), as the walking levels do; this graph "
+        "does not\n"
+        f"{hello}: 1 error\n"
+    )
     typed = CliRunner().invoke(main, ["run", str(hello), "-D", "ROBOT=1"])
     assert typed.exit_code == 1, typed.output
     assert "error[E113]: -D ROBOT: the graph declares no constant `ROBOT`" in typed.stderr
     assert "--robot" not in typed.stderr
+
+
+def test_each_sugar_define_carries_the_option_it_came_from() -> None:
+    both = graph_overrides(
+        Overrides(defines={"HEADING_DEG": "5.0", "STRIDE": "0.1"}), waypoint=(1.0, 0.0)
+    )
+    assert both.origins == {
+        "HEADING_HOLD": "--waypoint",
+        "TO_WAYPOINT": "--waypoint",
+        "WAYPOINT": "--waypoint",
+    }
+    heading = graph_overrides(heading_deg=3.0)
+    assert heading.origins == {"HEADING_HOLD": "--heading", "HEADING_DEG": "--heading"}
+    # a later -D of the same constant is typed: its origin goes
+    retyped = combined(heading, Overrides(defines={"HEADING_DEG": "1.0"}))
+    assert retyped.origins == {"HEADING_HOLD": "--heading"}
+    # how a define was given is not what is compiled: not in dumps, so not in cache keys
+    assert "origins" not in heading.model_dump()
+
+
+def test_the_waypoint_refusal_uses_the_compiled_graphs_reach() -> None:
+    """The reach is the drive's `reach` parameter: a user who sets it gets a refusal that
+    agrees with it (there is no second constant in the CLI)."""
+    args = ["run", str(LAURON), "--waypoint", "0.3,0", "--seconds", "0.1"]
+    result = CliRunner().invoke(main, [*args, "--set", "drive.hold.reach=0.5"])
+    assert result.exit_code == 2, result.output
+    assert "within 0.5 m of the start" in result.stderr and "reached at once" in result.stderr
+    schedule = behgraph.compile(LAURON, overrides=Overrides.of(sets={"drive.hold.reach": 0.02}))
+    assert waypoint_reach(schedule) is None  # no waypoint: nothing steers to one
+    steered = behgraph.compile(
+        LAURON, overrides=Overrides.of(sets={"drive.hold.reach": 0.02}), waypoint=(0.05, 0.0)
+    )
+    assert waypoint_reach(steered) == 0.02
+    closer = ["run", str(LAURON), "--waypoint", "0.05,0", "--seconds", "0.1"]
+    close = CliRunner().invoke(main, [*closer, "--set", "drive.hold.reach=0.02"])
+    assert close.exit_code == 0, close.output

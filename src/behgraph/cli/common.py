@@ -247,10 +247,9 @@ def compile_or_exit(
     library_hint: str = "",
     overrides: Overrides | None = None,
     access: FileAccess | None = None,
-    reword: Callable[[CompileResult], None] | None = None,
 ) -> CompileResult:
     """Compile `path` (with `overrides`, if any) and print its diagnostics; exit unless it
-    gives a schedule. `reword` may reword the diagnostics first (in place).
+    gives a schedule.
 
     Exit 2 if the file cannot be read, 1 on errors or for a library file (no graph). With
     warnings only, a count line follows them and the result is returned. `library_hint`
@@ -260,8 +259,6 @@ def compile_or_exit(
 
     impls = known_implementations() if check_impls else None
     result = compile_path(path, impls, overrides, access)
-    if reword is not None:
-        reword(result)
     shown = STDIN_NAME if path == STDIN else path
     try:
         checked(result, shown)

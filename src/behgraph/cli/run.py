@@ -5,7 +5,6 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
-from collections.abc import Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -62,7 +61,6 @@ Unexpected errors print a one-line message; --debug (or BEH_DEBUG=1) shows the t
 
 PHYSICS_HZ = sim_time_step.PHYSICS_HZ  # a controller rate must divide the physics rate
 MIN_TURN_RADIUS_M = 1e-6  # the drive cannot turn about the trunk's centre
-WAYPOINT_REACH_M = 0.1  # HeadingHold's `reach` (graphs/levels/drive.beh): closer is reached
 SUMMARY_KEYS = (
     ("distance_m", "distance", "{:.3f} m"),
     ("mean_speed_mps", "mean speed", "{:.3f} m/s"),
@@ -121,14 +119,23 @@ def _waypoint(text: str | None) -> tuple[float, float] | None:
     if text is None:
         return None
     x, y = parse_numbers(text, "--waypoint", range(2, 3))
-    if math.hypot(x, y) < WAYPOINT_REACH_M:
-        raise click.BadParameter(
-            f"{x:g},{y:g} is within {WAYPOINT_REACH_M:g} m of the start, where the robot "
-            "stands: it would count as reached at once and the robot walk straight on; give "
-            "a waypoint further away, e.g. 1,0 (1 m ahead)",
-            param_hint="--waypoint",
-        )
     return x, y
+
+
+def _check_waypoint_reach(waypoint: tuple[float, float] | None, schedule: Any) -> None:
+    """A waypoint within the compiled graph's reach of the start counts as reached at once."""
+    from behgraph.runs.sugar import waypoint_reach
+
+    reach = None if waypoint is None else waypoint_reach(schedule)
+    if waypoint is None or reach is None or math.hypot(*waypoint) >= reach:
+        return
+    x, y = waypoint
+    raise click.BadParameter(
+        f"{x:g},{y:g} is within {reach:g} m of the start (the graph's waypoint reach), where "
+        "the robot stands: it would count as reached at once and the robot walk straight on; "
+        "give a waypoint further away, e.g. 1,0 (1 m ahead)",
+        param_hint="--waypoint",
+    )
 
 
 def _initial_offset(text: str | None) -> tuple[float, ...] | None:
@@ -167,13 +174,8 @@ def _load_robot(robot: Path | None) -> dict[str, Any] | None:
     return tomllib.loads(robot.read_text(encoding="utf-8"))
 
 
-def _compile_graph(
-    graph: Path, overrides: Any, access: FileAccess, sugar: Mapping[str, str]
-) -> Any:
-    """Compile GRAPH (once) as `beh compile` does: its diagnostics, and exit unless it can run.
-    `sugar`: the option each sugar constant came from, named in its diagnostics."""
-    from behgraph.runs.sugar import name_the_options
-
+def _compile_graph(graph: Path, overrides: Any, access: FileAccess) -> Any:
+    """Compile GRAPH (once) as `beh compile` does: its diagnostics, and exit unless it can run."""
     if graph.suffix == ".json":
         fail(
             f"error: {graph}: `beh run` takes a .beh graph, not a compiled schedule; "
@@ -182,11 +184,7 @@ def _compile_graph(
             EXIT_USAGE,
         )
     result = compile_or_exit(
-        str(graph),
-        library_hint="; nothing to run",
-        overrides=overrides,
-        access=access,
-        reword=lambda result: name_the_options(result, sugar),
+        str(graph), library_hint="; nothing to run", overrides=overrides, access=access
     )
     return result.schedule
 
@@ -340,7 +338,8 @@ def run(
         waypoint=_waypoint(waypoint),
         overrides=overrides,
     )
-    schedule = _compile_graph(graph, graph_overrides_of(options), access, _sugar_of(options))
+    schedule = _compile_graph(graph, graph_overrides_of(options), access)
+    _check_waypoint_reach(options.waypoint, schedule)
     out_dir = _output_dir(out_dir, record, graph, force)
     options = dataclasses.replace(
         options,
@@ -357,19 +356,6 @@ def run(
     _print_summary(result.summary)
     if out_dir is not None:
         _write_outputs(result, out_dir, not no_animation, kept)
-
-
-def _sugar_of(options: Any) -> dict[str, str]:
-    """The option each constant of this run's sugar came from (constant -> `--robot`, ...)."""
-    from behgraph.runs.sugar import sugar_options
-
-    return sugar_options(
-        turn_centre=options.turn_centre,
-        coordinated=options.coordinated,
-        robot=options.robot,
-        heading_deg=options.heading_deg,
-        waypoint=options.waypoint,
-    )
 
 
 def _output_dir(out_dir: Path | None, record: bool, graph: Path, force: bool) -> Path | None:

@@ -29,6 +29,7 @@ from behgraph.compiler.expressions import (
 )
 from behgraph.compiler.overrides_read import (
     VALUE_HINT,
+    DefineInput,
     OverrideInputs,
     Selector,
     SetInput,
@@ -73,13 +74,10 @@ class OverrideChecks:
                 continue
             self.diags.error(
                 "E113",
-                f"-D {define.name}: the graph declares no constant `{define.name}`",
+                f"{define.given_as}: the graph declares no constant `{define.name}`",
                 define.name_span,
                 label="not a declared constant",
-                hint=did_you_mean(define.name, consts)
-                or (
-                    "-D overrides a constant the graph (or a file it imports) declares with `const`"
-                ),
+                hint=_unknown_constant_hint(define, consts),
             )
 
     def defines(self, name: str) -> bool:
@@ -107,7 +105,7 @@ class OverrideChecks:
             decl = self.elaboration.consts[name]
             self.diags.error(
                 "E209",
-                f"-D {name}: {exc}",
+                f"{define.given_as}: {exc}",
                 define.value.span,
                 label=f"not {kind_of(declared)}",
                 labels=[Label(span=decl.span, message=f"declared as {kind_of(declared)}")],
@@ -321,6 +319,18 @@ class OverrideChecks:
                 )
             )
         return records
+
+
+def _unknown_constant_hint(define: DefineInput, consts: dict[str, ast.ConstDecl]) -> str:
+    if define.option is not None:  # not typed: a "did you mean" would name a -D never typed
+        return (
+            f"{define.option} sets the constant `{define.name}`: it works on a graph that "
+            f"declares `const {define.name}` (or imports a file that does), as the walking "
+            "levels do; this graph does not"
+        )
+    return did_you_mean(define.name, consts) or (
+        "-D overrides a constant the graph (or a file it imports) declares with `const`"
+    )
 
 
 def in_kind_of(declared: Value, value: Value) -> Value:

@@ -52,6 +52,12 @@ class DefineInput:
     name: str
     name_span: Span
     value: ValueInput
+    option: str | None = None  # the option it stands for ("--heading"); None: typed as -D
+
+    @property
+    def given_as(self) -> str:
+        """What the diagnostics call it: `-D NAME`, or `--heading (-D NAME)`."""
+        return f"-D {self.name}" if self.option is None else f"{self.option} (-D {self.name})"
 
 
 @dataclass(frozen=True)
@@ -115,7 +121,7 @@ def read_overrides(overrides: Overrides, diags: Diagnostics) -> OverrideInputs:
     lines: list[str] = []
     inputs = OverrideInputs(text="")
     for name, text in overrides.defines.items():
-        define = _define(name, text, len(lines) + 1, diags)
+        define = _define(name, text, len(lines) + 1, diags, overrides.origins.get(name))
         lines.append(f"-D {name}={text}")
         if define is not None:
             inputs.defines[name] = define
@@ -134,7 +140,9 @@ def read_overrides(overrides: Overrides, diags: Diagnostics) -> OverrideInputs:
     return inputs
 
 
-def _define(name: str, text: str, line: int, diags: Diagnostics) -> DefineInput | None:
+def _define(
+    name: str, text: str, line: int, diags: Diagnostics, option: str | None
+) -> DefineInput | None:
     name_span = _span(line, 4, len(name))
     value = _value(text, line, 4 + len(name) + 1, diags)
     if _NAME.fullmatch(name) is None:
@@ -146,7 +154,7 @@ def _define(name: str, text: str, line: int, diags: Diagnostics) -> DefineInput 
             hint="write -D NAME=VALUE, e.g. -D STRIDE=0.14",
         )
         return None
-    return DefineInput(name, name_span, value)
+    return DefineInput(name, name_span, value, option)
 
 
 def _setting(path: str, text: str, line: int, diags: Diagnostics) -> SetInput | None:
