@@ -5,20 +5,15 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
-
 from behgraph.walking import phases
-from behgraph.walking.robot_model import kinematics
 from behgraph.walking.support import (
     NO_SUPPORT,
     ground_projection,
     lift_margins,
     polygon_margin,
 )
-from behgraph.walking.walk import Step
-from walking_fixtures import bind, ports
+from walking_fixtures import REFERENCES, bound_step, ready_cycle
 
-REFERENCES = kinematics().reference_feet()
 FEET = [(float(x), float(y)) for x, y, _ in REFERENCES]
 NEIGHBOURS = [[1, 3, -1], [0, 2, 4], [1, 5, -1], [4, 0, -1], [3, 5, 1], [4, 2, -1]]
 
@@ -69,43 +64,10 @@ def test_a_tilted_trunk_moves_the_feet_under_the_centre_of_mass() -> None:
 
 def _step_phase_for(margin: float | None) -> int:
     """L1 ready to lift (neighbours down and behind it) for three cycles at this margin."""
-    inputs = ports(
-        loaded=None,
-        conflict=None,
-        foot_position=None,
-        foot_command=None,
-        neighbour=3,
-        diagonal_progress=None,
-        lift_margin=None,
-        aep=None,
-    )
-    outputs = ports(support_progress=None, target=None, phase=None)
-    params = {
-        "leg": 0,
-        "neighbours": [1, 3, -1],
-        "lift": 0.03,
-        "lift_speed": 0.2,
-        "swing_speed": 0.4,
-        "min_step": 0.03,
-        "tie_margin": 0.005,
-        "reach_tolerance": 0.015,
-        "stride": 0.12,
-        "timeout": 1.0,
-        "min_margin": 0.03,
-    }
-    step = bind(Step(), params, inputs, outputs)
-    foot = REFERENCES[0] - np.array((0.04, 0.0, 0.0))
+    step, inputs, outputs = bound_step()
+    inputs.lift_margin.value = margin
     for _ in range(3):
-        inputs.foot_position.value = foot
-        inputs.foot_command.value = foot
-        inputs.loaded.value = True
-        inputs.conflict.value = False
-        inputs.aep.value = REFERENCES[0] + np.array((0.06, 0.0, 0.0))
-        for port in inputs.neighbour:
-            port.value = 0.0
-        inputs.lift_margin.value = margin
-        step.sense()
-        step.control()
+        ready_cycle(step, inputs)
     return int(outputs.phase.value)
 
 

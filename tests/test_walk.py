@@ -2,17 +2,12 @@
 
 from __future__ import annotations
 
-from typing import Any
-
 import numpy as np
 
 from behgraph.runtime.behaviour import Port
 from behgraph.walking import phases
-from behgraph.walking.robot_model import kinematics
-from behgraph.walking.walk import Step, may_lift
-from walking_fixtures import bind, ports
-
-REFERENCES = kinematics().reference_feet()
+from behgraph.walking.walk import may_lift
+from walking_fixtures import REFERENCES, bound_step, ready_cycle
 
 
 def test_lift_rule() -> None:
@@ -35,50 +30,8 @@ def test_two_neighbours_never_both_decide_to_lift() -> None:
         assert not (first and second)
 
 
-def _step(leg: int = 0, diagonal: int = -1, neighbours: tuple[int, ...] = (1, 3, -1)):
-    inputs = ports(
-        loaded=None,
-        conflict=None,
-        foot_position=None,
-        foot_command=None,
-        neighbour=3,
-        diagonal_progress=None,
-        aep=None,
-    )
-    outputs = ports(support_progress=None, target=None, phase=None)
-    params = {
-        "leg": leg,
-        "neighbours": list(neighbours),
-        "diagonal": diagonal,
-        "lift": 0.03,
-        "lift_speed": 0.2,
-        "swing_speed": 0.4,
-        "min_step": 0.03,
-        "tie_margin": 0.005,
-        "reach_tolerance": 0.015,
-        "stride": 0.12,
-        "timeout": 1.0,
-    }
-    return bind(Step(), params, inputs, outputs), inputs, outputs
-
-
-def _ready_cycle(step: Step, inputs: Any, leg: int = 0, conflict: bool = False) -> None:
-    """One cycle of a leg ready to lift: loaded, 4 cm behind its reference with its AEP 6 cm
-    ahead, the neighbours down and behind it (progress 0)."""
-    foot = REFERENCES[leg] - (0.04, 0.0, 0.0)
-    inputs.foot_position.value = foot
-    inputs.foot_command.value = foot
-    inputs.loaded.value = True
-    inputs.conflict.value = conflict
-    inputs.aep.value = REFERENCES[leg] + (0.06, 0.0, 0.0)
-    for port in inputs.neighbour:
-        port.value = 0.0
-    step.sense()
-    step.control()
-
-
 def test_a_step_lifts_carries_the_foot_to_the_aep_and_leaves_the_descent() -> None:
-    step, inputs, outputs = _step()
+    step, inputs, outputs = bound_step()
     foot = REFERENCES[0] - (0.04, 0.0, 0.0)  # behind its reference
     aep = REFERENCES[0] + (0.06, 0.0, 0.0)
     seen = []
@@ -106,20 +59,20 @@ def test_a_step_lifts_carries_the_foot_to_the_aep_and_leaves_the_descent() -> No
 
 
 def test_no_lift_while_the_leg_resolves_a_conflict() -> None:
-    step, inputs, outputs = _step()
+    step, inputs, outputs = bound_step()
     for _ in range(5):
-        _ready_cycle(step, inputs, conflict=True)
+        ready_cycle(step, inputs, conflict=True)
         assert outputs.phase.value == phases.SUPPORT
         assert outputs.support_progress.value == -1.0
 
 
 def _phases_beside_a_diagonal(diagonal_progress: list[float | None]) -> list[int]:
     """L1, ready to lift (neighbours down and behind it), one cycle per diagonal value."""
-    step, inputs, outputs = _step(diagonal=5)
+    step, inputs, outputs = bound_step(diagonal=5)
     seen = []
     for value in diagonal_progress:
         inputs.diagonal_progress.value = value
-        _ready_cycle(step, inputs)
+        ready_cycle(step, inputs)
         seen.append(outputs.phase.value)
     return seen
 
@@ -135,19 +88,19 @@ def test_a_corner_leg_waits_while_the_opposite_corner_does_not_support() -> None
 def test_a_corner_leg_at_an_obstacle_does_not_wait_for_the_opposite_corner() -> None:
     # L1 ready to lift, R3 stepping: it waits, unless the graph's `at_obstacle` says it stands
     # at an obstacle (the ranger sees one below the trunk's nose), and only while it says so.
-    step, inputs, outputs = _step(diagonal=5)
+    step, inputs, outputs = bound_step(diagonal=5)
     inputs.at_obstacle = Port("at_obstacle")
     seen = []
     for at_obstacle in (None, False, False, True):
         inputs.diagonal_progress.value = -1.0
         inputs.at_obstacle.value = at_obstacle
-        _ready_cycle(step, inputs)
+        ready_cycle(step, inputs)
         seen.append(outputs.phase.value)
     assert seen == [phases.SUPPORT] * 3 + [phases.LIFT]
 
 
 def test_a_middle_leg_has_no_diagonal_to_wait_for() -> None:
-    step, inputs, outputs = _step(leg=1, neighbours=(0, 2, 4))
+    step, inputs, outputs = bound_step(leg=1, neighbours=(0, 2, 4))
     for _ in range(3):
-        _ready_cycle(step, inputs, leg=1)
+        ready_cycle(step, inputs, leg=1)
     assert inputs.diagonal_progress.value is None and outputs.phase.value == phases.LIFT
