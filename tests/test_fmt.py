@@ -310,6 +310,16 @@ def test_cli_reports_a_missing_file_without_traceback(tmp_path: Path) -> None:
     assert "E108" in result.stderr and "no such file" in result.stderr
 
 
+def test_cli_refuses_a_directory_without_beh_files_as_check_does(tmp_path: Path) -> None:
+    (tmp_path / "notes.txt").write_text("not a graph\n")
+    for check in ([], ["--check"]):
+        result = CliRunner().invoke(main, ["fmt", *check, str(tmp_path)])
+        assert result.exit_code == 2, result.output  # before: exit 0, "0 unchanged"
+        assert f"no .beh files in {tmp_path}" in result.stderr
+    checked = CliRunner().invoke(main, ["check", str(tmp_path)])
+    assert checked.exit_code == 2 and "no .beh files" in checked.stderr
+
+
 def test_cli_formats_stdin_to_stdout() -> None:
     result = CliRunner().invoke(main, ["fmt", "-"], input="rate 1  Hz;\n")
     assert result.exit_code == 0

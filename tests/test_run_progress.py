@@ -105,3 +105,12 @@ def test_experiment_takes_the_progress_options() -> None:
     )
     bad = CliRunner().invoke(main, ["run", "graphs/lauron.beh", "--progress", "loud"])
     assert bad.exit_code == 2 and "loud" in bad.output
+
+
+@pytest.mark.parametrize("every", ["nan", "inf", "-1", "abc"])
+def test_a_progress_interval_that_is_not_a_finite_positive_number_is_a_usage_error(
+    every: str,
+) -> None:
+    result = _run("--seconds", "0.1", "--progress-every", every)
+    assert result.exit_code == 2, result.output  # before: nan ran and failed (exit 1)
+    assert "--progress-every" in result.stderr and "Traceback" not in result.output

@@ -118,9 +118,13 @@ def test_heading_and_waypoint_compile_into_the_heading_hold() -> None:
 
 
 def test_beh_run_rejects_a_malformed_waypoint() -> None:
-    result = CliRunner().invoke(main, ["run", str(LAURON), "--waypoint", "1", "--seconds", "0.1"])
-    assert result.exit_code == 2
-    assert "--waypoint" in result.output
+    for waypoint in ("1", "1,nan", "inf,0", "1,2,3", ",", "1e308,1e308", "0,-2e6"):
+        result = CliRunner().invoke(
+            main, ["run", str(LAURON), "--waypoint", waypoint, "--seconds", "0.1"]
+        )
+        assert result.exit_code == 2, (waypoint, result.output)
+        assert "--waypoint" in result.stderr and "Traceback" not in result.output
+        assert "Warning" not in result.output  # 1e308: the hold's squares overflowed
 
 
 def test_beh_run_refuses_a_waypoint_within_reach_of_the_start() -> None:

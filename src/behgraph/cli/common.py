@@ -431,7 +431,7 @@ def progress_options(command: Command) -> Command:
     command = click.option(
         "--progress-every",
         "progress_every",
-        type=click.FloatRange(min=0.01, max=1e6),
+        type=Number(0.01, 1e6),
         default=PROGRESS_EVERY_S,
         show_default=True,
         metavar="S",

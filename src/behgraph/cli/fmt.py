@@ -55,6 +55,9 @@ def fmt(paths: tuple[Path, ...], check: bool, show_diff: bool) -> None:
     if paths == (Path("-"),):
         sys.exit(_format_stdin(check))
     files = _expand(paths)
+    if not files:  # as `beh check` says: "0 files unchanged" would hide a wrong directory
+        click.echo(f"error: no .beh files in {', '.join(map(str, paths))}", err=True)
+        sys.exit(EXIT_USAGE)
     outcomes = [_format_file(path) for path in files]
     changed = [o for o in outcomes if o.changed]
     for outcome in outcomes:

@@ -61,6 +61,7 @@ Unexpected errors print a one-line message; --debug (or BEH_DEBUG=1) shows the t
 
 PHYSICS_HZ = sim_time_step.PHYSICS_HZ  # a controller rate must divide the physics rate
 MIN_TURN_RADIUS_M = 1e-6  # the drive cannot turn about the trunk's centre
+MAX_WAYPOINT_M = 1e6  # far beyond any run's reach; the hold's arithmetic stays finite
 SUMMARY_KEYS = (
     ("distance_m", "distance", "{:.3f} m"),
     ("mean_speed_mps", "mean speed", "{:.3f} m/s"),
@@ -119,6 +120,12 @@ def _waypoint(text: str | None) -> tuple[float, float] | None:
     if text is None:
         return None
     x, y = parse_numbers(text, "--waypoint", range(2, 3))
+    if max(abs(x), abs(y)) > MAX_WAYPOINT_M:
+        raise click.BadParameter(
+            f"{x:g},{y:g} is more than {MAX_WAYPOINT_M:g} m away on an axis; a run walks a "
+            f"few hundred metres at most (at most {MAX_SECONDS:g} s): give a nearer waypoint",
+            param_hint="--waypoint",
+        )
     return x, y
 
 
