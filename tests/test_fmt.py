@@ -257,6 +257,7 @@ def test_cli_check_passes_a_formatted_crlf_file(tmp_path: Path) -> None:
 def test_cli_skips_hidden_directories(tmp_path: Path) -> None:
     (tmp_path / ".venv").mkdir()
     hidden = _write(tmp_path / ".venv", "x.beh", "rate 1  Hz;\n")
+    _write(tmp_path, "formatted.beh", "rate 1 Hz;\n")
     result = CliRunner().invoke(main, ["fmt", "--check", str(tmp_path)])
     assert result.exit_code == 0 and str(hidden) not in result.stdout
 
