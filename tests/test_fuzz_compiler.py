@@ -10,12 +10,14 @@ from __future__ import annotations
 import os
 import tempfile
 from pathlib import Path
+from typing import Any
 
+import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from behgraph.compiler.file_access import FileAccess
-from behgraph.compiler.pipeline import compile_file, compile_text
+from behgraph.compiler.pipeline import compile_bytes, compile_file, compile_text
 from hostile_fixtures import compiled
 
 EXAMPLES = int(os.environ.get("BEH_FUZZ_EXAMPLES", "10"))
@@ -204,3 +206,56 @@ def test_deep_chains_near_the_limits_end_in_clean_diagnostics(depth: int, kind: 
                 + f"const C{depth} = 0;\n"
             )
         compiled(lambda: compile_text(text, str(root / "deep.beh")))
+
+
+# ---- language cases a new user meets (each: its code, where, and a hint that fits) ---------
+
+HELLO = (Path(__file__).resolve().parents[1] / "examples" / "hello.beh").read_text()
+STAND = "[0.0, 0.35, -1.1]"
+
+
+@pytest.mark.parametrize(
+    ("value", "code", "at"),
+    [
+        ("[1e999, 0.0, 0.0]", "E207", 16),
+        ("[nan, 0.0, 0.0]", "E107", 16),
+        ("[1e308 * 10, 0.0, 0.0]", "E207", 16),
+        ("[-inf, 0.0, 0.0]", "E107", 17),
+        ("[Infinity, 0.0, 0.0]", "E107", 16),
+    ],
+)
+def test_a_non_finite_number_says_numbers_are_finite(value: str, code: str, at: int) -> None:
+    text = HELLO.replace(STAND, value)
+    ((found_code, _, line, col, shown),) = compiled(lambda: compile_file_text(text))
+    assert (found_code, line, col) == (code, 15, at)
+    assert "hint: .beh numbers are finite" in shown  # before: "declare it with `const nan`"
+
+
+def test_a_non_finite_name_inside_a_group_says_numbers_are_finite() -> None:
+    group = "group G { param p: float = nan; }\n"
+    text = HELLO.replace("plant = Lauron();", group + "plant = Lauron();\ng = G();")
+    ((code, _, line, col, shown),) = compiled(lambda: compile_file_text(text))
+    assert (code, line, col) == ("E107", 29, 28)
+    assert "numbers are finite" in shown
+
+
+@pytest.mark.parametrize(
+    ("name", "transform"),
+    [
+        ("crlf", lambda t: t.replace("\n", "\r\n")),
+        ("cr", lambda t: t.replace("\n", "\r")),
+        ("bom", lambda t: "\ufeff" + t),
+        ("tabs", lambda t: t.replace("    ", "\t")),
+    ],
+)
+def test_line_ends_a_bom_and_tabs_keep_the_error_where_it_is(name: str, transform: Any) -> None:
+    text = transform(HELLO.replace("relay[*].inp;", "relay[*].inpp;"))
+    ((code, _, line, col, shown),) = compiled(lambda: compile_file_text(text))
+    assert (code, line, col) == ("E103", 33, 14), name
+    assert "did you mean `inp`?" in shown and "\r" not in shown and "\ufeff" not in shown
+
+
+def compile_file_text(text: str) -> Any:
+    """hello.beh's text compiled as a file where it lives (so its import resolves)."""
+    examples = Path(__file__).resolve().parents[1] / "examples"
+    return compile_bytes(text.encode("utf-8"), str(examples / "x.beh"))

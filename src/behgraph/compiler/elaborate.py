@@ -20,7 +20,9 @@ from behgraph.compiler.budget import (
 )
 from behgraph.compiler.diagnostics import Diagnostics, Extra, Label
 from behgraph.compiler.expressions import (
+    FINITE_HINT,
     INT_MAX,
+    NOT_NUMBERS,
     Env,
     EvalCost,
     EvalError,
@@ -456,7 +458,9 @@ class Elaborator:
                 "E107",
                 f"unknown name `{name}`",
                 span,
-                hint=f"did you mean `{meant}`?"
+                hint=FINITE_HINT
+                if name.lower() in NOT_NUMBERS
+                else f"did you mean `{meant}`?"
                 if meant
                 else f"declare it with `const {name} = ...;`",
             )
@@ -522,7 +526,8 @@ class Elaborator:
                 "E107",
                 f"unknown name `{name}`",
                 span,
-                hint=did_you_mean(name, [*scope.params, *self.consts])
+                hint=(FINITE_HINT if name.lower() in NOT_NUMBERS else None)
+                or did_you_mean(name, [*scope.params, *self.consts])
                 or "inside a group, expressions may use the group's parameters and constants",
             )
 

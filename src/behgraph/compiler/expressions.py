@@ -9,6 +9,7 @@ expression is E220 at its own span.
 from __future__ import annotations
 
 import math
+import sys
 from collections import Counter
 from collections.abc import Callable, Iterable
 from difflib import SequenceMatcher
@@ -39,6 +40,13 @@ class Text(str):
 
     def __reduce__(self) -> tuple[type[Text], tuple[str, Span]]:  # copy and pickle keep the span
         return (Text, (str(self), self.span))
+
+
+FINITE_HINT = (
+    f".beh numbers are finite 64-bit floats, at most {sys.float_info.max:.3g} in size; "
+    "there is no `nan` or `inf`"
+)
+NOT_NUMBERS = frozenset({"nan", "inf", "infinity"})  # names a user may mean as numbers
 
 
 class EvalError(Exception):
@@ -221,7 +229,7 @@ def evaluate(expr: ast.Expr, env: Env) -> Value:
         if isinstance(expr.value, int):
             return _in_range(expr.value, expr.span)
         if not math.isfinite(expr.value):
-            raise EvalError("E207", "number out of range", expr.span)
+            raise EvalError("E207", "number out of range", expr.span, hint=FINITE_HINT)
         return expr.value
     if isinstance(expr, ast.BinOp):  # the common kinds first
         return _binop(expr, env)
@@ -272,7 +280,7 @@ def _binop(expr: ast.BinOp, env: Env) -> Value:
             raise EvalError("E207", "division by zero", expr.span)
         result = left / right
     if isinstance(result, float) and not math.isfinite(result):
-        raise EvalError("E207", "result out of range", expr.span)
+        raise EvalError("E207", "result out of range", expr.span, hint=FINITE_HINT)
     if isinstance(result, int):
         return _in_range(result, expr.span)
     return result
