@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import click
 
-from behgraph.cli.common import EXIT_USAGE, fail
+from behgraph.cli.common import EXIT_ERRORS, EXIT_USAGE, fail
 
 SERVER_LIBRARIES = ("pygls", "lsprotocol")
 
@@ -36,6 +36,12 @@ def lsp(tcp_port: int | None, stdio: bool) -> None:
     port = None if stdio else tcp_port
     try:
         serve(tcp_port=port)
+    except MemoryError:
+        fail(
+            "error: a message's Content-Length is larger than the memory available; an LSP "
+            "client sends `Content-Length: N` and N bytes of JSON",
+            EXIT_ERRORS,
+        )
     except OSError as error:
         if port is None:
             raise

@@ -6,7 +6,9 @@ newer edit replaces the pending check."""
 from __future__ import annotations
 
 import asyncio
+import logging
 import os
+import sys
 from collections.abc import Iterable
 
 from lsprotocol import types
@@ -299,7 +301,30 @@ def _register(server: BehServer) -> None:
         return columns.outward(quick_fixes(analysis, text, shown), uri)
 
 
+class OneLineLog(logging.Formatter):
+    """pygls's log records as one line each: a malformed message from the client is logged
+    with its exception's text, never a traceback (the server answers it and goes on); pygls
+    writes some tracebacks into the message itself, after its first line."""
+
+    def format(self, record: logging.LogRecord) -> str:
+        first, *_ = record.getMessage().splitlines() or [""]
+        text = f"beh lsp: {first}"
+        error = record.exc_info[1] if record.exc_info else None
+        return text if error is None else f"{text}: {type(error).__name__}: {error}"
+
+
+def log_in_one_line_each() -> None:
+    handler = logging.StreamHandler(sys.stderr)
+    handler.setFormatter(OneLineLog())
+    handler.setLevel(logging.WARNING)
+    for name in ("pygls", "asyncio"):
+        logger = logging.getLogger(name)
+        logger.handlers = [handler]
+        logger.propagate = False
+
+
 def serve(tcp_port: int | None = None, host: str = "127.0.0.1") -> None:
+    log_in_one_line_each()
     server = make_server()
     if tcp_port is not None:
         server.start_tcp(host, tcp_port)
