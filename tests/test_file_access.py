@@ -113,6 +113,16 @@ def test_a_directory_import_is_refused(project: Path) -> None:
     assert codes(project / "main.beh") == [("E120", 1)]
 
 
+@pytest.mark.parametrize("empty", ["", "  "])
+def test_an_empty_import_path_names_no_file(project: Path, empty: str) -> None:
+    """It resolved to the importing file's directory: "refused: not a regular file (a
+    directory)", which named nothing the user wrote."""
+    (project / "main.beh").write_text(f'const A = 1;\nimport "{empty}";\n')
+    found = compiled(lambda: compile_file(str(project / "main.beh")))
+    assert [(code, line, col) for code, _, line, col, _ in found] == [("E108", 2, 1)]
+    assert "names no file (an empty path)" in found[0][4] and 'import "lib.beh";' in found[0][4]
+
+
 def test_an_oversized_import_is_refused_after_a_bounded_read(project: Path) -> None:
     (project / "big.beh").write_bytes(b"// " + b"x" * MAX_FILE_BYTES)
     (project / "main.beh").write_text('import "big.beh";\n')

@@ -172,6 +172,15 @@ class Loader:
     def _import(
         self, module: ast.Module, imp: ast.Import, stack: list[str], shown: list[str]
     ) -> ast.Module | None:
+        if not imp.path.strip():  # it would resolve to the importing file's directory
+            self.diags.error(
+                "E108",
+                "the import names no file (an empty path)",
+                imp.span,
+                label="an empty path",
+                hint='write the path of a .beh file, relative to this one: `import "lib.beh";`',
+            )
+            return None
         base = os.path.dirname(module.file) if not module.file.startswith("<") else ""
         path = self.access.resolve(imp.path, base)
         real = _real(path)
