@@ -196,6 +196,16 @@ def test_cli_exit_2_for_a_bad_graph(tmp_path: Path) -> None:
     assert result.exit_code == 2 and "not a compiled schedule" in result.output
 
 
+def test_cli_a_binary_schedule_is_named_not_utf8(tmp_path: Path) -> None:
+    record(tmp_path / "r.arrows", relay_graph())
+    graph = tmp_path / "graph.json"
+    graph.write_bytes(b"{\xc5\x00\xff")
+    result = CliRunner().invoke(main, ["replay", str(tmp_path / "r.arrows"), str(graph)])
+    assert result.exit_code == 2, result.output
+    assert "not a compiled schedule: not UTF-8 text (byte 1)" in result.output
+    assert "codec" not in result.output  # before: Python's "'utf-8' codec can't decode ..."
+
+
 BEH_GRAPH = """
 rate 50 Hz;
 levels act;

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import click
 
-from behgraph.cli.common import Number, override_options, text_or_json_option
+from behgraph.cli.common import Number, message_of, override_options, text_or_json_option
 from behgraph.compiler.errors import CompileError
 from behgraph.compiler.overrides import Overrides
 from behgraph.compiler.schedule import Schedule
@@ -110,7 +110,9 @@ def load_schedule(graph: Path, overrides: Overrides | None = None) -> Schedule:
     if graph.suffix == ".json":
         try:
             return Schedule.from_json(graph.read_text(encoding="utf-8"))
-        except (ValueError, UnicodeDecodeError) as exc:
+        except UnicodeDecodeError as exc:
+            raise ReplayInputError(f"{graph}: not a compiled schedule: {message_of(exc)}") from exc
+        except ValueError as exc:
             raise ReplayInputError(f"{graph}: not a compiled schedule: {_first_line(exc)}") from exc
     from behgraph.runs.compile import compile_graph
 

@@ -18,6 +18,7 @@ from behgraph.cli.common import (
     compile_or_exit,
     fail,
     file_access_options,
+    message_of,
     prepare_output_dir,
     simulated_seconds_bar,
 )
@@ -100,6 +101,21 @@ def sweep_command(graph: str | None, sweep_file: str | None, **given: Any) -> No
 FILE_KEYS = {"graph", "define", "set", "terrain", "robot", "seeds", "seconds", "zip", "out"}
 
 
+def _check_robot(path: str) -> None:
+    """A robot file of the axis, read now (as `beh run --robot` does): AxisError if bad."""
+    from behgraph.robot.config import RobotConfigError
+    from behgraph.robot.description import load_robot
+    from behgraph.sweeps.axes import AxisError
+
+    if not Path(path).is_file():
+        what = "not a file (a directory)" if Path(path).is_dir() else "no such file"
+        raise AxisError(f"--robot {path}: {what}")
+    try:
+        load_robot(Path(path))
+    except RobotConfigError as error:
+        raise AxisError(f"--robot {error}") from None
+
+
 def _settings(sweep_file: str | None, given: dict[str, Any]) -> dict[str, Any]:
     """The options, on top of the sweep file's (an option given on the command line wins)."""
     from behgraph.sweeps.axes import AxisError
@@ -109,7 +125,7 @@ def _settings(sweep_file: str | None, given: dict[str, Any]) -> dict[str, Any]:
         try:
             table = tomllib.loads(Path(sweep_file).read_text(encoding="utf-8"))
         except (tomllib.TOMLDecodeError, UnicodeDecodeError, OSError) as error:
-            raise AxisError(f"{sweep_file}: {error}") from None
+            raise AxisError(f"{sweep_file}: {message_of(error)}") from None
         unknown = sorted(set(table) - FILE_KEYS)
         if unknown:
             known = ", ".join(sorted(FILE_KEYS))
@@ -168,9 +184,8 @@ def _spec(graph: str, settings: dict[str, Any]) -> Any:
         axes.append(terrain)
     if settings.get("robots"):
         robot = Axis.of_list("robot", "robot", settings["robots"])
-        missing = [r for r in robot.values if not Path(r).is_file()]
-        if missing:
-            raise AxisError(f"--robot {missing[0]}: no such file")
+        for path in robot.values:
+            _check_robot(str(path))
         axes.append(robot)
     seconds = float(settings.get("seconds") or 5.0)
     if not 0 < seconds <= MAX_SECONDS:
