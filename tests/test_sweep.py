@@ -121,16 +121,12 @@ def test_the_ray_backend_without_ray_is_a_clear_usage_error(
     assert "pip install 'behgraph[ray]'" in output and "Traceback" not in output
 
 
-def test_a_bad_robot_file_or_sweep_file_is_a_usage_error_before_any_run(tmp_path: Path) -> None:
-    """A binary robot file was a faulted row of a finished sweep (exit 0); `beh run --robot`
-    refuses it up front, so does the sweep. A binary --file named Python's codec."""
-    binary = tmp_path / "robot.toml"
-    binary.write_bytes(b"\x00\xff\xfe binary")
+def test_a_robot_directory_or_a_binary_sweep_file_is_a_usage_error(tmp_path: Path) -> None:
+    """A directory as robot file was "no such file"; a binary --file named Python's codec."""
     out = tmp_path / "s"
-    code, output = sweep("--robot", str(binary), "--seconds", "0.1", "--out", str(out))
-    assert code == 2, output
-    assert f"--robot {binary}: not UTF-8 text" in output and not (out / "runs.csv").exists()
     code, output = sweep("--robot", str(tmp_path), "--seconds", "0.1", "--out", str(out))
-    assert code == 2 and "(a directory)" in output, output
+    assert code == 2 and f"--robot {tmp_path}: not a file (a directory)" in output, output
+    binary = tmp_path / "study.toml"
+    binary.write_bytes(b"\x00\xff\xfe binary")
     code, output = sweep("--file", str(binary), "--out", str(out))
     assert code == 2 and "not UTF-8 text (byte 1)" in output and "codec" not in output, output

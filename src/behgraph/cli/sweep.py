@@ -102,18 +102,13 @@ FILE_KEYS = {"graph", "define", "set", "terrain", "robot", "seeds", "seconds", "
 
 
 def _check_robot(path: str) -> None:
-    """A robot file of the axis, read now (as `beh run --robot` does): AxisError if bad."""
-    from behgraph.robot.config import RobotConfigError
-    from behgraph.robot.description import load_robot
+    """A robot file of the axis exists (what is in it is each run's: a bad one is a faulted
+    row, as any run's fault is)."""
     from behgraph.sweeps.axes import AxisError
 
     if not Path(path).is_file():
         what = "not a file (a directory)" if Path(path).is_dir() else "no such file"
         raise AxisError(f"--robot {path}: {what}")
-    try:
-        load_robot(Path(path))
-    except RobotConfigError as error:
-        raise AxisError(f"--robot {error}") from None
 
 
 def _settings(sweep_file: str | None, given: dict[str, Any]) -> dict[str, Any]:
