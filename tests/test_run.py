@@ -108,6 +108,20 @@ def test_terrain_parameters_are_validated_before_running() -> None:
         assert "Traceback" not in result.output
 
 
+def test_an_unknown_terrain_parameter_names_the_terrains_parameters() -> None:
+    """It said pydantic's "height: Extra inputs are not permitted"."""
+    graph = str(GRAPHS / "lauron.beh")
+    rough = CliRunner().invoke(
+        main, ["run", graph, "--terrain", "rough", "--terrain-param", "heigth_range=0.1"]
+    )
+    assert rough.exit_code == 2, rough.output
+    assert "the rough terrain has no parameter heigth_range; its parameters are " in rough.stderr
+    assert "height_range" in rough.stderr.split("its parameters are ")[1]
+    flat = CliRunner().invoke(main, ["run", graph, "--terrain-param", "height=-1"])
+    assert flat.exit_code == 2, flat.output
+    assert "the flat terrain has no parameter height; it takes none" in flat.stderr
+
+
 def _run(*args: str, env: dict[str, str] | None = None) -> Any:
     return CliRunner().invoke(main, ["run", str(GRAPHS / "lauron.beh"), *args], env=env)
 

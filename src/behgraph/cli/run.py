@@ -93,13 +93,19 @@ def _parse_terrain_params(items: tuple[str, ...]) -> dict[str, float]:
 def _check_terrain(kind: str, params: dict[str, float]) -> None:
     from pydantic import ValidationError
 
-    from behgraph.sim.terrain import make_terrain
+    from behgraph.sim.terrain import TERRAIN_KINDS, make_terrain
 
     try:
         make_terrain(kind, **params)
     except (ValidationError, ValueError, TypeError) as error:
         problems = error.errors() if isinstance(error, ValidationError) else None
         detail = "; ".join(f"{'.'.join(map(str, e['loc']))}: {e['msg']}" for e in problems or [])
+        unknown = [str(e["loc"][0]) for e in problems or [] if e["type"] == "extra_forbidden"]
+        if unknown:
+            known = [name for name in TERRAIN_KINDS[kind].model_fields if name != "kind"]
+            detail = f"the {kind} terrain has no parameter {', '.join(unknown)}; " + (
+                f"its parameters are {', '.join(known)}" if known else "it takes none"
+            )
         raise click.BadParameter(detail or str(error), param_hint="--terrain-param") from None
 
 
