@@ -168,3 +168,17 @@ def test_python_dash_m_runs_beh(module: str) -> None:
     assert run.returncode == 0 and run.stderr == ""
     run = subprocess.run([sys.executable, "-m", module, "--help"], capture_output=True, text=True)
     assert run.returncode == 0 and run.stdout.startswith("Usage: beh ")
+
+
+@pytest.mark.parametrize(
+    "args",
+    [
+        ["run", "graphs/lauron.beh", "--seed", "abc"],
+        ["experiment", "terrain", "--seeds", "x"],
+        ["sweep", "graphs/lauron.beh", "--jobs", "1.5"],
+        ["graph", "examples/hello.beh", "--depth", "two"],
+    ],
+)
+def test_a_count_that_is_not_a_whole_number_says_so(args: list[str]) -> None:
+    code, _, err = beh(*args)
+    assert code == 2 and "is not a valid integer." in err, err  # was "integer range"

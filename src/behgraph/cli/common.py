@@ -328,6 +328,13 @@ def _reason(error: OSError) -> str:
     return error.strerror or str(error)
 
 
+class Integer(click.IntRange):
+    """A whole number within bounds: `'abc' is not a valid integer` (click's IntRange says
+    "not a valid integer range")."""
+
+    name = "integer"
+
+
 class Number(click.ParamType):
     """A finite float within bounds (`nan`, `inf` and out-of-range values are usage errors)."""
 

@@ -11,6 +11,7 @@ import click
 
 from behgraph.cli.common import (
     EXIT_USAGE,
+    Integer,
     Number,
     debugging,
     fail,
@@ -51,16 +52,16 @@ Examples:
     type=click.Path(file_okay=False, path_type=Path),
     help="write NAME.json and plots here (for `all`: also report.md)",
 )
-@click.option("--seeds", type=click.IntRange(min=1), default=10, show_default=True)
+@click.option("--seeds", type=Integer(min=1), default=10, show_default=True)
 @click.option(
     "--first-seed",
-    type=click.IntRange(min=0),
+    type=Integer(min=0),
     default=0,
     show_default=True,
     help="terrain: the first terrain seed (new seeds for a measurement)",
 )
 @click.option(
-    "--jobs", "workers", type=click.IntRange(min=1), help="parallel runs (default: all cores)"
+    "--jobs", "workers", type=Integer(min=1), help="parallel runs (default: all cores)"
 )
 @click.option("--quick", is_flag=True, help="fewer seeds and shorter runs (minutes)")
 @click.option(

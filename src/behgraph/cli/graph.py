@@ -15,6 +15,7 @@ from behgraph.authoring.graphviz import GraphvizFailed, GraphvizMissing, render
 from behgraph.cli.common import (
     EXIT_ERRORS,
     EXIT_USAGE,
+    Integer,
     compile_or_exit,
     fail,
     file_access_options,
@@ -46,7 +47,7 @@ Examples:
 @click.option("--level", help="Draw only this level and the nodes wired to it.")
 @click.option(
     "--depth",
-    type=click.IntRange(min=1),
+    type=Integer(min=1),
     help="Collapse instances nested deeper than N path components into their group.",
 )
 @click.option("--expand", is_flag=True, help="Draw every element of instance and port arrays.")

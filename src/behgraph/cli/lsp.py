@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import click
 
-from behgraph.cli.common import EXIT_ERRORS, EXIT_USAGE, fail
+from behgraph.cli.common import EXIT_ERRORS, EXIT_USAGE, Integer, fail
 
 SERVER_LIBRARIES = ("pygls", "lsprotocol")
 
@@ -16,7 +16,7 @@ INSTALL_HINT = (
 
 
 @click.command("lsp")
-@click.option("--tcp", "tcp_port", type=click.IntRange(1, 65535), default=None,
+@click.option("--tcp", "tcp_port", type=Integer(1, 65535), default=None,
               help="Listen on 127.0.0.1:PORT instead of stdio (to debug the server).")  # fmt: skip
 @click.option("--stdio", is_flag=True, help="Talk over stdin/stdout (the default).")
 def lsp(tcp_port: int | None, stdio: bool) -> None:

@@ -13,6 +13,7 @@ import click
 from behgraph import atomic
 from behgraph.cli.common import (
     EXIT_USAGE,
+    Integer,
     Number,
     compile_or_exit,
     debugging,
@@ -211,7 +212,7 @@ def _compile_graph(graph: Path, overrides: Any, access: FileAccess) -> Any:
     show_default=True,
 )
 @click.option(
-    "--seed", type=click.IntRange(min=0), default=0, show_default=True, help="terrain seed (>= 0)"
+    "--seed", type=Integer(min=0), default=0, show_default=True, help="terrain seed (>= 0)"
 )
 @click.option(
     "--terrain-param",

@@ -14,6 +14,7 @@ import click
 from behgraph.cli.common import (
     EXIT_ERRORS,
     EXIT_USAGE,
+    Integer,
     Number,
     compile_or_exit,
     fail,
@@ -62,7 +63,7 @@ TERRAINS = ("flat", "rough", "ramp", "obstacle")
 )
 @click.option("--terrain", "terrains", default=None, metavar="A,B", help="terrains (default flat)")
 @click.option("--robot", "robots", default=None, metavar="A,B", help="robot files (TOML, URDF)")
-@click.option("--seeds", type=click.IntRange(min=1), default=None, help="seeds 0..N-1 (default 1)")
+@click.option("--seeds", type=Integer(min=1), default=None, help="seeds 0..N-1 (default 1)")
 @click.option("--seconds", type=Number(), default=None, help="simulated seconds per run (5)")
 @click.option("--zip", "zipped", is_flag=True, default=None, help="axes element by element")
 @click.option(
@@ -73,7 +74,7 @@ TERRAINS = ("flat", "rough", "ramp", "obstacle")
 )
 @click.option("--out", "out_dir", type=click.Path(file_okay=False), help="output directory")
 @click.option(
-    "--jobs", type=click.IntRange(min=1), default=None, help="local processes (default: all cores)"
+    "--jobs", type=Integer(min=1), default=None, help="local processes (default: all cores)"
 )
 @click.option("--backend", type=click.Choice(["local", "ray"]), default="local")
 @click.option("--address", default=None, help="Ray cluster address (ray start --head; 'auto')")
