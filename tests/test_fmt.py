@@ -257,6 +257,7 @@ def test_cli_check_passes_a_formatted_crlf_file(tmp_path: Path) -> None:
 def test_cli_skips_hidden_directories(tmp_path: Path) -> None:
     (tmp_path / ".venv").mkdir()
     hidden = _write(tmp_path / ".venv", "x.beh", "rate 1  Hz;\n")
+    _write(tmp_path, "formatted.beh", "rate 1 Hz;\n")
     result = CliRunner().invoke(main, ["fmt", "--check", str(tmp_path)])
     assert result.exit_code == 0 and str(hidden) not in result.stdout
 
@@ -308,6 +309,16 @@ def test_cli_reports_a_missing_file_without_traceback(tmp_path: Path) -> None:
     result = CliRunner().invoke(main, ["fmt", str(tmp_path / "missing.beh")])
     assert result.exit_code == 2  # unreadable: a usage error, as for every verb
     assert "E108" in result.stderr and "no such file" in result.stderr
+
+
+def test_cli_refuses_a_directory_without_beh_files_as_check_does(tmp_path: Path) -> None:
+    (tmp_path / "notes.txt").write_text("not a graph\n")
+    for check in ([], ["--check"]):
+        result = CliRunner().invoke(main, ["fmt", *check, str(tmp_path)])
+        assert result.exit_code == 2, result.output  # before: exit 0, "0 unchanged"
+        assert f"no .beh files in {tmp_path}" in result.stderr
+    checked = CliRunner().invoke(main, ["check", str(tmp_path)])
+    assert checked.exit_code == 2 and "no .beh files" in checked.stderr
 
 
 def test_cli_formats_stdin_to_stdout() -> None:

@@ -119,3 +119,14 @@ def test_the_ray_backend_without_ray_is_a_clear_usage_error(
     code, output = sweep("--backend", "ray", "--seconds", "0.2", "--out", str(tmp_path / "s"))
     assert code == 2
     assert "pip install 'behgraph[ray]'" in output and "Traceback" not in output
+
+
+def test_a_robot_directory_or_a_binary_sweep_file_is_a_usage_error(tmp_path: Path) -> None:
+    """A directory as robot file was "no such file"; a binary --file named Python's codec."""
+    out = tmp_path / "s"
+    code, output = sweep("--robot", str(tmp_path), "--seconds", "0.1", "--out", str(out))
+    assert code == 2 and f"--robot {tmp_path}: not a file (a directory)" in output, output
+    binary = tmp_path / "study.toml"
+    binary.write_bytes(b"\x00\xff\xfe binary")
+    code, output = sweep("--file", str(binary), "--out", str(out))
+    assert code == 2 and "not UTF-8 text (byte 1)" in output and "codec" not in output, output

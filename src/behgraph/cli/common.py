@@ -247,10 +247,9 @@ def compile_or_exit(
     library_hint: str = "",
     overrides: Overrides | None = None,
     access: FileAccess | None = None,
-    reword: Callable[[CompileResult], None] | None = None,
 ) -> CompileResult:
     """Compile `path` (with `overrides`, if any) and print its diagnostics; exit unless it
-    gives a schedule. `reword` may reword the diagnostics first (in place).
+    gives a schedule.
 
     Exit 2 if the file cannot be read, 1 on errors or for a library file (no graph). With
     warnings only, a count line follows them and the result is returned. `library_hint`
@@ -260,8 +259,6 @@ def compile_or_exit(
 
     impls = known_implementations() if check_impls else None
     result = compile_path(path, impls, overrides, access)
-    if reword is not None:
-        reword(result)
     shown = STDIN_NAME if path == STDIN else path
     try:
         checked(result, shown)
@@ -329,6 +326,13 @@ def prepare_output_dir(path: Path, option: str = "--out") -> None:
 
 def _reason(error: OSError) -> str:
     return error.strerror or str(error)
+
+
+class Integer(click.IntRange):
+    """A whole number within bounds: `'abc' is not a valid integer` (click's IntRange says
+    "not a valid integer range")."""
+
+    name = "integer"
 
 
 class Number(click.ParamType):
@@ -412,6 +416,8 @@ def message_of(error: BaseException) -> str:
     if isinstance(error, OSError) and error.strerror:
         where = f"{error.filename}: " if error.filename else ""
         return f"{where}{error.strerror}"
+    if isinstance(error, UnicodeDecodeError):
+        return f"not UTF-8 text (byte {error.start}); is this a binary file?"
     return str(error) or "no message"
 
 
@@ -434,7 +440,7 @@ def progress_options(command: Command) -> Command:
     command = click.option(
         "--progress-every",
         "progress_every",
-        type=click.FloatRange(min=0.01, max=1e6),
+        type=Number(0.01, 1e6),
         default=PROGRESS_EVERY_S,
         show_default=True,
         metavar="S",

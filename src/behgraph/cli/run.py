@@ -5,7 +5,6 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
-from collections.abc import Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -14,6 +13,7 @@ import click
 from behgraph import atomic
 from behgraph.cli.common import (
     EXIT_USAGE,
+    Integer,
     Number,
     compile_or_exit,
     debugging,
@@ -62,7 +62,7 @@ Unexpected errors print a one-line message; --debug (or BEH_DEBUG=1) shows the t
 
 PHYSICS_HZ = sim_time_step.PHYSICS_HZ  # a controller rate must divide the physics rate
 MIN_TURN_RADIUS_M = 1e-6  # the drive cannot turn about the trunk's centre
-WAYPOINT_REACH_M = 0.1  # HeadingHold's `reach` (graphs/levels/drive.beh): closer is reached
+MAX_WAYPOINT_M = 1e6  # far beyond any run's reach; the hold's arithmetic stays finite
 SUMMARY_KEYS = (
     ("distance_m", "distance", "{:.3f} m"),
     ("mean_speed_mps", "mean speed", "{:.3f} m/s"),
@@ -94,13 +94,19 @@ def _parse_terrain_params(items: tuple[str, ...]) -> dict[str, float]:
 def _check_terrain(kind: str, params: dict[str, float]) -> None:
     from pydantic import ValidationError
 
-    from behgraph.sim.terrain import make_terrain
+    from behgraph.sim.terrain import TERRAIN_KINDS, make_terrain
 
     try:
         make_terrain(kind, **params)
     except (ValidationError, ValueError, TypeError) as error:
         problems = error.errors() if isinstance(error, ValidationError) else None
         detail = "; ".join(f"{'.'.join(map(str, e['loc']))}: {e['msg']}" for e in problems or [])
+        unknown = [str(e["loc"][0]) for e in problems or [] if e["type"] == "extra_forbidden"]
+        if unknown:
+            known = [name for name in TERRAIN_KINDS[kind].model_fields if name != "kind"]
+            detail = f"the {kind} terrain has no parameter {', '.join(unknown)}; " + (
+                f"its parameters are {', '.join(known)}" if known else "it takes none"
+            )
         raise click.BadParameter(detail or str(error), param_hint="--terrain-param") from None
 
 
@@ -121,14 +127,29 @@ def _waypoint(text: str | None) -> tuple[float, float] | None:
     if text is None:
         return None
     x, y = parse_numbers(text, "--waypoint", range(2, 3))
-    if math.hypot(x, y) < WAYPOINT_REACH_M:
+    if max(abs(x), abs(y)) > MAX_WAYPOINT_M:
         raise click.BadParameter(
-            f"{x:g},{y:g} is within {WAYPOINT_REACH_M:g} m of the start, where the robot "
-            "stands: it would count as reached at once and the robot walk straight on; give "
-            "a waypoint further away, e.g. 1,0 (1 m ahead)",
+            f"{x:g},{y:g} is more than {MAX_WAYPOINT_M:g} m away on an axis; a run walks a "
+            f"few hundred metres at most (at most {MAX_SECONDS:g} s): give a nearer waypoint",
             param_hint="--waypoint",
         )
     return x, y
+
+
+def _check_waypoint_reach(waypoint: tuple[float, float] | None, schedule: Any) -> None:
+    """A waypoint within the compiled graph's reach of the start counts as reached at once."""
+    from behgraph.runs.sugar import waypoint_reach
+
+    reach = None if waypoint is None else waypoint_reach(schedule)
+    if waypoint is None or reach is None or math.hypot(*waypoint) >= reach:
+        return
+    x, y = waypoint
+    raise click.BadParameter(
+        f"{x:g},{y:g} is within {reach:g} m of the start (the graph's waypoint reach), where "
+        "the robot stands: it would count as reached at once and the robot walk straight on; "
+        "give a waypoint further away, e.g. 1,0 (1 m ahead)",
+        param_hint="--waypoint",
+    )
 
 
 def _initial_offset(text: str | None) -> tuple[float, ...] | None:
@@ -167,13 +188,8 @@ def _load_robot(robot: Path | None) -> dict[str, Any] | None:
     return tomllib.loads(robot.read_text(encoding="utf-8"))
 
 
-def _compile_graph(
-    graph: Path, overrides: Any, access: FileAccess, sugar: Mapping[str, str]
-) -> Any:
-    """Compile GRAPH (once) as `beh compile` does: its diagnostics, and exit unless it can run.
-    `sugar`: the option each sugar constant came from, named in its diagnostics."""
-    from behgraph.runs.sugar import name_the_options
-
+def _compile_graph(graph: Path, overrides: Any, access: FileAccess) -> Any:
+    """Compile GRAPH (once) as `beh compile` does: its diagnostics, and exit unless it can run."""
     if graph.suffix == ".json":
         fail(
             f"error: {graph}: `beh run` takes a .beh graph, not a compiled schedule; "
@@ -182,11 +198,7 @@ def _compile_graph(
             EXIT_USAGE,
         )
     result = compile_or_exit(
-        str(graph),
-        library_hint="; nothing to run",
-        overrides=overrides,
-        access=access,
-        reword=lambda result: name_the_options(result, sugar),
+        str(graph), library_hint="; nothing to run", overrides=overrides, access=access
     )
     return result.schedule
 
@@ -200,7 +212,7 @@ def _compile_graph(
     show_default=True,
 )
 @click.option(
-    "--seed", type=click.IntRange(min=0), default=0, show_default=True, help="terrain seed (>= 0)"
+    "--seed", type=Integer(min=0), default=0, show_default=True, help="terrain seed (>= 0)"
 )
 @click.option(
     "--terrain-param",
@@ -340,7 +352,8 @@ def run(
         waypoint=_waypoint(waypoint),
         overrides=overrides,
     )
-    schedule = _compile_graph(graph, graph_overrides_of(options), access, _sugar_of(options))
+    schedule = _compile_graph(graph, graph_overrides_of(options), access)
+    _check_waypoint_reach(options.waypoint, schedule)
     out_dir = _output_dir(out_dir, record, graph, force)
     options = dataclasses.replace(
         options,
@@ -357,19 +370,6 @@ def run(
     _print_summary(result.summary)
     if out_dir is not None:
         _write_outputs(result, out_dir, not no_animation, kept)
-
-
-def _sugar_of(options: Any) -> dict[str, str]:
-    """The option each constant of this run's sugar came from (constant -> `--robot`, ...)."""
-    from behgraph.runs.sugar import sugar_options
-
-    return sugar_options(
-        turn_centre=options.turn_centre,
-        coordinated=options.coordinated,
-        robot=options.robot,
-        heading_deg=options.heading_deg,
-        waypoint=options.waypoint,
-    )
 
 
 def _output_dir(out_dir: Path | None, record: bool, graph: Path, force: bool) -> Path | None:

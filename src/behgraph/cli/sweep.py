@@ -14,10 +14,12 @@ import click
 from behgraph.cli.common import (
     EXIT_ERRORS,
     EXIT_USAGE,
+    Integer,
     Number,
     compile_or_exit,
     fail,
     file_access_options,
+    message_of,
     prepare_output_dir,
     simulated_seconds_bar,
 )
@@ -61,7 +63,7 @@ TERRAINS = ("flat", "rough", "ramp", "obstacle")
 )
 @click.option("--terrain", "terrains", default=None, metavar="A,B", help="terrains (default flat)")
 @click.option("--robot", "robots", default=None, metavar="A,B", help="robot files (TOML, URDF)")
-@click.option("--seeds", type=click.IntRange(min=1), default=None, help="seeds 0..N-1 (default 1)")
+@click.option("--seeds", type=Integer(min=1), default=None, help="seeds 0..N-1 (default 1)")
 @click.option("--seconds", type=Number(), default=None, help="simulated seconds per run (5)")
 @click.option("--zip", "zipped", is_flag=True, default=None, help="axes element by element")
 @click.option(
@@ -72,7 +74,7 @@ TERRAINS = ("flat", "rough", "ramp", "obstacle")
 )
 @click.option("--out", "out_dir", type=click.Path(file_okay=False), help="output directory")
 @click.option(
-    "--jobs", type=click.IntRange(min=1), default=None, help="local processes (default: all cores)"
+    "--jobs", type=Integer(min=1), default=None, help="local processes (default: all cores)"
 )
 @click.option("--backend", type=click.Choice(["local", "ray"]), default="local")
 @click.option("--address", default=None, help="Ray cluster address (ray start --head; 'auto')")
@@ -100,6 +102,16 @@ def sweep_command(graph: str | None, sweep_file: str | None, **given: Any) -> No
 FILE_KEYS = {"graph", "define", "set", "terrain", "robot", "seeds", "seconds", "zip", "out"}
 
 
+def _check_robot(path: str) -> None:
+    """A robot file of the axis exists (what is in it is each run's: a bad one is a faulted
+    row, as any run's fault is)."""
+    from behgraph.sweeps.axes import AxisError
+
+    if not Path(path).is_file():
+        what = "not a file (a directory)" if Path(path).is_dir() else "no such file"
+        raise AxisError(f"--robot {path}: {what}")
+
+
 def _settings(sweep_file: str | None, given: dict[str, Any]) -> dict[str, Any]:
     """The options, on top of the sweep file's (an option given on the command line wins)."""
     from behgraph.sweeps.axes import AxisError
@@ -109,7 +121,7 @@ def _settings(sweep_file: str | None, given: dict[str, Any]) -> dict[str, Any]:
         try:
             table = tomllib.loads(Path(sweep_file).read_text(encoding="utf-8"))
         except (tomllib.TOMLDecodeError, UnicodeDecodeError, OSError) as error:
-            raise AxisError(f"{sweep_file}: {error}") from None
+            raise AxisError(f"{sweep_file}: {message_of(error)}") from None
         unknown = sorted(set(table) - FILE_KEYS)
         if unknown:
             known = ", ".join(sorted(FILE_KEYS))
@@ -168,9 +180,8 @@ def _spec(graph: str, settings: dict[str, Any]) -> Any:
         axes.append(terrain)
     if settings.get("robots"):
         robot = Axis.of_list("robot", "robot", settings["robots"])
-        missing = [r for r in robot.values if not Path(r).is_file()]
-        if missing:
-            raise AxisError(f"--robot {missing[0]}: no such file")
+        for path in robot.values:
+            _check_robot(str(path))
         axes.append(robot)
     seconds = float(settings.get("seconds") or 5.0)
     if not 0 < seconds <= MAX_SECONDS:
