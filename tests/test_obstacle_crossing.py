@@ -56,3 +56,20 @@ def test_a_robot_starting_0_28_m_from_a_10_cm_box_crosses_it_without_falling() -
     trunk = run.result.trace.trunk[: run.result.trace.count]
     assert not run.summary["fell"]
     assert trunk[-1, 0] > NEAREST + DEPTH + BEYOND_M  # the experiment's "crossed"
+
+
+def test_a_robot_whose_rear_feet_hang_behind_a_10_cm_box_steps_them_and_crosses_it() -> None:
+    # The box at 0.49 m (seed 208 of the report): standing on the box, the trunk pitched nose
+    # down and the rear feet hung unloaded behind it at full reach. A leg that is not
+    # supporting published -1 and never stepped; its neighbours and diagonal waited for it:
+    # deadlock at 0.74 m (docs/controller.md, "A hanging leg steps").
+    near = 0.49
+    run = behgraph.run(
+        "graphs/lauron.beh",
+        terrain="obstacle",
+        terrain_params={"height": HEIGHT, "distance": near, "depth": DEPTH},
+        seconds=15.0,
+    )
+    trunk = run.result.trace.trunk[: run.result.trace.count]
+    assert not run.summary["fell"]
+    assert trunk[-1, 0] > near + DEPTH + BEYOND_M  # the experiment's "crossed"

@@ -58,6 +58,7 @@ def _step(leg: int = 0, diagonal: int = -1, neighbours: tuple[int, ...] = (1, 3,
         "reach_tolerance": 0.015,
         "stride": 0.12,
         "timeout": 1.0,
+        "hang_time": 0.05,  # 5 cycles
     }
     return bind(Step(), params, inputs, outputs), inputs, outputs
 
@@ -151,3 +152,45 @@ def test_a_middle_leg_has_no_diagonal_to_wait_for() -> None:
     for _ in range(3):
         _ready_cycle(step, inputs, leg=1)
     assert inputs.diagonal_progress.value is None and outputs.phase.value == phases.LIFT
+
+
+def _hanging_rear_corner(cycles: int, neighbours: float, searching: bool = False) -> list[int]:
+    """R3 (leg 5) in support, unloaded, 15 cm behind its AEP, its diagonal L1 supporting, both
+    neighbours at progress `neighbours`; its command goes down 8 mm a cycle while `searching`,
+    else it stays where the ground-contact search left it (the end of the leg's reach)."""
+    step, inputs, outputs = _step(leg=5, diagonal=0, neighbours=(4, 2, -1))
+    foot = REFERENCES[5] - (0.1, 0.0, 0.1)
+    seen = []
+    for cycle in range(cycles):
+        command = foot - (0.0, 0.0, 0.008 * cycle) if searching else foot
+        inputs.foot_position.value = command
+        inputs.foot_command.value = command
+        inputs.loaded.value = False
+        inputs.conflict.value = False
+        inputs.aep.value = REFERENCES[5] + (0.05, 0.0, 0.0)
+        inputs.diagonal_progress.value = 0.02
+        for port in inputs.neighbour:
+            port.value = neighbours
+        step.sense()
+        step.control()
+        seen.append(outputs.phase.value)
+    return seen
+
+
+def test_a_leg_hanging_unloaded_steps_once_its_neighbours_support_whatever_their_progress() -> None:
+    # seed 208 at a 10 cm box: R3 hung unloaded behind the box at full reach; with its
+    # published progress -1 it never stepped, and its neighbours waited for it for good.
+    # Neighbours further along (0.18 > R3's 0.15) would win the lift rule; R3 supports nothing.
+    seen = _hanging_rear_corner(cycles=8, neighbours=0.18)
+    assert seen[:5] == [phases.SUPPORT] * 5  # 5 cycles of 10 ms: not yet hanging
+    assert seen[-1] == phases.LIFT
+
+
+def test_a_hanging_leg_waits_for_a_neighbour_that_does_not_support() -> None:
+    assert set(_hanging_rear_corner(cycles=20, neighbours=-1.0)) == {phases.SUPPORT}
+
+
+def test_a_foot_still_searching_for_the_ground_does_not_step() -> None:
+    assert set(_hanging_rear_corner(cycles=20, neighbours=0.0, searching=True)) == {
+        phases.SUPPORT
+    }

@@ -12,6 +12,11 @@ its support phase than each of them (ties, within `tie_margin`, go to the lower 
 A corner leg with a `diagonal` (the opposite corner: L1-R3, L3-R1) also waits until that leg
 supports: in the tripod the two never swing together, and in a free gait on high blocks they
 did, leaving four feet in a Z whose diagonal edges pass close to the centre of mass.
+A leg whose ground-contact search gave up (in support, unloaded, its command no longer going
+down: the foot hangs at the end of its reach or of the search's depth, e.g. a rear foot behind a
+box while the trunk stands on it) supports nothing: it steps as soon as its neighbours (and its
+diagonal) support, whatever its progress next to theirs, and without the stability-margin
+check (its lift takes no foot out of the support polygon). Its neighbours still wait for it.
 Neighbours exchange one number, `support_progress`: the distance still to travel back from the
 AEP while free to step, or −1 when not free. The exchange runs over edges delayed by one cycle,
 and each leg compares its neighbour's value with its own value of the same cycle, so that two
@@ -29,6 +34,7 @@ from behgraph.walking import phases
 from behgraph.walking.robot_model import gait_scale, kinematics
 
 NOT_FREE = -1.0
+SEARCH_STEP_M = 1e-4  # a supporting foot's command going down by less than this is not searching
 
 
 def may_lift(
@@ -52,6 +58,11 @@ def may_lift(
     return True
 
 
+def neighbours_support(neighbour_progress: list[float | None]) -> bool:
+    """Every neighbour is down, loaded and not resolving a conflict."""
+    return all(supporting(progress) for progress in neighbour_progress)
+
+
 def supporting(progress: float | None) -> bool:
     """A leg's published `support_progress` says it is down, loaded and not in conflict."""
     return progress is not None and progress >= 0.0
@@ -65,11 +76,13 @@ class Step(Behaviour):
     `lift_margin`: how far inside the polygon of the feet left supporting the centre of mass
     would be after this leg's lift (support.py); below `min_margin` the leg stays down.
     `at_obstacle`: while true, the leg does not wait for its diagonal (the graph wires it).
+    A foot unloaded in support whose command has not gone down for `hang_time` hangs: its
+    ground-contact search gave up (`hanging`), and it steps without waiting its turn.
     params     leg, neighbours (leg number in each neighbour slot, -1: none), diagonal (the
                opposite corner leg, -1: none, the port is then not read), lift (m),
                lift_speed, swing_speed (m/s), min_step, tie_margin, reach_tolerance (m),
-               stride (m), timeout (s per phase), min_margin (m), robot; stride, min_step
-               and min_margin are LAURON's, times the robot's `gait_scale`
+               stride (m), timeout (s per phase), min_margin (m), hang_time (s), robot;
+               stride, min_step and min_margin are LAURON's, times the robot's `gait_scale`
     """
 
     expected_ports = declare_ports(
@@ -104,6 +117,7 @@ class Step(Behaviour):
         self.tie_margin = float(p.tie_margin)
         self.tolerance = float(p.reach_tolerance)
         self.timeout_ticks = max(1, round(float(p.timeout) / self.clock.dt))
+        self.hang_ticks = max(1, round(float(getattr(p, "hang_time", 0.5)) / self.clock.dt))
         reference = kinematics(robot).reference_feet()[self.leg]
         self.reference = reference
         self.aep = reference + np.array((float(p.stride) * scale / 2.0, 0.0, 0.0))  # until told
@@ -114,6 +128,8 @@ class Step(Behaviour):
         self.point = np.zeros(3)
         self.top_z = 0.0
         self.ticks_in_phase = 0
+        self.search_low: float | None = None  # lowest command z of this unloaded spell
+        self.search_stalled = 0  # cycles since that command last went down
 
     def sense(self) -> None:
         self.previous_published = self.published
@@ -133,6 +149,7 @@ class Step(Behaviour):
         aep = self.aep
         self.progress = math.hypot(position[0] - aep[0], position[1] - aep[1])
         self.ticks_in_phase += 1
+        self._follow_the_ground_search(command)
         if self.phase == phases.SUPPORT:
             self._support(command, aep)
         elif self.phase == phases.LIFT:
@@ -147,16 +164,38 @@ class Step(Behaviour):
         if stepping or step_ended:  # the cycle a step ends commands its final point, the AEP
             self.o.target.value = self.point.copy()
 
+    def _follow_the_ground_search(self, command: np.ndarray) -> None:
+        """Count the cycles an unloaded supporting foot's command has not gone down."""
+        if self.phase != phases.SUPPORT or self.i.loaded.value:
+            self.search_low, self.search_stalled = None, 0
+            return
+        z = float(command[2])
+        if self.search_low is None or z < self.search_low - SEARCH_STEP_M:
+            self.search_low, self.search_stalled = z, 0
+        else:
+            self.search_stalled += 1
+
+    def hanging(self) -> bool:
+        """Unloaded in support, the ground-contact search no longer lowering the foot."""
+        return self.search_low is not None and self.search_stalled >= self.hang_ticks
+
     def _support(self, command: np.ndarray, aep: np.ndarray) -> None:
         neighbours = [self.i.neighbour[k].value for k in self.slots]
-        if self.previous_published < 0.0 or self.i.conflict.value:
+        if self.i.conflict.value:
             return
-        if self.waits_for_diagonal():
-            return  # the opposite corner is not supporting: lifting now leaves a Z of four
         # Near a tight turning centre a leg's AEP is close to its reference: its minimum step
         # shrinks with it, or that leg would never step.
         half_step = math.hypot(aep[0] - self.reference[0], aep[1] - self.reference[1]) / 2.0
         min_step = min(self.min_step, half_step)
+        if self.hanging():
+            free = self.progress > min_step and neighbours_support(neighbours)
+            if free and not self.waits_for_diagonal():
+                self._start_step(command, aep)
+            return
+        if self.previous_published < 0.0:
+            return
+        if self.waits_for_diagonal():
+            return  # the opposite corner is not supporting: lifting now leaves a Z of four
         if not self._stable_without_me():
             return
         if may_lift(
@@ -167,9 +206,12 @@ class Step(Behaviour):
             min_step,
             self.tie_margin,
         ):
-            self.point[:] = command
-            self.top_z = max(float(command[2]), float(aep[2])) + self.lift
-            self._enter(phases.LIFT)
+            self._start_step(command, aep)
+
+    def _start_step(self, command: np.ndarray, aep: np.ndarray) -> None:
+        self.point[:] = command
+        self.top_z = max(float(command[2]), float(aep[2])) + self.lift
+        self._enter(phases.LIFT)
 
     def _stable_without_me(self) -> bool:
         """The support polygon left by this lift keeps the centre of mass `min_margin` inside
