@@ -191,6 +191,4 @@ def test_a_hanging_leg_waits_for_a_neighbour_that_does_not_support() -> None:
 
 
 def test_a_foot_still_searching_for_the_ground_does_not_step() -> None:
-    assert set(_hanging_rear_corner(cycles=20, neighbours=0.0, searching=True)) == {
-        phases.SUPPORT
-    }
+    assert set(_hanging_rear_corner(cycles=20, neighbours=0.0, searching=True)) == {phases.SUPPORT}
