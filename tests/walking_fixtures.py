@@ -22,6 +22,7 @@ STEP_DEFAULTS: dict[str, Any] = {
     "stride": 0.12,
     "timeout": 1.0,
     "min_margin": 0.03,
+    "hang_time": 0.5,
 }
 
 
@@ -58,10 +59,13 @@ def clear(namespace: SimpleNamespace) -> None:
 
 
 def bound_step(
-    leg: int = 0, diagonal: int = -1, neighbours: tuple[int, ...] = (1, 3, -1)
+    leg: int = 0,
+    diagonal: int = -1,
+    neighbours: tuple[int, ...] = (1, 3, -1),
+    **params: float,
 ) -> tuple[Step, SimpleNamespace, SimpleNamespace]:
     """One leg's Step with every port of walk.beh's `Step` but `at_obstacle` (no message on
-    any yet): (step, inputs, outputs)."""
+    any yet), `params` over walk.beh's defaults: (step, inputs, outputs)."""
     inputs = ports(
         loaded=None,
         conflict=None,
@@ -73,8 +77,14 @@ def bound_step(
         aep=None,
     )
     outputs = ports(support_progress=None, target=None, phase=None)
-    params = {**STEP_DEFAULTS, "leg": leg, "neighbours": list(neighbours), "diagonal": diagonal}
-    step = bind(Step(), params, inputs, outputs)
+    values = {
+        **STEP_DEFAULTS,
+        **params,
+        "leg": leg,
+        "neighbours": list(neighbours),
+        "diagonal": diagonal,
+    }
+    step = bind(Step(), values, inputs, outputs)
     assert isinstance(step, Step)
     return step, inputs, outputs
 
