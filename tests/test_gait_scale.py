@@ -5,7 +5,6 @@ tripod gait in real dartpy physics."""
 
 from __future__ import annotations
 
-import re
 from pathlib import Path
 
 import pytest
@@ -17,6 +16,7 @@ from behgraph.robot.description import (
     lauron_stride_room,
     load_robot,
 )
+from behgraph.robot.scaled_urdf import write_scaled_urdf
 from behgraph.runs.compile import compile_graph
 from behgraph.runs.session import RunOptions, graph_overrides_of, run_session
 from behgraph.walking import robot_model
@@ -27,17 +27,7 @@ LAURON_URDF = ROOT / "robots" / "lauron" / "lauron.urdf"
 
 def scaled_lauron(directory: Path, factor: float) -> Path:
     """LAURON's URDF with every origin, box size and cylinder/sphere radius/length scaled."""
-
-    def scale(match: re.Match[str]) -> str:
-        numbers = re.sub(r"[-+0-9.eE]+", lambda n: repr(float(n.group(0)) * factor), match[2])
-        return f'{match[1]}{numbers}"'
-
-    text = LAURON_URDF.read_text()
-    for attribute in (r"<origin xyz=", r"<box size=", r"(?:radius|length)="):
-        text = re.sub(rf'({attribute}")([^"]*)"', scale, text)
-    path = directory / f"lauron_x{factor}.urdf"
-    path.write_text(text)
-    return path
+    return write_scaled_urdf(LAURON_URDF, factor, directory)
 
 
 @pytest.mark.parametrize("robot", ["", "robots/lauron/lauron.toml", "robots/lauron/lauron.urdf"])
