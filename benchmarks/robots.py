@@ -2,6 +2,7 @@
 
     .venv/bin/python benchmarks/robots.py                  # closed-loop real-time factor, flat
     .venv/bin/python benchmarks/robots.py --acceptance     # the walking figures of issue 11
+    .venv/bin/python benchmarks/robots.py --sizes --first-seed 351 --seeds 5   # other sizes
 
 Robots: the built-in LAURON (RobotConfig), LAURON loaded from robots/lauron/lauron.urdf (through
 robots/lauron/lauron.toml, which adds LAURON's hand-set stance), and Arachne
@@ -12,17 +13,25 @@ Acceptance (`--acceptance`): LAURON built-in vs URDF side by side (flat 20 s, ro
 `--seeds` seeds, a turn about (0, 1) for 30 s); Arachne flat 20 s (body lengths = distance /
 trunk length), rough with blocks up to 20 % of its stance height over the seeds, a turn about a
 centre 3 body lengths to the left for 30 s (fitted radius against the centre's distance).
+
+Sizes (`--sizes`): the built-in LAURON (the reference), LAURON scaled x0.8
+(`behgraph.robot.scaled_urdf`, written to a temporary
+directory) and Arachne, flat 20 s and rough (default 4 cm blocks) 30 s over `--seeds` seeds from
+`--first-seed`: distance, tripod fraction, max stance slip, min stability margin, falls, with
+each robot's gait_scale and size_scale (docs/controller.md, "Other robots").
 """
 
 from __future__ import annotations
 
 import argparse
 import statistics
+import tempfile
 import time
 from pathlib import Path
 from typing import Any
 
-from behgraph.robot.description import load_robot
+from behgraph.robot.description import default_robot, load_robot
+from behgraph.robot.scaled_urdf import write_scaled_urdf
 from behgraph.runs.compile import compile_graph
 from behgraph.runs.session import RunOptions, graph_overrides_of, run_session
 
@@ -111,6 +120,36 @@ def arachne(seeds: int) -> None:
     print(f"| turn (0, {centre:.2f}) 30 s | {_figures(turn)} |")
 
 
+def _walking(summary: dict[str, Any]) -> str:
+    margin = summary.get("min_stability_margin_m")
+    return (
+        f"{summary['distance_m']:.3f} | {summary['tripod_fraction']:.2f} | "
+        f"{summary['max_stance_slip_m'] * 1000:.1f} | "
+        f"{'–' if margin is None else f'{margin * 1000:.1f}'} | {summary['fell']}"
+    )
+
+
+def sizes(first_seed: int, seeds: int) -> None:
+    """Robots of other sizes than LAURON's, flat and rough (the --sizes table)."""
+    with tempfile.TemporaryDirectory() as directory:
+        robots: dict[str, Path | None] = {
+            "LAURON": None,
+            "LAURON x0.8": write_scaled_urdf(
+                ROOT / "robots" / "lauron" / "lauron.urdf", 0.8, Path(directory)
+            ),
+            "Arachne": ROOT / "robots" / "arachne" / "arachne.toml",
+        }
+        print("| robot | run | distance m | tripod | max slip mm | min margin mm | fell |")
+        print("|---|---|---|---|---|---|---|")
+        for name, path in robots.items():
+            robot = default_robot() if path is None else load_robot(path)
+            label = f"{name} (gait {robot.gait_scale:g}, size {robot.size_scale:g})"
+            print(f"| {label} | flat 20 s | {_walking(run(path, seconds=20.0))} |")
+            for seed in range(first_seed, first_seed + seeds):
+                summary = run(path, seconds=30.0, terrain="rough", seed=seed)
+                print(f"| {label} | rough 30 s seed {seed} | {_walking(summary)} |")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--acceptance", action="store_true")
@@ -118,7 +157,12 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--seeds", type=int, default=5)
     parser.add_argument("--only", choices=("lauron", "arachne"), default=None)
+    parser.add_argument("--sizes", action="store_true")
+    parser.add_argument("--first-seed", type=int, default=1)
     args = parser.parse_args()
+    if args.sizes:
+        sizes(args.first_seed, args.seeds)
+        return
     if not args.acceptance:
         timing(args.seconds, args.repeats)
         return
