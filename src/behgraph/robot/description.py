@@ -63,10 +63,6 @@ WORKSPACE_STEP = 0.005
 WORKSPACE_LIMIT = 0.4
 GAIT_SCALE_QUANTUM = 0.01
 
-# The size scale (`RobotDescription.size_scale`): the stance height relative to the built-in
-# LAURON III's, rounded to GAIT_SCALE_QUANTUM: the factor of the posture's uphill shift, which
-# follows the height of the centre of mass above the feet, not the room of the feet.
-
 
 class RobotDescriptionError(RobotConfigError):
     """A robot file that cannot be used; the message names the file and the problem."""
@@ -142,14 +138,6 @@ class RobotDescription:
         for any robot with that much room."""
         return gait_scale(self.stride_room)
 
-    @property
-    def size_scale(self) -> float:
-        """The factor the posture's uphill shift (`ramp_shift`, `max_shift`, given for LAURON III
-        in the graphs) is multiplied by for this robot: its `stance_height` relative to the
-        built-in LAURON's, rounded to GAIT_SCALE_QUANTUM (not capped: a taller robot shifts its
-        trunk further). Exactly 1.0 for LAURON III."""
-        return size_scale(self.stance_height)
-
 
 def foot_stride_room(chain: LegChain, foot: FloatArray) -> float:
     """How far (m) the foot can move along x, forward plus back, from `foot` at its height
@@ -170,17 +158,6 @@ def foot_stride_room(chain: LegChain, foot: FloatArray) -> float:
 @cache
 def lauron_stride_room() -> float:
     return default_robot().stride_room
-
-
-@cache
-def lauron_stance_height() -> float:
-    return default_robot().stance_height
-
-
-def size_scale(stance_height: float) -> float:
-    """`stance_height` relative to LAURON III's, rounded to GAIT_SCALE_QUANTUM."""
-    steps = round(stance_height / lauron_stance_height() / GAIT_SCALE_QUANTUM)
-    return round(steps * GAIT_SCALE_QUANTUM, 6)
 
 
 def gait_scale(stride_room: float) -> float:

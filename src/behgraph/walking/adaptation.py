@@ -23,7 +23,7 @@ import math
 import numpy as np
 
 from behgraph.runtime.behaviour import Behaviour, declare_ports
-from behgraph.walking.robot_model import kinematics, size_scale
+from behgraph.walking.robot_model import kinematics
 
 
 def clamp(value: float, limit: float) -> float:
@@ -63,8 +63,7 @@ class Posture(Behaviour):
     the nominal ground (what raises the body), every cycle it has a range.
     params     level_rate (1/s), unwind_rate (1/s: a correction leaning the trunk the way it
                tilts goes back this fast), max_tilt (rad), ramp_shift (m per rad of pitch),
-               max_shift (m) (both LAURON's, x the robot's `size_scale`: the shift that keeps
-               the centre of mass over the feet on a slope grows with the trunk's height),
+               max_shift (m),
                ir_nominal (m, the downward range on flat ground; < 0: the robot's own, its
                stance height less the ranger's depth below the trunk origin), clearance (m),
                max_raise (m), drop_clearance (m), max_lower (m), shift_release (m/s),
@@ -83,10 +82,8 @@ class Posture(Behaviour):
         self.level_rate = float(p.level_rate) * self.clock.dt
         self.unwind_rate = float(getattr(p, "unwind_rate", p.level_rate)) * self.clock.dt
         self.max_tilt = float(p.max_tilt)
-        # the uphill shift is LAURON's, x the robot's size_scale (its trunk height; 1.0 for LAURON)
-        scale = size_scale(getattr(p, "robot", ""))
-        self.ramp_shift = float(p.ramp_shift) * scale
-        self.max_shift = float(p.max_shift) * scale
+        self.ramp_shift = float(p.ramp_shift)
+        self.max_shift = float(p.max_shift)
         robot = kinematics(getattr(p, "robot", "")).description
         self.ir_origin = robot.config.sensors.ir_down_origin
         self.ir_nominal = float(p.ir_nominal)

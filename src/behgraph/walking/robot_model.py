@@ -26,12 +26,3 @@ def gait_scale(robot: str = "") -> float:
     `RobotDescription.gait_scale`, exactly 1.0 for LAURON III (docs/controller.md, "Other
     robots")."""
     return kinematics(robot).description.gait_scale
-
-
-@cache
-def size_scale(robot: str = "") -> float:
-    """The factor the posture's uphill shift (LAURON III's `ramp_shift`, `max_shift`) is
-    multiplied by for this robot: `RobotDescription.size_scale`, its stance
-    height relative to LAURON's, exactly 1.0 for LAURON III (docs/controller.md, "Other
-    robots")."""
-    return kinematics(robot).description.size_scale
