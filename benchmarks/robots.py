@@ -18,7 +18,7 @@ Sizes (`--sizes`): the built-in LAURON (the reference), LAURON scaled x0.8
 (`behgraph.robot.scaled_urdf`, written to a temporary
 directory) and Arachne, flat 20 s and rough (default 4 cm blocks) 30 s over `--seeds` seeds from
 `--first-seed`: distance, tripod fraction, max stance slip, min stability margin, falls, with
-each robot's gait_scale and size_scale (docs/controller.md, "Other robots").
+each robot's gait_scale and stance height (docs/controller.md, "Other robots").
 """
 
 from __future__ import annotations
@@ -143,7 +143,7 @@ def sizes(first_seed: int, seeds: int) -> None:
         print("|---|---|---|---|---|---|---|")
         for name, path in robots.items():
             robot = default_robot() if path is None else load_robot(path)
-            label = f"{name} (gait {robot.gait_scale:g}, size {robot.size_scale:g})"
+            label = f"{name} (gait scale {robot.gait_scale:g}, stance {robot.stance_height:.2f} m)"
             print(f"| {label} | flat 20 s | {_walking(run(path, seconds=20.0))} |")
             for seed in range(first_seed, first_seed + seeds):
                 summary = run(path, seconds=30.0, terrain="rough", seed=seed)
