@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -9,6 +11,7 @@ from behgraph.walking.legs import FootContact, LegKinematics
 from behgraph.walking.robot_model import kinematics
 from walking_fixtures import bind, ports
 
+ROOT = Path(__file__).resolve().parent.parent
 KIN = kinematics()
 REFERENCES = KIN.reference_feet()
 
@@ -61,6 +64,21 @@ def test_foot_contact_holds_loaded_for_a_few_ticks() -> None:
         contact.sense()
         seen.append(outputs.loaded.value)
     assert seen == [False, True, True, True, False, False, False]
+
+
+@pytest.mark.parametrize(("robot", "threshold"), [("", 2.0), ("robots/arachne/arachne.toml", 1.0)])
+def test_a_negative_contact_threshold_is_the_robots_own(robot: str, threshold: float) -> None:
+    # Arachne's feet carry 3 N standing: LAURON's 2 N read its noisy feet as unloaded
+    # (docs/controller.md, "Other robots: what else is in LAURON's units")
+    inputs, outputs = ports(foot_force=None), ports(loaded=None)
+    params = {"threshold": -1.0, "hold_ticks": 1, "robot": str(ROOT / robot) if robot else ""}
+    contact = bind(FootContact(), params, inputs, outputs)
+    seen = []
+    for fz in (threshold - 0.05, threshold + 0.05):
+        inputs.foot_force.value = np.array([0.0, 0.0, fz])
+        contact.sense()
+        seen.append(outputs.loaded.value)
+    assert seen == [False, True]
 
 
 def test_contact_filter_low_passes_the_force_with_its_time_constant() -> None:

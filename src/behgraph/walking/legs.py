@@ -67,13 +67,18 @@ class LegKinematics(Behaviour):
 class FootContact(Behaviour):
     """A foot is `loaded` when its vertical force exceeded the threshold in the last few ticks.
 
-    params     threshold: float (N), hold_ticks: int
+    params     threshold: float (N; < 0: the robot's own `sensors.contact_threshold`, 2 N for
+               LAURON III), hold_ticks: int, robot: str (robot file, "" = default robot)
     """
 
+    path_params = frozenset({"robot"})  # a robot file (the graph declares it `path`)
     expected_ports = declare_ports("sensor in foot_force: vec3", "sensor out loaded: bool")
 
     def setup(self) -> None:
         self.threshold = float(self.params.threshold)
+        if self.threshold < 0.0:
+            robot = kinematics(self.params.robot).description
+            self.threshold = robot.config.sensors.contact_threshold
         self.hold_ticks = int(self.params.hold_ticks)
         self.ticks_since_force = self.hold_ticks + 1
 
