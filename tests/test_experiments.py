@@ -17,6 +17,7 @@ from click.testing import CliRunner
 from behgraph.cli import main
 from behgraph.experiments.base import DECENTRALISED, Options
 from behgraph.experiments.parallel import run_jobs
+from behgraph.experiments.rotation import coordination_pays
 from behgraph.experiments.runs import Job
 from behgraph.experiments.session import ExperimentResult, run_experiment
 from behgraph.runs.session import RunOptions
@@ -30,12 +31,17 @@ def rotation(tmp_path_factory: pytest.TempPathFactory) -> tuple[ExperimentResult
     return run_experiment("rotation", QUICK, out_dir=out, workers=1), out
 
 
-def test_rotation_coordination_keeps_slip_small_and_far_below_uncoordinated(rotation) -> None:
+def test_rotation_coordination_keeps_slip_small_where_uncoordinated_slips_or_sticks(
+    rotation,
+) -> None:
     figures = rotation[0].figures
     coordinated = figures["coordinated"]["max_foot_slip_m"]
-    uncoordinated = figures["uncoordinated"]["max_foot_slip_m"]
+    uncoordinated = figures["uncoordinated"]
     assert coordinated < 0.01
-    assert uncoordinated > 3 * coordinated
+    # the uncoordinated body slips far more, or gets stuck short of +A (seed 0 at 2 ms)
+    stuck = uncoordinated["completed"] < len(uncoordinated["per_seed"])
+    assert uncoordinated["max_foot_slip_m"] > 3 * coordinated or stuck
+    assert coordination_pays(figures)
     per_seed = figures["coordinated"]["per_seed"]
     assert figures["coordinated"]["completed"] == len(per_seed)  # it really turned to +15°
     low, high = figures["coordinated"]["per_seed"][0]["yaw_range_deg"]
@@ -221,3 +227,21 @@ def test_cli_a_misspelt_define_is_a_located_error_and_exit_1() -> None:  # needs
     result = CliRunner().invoke(main, ["experiment", "tripod", "--quick", "-D", "STRDE=0.1"])
     assert result.exit_code == 1, result.output
     assert "STRDE" in result.stderr and "Traceback" not in result.output
+
+
+def test_coordination_pays_when_the_uncoordinated_body_slips_three_times_as_far_or_sticks() -> None:
+    def figures(coordinated: float, uncoordinated: float, reached: int) -> dict:
+        runs = [{}, {}]
+        return {
+            "coordinated": {"max_foot_slip_m": coordinated, "completed": 2, "per_seed": runs},
+            "uncoordinated": {
+                "max_foot_slip_m": uncoordinated,
+                "completed": reached,
+                "per_seed": runs,
+            },
+        }
+
+    assert coordination_pays(figures(0.008, 0.03, 2))  # slips 3.75 times as far
+    assert coordination_pays(figures(0.008, 0.0, 1))  # stuck short of +A on one seed
+    assert not coordination_pays(figures(0.008, 0.02, 2))  # turned, slipping 2.5 times as far
+    assert not coordination_pays(figures(0.011, 0.05, 0))  # the coordinated feet slip 1.1 cm

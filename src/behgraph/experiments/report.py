@@ -20,6 +20,7 @@ from behgraph import atomic
 from behgraph.experiments.base import Options, Table
 from behgraph.experiments.compare import terrain_name
 from behgraph.experiments.presets import NOISE_FREE, PresetSection
+from behgraph.experiments.rotation import coordination_pays
 from behgraph.experiments.session import ExperimentResult
 
 PAPER_SAYS = {
@@ -69,11 +70,13 @@ def acceptance(results: Sequence[ExperimentResult], preset: str = NOISE_FREE) ->
         uncoordinated = rot["uncoordinated"]["max_foot_slip_m"]
         reached = rot["coordinated"].get("completed")
         seeds = len(rot["coordinated"].get("per_seed", []))
+        unc_reached = rot["uncoordinated"].get("completed")
         lines.append(
             _check(
-                coordinated < 0.01 and uncoordinated >= 3 * coordinated,
+                coordination_pays(rot),
                 f"rotation: coordinated {coordinated * 1000:.1f} mm (< 10 mm), uncoordinated "
-                f"{uncoordinated * 1000:.1f} mm (≥ 3×: {uncoordinated / coordinated:.1f}×); "
+                f"{uncoordinated * 1000:.1f} mm (≥ 3×: {uncoordinated / coordinated:.1f}×, or "
+                f"stuck: it reached +A in {int(unc_reached or 0)}/{seeds} seeds); "
                 f"the coordinated body reached +A in {int(reached or 0)}/{seeds} seeds",
             )
         )

@@ -126,6 +126,19 @@ def analyse(outcomes: Sequence[Outcome], options: Options) -> dict[str, Any]:
     return result
 
 
+def coordination_pays(result: dict[str, Any]) -> bool:
+    """The paper's rotation result in `analyse`'s figures: the coordinated variant's worst foot
+    slip is below 1 cm, and the uncoordinated variant fails — its feet slip at least three times
+    as far, or it gets stuck short of +A on some seed (no leg waits; a leg fighting the others
+    then moves so little that no foot slips: about a third of the seeds at either physics step,
+    docs/robot.md "Physics time step")."""
+    coordinated, uncoordinated = result["coordinated"], result["uncoordinated"]
+    slips = uncoordinated["max_foot_slip_m"] >= 3 * coordinated["max_foot_slip_m"]
+    runs = len(uncoordinated.get("per_seed", []))
+    stuck = uncoordinated.get("completed", runs) < runs
+    return bool(coordinated["max_foot_slip_m"] < 0.01 and (slips or stuck))
+
+
 def table(result: dict[str, Any]) -> Table:
     rows = []
     for variant in VARIANTS:
