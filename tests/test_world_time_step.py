@@ -1,9 +1,10 @@
-"""The physics time step: PHYSICS_TIME_STEP (1 ms) by default, 2 ms on request.
+"""The physics time step: PHYSICS_TIME_STEP (2 ms) by default, any other on request.
 
-The walking figures at 2 ms against 1 ms are a benchmark (benchmarks/physics_fidelity.py,
-docs/robot.md "Physics time step"); here: the default is applied, the robot stands alike at
-both steps, the culling keeps its update period in simulated time (and stays bit-identical at
-2 ms), and `beh run --rate` is checked against the physics rate that follows from the step.
+The walking and rotation figures at 2 ms against 1 ms are benchmarks
+(benchmarks/physics_fidelity.py, benchmarks/physics_rotation.py, docs/robot.md "Physics time
+step"); here: the default is applied, the robot stands alike at both steps, the culling keeps
+its update period in simulated time (and stays bit-identical at 2 ms), and `beh run --rate` is
+checked against the physics rate that follows from the step.
 """
 
 from __future__ import annotations
@@ -21,7 +22,8 @@ from behgraph.sim.time_step import PHYSICS_HZ, PHYSICS_TIME_STEP
 from behgraph.sim.world import Simulation
 
 GRAPH = str(Path(__file__).parent.parent / "graphs" / "lauron.beh")
-COARSE = 0.002  # s: the step measured against the default
+FINE = 0.001  # s: the former default, measured against the default
+COARSE = 0.002  # s: the default
 
 
 def stood(time_step: float | None, seconds: float = 1.0) -> Simulation:
@@ -32,18 +34,18 @@ def stood(time_step: float | None, seconds: float = 1.0) -> Simulation:
 
 def test_the_default_world_steps_at_the_physics_time_step() -> None:
     sim = Simulation.create(settle_time=0.0)
-    assert PHYSICS_TIME_STEP == 0.001
+    assert PHYSICS_TIME_STEP == COARSE
     assert sim.world.getTimeStep() == sim.time_step == PHYSICS_TIME_STEP
-    coarse = Simulation.create(settle_time=0.0, time_step=COARSE)
-    for world, steps in ((sim, 10), (coarse, 5)):
+    fine = Simulation.create(settle_time=0.0, time_step=FINE)
+    for world, steps in ((sim, 5), (fine, 10)):
         before = round(world.world.getTime() / world.time_step)
         world.advance(0.01)
         assert round(world.world.getTime() / world.time_step) - before == steps
 
 
 def test_the_robot_stands_alike_at_one_and_two_milliseconds() -> None:
-    fine, coarse = stood(None), stood(COARSE)
-    assert coarse.world.getTimeStep() == COARSE
+    fine, coarse = stood(FINE), stood(None)
+    assert fine.world.getTimeStep() == FINE and coarse.world.getTimeStep() == COARSE
     for sim in (fine, coarse):
         truth = sim.ground_truth()
         assert not truth.trunk_contact and not truth.leg_contact.any()

@@ -1,14 +1,15 @@
 """The physics time step of the simulated world (dartpy-free, so the CLI can check rates).
 
-1 ms. A 2 ms step halves the physics' cost per simulated second (a step costs about the same
-at either size: the constraint solve of 18 SERVO rows and the contacts dominates) and keeps the
-flat, blocks and obstacle figures (docs/robot.md, "Physics time step";
-`benchmarks/physics_fidelity.py`), but not the rotation experiment's: its coordinated variant's
-worst foot slip grows from 8.8 to 10.4 mm (actuator seeds 0-4), over the paper's 1 cm, and its
-uncoordinated variant stalls on actuator seed 0.
-Set PHYSICS_TIME_STEP to 0.002 to switch everything (the world, the culling period, the
-`--rate` check) at once; `Simulation.create(time_step=...)` chooses per world.
+2 ms. A step costs about the same at 1 or 2 ms (the constraint solve of 18 SERVO rows and the
+contacts dominates), so 2 ms halves the physics' cost per simulated second, and it keeps the
+walking and rotation figures within the scatter between seeds (docs/robot.md, "Physics time
+step"; `benchmarks/physics_fidelity.py`, `benchmarks/physics_rotation.py`). The rotation
+experiment's slip, once taken for a drift of the step (seeds 0-4: 8.8 mm at 1 ms, 10.4 mm at
+2 ms), is not one: on ten actuator seeds no run had seen, the coordinated variant's worst foot
+slip is 11.3 mm at 1 ms and 9.7 mm at 2 ms.
+Set PHYSICS_TIME_STEP to switch everything (the world, the culling period, the `--rate`
+check) at once; `Simulation.create(time_step=...)` chooses per world (0.001 for the old step).
 """
 
-PHYSICS_TIME_STEP = 0.001  # s
+PHYSICS_TIME_STEP = 0.002  # s
 PHYSICS_HZ = 1.0 / PHYSICS_TIME_STEP  # a controller rate must divide it
