@@ -5,7 +5,7 @@
 
     sim = Simulation.create(terrain=RoughTerrain(height_range=0.05), seed=3)
     sim.set_leg_target(0, q)          # (3,) rad; the servos track it from the next step
-    sim.advance(0.01)                 # ten 1 ms physics steps, servo command every step
+    sim.advance(0.01)                 # five 2 ms physics steps, servo command every step
     readings = sim.read_sensors()     # the controller's view (behgraph.sim.sensors)
     truth = sim.ground_truth()        # the metrics' view (GroundTruth), kept apart
 
@@ -127,8 +127,8 @@ class Simulation:
 
         terrain: FlatTerrain() by default; seed: the terrain's seed and, with `robot`'s
         noise_seed, the sensor noise's (the actuator spread has its own seed in `robot`).
-        time_step: the physics step (s), PHYSICS_TIME_STEP (1 ms) by default
-        (behgraph.sim.time_step: 0.002 halves the physics' cost, measured in docs/robot.md).
+        time_step: the physics step (s), PHYSICS_TIME_STEP (2 ms) by default
+        (behgraph.sim.time_step; 0.001, the former default, doubles the physics' cost).
         detector: "auto" (the terrain's preferred one),
         "dart" or "bullet" (both support the IR ray casts). initial_joint_angles (6, 3) rad, or
         initial_feet (6, 3) trunk-frame foot positions whose z is replaced by the ground below
@@ -213,7 +213,7 @@ class Simulation:
         """Step physics for `seconds`, servo command every step.
 
         Whole steps only; the remainder carries over to the next call, so a controller period
-        that is not a multiple of the physics step (30 Hz on 1 kHz) keeps time on average.
+        that is not a multiple of the physics step (30 Hz on 500 Hz) keeps time on average.
         """
         self._owed += seconds
         steps = math.floor(self._owed / self.time_step + 1e-6)
