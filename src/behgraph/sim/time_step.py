@@ -1,12 +1,12 @@
 """The physics time step of the simulated world (dartpy-free, so the CLI can check rates).
 
 2 ms. A step costs about the same at 1 or 2 ms (the constraint solve of 18 SERVO rows and the
-contacts dominates), so 2 ms halves the physics' cost per simulated second, and it keeps the
-walking and rotation figures within the scatter between seeds (docs/robot.md, "Physics time
-step"; `benchmarks/physics_fidelity.py`, `benchmarks/physics_rotation.py`). The rotation
-experiment's slip, once taken for a drift of the step (seeds 0-4: 8.8 mm at 1 ms, 10.4 mm at
-2 ms), is not one: on ten actuator seeds no run had seen, the coordinated variant's worst foot
-slip is 11.3 mm at 1 ms and 9.7 mm at 2 ms.
+contacts dominates), so 2 ms halves the physics' cost per simulated second, and the walking and
+rotation figures stay within the scatter between seeds (docs/robot.md, "Physics time step";
+`benchmarks/physics_fidelity.py`, `benchmarks/physics_rotation.py`). The rotation slip that
+once kept 1 ms (actuator seeds 0-4, worst of five: 8.8 mm at 1 ms, 10.4 mm at 2 ms) is no drift
+of the step: on twenty seeds no run had seen (30-49) the coordinated variant's median slip is
+4.5 / 4.8 / 4.7 mm and its worst 10.2 / 11.3 / 9.7 mm at 0.5 / 1 / 2 ms.
 Set PHYSICS_TIME_STEP to switch everything (the world, the culling period, the `--rate`
 check) at once; `Simulation.create(time_step=...)` chooses per world (0.001 for the old step).
 """
