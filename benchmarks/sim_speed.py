@@ -3,7 +3,7 @@
     .venv/bin/python benchmarks/sim_speed.py [--seconds 2] [--repeats 3]
 
 Per terrain, measured side by side in one loop (medians over repeats):
-- physics: steps of PHYSICS_TIME_STEP (1 ms) with the servo command recomputed every step
+- physics: steps of PHYSICS_TIME_STEP (2 ms) with the servo command recomputed every step
   (what the plant's advance does), the robot holding a gently swaying pose so contacts change;
 - + sensors: plus every sensor read once per 10 ms (the controller rate) and written to the
   plant's ports, as `LauronPlant.sense()` does;
