@@ -101,3 +101,35 @@ def test_a_foot_lifting_from_a_block_edge_does_not_drag_the_trunk_over() -> None
     result = run_session(compile_graph(GRAPHS / "lauron.beh"), options)
     assert not result.summary["fell"]
     assert result.summary["distance_m"] > 0.8
+
+
+def test_a_leg_in_a_long_step_puts_its_foot_down_when_the_feet_left_lose_their_margin() -> None:
+    # Seed 126, 8 cm blocks, the realistic preset: R1 lifts (margin 3 cm or more) for a long
+    # step onto a higher block, the trunk held 5 cm forward by the ramp shift; while it is up
+    # the trunk advances and pitches nose-down, L3 loses its load, the margin of the feet left
+    # shrinks below 0 and the robot tipped forward into R1's corner at 8.65 s on main. A leg
+    # in the air puts its foot down when that margin falls below `touchdown_margin`.
+    probes = [f"{STEP}[{leg}].phase" for leg in range(6)]
+    probes += [f"lower.walk.support.margin[{leg}]" for leg in range(6)]
+    options = RunOptions(
+        seconds=9.2,
+        terrain="rough",
+        terrain_params=(("height_range", 0.08),),
+        seed=126,
+        actuators="realistic",
+        probes=tuple(probes),
+    )
+    schedule = compile_graph(GRAPHS / "lauron.beh")
+    step = next(i for i in schedule.instances if i.path == f"{STEP}[0]")
+    floor = float(step.params["touchdown_margin"])
+    result = run_session(schedule, options)
+    assert not result.summary["fell"]
+    phase = np.stack([result.probes[f"{STEP}[{leg}].phase"] for leg in range(6)], axis=1)
+    margin = np.stack(
+        [result.probes[f"lower.walk.support.margin[{leg}]"] for leg in range(6)], axis=1
+    )
+    up = (phase == phases.LIFT) | (phase == phases.TRANSFER)
+    put_down = up[:-1] & (phase[1:] == phases.DESCEND) & (margin[1:] < floor)
+    assert put_down.any()  # the reflex acted in this run
+    # No leg stays up a cycle after the margin of the feet left fell below the floor.
+    assert not (up[:-1] & (margin[:-1] < floor) & up[1:]).any()

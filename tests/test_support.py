@@ -4,6 +4,7 @@ and the step that waits while it is too small."""
 from __future__ import annotations
 
 import math
+from types import SimpleNamespace
 
 import numpy as np
 
@@ -67,8 +68,8 @@ def test_a_tilted_trunk_moves_the_feet_under_the_centre_of_mass() -> None:
     )
 
 
-def _step_phase_for(margin: float | None) -> int:
-    """L1 ready to lift (neighbours down and behind it) for three cycles at this margin."""
+def _ready_step(margin: float | None) -> tuple[Step, SimpleNamespace, SimpleNamespace]:
+    """L1 ready to lift (neighbours down and behind it), run for three cycles at this margin."""
     inputs = ports(
         loaded=None,
         conflict=None,
@@ -92,21 +93,29 @@ def _step_phase_for(margin: float | None) -> int:
         "stride": 0.12,
         "timeout": 1.0,
         "min_margin": 0.03,
+        "touchdown_margin": 0.015,
     }
     step = bind(Step(), params, inputs, outputs)
-    foot = REFERENCES[0] - np.array((0.04, 0.0, 0.0))
     for _ in range(3):
-        inputs.foot_position.value = foot
-        inputs.foot_command.value = foot
-        inputs.loaded.value = True
-        inputs.conflict.value = False
-        inputs.aep.value = REFERENCES[0] + np.array((0.06, 0.0, 0.0))
-        for port in inputs.neighbour:
-            port.value = 0.0
-        inputs.lift_margin.value = margin
-        step.sense()
-        step.control()
-    return int(outputs.phase.value)
+        _cycle(step, inputs, REFERENCES[0] - np.array((0.04, 0.0, 0.0)), margin)
+    return step, inputs, outputs
+
+
+def _cycle(step: Step, inputs: SimpleNamespace, foot: np.ndarray, margin: float | None) -> None:
+    inputs.foot_position.value = foot
+    inputs.foot_command.value = foot
+    inputs.loaded.value = True
+    inputs.conflict.value = False
+    inputs.aep.value = REFERENCES[0] + np.array((0.06, 0.0, 0.0))
+    for port in inputs.neighbour:
+        port.value = 0.0
+    inputs.lift_margin.value = margin
+    step.sense()
+    step.control()
+
+
+def _step_phase_for(margin: float | None) -> int:
+    return int(_ready_step(margin)[2].phase.value)
 
 
 def test_a_leg_stays_down_while_its_lift_would_leave_too_small_a_margin() -> None:
@@ -114,3 +123,35 @@ def test_a_leg_stays_down_while_its_lift_would_leave_too_small_a_margin() -> Non
     assert _step_phase_for(-0.02) == phases.SUPPORT
     assert _step_phase_for(0.05) == phases.LIFT
     assert _step_phase_for(None) == phases.LIFT  # no margin heard: the neighbour rule alone
+
+
+def test_a_leg_off_the_ground_is_told_the_margin_of_the_feet_that_support_now() -> None:
+    # L1 and R2 are up (progress -1); the others support, the feet 8 cm ahead of the trunk's
+    # centre. L1's and R2's margins are those of L2, L3, R1, R3 as they stand (12 cm), not of
+    # a polygon that also leaves out L3, the one candidate (its lift would leave 2 cm).
+    feet = [(x + 0.08, y) for x, y in FEET]
+    progress: list[float | None] = [-1.0, 0.0, 0.09, 0.0, -1.0, 0.0]
+    margins = lift_margins(feet, progress, NEIGHBOURS, 0.03, 0.005)
+    standing = polygon_margin([feet[k] for k in (1, 2, 3, 5)])
+    assert math.isclose(margins[0], standing)
+    assert math.isclose(margins[4], standing)
+    assert math.isclose(margins[2], polygon_margin([feet[k] for k in (1, 3, 5)]))
+    assert margins[2] < standing - 0.05
+
+
+def test_a_leg_in_the_air_puts_its_foot_down_when_the_support_margin_falls_too_low() -> None:
+    # Lifted at 5 cm; while it rises the margin of the feet left shrinks (the trunk advances
+    # and tilts): at 2 cm it goes on, at 1 cm (below touchdown_margin) the step ends where
+    # the foot is and the compliance level takes it down.
+    step, inputs, outputs = _ready_step(0.05)
+    assert outputs.phase.value == phases.LIFT
+    foot = REFERENCES[0] - np.array((0.04, 0.0, 0.0))
+    risen = foot + np.array((0.0, 0.0, 0.01))
+    _cycle(step, inputs, risen, 0.02)
+    assert outputs.phase.value == phases.LIFT
+    _cycle(step, inputs, risen, 0.01)
+    assert outputs.phase.value == phases.DESCEND
+    assert math.isclose(float(outputs.target.value[0]), float(foot[0]))  # not towards the AEP
+    # loaded again on the ground: supporting, and it lifts only at min_margin once more
+    _cycle(step, inputs, foot, 0.02)
+    assert outputs.phase.value == phases.SUPPORT

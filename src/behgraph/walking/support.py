@@ -16,6 +16,11 @@ The legs that may lift in the same cycle (candidates) are those the neighbour ru
 progress (ties to the lower leg number), and each leg's polygon leaves out itself and every
 candidate ranked before it. So the first candidate is judged alone, and the last of a tripod
 against the other tripod.
+
+A leg that is not supporting (in the air, or down but not yet loaded) is told the margin of the
+feet that support now: while its step goes on, the trunk advances and tilts and the feet left
+slip, and the polygon that was wide enough at the lift can pass under the centre of mass. The
+step puts its foot down when that margin falls below its `touchdown_margin` (walk.py).
 """
 
 from __future__ import annotations
@@ -52,8 +57,9 @@ def lift_margins(
     candidate_step: float,
     tie_margin: float,
 ) -> list[float]:
-    """Per leg, the margin of the polygon of the supporting feet (progress >= 0) without that
-    leg and without the candidates (legs the neighbour rule lets lift) ranked before it."""
+    """Per supporting leg (progress >= 0), the margin of the polygon of the supporting feet
+    without that leg and without the candidates (legs the neighbour rule lets lift) ranked
+    before it; per leg not supporting, the margin of the supporting feet as they are."""
     supporting = [k for k, p in enumerate(progress) if p is not None and p >= 0.0]
     candidates = []
     for k in supporting:
@@ -70,6 +76,9 @@ def lift_margins(
 
     margins = []
     for leg in range(len(feet)):
+        if leg not in supporting:
+            margins.append(polygon_margin([feet[k] for k in supporting]))
+            continue
         lifted = {leg} | {k for k in candidates if k != leg and before(k, leg)}
         margins.append(polygon_margin([feet[k] for k in supporting if k not in lifted]))
     return margins
@@ -78,7 +87,8 @@ def lift_margins(
 class LiftMargin(Behaviour):
     """`progress`: each step's support_progress (delayed, as the neighbours hear it);
     `foot_position`: the feet in the trunk frame; `inclination`: roll, pitch (rad);
-    `margin`: per leg, the stability margin its lift would leave (m).
+    `margin`: per supporting leg, the stability margin its lift would leave; per leg not
+    supporting, the margin of the feet that support without it (m).
     params     neighbours (per leg, its neighbours; -1: none), candidate_step (m: the steps'
                min_step), tie_margin (m: the steps' tie margin)
     """

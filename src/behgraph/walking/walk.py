@@ -63,13 +63,15 @@ class Step(Behaviour):
     stride / 2. `target` while lifting and transferring; `phase` every cycle.
     `diagonal_progress`: the opposite corner's support_progress, delayed (with `diagonal`).
     `lift_margin`: how far inside the polygon of the feet left supporting the centre of mass
-    would be after this leg's lift (support.py); below `min_margin` the leg stays down.
+    would be after this leg's lift (support.py); below `min_margin` the leg stays down. While
+    the leg lifts or transfers, the margin of the feet supporting without it: below
+    `touchdown_margin` the step ends where the foot is, and the compliance level lowers it.
     `at_obstacle`: while true, the leg does not wait for its diagonal (the graph wires it).
     params     leg, neighbours (leg number in each neighbour slot, -1: none), diagonal (the
                opposite corner leg, -1: none, the port is then not read), lift (m),
                lift_speed, swing_speed (m/s), min_step, tie_margin, reach_tolerance (m),
-               stride (m), timeout (s per phase), min_margin (m), robot; stride, min_step
-               and min_margin are LAURON's, times the robot's `gait_scale`
+               stride (m), timeout (s per phase), min_margin, touchdown_margin (m), robot;
+               stride, min_step and the margins are LAURON's, times the robot's `gait_scale`
     """
 
     expected_ports = declare_ports(
@@ -97,6 +99,7 @@ class Step(Behaviour):
         robot = getattr(p, "robot", "")
         scale = gait_scale(robot)  # the gait lengths are LAURON's; 1.0 for LAURON
         self.min_margin = float(getattr(p, "min_margin", -math.inf)) * scale
+        self.touchdown_margin = float(getattr(p, "touchdown_margin", -math.inf)) * scale
         self.lift = float(p.lift)
         self.lift_step = float(p.lift_speed) * self.clock.dt
         self.swing_step = float(p.swing_speed) * self.clock.dt
@@ -133,7 +136,9 @@ class Step(Behaviour):
         aep = self.aep
         self.progress = math.hypot(position[0] - aep[0], position[1] - aep[1])
         self.ticks_in_phase += 1
-        if self.phase == phases.SUPPORT:
+        if self.phase in (phases.LIFT, phases.TRANSFER) and self._support_failing():
+            self._enter(phases.DESCEND)  # put the foot down where it is
+        elif self.phase == phases.SUPPORT:
             self._support(command, aep)
         elif self.phase == phases.LIFT:
             self._lift(position, aep)
@@ -177,6 +182,13 @@ class Step(Behaviour):
         port = getattr(self.i, "lift_margin", None)
         margin = None if port is None else port.value
         return margin is None or margin >= self.min_margin
+
+    def _support_failing(self) -> bool:
+        """The feet supporting while this leg is up keep the centre of mass less than
+        `touchdown_margin` inside their polygon (support.py); without a `lift_margin`, never."""
+        port = getattr(self.i, "lift_margin", None)
+        margin = None if port is None else port.value
+        return margin is not None and margin < self.touchdown_margin
 
     def waits_for_diagonal(self) -> bool:
         """A corner leg waits while its opposite corner does not support, unless the graph tells
