@@ -93,7 +93,7 @@ def _ready_step(margin: float | None) -> tuple[Step, SimpleNamespace, SimpleName
         "stride": 0.12,
         "timeout": 1.0,
         "min_margin": 0.03,
-        "touchdown_margin": 0.015,
+        "touchdown_margin": 0.01,
     }
     step = bind(Step(), params, inputs, outputs)
     for _ in range(3):
@@ -141,7 +141,7 @@ def test_a_leg_off_the_ground_is_told_the_margin_of_the_feet_that_support_now() 
 
 def test_a_leg_in_the_air_puts_its_foot_down_when_the_support_margin_falls_too_low() -> None:
     # Lifted at 5 cm; while it rises the margin of the feet left shrinks (the trunk advances
-    # and tilts): at 2 cm it goes on, at 1 cm (below touchdown_margin) the step ends where
+    # and tilts): at 2 cm it goes on, at 0.5 cm (below touchdown_margin) the step ends where
     # the foot is and the compliance level takes it down.
     step, inputs, outputs = _ready_step(0.05)
     assert outputs.phase.value == phases.LIFT
@@ -149,7 +149,9 @@ def test_a_leg_in_the_air_puts_its_foot_down_when_the_support_margin_falls_too_l
     risen = foot + np.array((0.0, 0.0, 0.01))
     _cycle(step, inputs, risen, 0.02)
     assert outputs.phase.value == phases.LIFT
-    _cycle(step, inputs, risen, 0.01)
+    _cycle(step, inputs, risen, NO_SUPPORT)  # fewer than three feet loaded: no polygon
+    assert outputs.phase.value == phases.LIFT
+    _cycle(step, inputs, risen, 0.005)
     assert outputs.phase.value == phases.DESCEND
     assert math.isclose(float(outputs.target.value[0]), float(foot[0]))  # not towards the AEP
     # loaded again on the ground: supporting, and it lifts only at min_margin once more

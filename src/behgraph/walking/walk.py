@@ -29,6 +29,7 @@ from behgraph.walking import phases
 from behgraph.walking.robot_model import gait_scale, kinematics
 
 NOT_FREE = -1.0
+NO_SUPPORT = -1.0  # the support polygon's margin when fewer than three feet support (m)
 
 
 def may_lift(
@@ -185,10 +186,11 @@ class Step(Behaviour):
 
     def _support_failing(self) -> bool:
         """The feet supporting while this leg is up keep the centre of mass less than
-        `touchdown_margin` inside their polygon (support.py); without a `lift_margin`, never."""
+        `touchdown_margin` inside their polygon (support.py); without a `lift_margin`, or
+        with fewer than three feet loaded (no polygon: a load passing between feet), never."""
         port = getattr(self.i, "lift_margin", None)
         margin = None if port is None else port.value
-        return margin is not None and margin < self.touchdown_margin
+        return margin is not None and NO_SUPPORT < margin < self.touchdown_margin
 
     def waits_for_diagonal(self) -> bool:
         """A corner leg waits while its opposite corner does not support, unless the graph tells
