@@ -17,6 +17,7 @@ import numpy as np
 from behgraph.runs.compile import compile_graph
 from behgraph.runs.session import RunOptions, run_session
 from behgraph.walking import phases
+from behgraph.walking.support import NO_SUPPORT
 
 GRAPHS = Path(__file__).resolve().parent.parent / "graphs"
 STEP = "lower.walk.step"
@@ -129,7 +130,8 @@ def test_a_leg_in_a_long_step_puts_its_foot_down_when_the_feet_left_lose_their_m
         [result.probes[f"lower.walk.support.margin[{leg}]"] for leg in range(6)], axis=1
     )
     up = (phase == phases.LIFT) | (phase == phases.TRANSFER)
-    put_down = up[:-1] & (phase[1:] == phases.DESCEND) & (margin[1:] < floor)
+    low = (margin > NO_SUPPORT) & (margin < floor)  # a polygon, the centre of mass near its edge
+    put_down = up[:-1] & (phase[1:] == phases.DESCEND) & low[1:]
     assert put_down.any()  # the reflex acted in this run
     # No leg stays up a cycle after the margin of the feet left fell below the floor.
-    assert not (up[:-1] & (margin[:-1] < floor) & up[1:]).any()
+    assert not (up[:-1] & low[:-1] & up[1:]).any()
