@@ -123,6 +123,7 @@ def test_a_leg_in_a_long_step_puts_its_foot_down_when_the_feet_left_lose_their_m
     schedule = compile_graph(GRAPHS / "lauron.beh")
     step = next(i for i in schedule.instances if i.path == f"{STEP}[0]")
     floor = float(step.params["touchdown_margin"])
+    delay = round(float(step.params["touchdown_delay"]) / 0.01)  # cycles at the walk's 100 Hz
     result = run_session(schedule, options)
     assert not result.summary["fell"]
     phase = np.stack([result.probes[f"{STEP}[{leg}].phase"] for leg in range(6)], axis=1)
@@ -133,5 +134,8 @@ def test_a_leg_in_a_long_step_puts_its_foot_down_when_the_feet_left_lose_their_m
     low = (margin > NO_SUPPORT) & (margin < floor)  # a polygon, the centre of mass near its edge
     put_down = up[:-1] & (phase[1:] == phases.DESCEND) & low[1:]
     assert put_down.any()  # the reflex acted in this run
-    # No leg stays up a cycle after the margin of the feet left fell below the floor.
-    assert not (up[:-1] & low[:-1] & up[1:]).any()
+    # No leg stays up through more than `delay` cycles of a polygon margin below the floor.
+    held = np.ones_like(up)
+    for k in range(delay + 1):
+        held[: len(up) - k] &= up[k:] & low[k:]
+    assert not held[: len(up) - delay].any()

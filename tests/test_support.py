@@ -94,6 +94,7 @@ def _ready_step(margin: float | None) -> tuple[Step, SimpleNamespace, SimpleName
         "timeout": 1.0,
         "min_margin": 0.03,
         "touchdown_margin": 0.01,
+        "touchdown_delay": 0.05,
     }
     step = bind(Step(), params, inputs, outputs)
     for _ in range(3):
@@ -139,18 +140,20 @@ def test_a_leg_off_the_ground_is_told_the_margin_of_the_feet_that_support_now() 
     assert margins[2] < standing - 0.05
 
 
-def test_a_leg_in_the_air_puts_its_foot_down_when_the_support_margin_falls_too_low() -> None:
+def test_a_leg_in_the_air_puts_its_foot_down_when_the_support_margin_stays_too_low() -> None:
     # Lifted at 5 cm; while it rises the margin of the feet left shrinks (the trunk advances
-    # and tilts): at 2 cm it goes on, at 0.5 cm (below touchdown_margin) the step ends where
-    # the foot is and the compliance level takes it down.
+    # and tilts). At 2 cm it goes on; below touchdown_margin (1 cm) for touchdown_delay
+    # (0.05 s: 5 cycles) the step ends where the foot is and the compliance level takes it
+    # down. A cycle back above the floor restarts the count; fewer than three feet loaded
+    # (NO_SUPPORT, a load passing between feet) neither counts nor restarts it.
     step, inputs, outputs = _ready_step(0.05)
     assert outputs.phase.value == phases.LIFT
     foot = REFERENCES[0] - np.array((0.04, 0.0, 0.0))
     risen = foot + np.array((0.0, 0.0, 0.01))
     _cycle(step, inputs, risen, 0.02)
-    assert outputs.phase.value == phases.LIFT
-    _cycle(step, inputs, risen, NO_SUPPORT)  # fewer than three feet loaded: no polygon
-    assert outputs.phase.value == phases.LIFT
+    for margin in (0.005, 0.005, 0.005, 0.005, 0.02, 0.005, 0.005, NO_SUPPORT, 0.005, 0.005):
+        _cycle(step, inputs, risen, margin)
+        assert outputs.phase.value == phases.LIFT
     _cycle(step, inputs, risen, 0.005)
     assert outputs.phase.value == phases.DESCEND
     assert math.isclose(float(outputs.target.value[0]), float(foot[0]))  # not towards the AEP

@@ -101,6 +101,9 @@ class Step(Behaviour):
         scale = gait_scale(robot)  # the gait lengths are LAURON's; 1.0 for LAURON
         self.min_margin = float(getattr(p, "min_margin", -math.inf)) * scale
         self.touchdown_margin = float(getattr(p, "touchdown_margin", -math.inf)) * scale
+        delay = float(getattr(p, "touchdown_delay", 0.0))
+        self.touchdown_ticks = max(1, round(delay / self.clock.dt))
+        self.low_ticks = 0  # cycles up with the margin of the feet supporting below the floor
         self.lift = float(p.lift)
         self.lift_step = float(p.lift_speed) * self.clock.dt
         self.swing_step = float(p.swing_speed) * self.clock.dt
@@ -185,12 +188,18 @@ class Step(Behaviour):
         return margin is None or margin >= self.min_margin
 
     def _support_failing(self) -> bool:
-        """The feet supporting while this leg is up keep the centre of mass less than
-        `touchdown_margin` inside their polygon (support.py); without a `lift_margin`, or
-        with fewer than three feet loaded (no polygon: a load passing between feet), never."""
+        """The feet supporting while this leg is up have kept the centre of mass less than
+        `touchdown_margin` inside their polygon (support.py) for `touchdown_delay`; without a
+        `lift_margin`, never. Fewer than three feet loaded (no polygon: a load passing between
+        feet) neither counts nor restarts the count."""
         port = getattr(self.i, "lift_margin", None)
         margin = None if port is None else port.value
-        return margin is not None and NO_SUPPORT < margin < self.touchdown_margin
+        if margin is None or margin >= self.touchdown_margin:
+            self.low_ticks = 0
+            return False
+        if margin > NO_SUPPORT:
+            self.low_ticks += 1
+        return self.low_ticks >= self.touchdown_ticks
 
     def waits_for_diagonal(self) -> bool:
         """A corner leg waits while its opposite corner does not support, unless the graph tells
@@ -231,3 +240,4 @@ class Step(Behaviour):
     def _enter(self, phase: int) -> None:
         self.phase = phase
         self.ticks_in_phase = 0
+        self.low_ticks = 0
