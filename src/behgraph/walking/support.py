@@ -20,11 +20,10 @@ against the other tripod.
 A leg that is not supporting (in the air, or down but not yet loaded) is told the margin of the
 feet that support now: while its step goes on, the trunk advances and tilts and the feet left
 slip, and the polygon that was wide enough at the lift can pass under the centre of mass. The
-step puts its foot down when that margin falls below its `touchdown_margin` (walk.py). Fewer
-than three feet supporting (NO_SUPPORT) puts no foot down: with a tripod up, a foot of the
-other tripod loses its load for a cycle or a few as the load passes to it, and the robot stands
-on it all the same; in every fall traced, the margin of three or more loaded feet fell below the
-floor first.
+step puts its foot down when that margin stays below its `touchdown_margin` for its
+`touchdown_delay` (walk.py); fewer than three feet supporting (NO_SUPPORT) neither counts nor
+restarts that delay: with a tripod up, a foot of the other tripod loses its load for a cycle or
+a few as the load passes to it, and the robot stands on it all the same.
 """
 
 from __future__ import annotations
