@@ -66,12 +66,14 @@ class Step(Behaviour):
     `lift_margin`: how far inside the polygon of the feet left supporting the centre of mass
     would be after this leg's lift (support.py); below `min_margin` the leg stays down. While
     the leg lifts or transfers, the margin of the feet supporting without it: below
-    `touchdown_margin` the step ends where the foot is, and the compliance level lowers it.
+    `touchdown_margin` for `touchdown_delay` the step ends where the foot is, and the
+    compliance level lowers it.
     `at_obstacle`: while true, the leg does not wait for its diagonal (the graph wires it).
     params     leg, neighbours (leg number in each neighbour slot, -1: none), diagonal (the
                opposite corner leg, -1: none, the port is then not read), lift (m),
                lift_speed, swing_speed (m/s), min_step, tie_margin, reach_tolerance (m),
-               stride (m), timeout (s per phase), min_margin, touchdown_margin (m), robot;
+               stride (m), timeout (s per phase), min_margin, touchdown_margin (m),
+               touchdown_delay (s), robot;
                stride, min_step and the margins are LAURON's, times the robot's `gait_scale`
     """
 
