@@ -4,6 +4,9 @@ and the step that waits while it is too small."""
 from __future__ import annotations
 
 import math
+from types import SimpleNamespace
+
+import numpy as np
 
 from behgraph.walking import phases
 from behgraph.walking.support import (
@@ -12,6 +15,7 @@ from behgraph.walking.support import (
     lift_margins,
     polygon_margin,
 )
+from behgraph.walking.walk import Step
 from walking_fixtures import REFERENCES, bound_step, ready_cycle
 
 FEET = [(float(x), float(y)) for x, y, _ in REFERENCES]
@@ -62,13 +66,22 @@ def test_a_tilted_trunk_moves_the_feet_under_the_centre_of_mass() -> None:
     )
 
 
-def _step_phase_for(margin: float | None) -> int:
-    """L1 ready to lift (neighbours down and behind it) for three cycles at this margin."""
+def _ready_step(margin: float | None) -> tuple[Step, SimpleNamespace, SimpleNamespace]:
+    """L1 ready to lift (neighbours down and behind it), run for three cycles at this margin."""
     step, inputs, outputs = bound_step()
-    inputs.lift_margin.value = margin
     for _ in range(3):
-        ready_cycle(step, inputs)
-    return int(outputs.phase.value)
+        _cycle(step, inputs, REFERENCES[0] - np.array((0.04, 0.0, 0.0)), margin)
+    return step, inputs, outputs
+
+
+def _cycle(step: Step, inputs: SimpleNamespace, foot: np.ndarray, margin: float | None) -> None:
+    """ready_cycle with the foot at `foot` and this lift margin heard."""
+    inputs.lift_margin.value = margin
+    ready_cycle(step, inputs, foot=foot)
+
+
+def _step_phase_for(margin: float | None) -> int:
+    return int(_ready_step(margin)[2].phase.value)
 
 
 def test_a_leg_stays_down_while_its_lift_would_leave_too_small_a_margin() -> None:
@@ -76,3 +89,39 @@ def test_a_leg_stays_down_while_its_lift_would_leave_too_small_a_margin() -> Non
     assert _step_phase_for(-0.02) == phases.SUPPORT
     assert _step_phase_for(0.05) == phases.LIFT
     assert _step_phase_for(None) == phases.LIFT  # no margin heard: the neighbour rule alone
+
+
+def test_a_leg_off_the_ground_is_told_the_margin_of_the_feet_that_support_now() -> None:
+    # L1 and R2 are up (progress -1); the others support, the feet 8 cm ahead of the trunk's
+    # centre. L1's and R2's margins are those of L2, L3, R1, R3 as they stand (12 cm), not of
+    # a polygon that also leaves out L3, the one candidate (its lift would leave 2 cm).
+    feet = [(x + 0.08, y) for x, y in FEET]
+    progress: list[float | None] = [-1.0, 0.0, 0.09, 0.0, -1.0, 0.0]
+    margins = lift_margins(feet, progress, NEIGHBOURS, 0.03, 0.005)
+    standing = polygon_margin([feet[k] for k in (1, 2, 3, 5)])
+    assert math.isclose(margins[0], standing)
+    assert math.isclose(margins[4], standing)
+    assert math.isclose(margins[2], polygon_margin([feet[k] for k in (1, 3, 5)]))
+    assert margins[2] < standing - 0.05
+
+
+def test_a_leg_in_the_air_puts_its_foot_down_when_the_support_margin_stays_too_low() -> None:
+    # Lifted at 5 cm; while it rises the margin of the feet left shrinks (the trunk advances
+    # and tilts). At 2 cm it goes on; below touchdown_margin (1 cm) for touchdown_delay
+    # (0.05 s: 5 cycles) the step ends where the foot is and the compliance level takes it
+    # down. A cycle back above the floor restarts the count; fewer than three feet loaded
+    # (NO_SUPPORT, a load passing between feet) neither counts nor restarts it.
+    step, inputs, outputs = _ready_step(0.05)
+    assert outputs.phase.value == phases.LIFT
+    foot = REFERENCES[0] - np.array((0.04, 0.0, 0.0))
+    risen = foot + np.array((0.0, 0.0, 0.01))
+    _cycle(step, inputs, risen, 0.02)
+    for margin in (0.005, 0.005, 0.005, 0.005, 0.02, 0.005, 0.005, NO_SUPPORT, 0.005, 0.005):
+        _cycle(step, inputs, risen, margin)
+        assert outputs.phase.value == phases.LIFT
+    _cycle(step, inputs, risen, 0.005)
+    assert outputs.phase.value == phases.DESCEND
+    assert math.isclose(float(outputs.target.value[0]), float(foot[0]))  # not towards the AEP
+    # loaded again on the ground: supporting, and it lifts only at min_margin once more
+    _cycle(step, inputs, foot, 0.02)
+    assert outputs.phase.value == phases.SUPPORT

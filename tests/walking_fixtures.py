@@ -5,6 +5,8 @@ from __future__ import annotations
 from types import SimpleNamespace
 from typing import Any
 
+import numpy as np
+
 from behgraph.runtime.behaviour import Behaviour, Clock, Port
 from behgraph.walking.robot_model import kinematics
 from behgraph.walking.walk import Step
@@ -23,6 +25,8 @@ STEP_DEFAULTS: dict[str, Any] = {
     "timeout": 1.0,
     "min_margin": 0.03,
     "hang_time": 0.5,
+    "touchdown_margin": 0.01,
+    "touchdown_delay": 0.05,
 }
 
 
@@ -89,10 +93,17 @@ def bound_step(
     return step, inputs, outputs
 
 
-def ready_cycle(step: Step, inputs: SimpleNamespace, leg: int = 0, conflict: bool = False) -> None:
-    """One cycle of a leg ready to lift: loaded, 4 cm behind its reference with its AEP 6 cm
-    ahead, the neighbours down and behind it (progress 0)."""
-    foot = REFERENCES[leg] - (0.04, 0.0, 0.0)
+def ready_cycle(
+    step: Step,
+    inputs: SimpleNamespace,
+    leg: int = 0,
+    conflict: bool = False,
+    foot: np.ndarray | None = None,
+) -> None:
+    """One cycle of a leg ready to lift: loaded, 4 cm behind its reference (or at `foot`) with
+    its AEP 6 cm ahead, the neighbours down and behind it (progress 0)."""
+    if foot is None:
+        foot = REFERENCES[leg] - (0.04, 0.0, 0.0)
     inputs.foot_position.value = foot
     inputs.foot_command.value = foot
     inputs.loaded.value = True

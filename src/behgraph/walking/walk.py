@@ -35,6 +35,7 @@ from behgraph.walking.robot_model import gait_scale, kinematics
 
 NOT_FREE = -1.0
 SEARCH_STEP_M = 1e-4  # a supporting foot's command going down by less than this is not searching
+NO_SUPPORT = -1.0  # the support polygon's margin when fewer than three feet support (m)
 
 
 def may_lift(
@@ -74,15 +75,19 @@ class Step(Behaviour):
     stride / 2. `target` while lifting and transferring; `phase` every cycle.
     `diagonal_progress`: the opposite corner's support_progress, delayed (with `diagonal`).
     `lift_margin`: how far inside the polygon of the feet left supporting the centre of mass
-    would be after this leg's lift (support.py); below `min_margin` the leg stays down.
+    would be after this leg's lift (support.py); below `min_margin` the leg stays down. While
+    the leg lifts or transfers, the margin of the feet supporting without it: below
+    `touchdown_margin` for `touchdown_delay` the step ends where the foot is, and the
+    compliance level lowers it.
     `at_obstacle`: while true, the leg does not wait for its diagonal (the graph wires it).
     A foot unloaded in support whose command has not gone down for `hang_time` hangs: its
     ground-contact search gave up (`hanging`), and it steps without waiting its turn.
     params     leg, neighbours (leg number in each neighbour slot, -1: none), diagonal (the
                opposite corner leg, -1: none, the port is then not read), lift (m),
                lift_speed, swing_speed (m/s), min_step, tie_margin, reach_tolerance (m),
-               stride (m), timeout (s per phase), min_margin (m), hang_time (s), robot;
-               stride, min_step and min_margin are LAURON's, times the robot's `gait_scale`
+               stride (m), timeout (s per phase), min_margin, touchdown_margin (m),
+               touchdown_delay (s), hang_time (s), robot;
+               stride, min_step and the margins are LAURON's, times the robot's `gait_scale`
     """
 
     expected_ports = declare_ports(
@@ -110,6 +115,10 @@ class Step(Behaviour):
         robot = getattr(p, "robot", "")
         scale = gait_scale(robot)  # the gait lengths are LAURON's; 1.0 for LAURON
         self.min_margin = float(getattr(p, "min_margin", -math.inf)) * scale
+        self.touchdown_margin = float(getattr(p, "touchdown_margin", -math.inf)) * scale
+        delay = float(getattr(p, "touchdown_delay", 0.0))
+        self.touchdown_ticks = max(1, round(delay / self.clock.dt))
+        self.low_ticks = 0  # cycles up with the margin of the feet supporting below the floor
         self.lift = float(p.lift)
         self.lift_step = float(p.lift_speed) * self.clock.dt
         self.swing_step = float(p.swing_speed) * self.clock.dt
@@ -150,7 +159,9 @@ class Step(Behaviour):
         self.progress = math.hypot(position[0] - aep[0], position[1] - aep[1])
         self.ticks_in_phase += 1
         self._follow_the_ground_search(command)
-        if self.phase == phases.SUPPORT:
+        if self.phase in (phases.LIFT, phases.TRANSFER) and self._support_failing():
+            self._enter(phases.DESCEND)  # put the foot down where it is
+        elif self.phase == phases.SUPPORT:
             self._support(command, aep)
         elif self.phase == phases.LIFT:
             self._lift(position, aep)
@@ -220,6 +231,20 @@ class Step(Behaviour):
         margin = None if port is None else port.value
         return margin is None or margin >= self.min_margin
 
+    def _support_failing(self) -> bool:
+        """The feet supporting while this leg is up have kept the centre of mass less than
+        `touchdown_margin` inside their polygon (support.py) for `touchdown_delay`; without a
+        `lift_margin`, never. Fewer than three feet loaded (no polygon: a load passing between
+        feet) neither counts nor restarts the count."""
+        port = getattr(self.i, "lift_margin", None)
+        margin = None if port is None else port.value
+        if margin is None or margin >= self.touchdown_margin:
+            self.low_ticks = 0
+            return False
+        if margin > NO_SUPPORT:
+            self.low_ticks += 1
+        return self.low_ticks >= self.touchdown_ticks
+
     def waits_for_diagonal(self) -> bool:
         """A corner leg waits while its opposite corner does not support, unless the graph tells
         it that it stands at an obstacle (`at_obstacle`: it must climb, and waiting for the rear
@@ -259,3 +284,4 @@ class Step(Behaviour):
     def _enter(self, phase: int) -> None:
         self.phase = phase
         self.ticks_in_phase = 0
+        self.low_ticks = 0
