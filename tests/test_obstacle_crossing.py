@@ -59,11 +59,12 @@ def test_a_robot_starting_0_28_m_from_a_10_cm_box_crosses_it_without_falling() -
 
 
 def test_a_robot_whose_rear_feet_hang_behind_a_10_cm_box_steps_them_and_crosses_it() -> None:
-    # The box at 0.49 m (seed 208 of the report): standing on the box, the trunk pitched nose
-    # down and the rear feet hung unloaded behind it at full reach. A leg that is not
-    # supporting published -1 and never stepped; its neighbours and diagonal waited for it:
-    # deadlock at 0.74 m (docs/controller.md, "A hanging leg steps").
-    near = 0.49
+    # Standing on the box, the trunk pitched nose down and the rear feet hung unloaded behind
+    # it at full reach. A leg that is not supporting published -1 and never stepped; its
+    # neighbours and diagonal waited for it for good (docs/controller.md, "A hanging leg
+    # steps"): with 1 ms physics seed 208's box at 0.49 m; with 2 ms physics a box at 0.46 m,
+    # where the trunk stopped at 0.81 m with `hang_time` out of reach (1000 s).
+    near = 0.46
     run = behgraph.run(
         "graphs/lauron.beh",
         terrain="obstacle",
