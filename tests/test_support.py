@@ -125,3 +125,20 @@ def test_a_leg_in_the_air_puts_its_foot_down_when_the_support_margin_stays_too_l
     # loaded again on the ground: supporting, and it lifts only at min_margin once more
     _cycle(step, inputs, foot, 0.02)
     assert outputs.phase.value == phases.SUPPORT
+
+
+def test_the_put_down_count_runs_on_from_the_lift_into_the_transfer() -> None:
+    # 2 ms physics, realistic seed 126: the margin fell below the floor as the lift ended;
+    # entering the transfer restarted the count, and the leg stayed up six cycles at a margin
+    # below the floor instead of touchdown_delay's five.
+    step, inputs, outputs = _ready_step(0.05)
+    top = REFERENCES[0] - np.array((0.04, 0.0, -0.03))  # the foot risen by `lift`
+    while step.point[2] < step.top_z - 2 * step.lift_step:
+        _cycle(step, inputs, top, 0.02)
+        assert outputs.phase.value == phases.LIFT
+    seen = []
+    for _ in range(step.touchdown_ticks):
+        _cycle(step, inputs, top, 0.005)
+        seen.append(outputs.phase.value)
+    assert phases.TRANSFER in seen  # the count crossed from the lift into the transfer
+    assert seen[-1] == phases.DESCEND and phases.DESCEND not in seen[:-1]

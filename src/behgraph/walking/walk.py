@@ -284,4 +284,5 @@ class Step(Behaviour):
     def _enter(self, phase: int) -> None:
         self.phase = phase
         self.ticks_in_phase = 0
-        self.low_ticks = 0
+        if phase == phases.LIFT:
+            self.low_ticks = 0  # one count over the whole step: lift and transfer
