@@ -91,7 +91,11 @@ def test_a_foot_lifting_from_a_block_edge_does_not_drag_the_trunk_over() -> None
     # leg pulls the trunk's front-left corner down and the robot tipped forward at 10.0 s (on
     # main, and with the support polygon and the lift from the measured foot alone). With the
     # draw-back from a face (StepHigher.retreat) and the transfer going on from where the foot
-    # is, it walks on.
+    # is, it walks on. With 2 ms physics (docs/robot.md, "Physics time step") this seed no
+    # longer tips without the draw-back either (10.5 s: 0.79 m with it, 0.90 m with
+    # `retreat` 0, no fall; 8 cm realistic seeds 60-67 over 20 s: no fall either way), so this
+    # is now a guard on the hardest block start we know, and the draw-back itself is pinned
+    # by tests/test_compliance.py.
     options = RunOptions(
         seconds=10.5,
         terrain="rough",
@@ -101,7 +105,7 @@ def test_a_foot_lifting_from_a_block_edge_does_not_drag_the_trunk_over() -> None
     )
     result = run_session(compile_graph(GRAPHS / "lauron.beh"), options)
     assert not result.summary["fell"]
-    assert result.summary["distance_m"] > 0.8
+    assert result.summary["distance_m"] > 0.6  # walking on, not stuck at the block
 
 
 def test_a_leg_in_a_long_step_puts_its_foot_down_when_the_feet_left_lose_their_margin() -> None:
