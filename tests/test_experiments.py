@@ -245,3 +245,18 @@ def test_coordination_pays_when_the_uncoordinated_body_slips_three_times_as_far_
     assert coordination_pays(figures(0.008, 0.0, 1))  # stuck short of +A on one seed
     assert not coordination_pays(figures(0.008, 0.02, 2))  # turned, slipping 2.5 times as far
     assert not coordination_pays(figures(0.011, 0.05, 0))  # the coordinated feet slip 1.1 cm
+
+
+@pytest.mark.parametrize("name", ["rotation", "tripod", "obstacle", "ramp"])
+def test_every_seeded_experiment_starts_at_first_seed(name: str) -> None:
+    # rotation and tripod ran seeds 0.. whatever --first-seed said, so a report "on new
+    # seeds 401-410" measured their old seeds again (terrain's blocks start at first_seed
+    # too; its one flat reference run is seed 0)
+    from behgraph.experiments.session import experiment_jobs
+
+    def seeds_of(first: int) -> set[int]:
+        jobs = experiment_jobs(name, Options(seeds=3, first_seed=first))
+        return {j.options.actuator_seed or j.options.seed for j in jobs}
+
+    assert seeds_of(0) and min(seeds_of(0)) == 0
+    assert seeds_of(401) == {seed + 401 for seed in seeds_of(0)}

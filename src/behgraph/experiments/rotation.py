@@ -53,11 +53,16 @@ def seed_count(options: Options) -> int:
     return min(options.seeds, 2) if options.quick else options.seeds
 
 
+def seeds(options: Options) -> range:
+    """The actuator (and sensor-noise) seeds: first_seed onwards."""
+    return range(options.first_seed, options.first_seed + seed_count(options))
+
+
 def jobs(options: Options) -> list[Job]:
     out = []
     sets = {"sweep.amplitude_deg": options.amplitude_deg}
     for variant, (coordinated, defines) in VARIANTS.items():
-        for seed in range(seed_count(options)):
+        for seed in seeds(options):
             run = RunOptions(
                 seconds=0.5 + 2 * TIMEOUT_S + 1.0,
                 seed=seed,  # flat ground: the seed of the sensor noise alone
@@ -179,6 +184,7 @@ def plot(outcomes: Sequence[Outcome], result: dict[str, Any], out_dir: Path) -> 
 
     fig, axes = plt.subplots(1, 2, figsize=(11, 4))
     groups = by_label(outcomes)
+    first = outcomes[0].job.options.actuator_seed if outcomes else 0
     for variant, group in groups.items():
         outcome = group[0]
         t = outcome.trace.time
@@ -193,13 +199,13 @@ def plot(outcomes: Sequence[Outcome], result: dict[str, Any], out_dir: Path) -> 
         )
     axes[0].set_xlabel("time (s)")
     axes[0].set_ylabel("body yaw (deg)")
-    axes[0].set_title("body rotation (seed 0)")
+    axes[0].set_title(f"body rotation (seed {first})")
     axes[0].legend(fontsize=8)
     axes[1].axhline(10, color="k", ls="--", lw=1, label="paper: coordinated < 10 mm")
     axes[1].axhspan(30, 40, color="tab:red", alpha=0.15, label="FZI (paper)")
     axes[1].set_xticks(np.arange(len(LEG_NAMES)) + 0.27, LEG_NAMES)
     axes[1].set_ylabel("foot slip (mm)")
-    axes[1].set_title("slip per foot during −A → +A (seed 0)")
+    axes[1].set_title(f"slip per foot during −A → +A (seed {first})")
     axes[1].legend(fontsize=8)
     return save(fig, out_dir, "rotation.png")
 

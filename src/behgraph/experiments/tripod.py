@@ -57,7 +57,7 @@ def make_jobs(options: Options, graph: str) -> list[Job]:
             options=RunOptions(seconds=seconds, seed=seed, initial_feet=random_feet(seed)),
             label="tripod",
         )
-        for seed in range(seeds)
+        for seed in range(options.first_seed, options.first_seed + seeds)
     ]
 
 
@@ -142,8 +142,9 @@ def plot(outcomes: Sequence[Outcome], result: dict[str, Any], out_dir: Path) -> 
     from behgraph.runs import plots
 
     name = "tripod_gait.png"
+    seed = outcomes[0].job.options.seed
     plots.gait_diagram(
-        outcomes[0].trace, out_dir / name, "tripod: footfalls from random legs (seed 0)"
+        outcomes[0].trace, out_dir / name, f"tripod: footfalls from random legs (seed {seed})"
     )
     return [name]
 
