@@ -260,3 +260,29 @@ def test_every_seeded_experiment_starts_at_first_seed(name: str) -> None:
 
     assert seeds_of(0) and min(seeds_of(0)) == 0
     assert seeds_of(401) == {seed + 401 for seed in seeds_of(0)}
+
+
+def test_the_rotation_sweep_runs_at_its_own_physics_step() -> None:
+    # At 2 ms the worst of ten seeds passed 1 cm 4 times in 40 seeds, at 1 ms once
+    # (docs/robot.md, "Physics time step"); every other experiment runs at the default.
+    from behgraph.experiments import rotation
+    from behgraph.experiments.session import experiment_jobs
+    from behgraph.sim.time_step import PHYSICS_TIME_STEP
+
+    jobs = experiment_jobs("rotation", Options(seeds=2))
+    assert (
+        {j.options.physics_time_step for j in jobs} == {rotation.TIME_STEP} != {PHYSICS_TIME_STEP}
+    )
+    terrain = experiment_jobs("terrain", Options(seeds=1, quick=True))
+    assert {j.options.physics_time_step for j in terrain} == {PHYSICS_TIME_STEP}
+
+
+def test_a_run_steps_its_world_at_the_options_physics_step() -> None:
+    from behgraph.runs.compile import compile_graph
+    from behgraph.runs.session import run_session
+
+    schedule = compile_graph(Path(__file__).parent.parent / "graphs" / "lauron.beh")
+    fine = run_session(schedule, RunOptions(seconds=0.1, physics_time_step=0.001))
+    assert fine.sim.world.getTimeStep() == 0.001
+    with pytest.raises(ValueError, match="physics_time_step"):
+        RunOptions(physics_time_step=0.0)

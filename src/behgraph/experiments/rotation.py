@@ -19,6 +19,10 @@ experiment runs with that noise:
 Foot slip, per foot: the largest horizontal distance of the foot (ground truth, world frame)
 from where it stood when the −A → +A rotation began, over that rotation and one second after
 it. The paper: below 1 cm with coordination; 3–4 cm in FZI's implementation.
+
+The sweep runs at 1 ms physics (`TIME_STEP`), not the 2 ms every other run uses: its figure is
+the tail of the foot slip under lagging servos, and at 2 ms the worst of ten seeds passes 1 cm
+about four times as often (docs/robot.md, "Physics time step").
 """
 
 from __future__ import annotations
@@ -39,6 +43,7 @@ from behgraph.runs.session import RunOptions
 GRAPH = str(GRAPHS_DIR / "rotation.beh")
 WAIT_PORT = "body.standing.balance.watch.wait"  # a message while the legs wait for a lagging one
 TIMEOUT_S = 30.0  # per phase of the sweep
+TIME_STEP = 0.001  # s: the physics step of the sweep (above)
 PAPER = {"coordinated_max_foot_slip_m": "< 0.01", "fzi_max_foot_slip_m": "0.03 – 0.04"}
 
 # variant -> (coordinated, constants of graphs/rotation.beh set with -D)
@@ -68,6 +73,7 @@ def jobs(options: Options) -> list[Job]:
                 seed=seed,  # flat ground: the seed of the sensor noise alone
                 actuators=options.actuators,
                 actuator_seed=seed,
+                physics_time_step=TIME_STEP,
                 coordinated=coordinated,
                 overrides=Overrides.of(defines=defines, sets=sets),
                 probes=("sweep.phase", WAIT_PORT),

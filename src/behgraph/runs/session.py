@@ -41,6 +41,7 @@ from behgraph.runs import MAX_SECONDS, metrics
 from behgraph.runs.sugar import graph_overrides, turning
 from behgraph.runtime.executor import Executor
 from behgraph.runtime.runner import CycleRecorder, run
+from behgraph.sim.time_step import PHYSICS_TIME_STEP
 from behgraph.walking.rigid import body_correction, offset_targets
 
 TERRAINS = ("flat", "rough", "ramp", "obstacle")
@@ -50,6 +51,9 @@ WALL_CLOCK_KEYS = ("wall_seconds", "real_time_factor")
 # Progress callback: (simulated seconds done, simulated seconds in total, the run's figures so
 # far: `distance_m` along the initial heading, `falls` 0 or 1).
 Progress = Callable[[float, float, dict[str, float]], None]
+
+
+MAX_PHYSICS_TIME_STEP = 0.01  # s: one controller cycle
 
 
 @dataclass(frozen=True)
@@ -66,6 +70,7 @@ class RunOptions:
     actuator_seed: int | None = None  # seed of the per-joint actuator spread
     initial_offset: tuple[float, ...] | None = None  # body pose (x, y, z, roll, pitch, yaw)
     initial_feet: tuple[tuple[float, float, float], ...] | None = None  # trunk frame; z: ground
+    physics_time_step: float = PHYSICS_TIME_STEP  # s (behgraph.sim.time_step)
     # Sugar (behgraph.runs.sugar): compiled into the graph by the caller, recorded here.
     turn_centre: tuple[float, float] | None = None
     coordinated: bool | None = None
@@ -84,6 +89,11 @@ class RunOptions:
             raise ValueError(
                 f"seconds = {self.seconds}: a run lasts more than 0 and at most "
                 f"{MAX_SECONDS:g} simulated seconds"
+            )
+        if not 0.0 < self.physics_time_step <= MAX_PHYSICS_TIME_STEP:
+            raise ValueError(
+                f"physics_time_step = {self.physics_time_step}: a physics step is more than 0 "
+                f"and at most {MAX_PHYSICS_TIME_STEP:g} s"
             )
 
 
@@ -170,7 +180,13 @@ def make_plant(options: RunOptions, schedule: Schedule | None = None) -> Any:
     robot = robot_description(options, schedule)
     terrain = make_terrain(options.terrain, **dict(options.terrain_params))
     feet = initial_feet(options, robot)
-    sim = Simulation.create(terrain=terrain, robot=robot, seed=options.seed, initial_feet=feet)
+    sim = Simulation.create(
+        terrain=terrain,
+        robot=robot,
+        seed=options.seed,
+        initial_feet=feet,
+        time_step=options.physics_time_step,
+    )
     return LauronPlant(sim)
 
 
