@@ -75,10 +75,13 @@ def lift_margins(
             return other < leg
         return theirs > own
 
+    standing: float | None = None  # the supporting feet as they are, for the legs up
     margins = []
     for leg in range(len(feet)):
         if leg not in supporting:
-            margins.append(polygon_margin([feet[k] for k in supporting]))
+            if standing is None:
+                standing = polygon_margin([feet[k] for k in supporting])
+            margins.append(standing)
             continue
         lifted = {leg} | {k for k in candidates if k != leg and before(k, leg)}
         margins.append(polygon_margin([feet[k] for k in supporting if k not in lifted]))
