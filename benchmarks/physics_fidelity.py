@@ -23,12 +23,10 @@ import argparse
 import dataclasses
 import json
 import statistics
-import tempfile
-from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 from typing import Any
 
-from side_by_side import ROOT, baseline_tree, run_in_tree
+from side_by_side import ROOT, run_both_trees, run_in_tree
 
 OBSTACLE_HEIGHT_M = 0.1
 KINDS = ("flat", "blocks", "obstacle")
@@ -165,14 +163,9 @@ def main() -> None:
         return
     jobs = job_list(args.seeds, args.first_seed, args.box_first_seed, args.quick)
     chosen = [index for index, (kind, _) in enumerate(jobs) if kind in args.kinds]
-    with tempfile.TemporaryDirectory(prefix="physics-fidelity-") as scratch:
-        trees = {"baseline": baseline_tree(args.baseline, Path(scratch)), "current": ROOT}
-        tasks = [(name, index) for index in chosen for name in trees]
-        with ThreadPoolExecutor(args.jobs) as pool:
-            results = list(pool.map(lambda t: _worker(trees[t[0]], t[1], args), tasks))
-    runs: dict[str, list[dict[str, Any]]] = {name: [] for name in ("baseline", "current")}
-    for (name, _), result in zip(tasks, results, strict=True):
-        runs[name].append(result)
+    runs = run_both_trees(
+        args.baseline, chosen, lambda tree, _, index: _worker(tree, index, args), args.jobs
+    )
     print(f"baseline {args.baseline} vs this tree ({ROOT})")
     for old, new in zip(runs["baseline"], runs["current"], strict=True):
         print(f"{_label(old):34} baseline {_cell(old)}\n{'':34} current  {_cell(new)}")

@@ -19,12 +19,10 @@ from __future__ import annotations
 import argparse
 import json
 import statistics
-import tempfile
-from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 from typing import Any
 
-from side_by_side import ROOT, baseline_tree, run_in_tree
+from side_by_side import ROOT, run_both_trees, run_in_tree
 
 VARIANTS = ("coordinated", "uncoordinated", "no_wait")
 
@@ -95,14 +93,9 @@ def main() -> None:
     seeds = range(args.first_seed, args.first_seed + args.seeds)
     runs_of = [(variant, seed) for variant in args.variants for seed in seeds]
     steps = {"baseline": args.time_step, "current": args.current_time_step}
-    with tempfile.TemporaryDirectory(prefix="physics-rotation-") as scratch:
-        trees = {"baseline": baseline_tree(args.baseline, Path(scratch)), "current": ROOT}
-        tasks = [(name, run) for run in runs_of for name in trees]
-        with ThreadPoolExecutor(args.jobs) as pool:
-            results = list(pool.map(lambda t: _worker(trees[t[0]], t[1], steps[t[0]]), tasks))
-    runs: dict[str, list[dict[str, Any]]] = {name: [] for name in trees}
-    for (name, _), result in zip(tasks, results, strict=True):
-        runs[name].append(result)
+    runs = run_both_trees(
+        args.baseline, runs_of, lambda tree, name, run: _worker(tree, run, steps[name]), args.jobs
+    )
     print(
         f"baseline {args.baseline} (step {steps['baseline'] or 'its own'}) vs this tree "
         f"({ROOT}, step {steps['current'] or 'its own'}); worst foot slip mm, * = not at +A"
