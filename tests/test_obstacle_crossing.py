@@ -19,14 +19,25 @@ DEPTH = 0.2
 OFFSET = "lower.adaptation.posture.offset"
 
 
-def test_front_feet_climb_a_10_cm_box_and_the_forward_shift_outlasts_the_nose_up_pitch() -> None:
-    run = behgraph.run(
+def _box_run(near: float, seconds: float, probes: tuple[str, ...] = ()) -> behgraph.Run:
+    """LAURON walking at the 10 cm box whose near face is `near` ahead."""
+    return behgraph.run(
         "graphs/lauron.beh",
         terrain="obstacle",
-        terrain_params={"height": HEIGHT, "distance": NEAR, "depth": DEPTH},
-        seconds=7.0,
-        probes=[OFFSET],
+        terrain_params={"height": HEIGHT, "distance": near, "depth": DEPTH},
+        seconds=seconds,
+        probes=probes,
     )
+
+
+def _assert_crossed_without_falling(run: behgraph.Run, near: float) -> None:
+    trunk = run.result.trace.trunk[: run.result.trace.count]
+    assert not run.summary["fell"]
+    assert trunk[-1, 0] > near + DEPTH + BEYOND_M  # the experiment's "crossed"
+
+
+def test_front_feet_climb_a_10_cm_box_and_the_forward_shift_outlasts_the_nose_up_pitch() -> None:
+    run = _box_run(NEAR, 7.0, probes=(OFFSET,))
     trace = run.result.trace
     n = trace.count
     assert not run.summary["fell"]
@@ -47,15 +58,7 @@ def test_a_robot_starting_0_28_m_from_a_10_cm_box_crosses_it_without_falling() -
     # Before the front corners climbed without waiting for their diagonal at an obstacle the
     # ranger sees (stacks.beh FourLevels), the robot tipped over backwards on the face at ~4 s
     # (docs/controller.md, "Front corners at a box face").
-    run = behgraph.run(
-        "graphs/lauron.beh",
-        terrain="obstacle",
-        terrain_params={"height": HEIGHT, "distance": NEAREST, "depth": DEPTH},
-        seconds=14.0,
-    )
-    trunk = run.result.trace.trunk[: run.result.trace.count]
-    assert not run.summary["fell"]
-    assert trunk[-1, 0] > NEAREST + DEPTH + BEYOND_M  # the experiment's "crossed"
+    _assert_crossed_without_falling(_box_run(NEAREST, 14.0), NEAREST)
 
 
 def test_a_robot_whose_rear_feet_hang_behind_a_10_cm_box_steps_them_and_crosses_it() -> None:
@@ -65,12 +68,4 @@ def test_a_robot_whose_rear_feet_hang_behind_a_10_cm_box_steps_them_and_crosses_
     # steps"): with 1 ms physics seed 208's box at 0.49 m; with 2 ms physics a box at 0.46 m,
     # where the trunk stopped at 0.81 m with `hang_time` out of reach (1000 s).
     near = 0.46
-    run = behgraph.run(
-        "graphs/lauron.beh",
-        terrain="obstacle",
-        terrain_params={"height": HEIGHT, "distance": near, "depth": DEPTH},
-        seconds=15.0,
-    )
-    trunk = run.result.trace.trunk[: run.result.trace.count]
-    assert not run.summary["fell"]
-    assert trunk[-1, 0] > near + DEPTH + BEYOND_M  # the experiment's "crossed"
+    _assert_crossed_without_falling(_box_run(near, 15.0), near)
