@@ -132,8 +132,8 @@ def test_noise_is_seeded_and_of_the_configured_size() -> None:
     assert not np.allclose(a.foot_force, c.foot_force)
 
 
-def test_ground_truth_reports_leg_and_trunk_contacts() -> None:
-    # L1 lifted, tibia tucked in, swung forward: its knee runs into a wall, not its foot.
+def _knee_against_a_wall() -> Simulation:
+    """L1 lifted, tibia tucked in, swung forward: its knee runs into a wall, not its foot."""
     wall = ObstacleTerrain(distance=0.3, height=0.4, depth=0.1, width=1.0)
     sim = Simulation.create(terrain=wall)
     q = sim.kinematics.reference_joint_angles()
@@ -144,6 +144,11 @@ def test_ground_truth_reports_leg_and_trunk_contacts() -> None:
     q[0, 0] = -0.65
     sim.set_joint_targets(q)
     sim.advance(0.5)
+    return sim
+
+
+def test_ground_truth_reports_leg_and_trunk_contacts() -> None:
+    sim = _knee_against_a_wall()
     truth = sim.ground_truth()
     assert truth.leg_contact.tolist() == [True, False, False, False, False, False]
     assert truth.joint_angles[0, 0] > -0.6  # held up by the wall
@@ -214,16 +219,7 @@ def test_contact_sums_and_torques_in_plain_floats_equal_the_numpy_computation() 
     feet on the ground: contacts on feet and on a tibia or femur."""
     from behgraph.sim.contacts import OTHER, TRUNK, part_leg
 
-    wall = ObstacleTerrain(distance=0.3, height=0.4, depth=0.1, width=1.0)
-    sim = Simulation.create(terrain=wall)
-    q = sim.kinematics.reference_joint_angles()
-    q[0, 1] += 0.6
-    q[0, 2] -= 0.9
-    sim.set_joint_targets(q)
-    sim.advance(0.3)
-    q[0, 0] = -0.65
-    sim.set_joint_targets(q)
-    sim.advance(0.5)
+    sim = _knee_against_a_wall()
     sensors, parts = sim.sensors, sim.model.shape_parts
     robot_contacts: list = []
     sensors.contacts.update(robot_contacts)
