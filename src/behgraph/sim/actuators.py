@@ -58,7 +58,8 @@ class ServoBank:
         self.targets: FloatArray = np.zeros(JOINT_COUNT)
         self.target_velocities: FloatArray = np.zeros(JOINT_COUNT)
         self._last_set_time = [-math.inf] * LEG_COUNT
-        self._feedforward_until = np.full(LEG_COUNT, np.inf)
+        # plain floats: the expiry check runs every cycle, numpy's per-call overhead dominates
+        self._feedforward_until = [math.inf] * LEG_COUNT
         self._next_expiry = math.inf
         self._commands: FloatArray = np.zeros(model.skeleton.getNumDofs())
         self._upper: FloatArray = np.broadcast_to(self.velocity_limit, (JOINT_COUNT,)).copy()
@@ -87,7 +88,7 @@ class ServoBank:
         """Set all targets to `q` (6, 3) with no feed-forward (e.g. to hold a pose)."""
         self.targets[:] = np.asarray(q, dtype=float).ravel()
         self.target_velocities[:] = 0.0
-        self._feedforward_until[:] = np.inf
+        self._feedforward_until = [math.inf] * LEG_COUNT
         self._next_expiry = math.inf
 
     def set_leg_target(self, leg: int, q: FloatArray, time: float) -> None:
@@ -98,30 +99,31 @@ class ServoBank:
         than FEEDFORWARD_MAX_INTERVAL apart get none: a lone jump is a step, not a ramp.
         """
         first = JOINTS_PER_LEG * leg
-        block = slice(first, first + JOINTS_PER_LEG)
         elapsed = time - self._last_set_time[leg]
         # plain floats: numpy's per-call overhead dominates on 3-vectors (same values)
         q0, q1, q2 = np.asarray(q, dtype=float).tolist()
         targets = self.targets
         if self.feedforward and 0.0 < elapsed <= FEEDFORWARD_MAX_INTERVAL + 1e-9:
-            old0, old1, old2 = targets[block].tolist()
-            self.target_velocities[block] = (
-                (q0 - old0) / elapsed,
-                (q1 - old1) / elapsed,
-                (q2 - old2) / elapsed,
+            old0, old1, old2 = targets[first : first + JOINTS_PER_LEG].tolist()
+            _set_row(
+                self.target_velocities,
+                first,
+                ((q0 - old0) / elapsed, (q1 - old1) / elapsed, (q2 - old2) / elapsed),
             )
             self._feedforward_until[leg] = time + elapsed
             self._next_expiry = min(self._next_expiry, time + elapsed)
         else:
-            self.target_velocities[block] = 0.0
-        targets[block] = (q0, q1, q2)
+            _set_row(self.target_velocities, first, (0.0, 0.0, 0.0))
+        _set_row(targets, first, (q0, q1, q2))
         self._last_set_time[leg] = time
 
     def _expire_feedforward(self, time: float) -> None:
-        expired = self._feedforward_until <= time + 1e-9
-        self.target_velocities.reshape(LEG_COUNT, JOINTS_PER_LEG)[expired] = 0.0
-        self._feedforward_until[expired] = np.inf
-        self._next_expiry = float(self._feedforward_until.min())
+        until, limit = self._feedforward_until, time + 1e-9
+        for leg, end in enumerate(until):
+            if end <= limit:
+                _set_row(self.target_velocities, JOINTS_PER_LEG * leg, (0.0, 0.0, 0.0))
+                until[leg] = math.inf
+        self._next_expiry = min(until)
 
     def apply(self, time: float) -> None:
         """Compute and set the velocity commands for the physics step starting at `time`."""
@@ -140,3 +142,8 @@ class ServoBank:
         if velocity.base is not self._commands:
             self._commands[self._dofs] = velocity
         self._skeleton.setCommands(self._commands)
+
+
+def _set_row(values: FloatArray, first: int, row: tuple[float, float, float]) -> None:
+    """values[first : first + 3] = row, element by element (a slice assignment costs 2.5x)."""
+    values[first], values[first + 1], values[first + 2] = row
