@@ -247,7 +247,7 @@ class GroundTruthSampler:
         k = len(self._times)
         if self.keep_snapshots and (self._first + k) % SNAPSHOT_EVERY == 0:
             self.snapshots.append(sim.ground_truth())
-        pose = self._trunk.getWorldTransform().matrix()
+        pose = self._trunk.getTransform().matrix()
         self._poses[k] = pose  # raises IndexError when full, as the trace would
         self._positions[k] = self._skeleton.getPositions()
         self._com[k] = self._skeleton.getCOM()

@@ -22,8 +22,9 @@ OTHER = -1  # not a robot shape (the ground)
 TRUNK = 6  # part index of the trunk; 0..5 the feet, 7..12 the tibias, 13..18 the femurs
 
 
-RobotContact = tuple[int, FloatArray, FloatArray]
-"""A contact on the robot: part index, world point, force on the robot (world, N)."""
+RobotContact = tuple[int, FloatArray, tuple[float, float, float]]
+"""A contact on the robot: part index, world point, force on the robot (world, N; plain floats:
+the sensors' Jᵀf takes it apart into floats anyway)."""
 
 
 class ContactReader:
@@ -62,7 +63,7 @@ class ContactReader:
         The foot forces are summed in plain floats, contact by contact in DART's order: the
         same additions (starting from 0.0) as numpy's row by row, without its per-call cost.
         """
-        sums = [[0.0, 0.0, 0.0] for _ in range(LEG_COUNT)]
+        sums = [0.0] * (3 * LEG_COUNT)  # row by row: foot 0 x, y, z, foot 1 x, ...
         leg_touch = [False] * LEG_COUNT
         trunk_touch = False
         part_of_object = self._part_of_object
@@ -73,28 +74,22 @@ class ContactReader:
             part2 = entry2[1] if entry2 is not None else self._part(object2)
             if part1 == OTHER and part2 == OTHER:
                 continue
-            force = contact.force  # on object 1; object 2 receives the opposite
-            fx, fy, fz = force.tolist()
-            for part, sign in ((part1, 1.0), (part2, -1.0)):
+            fx, fy, fz = contact.force.tolist()  # on object 1; object 2 receives the opposite
+            for part, force in ((part1, (fx, fy, fz)), (part2, (-fx, -fy, -fz))):
                 if part == OTHER:
                     continue
                 if part < LEG_COUNT:
-                    row = sums[part]
-                    if sign > 0:
-                        row[0] += fx
-                        row[1] += fy
-                        row[2] += fz
-                    else:
-                        row[0] += -fx
-                        row[1] += -fy
-                        row[2] += -fz
+                    first = 3 * part
+                    sums[first] += force[0]
+                    sums[first + 1] += force[1]
+                    sums[first + 2] += force[2]
                 elif part == TRUNK:
                     trunk_touch = True
                 else:
                     leg_touch[part_leg(part)[0]] = True
                 if robot_contacts is not None:
-                    robot_contacts.append((part, contact.point, force if sign > 0 else -force))
-        self.foot_force = np.array(sums)
+                    robot_contacts.append((part, contact.point, force))
+        self.foot_force = np.array(sums).reshape(LEG_COUNT, 3)
         self._leg_touch = leg_touch
         self.trunk_touch = trunk_touch
 

@@ -148,7 +148,8 @@ class SensorSuite:
         return self._robot_contacts
 
     def read(self) -> SensorReadings:
-        transform = self._model.trunk.getWorldTransform()
+        # getTransform(): the world transform, as getWorldTransform() gives it, ~3 µs cheaper
+        transform = self._model.trunk.getTransform()
         rotation, translation = transform.rotation(), transform.translation()
         joint_angles = self._skeleton.getPositions()[self._model.leg_dofs]
         self._robot_contacts.clear()
@@ -205,7 +206,7 @@ class SensorSuite:
             p0 = r00 * vx + r10 * vy + r20 * vz
             p1 = r01 * vx + r11 * vy + r21 * vz
             p2 = r02 * vx + r12 * vy + r22 * vz
-            vx, vy, vz = force.tolist()
+            vx, vy, vz = force
             f0 = r00 * vx + r10 * vy + r20 * vz
             f1 = r01 * vx + r11 * vy + r21 * vz
             f2 = r02 * vx + r12 * vy + r22 * vz
@@ -251,8 +252,10 @@ class SensorSuite:
     def _add_heading_error(self, readings: SensorReadings) -> None:
         """The integrated gyro's error: drift·t plus an angle random walk (seeded)."""
         config = self._config
+        if not (config.heading_drift or config.heading_walk):
+            return  # the error stays 0.0
         now = float(self._world.getTime())
-        if self._last_time is not None and (config.heading_drift or config.heading_walk):
+        if self._last_time is not None:
             dt = max(now - self._last_time, 0.0)
             self._heading_error += config.heading_drift * dt
             if config.heading_walk > 0:
