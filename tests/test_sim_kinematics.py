@@ -87,3 +87,31 @@ def test_ground_truth_foot_velocities_match_dart() -> None:
     )
     assert np.abs(dart_velocities).max() > 0.05  # really moving
     assert truth.foot_velocities == pytest.approx(dart_velocities, abs=1e-9)
+
+
+@pytest.mark.parametrize("robot", [None, "robots/arachne/arachne.urdf"], ids=["lauron", "arachne"])
+def test_trunk_poses_from_positions_are_dart_s_world_transforms_bit_for_bit(
+    robot: str | None,
+) -> None:
+    """The ground-truth sampler stores positions only and rebuilds the trunk's pose from them
+    (Simulation.trunk_poses): it must be exactly what getWorldTransform() reported each step."""
+    from pathlib import Path
+
+    from behgraph.robot.description import load_robot
+    from behgraph.sim.terrain import RoughTerrain
+
+    root = Path(__file__).resolve().parent.parent
+    description = None if robot is None else load_robot(root / robot)
+    sim = Simulation.create(terrain=RoughTerrain(), robot=description, seed=2, settle_time=0.1)
+    q = sim.kinematics.reference_joint_angles()
+    q[:3, 0] += 0.3  # left legs swing: the trunk turns, tilts and moves
+    q[0, 1] += 0.3
+    sim.set_joint_targets(q)
+    positions, transforms = [], []
+    for _ in range(40):
+        sim.step()
+        positions.append(sim.model.skeleton.getPositions())
+        transforms.append(sim.model.trunk.getWorldTransform().matrix())
+    poses = sim.trunk_poses(np.array(positions))
+    assert np.abs(np.array(positions)[:, :3]).max() > 1e-3  # really rotated
+    assert poses.tobytes() == np.array(transforms).tobytes()

@@ -193,14 +193,14 @@ def make_plant(options: RunOptions, schedule: Schedule | None = None) -> Any:
 class GroundTruthSampler:
     """The runner's per-cycle hook: one ground-truth sample, and progress.
 
-    Each cycle stores only what the figures need, straight from the simulation (the trunk's
-    world transform as one 4 × 4 matrix, the skeleton's positions, the centre of mass, the time
-    and the trunk contact flag of this cycle's contact update) into preallocated buffers; the
-    trace is filled from them in one batch by `finish()` (call it before reading the trace):
-    the trunk's roll, pitch and yaw, and the feet — through the same kinematics the model is
-    built from — with their clearance above the terrain. Progress reports finish the samples
-    taken so far first. Full snapshots are kept every SNAPSHOT_EVERY cycles for the animation
-    when asked for.
+    Each cycle stores only what the figures need, straight from the simulation (the skeleton's
+    positions, the centre of mass, the time and the trunk contact flag of this cycle's contact
+    update) into preallocated buffers; the trace is filled from them in one batch by `finish()`
+    (call it before reading the trace): the trunk's world transform (from the positions,
+    `Simulation.trunk_poses`, bit for bit the one DART reports), its roll, pitch and yaw, and
+    the feet — through the same kinematics the model is built from — with their clearance above
+    the terrain. Progress reports finish the samples taken so far first. Full snapshots are
+    kept every SNAPSHOT_EVERY cycles for the animation when asked for.
     """
 
     def __init__(
@@ -222,10 +222,13 @@ class GroundTruthSampler:
         self._rest = sim.terrain.foot_rest_height
         self._rest_cache: list[tuple[float, float, float]] = [(math.inf, math.inf, 0.0)] * 6
         model = sim.model
-        self._trunk, self._skeleton, self._leg_dofs = model.trunk, model.skeleton, model.leg_dofs
+        self._skeleton, self._leg_dofs, self._trunk_dofs = (
+            model.skeleton,
+            model.leg_dofs,
+            sim.trunk_dofs,
+        )
         self._contacts = sim.sensors.contacts
         capacity = trace.capacity - trace.count
-        self._poses = np.zeros((capacity, 4, 4))
         self._positions = np.zeros((capacity, model.skeleton.getNumDofs()))
         self._com = np.zeros((capacity, 3))
         self._times: list[float] = []
@@ -247,9 +250,8 @@ class GroundTruthSampler:
         k = len(self._times)
         if self.keep_snapshots and (self._first + k) % SNAPSHOT_EVERY == 0:
             self.snapshots.append(sim.ground_truth())
-        pose = self._trunk.getTransform().matrix()
-        self._poses[k] = pose  # raises IndexError when full, as the trace would
-        self._positions[k] = self._skeleton.getPositions()
+        positions = self._skeleton.getPositions()
+        self._positions[k] = positions  # raises IndexError when full, as the trace would
         self._com[k] = self._skeleton.getCOM()
         self._times.append(sim.time)
         self._trunk_touch.append(bool(self._contacts.trunk_touch))
@@ -257,7 +259,8 @@ class GroundTruthSampler:
         if self.progress is not None and (done % self.report_every == 0 or done == self.cycles):
             self.finish()
             self.progress(done * self.trace.dt, self.cycles * self.trace.dt, self.figures())
-        return not math.isfinite(pose[2, 3])  # a broken state ends the run (a fall)
+        # a broken state ends the run (a fall): the trunk's pose is no longer finite
+        return not all(map(math.isfinite, positions[self._trunk_dofs].tolist()))
 
     def finish(self) -> None:
         """Put every sample taken so far into the trace: trunk (position, roll, pitch, yaw,
@@ -267,7 +270,8 @@ class GroundTruthSampler:
         if end == start:
             return
         trace, first = self.trace, self.trace.count
-        poses = self._poses[start:end]
+        positions = self._positions[start:end]
+        poses = self.sim.trunk_poses(positions)
         tilt = []
         for (r00, _, _), (r10, _, _), (r20, r21, r22) in poses[:, :3, :3].tolist():
             pitch = -math.asin(max(-1.0, min(1.0, r20)))
@@ -279,7 +283,7 @@ class GroundTruthSampler:
             self._com[start:end],
             np.array(self._trunk_touch[start:end], dtype=bool),
         )
-        joints = self._positions[start:end][:, self._leg_dofs].reshape(end - start, metrics.LEGS, 3)
+        joints = positions[:, self._leg_dofs].reshape(end - start, metrics.LEGS, 3)
         local = self.sim.kinematics.foot_positions_many(joints)
         rotations = np.ascontiguousarray(poses[:, :3, :3])
         feet = local @ rotations.transpose(0, 2, 1) + trace.trunk[first : trace.count, None, :]

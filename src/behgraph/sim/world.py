@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import ClassVar
 
 import dartpy as dart
 import numpy as np
@@ -40,7 +41,8 @@ DETECTORS = {
     "bullet": dart.simulation.CollisionDetectorType.BULLET,
 }
 DROP_HEIGHT = 0.001  # m, gap between the lowest foot and the ground at placement
-FREE_Z_DOF = 5  # the free joint's DOFs: rotation vector, then translation x, y, z
+FREE_DOFS = 6  # the trunk's free joint: rotation vector, then translation x, y, z
+FREE_Z_DOF = 5  # its translation z
 
 
 @dataclass(frozen=True)
@@ -69,6 +71,8 @@ class GroundTruth:
 
 class Simulation:
     """One hexapod on one terrain. Build with `Simulation.create`."""
+
+    trunk_dofs: ClassVar[slice] = slice(0, FREE_DOFS)  # the trunk's free joint's positions
 
     def __init__(
         self,
@@ -245,6 +249,18 @@ class Simulation:
 
     def read_sensors(self) -> SensorReadings:
         return self.sensors.read()
+
+    @staticmethod
+    def trunk_poses(positions: FloatArray) -> FloatArray:
+        """(n, 4, 4) trunk world transforms of n stored rows of skeleton positions.
+
+        The trunk hangs from the world by a free joint without offsets (behgraph.sim.model,
+        urdf_model), so its world transform is the joint's: DART's conversion of the first six
+        positions (rotation vector, translation) gives getWorldTransform()'s matrix bit for bit.
+        """
+        convert = dart.dynamics.FreeJoint.convertToTransform
+        trunk = Simulation.trunk_dofs
+        return np.array([convert(row[trunk]).matrix() for row in positions]).reshape(-1, 4, 4)
 
     def ground_truth(self) -> GroundTruth:
         """One snapshot of the exact state (a few tens of microseconds)."""
