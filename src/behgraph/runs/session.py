@@ -236,15 +236,6 @@ class GroundTruthSampler:
         self._first = trace.count  # the trace's sample of this sampler's first cycle
         self._finished = 0  # samples already in the trace
 
-    def _rest_height(self, leg: int, x: float, y: float) -> float:
-        """The terrain's rest height under a foot, recomputed only when it moved 0.5 mm."""
-        cached_x, cached_y, height = self._rest_cache[leg]
-        if abs(x - cached_x) < 5e-4 and abs(y - cached_y) < 5e-4:
-            return height
-        height = self._rest(x, y, self.radius, self.sim.seed)
-        self._rest_cache[leg] = (x, y, height)
-        return height
-
     def __call__(self, executor: Executor) -> bool:
         sim = self.sim
         k = len(self._times)
@@ -287,14 +278,25 @@ class GroundTruthSampler:
         local = self.sim.kinematics.foot_positions_many(joints)
         rotations = np.ascontiguousarray(poses[:, :3, :3])
         feet = local @ rotations.transpose(0, 2, 1) + trace.trunk[first : trace.count, None, :]
-        clearance = np.array(
-            [
-                [z - self._rest_height(leg, x, y) for leg, (x, y, z) in enumerate(sample)]
-                for sample in feet.tolist()
-            ]
-        )
-        trace.set_feet(first, feet, clearance, local)
+        trace.set_feet(first, feet, self._clearance(feet), local)
         self._finished = end
+
+    def _clearance(self, feet: np.ndarray) -> np.ndarray:
+        """(n, 6) height of each foot of (n, 6, 3) world feet above the terrain's rest height
+        under it, recomputed only when the foot moved 0.5 mm (a costly query on rough ground);
+        leg by leg, the cache in locals."""
+        rest, radius, seed = self._rest, self.radius, self.sim.seed
+        columns = []
+        for leg in range(feet.shape[1]):
+            cached_x, cached_y, height = self._rest_cache[leg]
+            column = []
+            for x, y, z in feet[:, leg].tolist():
+                if not (abs(x - cached_x) < 5e-4 and abs(y - cached_y) < 5e-4):
+                    cached_x, cached_y, height = x, y, rest(x, y, radius, seed)
+                column.append(z - height)
+            self._rest_cache[leg] = (cached_x, cached_y, height)
+            columns.append(column)
+        return np.array(columns).T
 
     def figures(self) -> dict[str, float]:
         """The run so far: distance along the initial heading (m), and whether it fell."""
