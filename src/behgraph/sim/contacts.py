@@ -1,9 +1,10 @@
 """Contact forces of the last physics step, attributed to the robot's parts.
 
 Each contact of DART's last collision result is matched to the robot part it touches through a
-cache keyed by the identity of DART's collision-object wrappers (the same C++ object always comes
-back as the same Python object while a reference is held): no per-contact string lookups. Both
-object orders are handled — detectors differ in which side comes first.
+cache keyed by DART's collision-object wrappers themselves (they hash by identity, and the same
+C++ object always comes back as the same Python object while a reference is held): no
+per-contact string lookups. Both object orders are handled — detectors differ in which side
+comes first.
 """
 
 from __future__ import annotations
@@ -27,6 +28,20 @@ RobotContact = tuple[int, FloatArray, tuple[float, float, float]]
 the sensors' Jᵀf takes it apart into floats anyway)."""
 
 
+class PartsByObject(dict[Any, int]):
+    """DART collision object -> robot part (OTHER if not the robot's), its shape's name looked
+    up on first sight. Holding each object as a key keeps DART handing back the same wrapper."""
+
+    def __init__(self, shape_parts: dict[str, int]) -> None:
+        super().__init__()
+        self._part_of_name = dict(shape_parts)
+
+    def __missing__(self, collision_object: Any) -> int:  # a dartpy CollisionObject (untyped)
+        name = collision_object.getShapeFrame().getName()
+        part = self[collision_object] = self._part_of_name.get(name, OTHER)
+        return part
+
+
 class ContactReader:
     """Reads DART's last collision result into per-foot forces and robot-contact flags.
 
@@ -36,8 +51,7 @@ class ContactReader:
 
     def __init__(self, world: dart.simulation.World, shape_parts: dict[str, int]) -> None:
         self._world = world
-        self._part_of_name = dict(shape_parts)
-        self._part_of_object: dict[int, tuple[object, int]] = {}
+        self._parts = PartsByObject(shape_parts)
         self.foot_force: FloatArray = np.zeros((LEG_COUNT, 3))  # world frame, on the foot
         self._leg_touch = [False] * LEG_COUNT
         self.trunk_touch = False
@@ -48,15 +62,6 @@ class ContactReader:
         controller's sensors do not need it)."""
         return np.array(self._leg_touch)
 
-    def _part(self, collision_object: Any) -> int:  # a dartpy CollisionObject (untyped)
-        entry = self._part_of_object.get(id(collision_object))
-        if entry is None:
-            name = collision_object.getShapeFrame().getName()
-            # Holding the wrapper keeps its id unique and makes DART hand back the same object.
-            entry = (collision_object, self._part_of_name.get(name, OTHER))
-            self._part_of_object[id(collision_object)] = entry
-        return entry[1]
-
     def update(self, robot_contacts: list[RobotContact] | None = None) -> None:
         """Recompute the readings; if a list is given, append every contact on the robot.
 
@@ -66,12 +71,9 @@ class ContactReader:
         sums = [0.0] * (3 * LEG_COUNT)  # row by row: foot 0 x, y, z, foot 1 x, ...
         leg_touch = [False] * LEG_COUNT
         trunk_touch = False
-        part_of_object = self._part_of_object
+        parts = self._parts
         for contact in self._world.getLastCollisionResult().getContacts():
-            object1, object2 = contact.collisionObject1, contact.collisionObject2
-            entry1, entry2 = part_of_object.get(id(object1)), part_of_object.get(id(object2))
-            part1 = entry1[1] if entry1 is not None else self._part(object1)
-            part2 = entry2[1] if entry2 is not None else self._part(object2)
+            part1, part2 = parts[contact.collisionObject1], parts[contact.collisionObject2]
             if part1 == OTHER and part2 == OTHER:
                 continue
             fx, fy, fz = contact.force.tolist()  # on object 1; object 2 receives the opposite

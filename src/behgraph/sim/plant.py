@@ -86,7 +86,7 @@ class LauronPlant(Plant):
         scalars["heading"].value = readings.heading
 
     def control(self) -> None:
-        now = self.sim.time  # one reading for all legs: nothing steps in between
+        servos, now = self.sim.servos, self.sim.time  # one time for all legs: nothing steps
         for leg, port in enumerate(self._targets):
             target = port.value
             if target is None:
@@ -97,7 +97,7 @@ class LauronPlant(Plant):
                     f"joint_targets[{leg}] ({LEG_NAMES[leg]}): expected 3 finite angles (rad), "
                     f"got {target!r}"
                 )
-            self.sim.servos.set_leg_target(leg, q, now)
+            servos.set_leg_target(leg, q, now)
 
     def advance(self, seconds: float) -> None:
         self.sim.advance(seconds)

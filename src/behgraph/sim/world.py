@@ -226,12 +226,13 @@ class Simulation:
 
     def advance_steps(self, steps: int) -> None:
         """`steps` physics steps, servo command every step."""
-        servos, world, origin, culling = self.servos, self.world, self._time_origin, self.culling
+        apply, step, now = self.servos.apply, self.world.step, self.world.getTime
+        origin, culling = self._time_origin, self.culling
         for _ in range(steps):
             if culling is not None and self._steps % self._cull_every == 0:
                 culling.update()
-            servos.apply(world.getTime() - origin)
-            world.step()
+            apply(now() - origin)
+            step()
             self._steps += 1
 
     # ------------------------------------------------------------------ commands
