@@ -193,14 +193,14 @@ def make_plant(options: RunOptions, schedule: Schedule | None = None) -> Any:
 class GroundTruthSampler:
     """The runner's per-cycle hook: one ground-truth sample, and progress.
 
-    Each cycle stores only what the figures need, straight from the simulation (the trunk's
-    world transform as one 4 × 4 matrix, the skeleton's positions, the centre of mass, the time
-    and the trunk contact flag of this cycle's contact update) into preallocated buffers; the
-    trace is filled from them in one batch by `finish()` (call it before reading the trace):
-    the trunk's roll, pitch and yaw, and the feet — through the same kinematics the model is
-    built from — with their clearance above the terrain. Progress reports finish the samples
-    taken so far first. Full snapshots are kept every SNAPSHOT_EVERY cycles for the animation
-    when asked for.
+    Each cycle stores only what the figures need, straight from the simulation (the skeleton's
+    positions, the centre of mass, the time and the trunk contact flag of this cycle's contact
+    update) into preallocated buffers; the trace is filled from them in one batch by `finish()`
+    (call it before reading the trace): the trunk's world transform (from the positions,
+    `Simulation.trunk_poses`, bit for bit the one DART reports), its roll, pitch and yaw, and
+    the feet — through the same kinematics the model is built from — with their clearance above
+    the terrain. Progress reports finish the samples taken so far first. Full snapshots are
+    kept every SNAPSHOT_EVERY cycles for the animation when asked for.
     """
 
     def __init__(
@@ -222,10 +222,13 @@ class GroundTruthSampler:
         self._rest = sim.terrain.foot_rest_height
         self._rest_cache: list[tuple[float, float, float]] = [(math.inf, math.inf, 0.0)] * 6
         model = sim.model
-        self._trunk, self._skeleton, self._leg_dofs = model.trunk, model.skeleton, model.leg_dofs
+        self._skeleton, self._leg_dofs, self._trunk_dofs = (
+            model.skeleton,
+            model.leg_dofs,
+            sim.trunk_dofs,
+        )
         self._contacts = sim.sensors.contacts
         capacity = trace.capacity - trace.count
-        self._poses = np.zeros((capacity, 4, 4))
         self._positions = np.zeros((capacity, model.skeleton.getNumDofs()))
         self._com = np.zeros((capacity, 3))
         self._times: list[float] = []
@@ -233,23 +236,13 @@ class GroundTruthSampler:
         self._first = trace.count  # the trace's sample of this sampler's first cycle
         self._finished = 0  # samples already in the trace
 
-    def _rest_height(self, leg: int, x: float, y: float) -> float:
-        """The terrain's rest height under a foot, recomputed only when it moved 0.5 mm."""
-        cached_x, cached_y, height = self._rest_cache[leg]
-        if abs(x - cached_x) < 5e-4 and abs(y - cached_y) < 5e-4:
-            return height
-        height = self._rest(x, y, self.radius, self.sim.seed)
-        self._rest_cache[leg] = (x, y, height)
-        return height
-
     def __call__(self, executor: Executor) -> bool:
         sim = self.sim
         k = len(self._times)
         if self.keep_snapshots and (self._first + k) % SNAPSHOT_EVERY == 0:
             self.snapshots.append(sim.ground_truth())
-        pose = self._trunk.getWorldTransform().matrix()
-        self._poses[k] = pose  # raises IndexError when full, as the trace would
-        self._positions[k] = self._skeleton.getPositions()
+        positions = self._skeleton.getPositions()
+        self._positions[k] = positions  # raises IndexError when full, as the trace would
         self._com[k] = self._skeleton.getCOM()
         self._times.append(sim.time)
         self._trunk_touch.append(bool(self._contacts.trunk_touch))
@@ -257,7 +250,8 @@ class GroundTruthSampler:
         if self.progress is not None and (done % self.report_every == 0 or done == self.cycles):
             self.finish()
             self.progress(done * self.trace.dt, self.cycles * self.trace.dt, self.figures())
-        return not math.isfinite(pose[2, 3])  # a broken state ends the run (a fall)
+        # a broken state ends the run (a fall): the trunk's pose is no longer finite
+        return not all(map(math.isfinite, positions[self._trunk_dofs].tolist()))
 
     def finish(self) -> None:
         """Put every sample taken so far into the trace: trunk (position, roll, pitch, yaw,
@@ -267,7 +261,8 @@ class GroundTruthSampler:
         if end == start:
             return
         trace, first = self.trace, self.trace.count
-        poses = self._poses[start:end]
+        positions = self._positions[start:end]
+        poses = self.sim.trunk_poses(positions)
         tilt = []
         for (r00, _, _), (r10, _, _), (r20, r21, r22) in poses[:, :3, :3].tolist():
             pitch = -math.asin(max(-1.0, min(1.0, r20)))
@@ -279,18 +274,29 @@ class GroundTruthSampler:
             self._com[start:end],
             np.array(self._trunk_touch[start:end], dtype=bool),
         )
-        joints = self._positions[start:end][:, self._leg_dofs].reshape(end - start, metrics.LEGS, 3)
+        joints = positions[:, self._leg_dofs].reshape(end - start, metrics.LEGS, 3)
         local = self.sim.kinematics.foot_positions_many(joints)
         rotations = np.ascontiguousarray(poses[:, :3, :3])
         feet = local @ rotations.transpose(0, 2, 1) + trace.trunk[first : trace.count, None, :]
-        clearance = np.array(
-            [
-                [z - self._rest_height(leg, x, y) for leg, (x, y, z) in enumerate(sample)]
-                for sample in feet.tolist()
-            ]
-        )
-        trace.set_feet(first, feet, clearance, local)
+        trace.set_feet(first, feet, self._clearance(feet), local)
         self._finished = end
+
+    def _clearance(self, feet: np.ndarray) -> np.ndarray:
+        """(n, 6) height of each foot of (n, 6, 3) world feet above the terrain's rest height
+        under it, recomputed only when the foot moved 0.5 mm (a costly query on rough ground);
+        leg by leg, the cache in locals."""
+        rest, radius, seed = self._rest, self.radius, self.sim.seed
+        columns = []
+        for leg in range(feet.shape[1]):
+            cached_x, cached_y, height = self._rest_cache[leg]
+            column = []
+            for x, y, z in feet[:, leg].tolist():
+                if not (abs(x - cached_x) < 5e-4 and abs(y - cached_y) < 5e-4):
+                    cached_x, cached_y, height = x, y, rest(x, y, radius, seed)
+                column.append(z - height)
+            self._rest_cache[leg] = (cached_x, cached_y, height)
+            columns.append(column)
+        return np.array(columns).T
 
     def figures(self) -> dict[str, float]:
         """The run so far: distance along the initial heading (m), and whether it fell."""
