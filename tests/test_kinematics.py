@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -11,6 +12,8 @@ from hypothesis import strategies as st
 
 from behgraph.robot.config import RobotConfig
 from behgraph.robot.kinematics import HexapodKinematics, UnreachableError
+from behgraph.robot.lauron import lauron_chain, translation
+from behgraph.robot.leg_chain import PlanarLeg, leg_solver
 
 KIN = HexapodKinematics(RobotConfig())
 ALPHA, BETA, GAMMA = (tuple(limits) for limits in KIN.limits[0])
@@ -172,3 +175,44 @@ def test_ik_of_a_list_equals_ik_of_an_array() -> None:
     q_int, _ = KIN.solve(2, np.array((0, 1, 0)))
     q_float, _ = KIN.solve(2, np.array((0.0, 1.0, 0.0)))
     assert np.array_equal(q_int, q_float)
+
+
+def test_a_target_inside_the_folded_leg_is_unreachable_with_its_reason() -> None:
+    leg = KIN.legs[0]
+    near_the_beta_axis = leg.o0 + leg.e_u * (leg.u1 + 0.001) + leg.e_z * leg.z1
+    q, reason = KIN.solve(0, near_the_beta_axis)
+    assert reason == "0.0010 m from the beta axis, closer than the folded leg"
+    assert np.all((KIN.limits[0, :, 0] <= q) & (q <= KIN.limits[0, :, 1]))
+
+
+def test_a_target_nearer_the_alpha_axis_than_the_sideways_offset_is_unreachable() -> None:
+    chain = lauron_chain(RobotConfig(), 0)
+    knee = translation(RobotConfig().leg.femur_length, 0.02, 0.0)  # 2 cm along the pitch axis
+    leg = leg_solver(dataclasses.replace(chain, origins=(*chain.origins[:2], knee)))
+    assert isinstance(leg, PlanarLeg)
+    q, reason = leg.solve(leg.o0 + leg.e_u * 0.01 - leg.e_z * 0.15)
+    assert reason == "0.0100 m from the alpha axis, closer than the leg's sideways offset 0.0200 m"
+    assert np.all((chain.limits[:, 0] <= q) & (q <= chain.limits[:, 1]))
+    assert leg.solve(leg.o0 + leg.e_u * 0.25 - leg.e_z * 0.15)[1] is None
+
+
+def test_a_pose_within_rounding_of_a_joint_limit_is_reachable_and_clamped_to_it() -> None:
+    """Up to 1e-9 rad beyond a limit counts as on it: no reason, the angle clamped; further
+    beyond is a joint-limit violation naming the joint."""
+    high = KIN.limits[0, 0, 1]
+    q, reason = KIN.solve(0, KIN.foot_position(0, np.array((high + 5e-10, 0.2, -0.5))))
+    assert reason is None and q[0] == high
+    q, reason = KIN.solve(0, KIN.foot_position(0, np.array((high + 1e-6, 0.2, -0.5))))
+    assert reason is not None and reason.startswith("joint limits exceeded (alpha 40.0 deg")
+    assert q[0] == high
+
+
+def test_the_ik_projects_onto_the_leg_plane_with_the_same_dot_products_as_ndarray_dot() -> None:
+    """The IK takes (u, w, z) of a target in one BLAS call: bit for bit the three dot products
+    (fused multiply-adds) that `ndarray.dot` gives, or recordings would change."""
+    rng = np.random.default_rng(13)
+    for leg in KIN.legs:
+        for target in rng.normal(0.0, 0.3, size=(500, 3)):
+            d = target - leg.o0
+            expected = [float(d.dot(leg.e_u)), float(d.dot(leg.e_w)), float(d.dot(leg.e_z))]
+            assert d.dot(leg._to_leg_plane).tolist() == expected

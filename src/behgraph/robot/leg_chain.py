@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from math import acos, atan2, cos, hypot, sin, sqrt
 from typing import Protocol
 
 import numpy as np
@@ -29,6 +30,7 @@ FloatArray = NDArray[np.float64]
 Point = tuple[float, float, float]
 
 _REACH_EPS = 1e-9
+_ABOVE_ONE, _BELOW_MINUS_ONE = 1 + _REACH_EPS, -1 - _REACH_EPS  # cos of a reachable bend
 _PARALLEL_EPS = 1e-9
 JOINT_LABELS = ("alpha", "beta", "gamma")
 
@@ -97,6 +99,7 @@ def _point_of(vector: FloatArray) -> Point:
 
 
 _PI, _TAU = math.pi, 2 * math.pi
+_FLOAT64 = np.dtype(np.float64)
 
 
 def _wrap(angle: float) -> float:
@@ -138,21 +141,24 @@ class PlanarLeg:
         u2, w2, z2 = basis @ (origins[2] - o0)
         up, wp, zp = basis @ (foot - o0)
         self.o0, self.e_u, self.e_w, self.e_z = o0, e_u, e_w, e_z
+        self._to_leg_plane = np.ascontiguousarray(basis.T)  # columns e_u, e_w, e_z
         self.u1, self.w1, self.z1 = float(u1), float(w1), float(z1)
         self.w2, self.wp = float(w2), float(wp)
-        self.femur = math.hypot(u2 - u1, z2 - z1)
-        self.tibia = math.hypot(up - u2, zp - z2)
-        self.femur0 = math.atan2(z2 - z1, u2 - u1)
-        self.tibia0 = math.atan2(zp - z2, up - u2)
+        self.femur = hypot(u2 - u1, z2 - z1)
+        self.tibia = hypot(up - u2, zp - z2)
+        self.femur0 = atan2(z2 - z1, u2 - u1)
+        self.tibia0 = atan2(zp - z2, up - u2)
         # the IK's law of cosines, its constant terms once
         self._femur2, self._tibia2 = self.femur**2, self.tibia**2
         self._bend_divisor = 2 * self.femur * self.tibia
         bend = _wrap(self.tibia0 - self.femur0)
         self.knee_sign = 1.0 if bend > 0 else -1.0
         self.yaw_origin = o0
-        self.neutral_heading = math.atan2(float(e_u[1]), float(e_u[0]))
+        self.neutral_heading = atan2(float(e_u[1]), float(e_u[0]))
         self.limits = chain.limits
         self._bounds = [(float(low), float(high)) for low, high in chain.limits]
+        self._reach_bounds = [(low - _REACH_EPS, high + _REACH_EPS) for low, high in self._bounds]
+        self._wp2 = self.wp * self.wp
         o, u, w, z = (_point_of(v) for v in (o0, e_u, e_w, e_z))
         self._e: tuple[Point, Point, Point, Point] = (o, u, w, z)
 
@@ -173,20 +179,20 @@ class PlanarLeg:
     def planar(self, q: FloatArray) -> tuple[float, float, float, float]:
         """(u, z) of the knee and of the foot in the leg plane."""
         femur, tibia = self._angles(float(q[1]), float(q[2]))
-        ku = self.u1 + self.femur * math.cos(femur)
-        kz = self.z1 + self.femur * math.sin(femur)
-        return ku, kz, ku + self.tibia * math.cos(tibia), kz + self.tibia * math.sin(tibia)
+        ku = self.u1 + self.femur * cos(femur)
+        kz = self.z1 + self.femur * sin(femur)
+        return ku, kz, ku + self.tibia * cos(tibia), kz + self.tibia * sin(tibia)
 
     def foot_position(self, q: FloatArray) -> FloatArray:
         """`planar` then `_to_trunk`, written out (every leg, several times a cycle)."""
         beta = float(q[1])
         femur = self.femur0 - self.s1 * beta
         tibia = self.tibia0 - self.s1 * beta - self.s2 * float(q[2])
-        ku = self.u1 + self.femur * math.cos(femur)
-        kz = self.z1 + self.femur * math.sin(femur)
-        u, z = ku + self.tibia * math.cos(tibia), kz + self.tibia * math.sin(tibia)
+        ku = self.u1 + self.femur * cos(femur)
+        kz = self.z1 + self.femur * sin(femur)
+        u, z = ku + self.tibia * cos(tibia), kz + self.tibia * sin(tibia)
         alpha, w = float(q[0]), self.wp
-        c, s = math.cos(alpha), math.sin(alpha)
+        c, s = cos(alpha), sin(alpha)
         x, y = u * c - w * s, u * s + w * c
         (ox, oy, oz), (ux, uy, uz), (wx, wy, wz), (zx, zy, zz) = self._e
         return np.array(
@@ -214,7 +220,7 @@ class PlanarLeg:
 
     def _joint_points(self, q: FloatArray) -> tuple[Point, Point, Point, Point]:
         alpha = float(q[0])
-        c, s = math.cos(alpha), math.sin(alpha)
+        c, s = cos(alpha), sin(alpha)
         ku, kz, fu, fz = self.planar(q)
         return (
             self._e[0],
@@ -234,10 +240,10 @@ class PlanarLeg:
         written out: this runs for every leg in contact, every cycle.
         """
         alpha, beta = float(q[0]), float(q[1])
-        c, s = math.cos(alpha), math.sin(alpha)
+        c, s = cos(alpha), sin(alpha)
         femur = self.femur0 - self.s1 * beta
-        ku = self.u1 + self.femur * math.cos(femur)
-        kz = self.z1 + self.femur * math.sin(femur)
+        ku = self.u1 + self.femur * cos(femur)
+        kz = self.z1 + self.femur * sin(femur)
         o, (ux, uy, uz), (wx, wy, wz), e_z = self._e
         ox, oy, oz = o
         zx, zy, zz = e_z
@@ -260,43 +266,29 @@ class PlanarLeg:
         return _jacobian_from_axes(self, q)
 
     def solve(self, position: FloatArray) -> tuple[FloatArray, str | None]:
-        if type(position) is not np.ndarray or position.dtype != np.float64:
+        if type(position) is not np.ndarray or position.dtype is not _FLOAT64:
             position = np.asarray(position, dtype=float)
-        d = position - self.o0
-        # ndarray.dot: the same BLAS dot as `@`, without the matmul ufunc's overhead
-        hu, hw, zt = float(d.dot(self.e_u)), float(d.dot(self.e_w)), float(d.dot(self.e_z))
+        # (u, w, z) = (position - o0)·(e_u, e_w, e_z): one BLAS call, the same fused
+        # multiply-adds as three `ndarray.dot`s (a plain-float sum differs in the last bit)
+        hu, hw, zt = (position - self.o0).dot(self._to_leg_plane).tolist()
         rho2 = hu * hu + hw * hw
-        reason = None
-        if rho2 < self.wp * self.wp:
-            reason = (
-                f"{math.sqrt(rho2):.4f} m from the alpha axis, closer than the leg's sideways "
-                f"offset {abs(self.wp):.4f} m"
-            )
-        u = math.sqrt(max(rho2 - self.wp * self.wp, 0.0))
-        alpha = (math.atan2(hw, hu) - math.atan2(self.wp, u) + _PI) % _TAU - _PI  # _wrap
+        u = sqrt(max(rho2 - self._wp2, 0.0))
+        alpha = (atan2(hw, hu) - atan2(self.wp, u) + _PI) % _TAU - _PI  # _wrap, written out
         du, dz = u - self.u1, zt - self.z1
-        reach = math.hypot(du, dz)
+        reach = hypot(du, dz)
         cos_bend = (reach * reach - self._femur2 - self._tibia2) / self._bend_divisor
-        if reason is None and cos_bend > 1 + _REACH_EPS:
-            reason = f"{reach:.4f} m from the beta axis, more than the leg's reach"
-        elif reason is None and cos_bend < -1 - _REACH_EPS:
-            reason = f"{reach:.4f} m from the beta axis, closer than the folded leg"
-        bend = self.knee_sign * math.acos(min(1.0, max(-1.0, cos_bend)))
-        femur = math.atan2(dz, du) - math.atan2(
-            self.tibia * math.sin(bend), self.femur + self.tibia * math.cos(bend)
-        )
+        bend = self.knee_sign * acos(min(1.0, max(-1.0, cos_bend)))
+        femur = atan2(dz, du) - atan2(self.tibia * sin(bend), self.femur + self.tibia * cos(bend))
         tibia = femur + bend
-        beta = (self.s1 * (self.femur0 - femur) + _PI) % _TAU - _PI  # _wrap, written out
+        beta = (self.s1 * (self.femur0 - femur) + _PI) % _TAU - _PI
         gamma = (self.s2 * (self.tibia0 - self.s1 * beta - tibia) + _PI) % _TAU - _PI
-        q = (alpha, beta, gamma)
         # plain floats: np.clip and the array comparisons cost more than the whole IK
         (low0, high0), (low1, high1), (low2, high2) = self._bounds
-        if reason is None and not (
-            low0 - _REACH_EPS <= alpha <= high0 + _REACH_EPS
-            and low1 - _REACH_EPS <= beta <= high1 + _REACH_EPS
-            and low2 - _REACH_EPS <= gamma <= high2 + _REACH_EPS
-        ):
-            reason = _limit_reason(np.array(q), self.limits)
+        within = low0 <= alpha <= high0 and low1 <= beta <= high1 and low2 <= gamma <= high2
+        if within and rho2 >= self._wp2 and _BELOW_MINUS_ONE <= cos_bend <= _ABOVE_ONE:
+            return np.array((alpha, beta, gamma)), None  # reachable: no reason, no clipping
+        q = (alpha, beta, gamma)
+        reason = self._unreachable(rho2, reach, cos_bend, q)
         clipped = (
             min(max(alpha, low0), high0),
             min(max(beta, low1), high1),
@@ -304,10 +296,27 @@ class PlanarLeg:
         )
         return np.array(clipped), reason
 
+    def _unreachable(self, rho2: float, reach: float, cos_bend: float, q: Point) -> str | None:
+        """Why `solve` found no exact configuration (None: within `_REACH_EPS` of one)."""
+        if rho2 < self._wp2:
+            return (
+                f"{sqrt(rho2):.4f} m from the alpha axis, closer than the leg's sideways "
+                f"offset {abs(self.wp):.4f} m"
+            )
+        if cos_bend > _ABOVE_ONE:
+            return f"{reach:.4f} m from the beta axis, more than the leg's reach"
+        if cos_bend < _BELOW_MINUS_ONE:
+            return f"{reach:.4f} m from the beta axis, closer than the folded leg"
+        alpha, beta, gamma = q
+        (low0, high0), (low1, high1), (low2, high2) = self._reach_bounds
+        if low0 <= alpha <= high0 and low1 <= beta <= high1 and low2 <= gamma <= high2:
+            return None
+        return _limit_reason(np.array(q), self.limits)
+
 
 def _rotation(axis: FloatArray, angle: float) -> FloatArray:
     x, y, z = axis
-    c, s = math.cos(angle), math.sin(angle)
+    c, s = cos(angle), sin(angle)
     t = 1.0 - c
     return np.array(
         (
@@ -337,7 +346,7 @@ class NumericLeg:
         origins, _, foot = chain.zero_pose_frames()
         self.yaw_origin = origins[0]
         outward = foot - origins[0]
-        self.neutral_heading = math.atan2(float(outward[1]), float(outward[0]))
+        self.neutral_heading = atan2(float(outward[1]), float(outward[0]))
         self.limits = chain.limits
         low, high = chain.limits[:, 0], chain.limits[:, 1]
         middle = np.where(np.isfinite(low + high), (low + high) / 2, 0.0)

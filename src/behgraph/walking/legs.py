@@ -36,6 +36,7 @@ class LegKinematics(Behaviour):
     def setup(self) -> None:
         self.leg = int(self.params.leg)
         self.kin = kinematics(getattr(self.params, "robot", ""))
+        self.solver = self.kin.legs[self.leg]  # this leg's FK and IK, looked up once
         self.command: np.ndarray | None = None
         self.joint_command: np.ndarray | None = None
 
@@ -43,7 +44,7 @@ class LegKinematics(Behaviour):
         angles = self.i.joint_angles.value
         if angles is None:
             return
-        position = self.kin.foot_position(self.leg, angles)
+        position = self.solver.foot_position(angles)
         if self.command is None:
             self.command = position
         self.o.foot_position.value = position
@@ -55,10 +56,10 @@ class LegKinematics(Behaviour):
     def control(self) -> None:
         target = self.i.foot_target.value
         if target is not None and (self.joint_command is None or target is not self.command):
-            joints, reason = self.kin.solve(self.leg, target)
+            joints, reason = self.solver.solve(target)
             # An unreachable target is projected onto the workspace, so that the held command
             # is a place the foot can actually be (otherwise balance would wait for it forever).
-            self.command = target if reason is None else self.kin.foot_position(self.leg, joints)
+            self.command = target if reason is None else self.solver.foot_position(joints)
             self.joint_command = joints
         if self.joint_command is not None:
             self.o.joint_targets.value = self.joint_command
