@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from behgraph.walking.legs import FootContact, LegKinematics
+from behgraph.walking.legs import FootContact, LegKinematics, low_pass
 from behgraph.walking.robot_model import kinematics
 from walking_fixtures import bind, ports
 
@@ -129,3 +129,19 @@ def test_inclination_filter_smooths_roll_and_pitch() -> None:
     tail = np.array(out[100:])
     np.testing.assert_allclose(tail.mean(axis=0), (0.05, -0.02), atol=0.002)
     assert tail.std(axis=0).max() < 0.004  # the noise cut to about a third
+
+
+def test_low_pass_equals_the_numpy_expression_bit_for_bit() -> None:
+    """Plain floats (a vec3 written out, other lengths element by element): the values of
+    state + weight·(sample − state), new arrays, and a length mismatch is an error."""
+    rng = np.random.default_rng(4)
+    for size in (2, 3, 4):
+        for _ in range(200):
+            state, sample = rng.normal(0.0, 10.0, size), rng.normal(0.0, 10.0, size)
+            weight = float(rng.uniform())
+            filtered = low_pass(state, sample, weight)
+            assert filtered.tobytes() == (state + weight * (sample - state)).tobytes()
+            assert filtered is not state and filtered.dtype == np.float64
+    assert low_pass(np.ones(3), [1, 2, 4], 0.5).tolist() == [1.0, 1.5, 2.5]
+    with pytest.raises(ValueError, match="zip"):
+        low_pass(np.zeros(3), np.zeros(2), 0.5)

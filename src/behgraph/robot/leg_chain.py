@@ -272,12 +272,16 @@ class PlanarLeg:
         # multiply-adds as three `ndarray.dot`s (a plain-float sum differs in the last bit)
         hu, hw, zt = (position - self.o0).dot(self._to_leg_plane).tolist()
         rho2 = hu * hu + hw * hw
-        u = sqrt(max(rho2 - self._wp2, 0.0))
+        # builtin max and min cost ~0.2 µs a call, more than the arithmetic: written out as
+        # they compare (max(a, b) is b only if b > a), so NaN and -0.0 come out the same
+        rest = rho2 - self._wp2
+        u = sqrt(0.0 if rest < 0.0 else rest)  # max(rest, 0.0)
         alpha = (atan2(hw, hu) - atan2(self.wp, u) + _PI) % _TAU - _PI  # _wrap, written out
         du, dz = u - self.u1, zt - self.z1
         reach = hypot(du, dz)
         cos_bend = (reach * reach - self._femur2 - self._tibia2) / self._bend_divisor
-        bend = self.knee_sign * acos(min(1.0, max(-1.0, cos_bend)))
+        above_minus_one = cos_bend if cos_bend > -1.0 else -1.0  # max(-1.0, cos_bend)
+        bend = self.knee_sign * acos(above_minus_one if above_minus_one < 1.0 else 1.0)
         femur = atan2(dz, du) - atan2(self.tibia * sin(bend), self.femur + self.tibia * cos(bend))
         tibia = femur + bend
         beta = (self.s1 * (self.femur0 - femur) + _PI) % _TAU - _PI

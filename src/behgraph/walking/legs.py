@@ -107,8 +107,11 @@ def low_pass(state: np.ndarray | None, sample: object, weight: float) -> np.ndar
     if state is None:
         return np.array(sample, dtype=float)
     values = sample if type(sample) is np.ndarray else np.asarray(sample, dtype=float)
-    pairs = zip(state.tolist(), values.tolist(), strict=True)
-    return np.array([s + weight * (v - s) for s, v in pairs])
+    old, new = state.tolist(), values.tolist()
+    if len(old) == 3 == len(new):  # six foot forces a cycle: the comprehension costs a third
+        (s0, s1, s2), (v0, v1, v2) = old, new
+        return np.array((s0 + weight * (v0 - s0), s1 + weight * (v1 - s1), s2 + weight * (v2 - s2)))
+    return np.array([s + weight * (v - s) for s, v in zip(old, new, strict=True)])
 
 
 class ContactFilter(Behaviour):
