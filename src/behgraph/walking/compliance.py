@@ -28,6 +28,8 @@ import numpy as np
 from behgraph.runtime.behaviour import Behaviour, declare_ports
 from behgraph.walking import phases
 
+_STEPPING = (phases.LIFT, phases.TRANSFER)  # the phases in which the step behaviour moves a foot
+
 
 class GroundContact(Behaviour):
     """Without a walk level (no `phase`) every leg is supporting.
@@ -54,16 +56,17 @@ class GroundContact(Behaviour):
         self.lowest_z: float | None = None
         self.descending = False
         self.after_step = False  # a step ended and the foot has not been re-seated since
+        self.phase_port = getattr(self.i, "phase", None)  # None: no walk level
 
     def control(self) -> None:
         command = self.i.foot_command.value
         if command is None:
             return
-        phase_port = getattr(self.i, "phase", None)
+        phase_port = self.phase_port
         phase = (
             phases.SUPPORT if phase_port is None or phase_port.value is None else phase_port.value
         )
-        if phase in (phases.LIFT, phases.TRANSFER):
+        if phase in _STEPPING:
             self._reset()
             self.after_step = True
             return
@@ -136,16 +139,16 @@ class StepHigher(Behaviour):
         self.o.conflict.value = self.conflict
 
     def control(self) -> None:
-        target = self.i.step_target.value
-        if target is None or self.i.phase.value not in (phases.LIFT, phases.TRANSFER):
+        target, phase = self.i.step_target.value, self.i.phase.value
+        if target is None or phase not in _STEPPING:
             self.extra, self.raising, self.conflict = 0.0, False, False
             self.lift_xy = None
             return
         position = self.i.foot_position.value
-        if self.i.phase.value == phases.LIFT:
+        if phase == phases.LIFT:
             self._lift_clear_of_a_face(target, position)
             return
-        if self.i.phase.value == phases.TRANSFER and self._collided():
+        if phase == phases.TRANSFER and self._collided():
             if not self.raising and self.extra < self.max_raise:
                 self.extra = min(self.max_raise, self.extra + self.raise_by)
                 self.raising = True
