@@ -93,10 +93,10 @@ class GroundContact(Behaviour):
         else:
             return
         self.descending = True
+        x, y, z = command.tolist()  # plain floats, not three numpy scalars
         if self.lowest_z is None:
-            self.lowest_z = float(command[2]) - self.max_depth
-        z = max(self.lowest_z, float(command[2]) - step)
-        self.o.foot_target.value = np.array((command[0], command[1], z))
+            self.lowest_z = z - self.max_depth
+        self.o.foot_target.value = np.array((x, y, max(self.lowest_z, z - step)))
 
     def _reset(self) -> None:
         self.unloaded_for = 0
