@@ -31,7 +31,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 
-from behgraph.robot.support_polygon import support_margin
+from behgraph.robot.support_polygon import hull_margin, hull_of_sorted
 from behgraph.runtime.behaviour import Behaviour, declare_ports
 from behgraph.walking.walk import NO_SUPPORT, may_lift
 
@@ -39,16 +39,33 @@ from behgraph.walking.walk import NO_SUPPORT, may_lift
 def polygon_margin(points: Sequence[tuple[float, float]]) -> float:
     """Signed distance of the origin (the trunk's centre) from the nearest edge of the points'
     convex hull (+ inside); NO_SUPPORT for fewer than three points (no polygon)."""
-    margin = support_margin((0.0, 0.0), points)
+    return _sorted_polygon_margin(sorted(points))
+
+
+def _sorted_polygon_margin(ordered: Sequence[tuple[float, float]]) -> float:
+    """`polygon_margin` of points already sorted (subsets of a sorted list stay sorted)."""
+    if len(ordered) < 3:
+        return NO_SUPPORT
+    margin = hull_margin((0.0, 0.0), hull_of_sorted(ordered))
     return NO_SUPPORT if margin is None else margin
 
 
 def ground_projection(foot: Sequence[float], roll: float, pitch: float) -> tuple[float, float]:
     """A foot measured in the trunk frame, in the trunk-centred horizontal frame (x, y)."""
-    x, y, z = float(foot[0]), float(foot[1]), float(foot[2])
+    return ground_projections([foot], roll, pitch)[0]
+
+
+def ground_projections(
+    feet: Sequence[Sequence[float]], roll: float, pitch: float
+) -> list[tuple[float, float]]:
+    """`ground_projection` of each foot, the tilt's sines and cosines taken once."""
     cr, sr, cp, sp = math.cos(roll), math.sin(roll), math.cos(pitch), math.sin(pitch)
-    z_rolled = y * sr + z * cr
-    return (x * cp + z_rolled * sp, y * cr - z * sr)
+    projected = []
+    for foot in feet:
+        x, y, z = float(foot[0]), float(foot[1]), float(foot[2])
+        z_rolled = y * sr + z * cr
+        projected.append((x * cp + z_rolled * sp, y * cr - z * sr))
+    return projected
 
 
 def lift_margins(
@@ -75,16 +92,18 @@ def lift_margins(
             return other < leg
         return theirs > own
 
+    # sorted once: every polygon below is a subset of these feet, in this order
+    ordered = sorted(supporting, key=feet.__getitem__)
     standing: float | None = None  # the supporting feet as they are, for the legs up
     margins = []
     for leg in range(len(feet)):
         if leg not in supporting:
             if standing is None:
-                standing = polygon_margin([feet[k] for k in supporting])
+                standing = _sorted_polygon_margin([feet[k] for k in ordered])
             margins.append(standing)
             continue
         lifted = {leg} | {k for k in candidates if k != leg and before(k, leg)}
-        margins.append(polygon_margin([feet[k] for k in supporting if k not in lifted]))
+        margins.append(_sorted_polygon_margin([feet[k] for k in ordered if k not in lifted]))
     return margins
 
 
@@ -116,7 +135,7 @@ class LiftMargin(Behaviour):
         tilt_port = getattr(self.i, "inclination", None)
         tilt = None if tilt_port is None else tilt_port.value
         roll, pitch = (0.0, 0.0) if tilt is None else (float(tilt[0]), float(tilt[1]))
-        feet = [ground_projection(p, roll, pitch) for p in positions]
+        feet = ground_projections(positions, roll, pitch)
         progress = [self.i.progress[k].value for k in range(6)]
         margins = lift_margins(
             feet, progress, self.neighbours, self.candidate_step, self.tie_margin
