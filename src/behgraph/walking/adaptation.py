@@ -94,7 +94,8 @@ class Posture(Behaviour):
         self.drop_clearance = float(p.drop_clearance)
         self.max_lower = float(p.max_lower)
         self.shift_release = float(p.shift_release) * self.clock.dt
-        self.offset = np.zeros(6)
+        # plain floats: numpy's scalar reads and writes dominate on six numbers
+        self.offset = [0.0] * 6
         self.uphill = 0.0  # rad, the climbed slope the ranger discounts (set by control)
 
     def ground_under_front(
@@ -152,4 +153,4 @@ class Posture(Behaviour):
             self.offset[2] = elevation(
                 obstacle, self.clearance, self.max_raise, self.drop_clearance, self.max_lower
             )
-        self.o.offset.value = self.offset.copy()
+        self.o.offset.value = np.array(self.offset)

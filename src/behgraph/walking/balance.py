@@ -30,8 +30,10 @@ LEGS = 6
 
 def supporting_legs(loaded: list[bool], phase: list[int | None]) -> list[bool]:
     """For each leg: does it support the body (loaded and not stepping)?"""
+    support = phases.SUPPORT
     return [
-        bool(loaded[i]) and (phase[i] is None or phase[i] == phases.SUPPORT) for i in range(LEGS)
+        bool(down) and (step is None or step == support)
+        for down, step in zip(loaded, phase, strict=True)
     ]
 
 
@@ -84,7 +86,7 @@ class BalanceFit(Behaviour):
         support = supporting_legs(_values(self.i.loaded, False), _phases(self.i))
         if sum(support) < 3:
             return  # too few feet on the ground to say where the body belongs
-        weights = np.array([1.0 if s else 0.0 for s in support])
+        weights = np.array(support, dtype=np.float64)  # 1.0 supporting, 0.0 not
         offset = getattr(self.i, "offset", None)
         targets = self.references
         if offset is not None and offset.value is not None:
@@ -159,8 +161,8 @@ class BalanceLegs(Behaviour):
             return
         self.feet = np.array([p.value for p in source])
         moved = feet_after_body_step(self.feet, self.step)
-        for leg, port in enumerate(self.o.foot_target):
-            port.value = moved[leg]
+        for port, foot in zip(self.o.foot_target, moved, strict=True):
+            port.value = foot
 
 
 class LagWatch(Behaviour):

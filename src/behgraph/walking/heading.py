@@ -110,7 +110,8 @@ class Odometry(Behaviour):
         if moves:
             dx, dy = sum_x / moves, sum_y / moves
             c, s = math.cos(heading), math.sin(heading)
-            self.position = self.position + np.array((c * dx - s * dy, s * dx + c * dy))
+            x, y = self.position.tolist()  # plain floats: the same sums, one array fewer
+            self.position = np.array((x + (c * dx - s * dy), y + (s * dx + c * dy)))
         self.o.position.value = self.position
 
 

@@ -34,7 +34,7 @@ _sum = np.add.reduce
 
 def rotation_matrix(rotvec: FloatArray) -> FloatArray:
     """Rodrigues: the rotation matrix of a rotation vector (axis × angle, rad)."""
-    x, y, z = float(rotvec[0]), float(rotvec[1]), float(rotvec[2])
+    x, y, z = rotvec.tolist()  # plain floats: numpy's scalar arithmetic is slower
     angle = math.sqrt(x * x + y * y + z * z)
     if angle < _SMALL_ANGLE:
         return np.array(((1.0, -z, y), (z, 1.0, -x), (-y, x, 1.0)))
@@ -52,14 +52,19 @@ def rotation_matrix(rotvec: FloatArray) -> FloatArray:
 
 def rotation_vector(rotation: FloatArray) -> FloatArray:
     """The rotation vector (axis × angle) of a rotation matrix, angle in [0, π)."""
+    return np.array(_rotation_vector_values(rotation))
+
+
+def _rotation_vector_values(rotation: FloatArray) -> list[float]:
+    """`rotation_vector` as plain floats."""
     (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = rotation.tolist()  # plain floats
     trace = r00 + r11 + r22
     angle = math.acos(max(-1.0, min(1.0, (trace - 1.0) / 2.0)))
     axis = (r21 - r12, r02 - r20, r10 - r01)
     if angle < 1e-6:
-        return np.array([a / 2.0 for a in axis])
+        return [a / 2.0 for a in axis]
     scale = angle / (2.0 * math.sin(angle))
-    return np.array([a * scale for a in axis])
+    return [a * scale for a in axis]
 
 
 def rigid_fit(
@@ -79,7 +84,8 @@ def rigid_fit(
     centre_q = w.dot(targets)
     if np.count_nonzero(weights) < 3:
         return np.eye(3), centre_q - centre_p
-    a = (points - centre_p) * w[:, None]
+    a = points - centre_p
+    a *= w[:, None]  # in place: one temporary fewer
     covariance = a.T.dot(targets - centre_q)
     u, singular, vt = svd3(covariance)
     if singular[1] < 1e-12:  # collinear: the rotation is not determined
@@ -144,10 +150,8 @@ def body_correction(
     fit = rigid_fit_distances if distances else rigid_fit
     rotation, translation = fit(points, targets, weights)
     body_rotation = rotation.T
-    correction = np.empty(6)
-    correction[:3] = -body_rotation.dot(translation)
-    correction[3:] = rotation_vector(body_rotation)
-    return correction
+    shift = body_rotation.dot(translation).tolist()
+    return np.array((-shift[0], -shift[1], -shift[2], *_rotation_vector_values(body_rotation)))
 
 
 def feet_after_body_step(feet: FloatArray, body_step: FloatArray) -> FloatArray:
