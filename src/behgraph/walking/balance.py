@@ -161,8 +161,8 @@ class BalanceLegs(Behaviour):
             return
         self.feet = np.array([p.value for p in source])
         moved = feet_after_body_step(self.feet, self.step)
-        for port, foot in zip(self.o.foot_target, moved, strict=True):
-            port.value = foot
+        for leg, port in enumerate(self.o.foot_target):
+            port.value = moved[leg]
 
 
 class LagWatch(Behaviour):
@@ -190,7 +190,7 @@ class LagWatch(Behaviour):
         if not self.coordinated:
             return
         support = supporting_legs(_values(self.i.loaded, False), _phases(self.i))
-        if any(
-            support[leg] and (self.i.lag[leg].value or 0.0) > self.threshold for leg in range(LEGS)
-        ):
-            self.o.wait.value = True
+        for supporting, lag in zip(support, self.i.lag, strict=True):
+            if supporting and (lag.value or 0.0) > self.threshold:
+                self.o.wait.value = True
+                return

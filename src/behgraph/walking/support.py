@@ -31,6 +31,8 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 
+import numpy as np
+
 from behgraph.robot.support_polygon import hull_margin, hull_of_sorted
 from behgraph.runtime.behaviour import Behaviour, declare_ports
 from behgraph.walking.walk import NO_SUPPORT, may_lift
@@ -62,10 +64,17 @@ def ground_projections(
     cr, sr, cp, sp = math.cos(roll), math.sin(roll), math.cos(pitch), math.sin(pitch)
     projected = []
     for foot in feet:
-        x, y, z = float(foot[0]), float(foot[1]), float(foot[2])
+        x, y, z = _coordinates(foot)
         z_rolled = y * sr + z * cr
         projected.append((x * cp + z_rolled * sp, y * cr - z * sr))
     return projected
+
+
+def _coordinates(foot: Sequence[float]) -> list[float]:
+    """A foot's x, y, z as plain floats (one tolist, not three numpy scalar reads)."""
+    if isinstance(foot, np.ndarray):
+        return foot.tolist()
+    return [float(value) for value in foot]
 
 
 def lift_margins(
@@ -134,16 +143,16 @@ class LiftMargin(Behaviour):
         self.tie_margin = float(self.params.tie_margin)
 
     def sense(self) -> None:
-        positions = [self.i.foot_position[k].value for k in range(6)]
+        positions = [port.value for port in self.i.foot_position]
         if any(position is None for position in positions):
             return
         tilt_port = getattr(self.i, "inclination", None)
         tilt = None if tilt_port is None else tilt_port.value
         roll, pitch = (0.0, 0.0) if tilt is None else (float(tilt[0]), float(tilt[1]))
         feet = ground_projections(positions, roll, pitch)
-        progress = [self.i.progress[k].value for k in range(6)]
+        progress = [port.value for port in self.i.progress]
         margins = lift_margins(
             feet, progress, self.neighbours, self.candidate_step, self.tie_margin
         )
-        for k, margin in enumerate(margins):
-            self.o.margin[k].value = margin
+        for port, margin in zip(self.o.margin, margins, strict=True):
+            port.value = margin
