@@ -24,7 +24,9 @@ WRONG_TYPE = 1
 NON_FINITE = 2
 
 Checker = Callable[[object], int]
+_FLOAT64 = np.dtype(np.float64)
 _sum = np.add.reduce
+_SCALAR_TYPE = {"bool": bool, "int": int}
 
 
 def make_checker(port_type: PortType, check_finite: bool) -> Checker:
@@ -90,14 +92,15 @@ class CheckedPort:
 class PassCheck:
     """Checks every message the steps of one pass wrote, at the end of the pass.
 
-    Three groups, each cheap in its own way:
+    Four groups, each cheap in its own way:
     - plain `float` ports, tested inline: `type(v) is float`, and, if finiteness is checked,
       their sum must be finite (NaN or ±inf in any makes it NaN or ±inf; a sum that merely
       overflows sends the check down the precise path, which then finds nothing);
     - float-array ports (vec3, pose, float[n] ...): exact type, shape and dtype inline, then
-      one sum over all of them concatenated (non-finite if any element is) — not one numpy
+      one finiteness test over all their elements together (`all_finite`) — not one numpy
       call per port;
-    - the rest (bool, int, their arrays) through their port's checker.
+    - `bool` and `int` ports, tested inline: the exact type (they cannot be non-finite);
+    - the rest (bool and int arrays) through their port's checker.
     When something looks wrong, the ports are scanned again with the precise checkers in step
     order, so that the fault names the first writer of a bad message.
     """
@@ -105,12 +108,12 @@ class PassCheck:
     __slots__ = (
         "_arrays",
         "_clock",
-        "_concat_axis",
         "_finite",
         "_floats",
         "_others",
         "_policy",
         "_ports",
+        "_scalars",
         "_warned",
     )
 
@@ -121,13 +124,12 @@ class PassCheck:
         self._finite = policy is not NonFinitePolicy.IGNORE
         self._floats = tuple(p.port for p in ports if _group(p.type) == "float")
         self._arrays = tuple(
-            (p.port, value_shape(p.type), np.dtype(np.float64))
-            for p in ports
-            if _group(p.type) == "float_array"
+            (p.port, value_shape(p.type)) for p in ports if _group(p.type) == "float_array"
+        )
+        self._scalars = tuple(
+            (p.port, _SCALAR_TYPE[p.type.base]) for p in ports if _group(p.type) == "scalar"
         )
         self._others = tuple((p.port, p.check) for p in ports if _group(p.type) == "other")
-        # all 1-D (vec3, pose, float[n]): concatenated as they are, without ravelling each
-        self._concat_axis: int | None = 0 if all(len(s) == 1 for _, s, _ in self._arrays) else None
         self._warned: set[str] = set()
 
     def __call__(self) -> None:
@@ -143,6 +145,7 @@ class PassCheck:
             part
             for part, ports in (
                 (self._check_float_arrays, self._arrays),
+                (self._check_scalars, self._scalars),
                 (self._check_others, self._others),
             )
             if ports
@@ -182,6 +185,12 @@ class PassCheck:
 
         return check_finite_floats
 
+    def _check_scalars(self) -> None:
+        for port, exact in self._scalars:
+            value = port.value
+            if value is not None and type(value) is not exact:
+                self.raise_first_bad()  # returns if valid after all (a numpy bool or integer)
+
     def _check_others(self) -> None:
         for port, check in self._others:
             value = port.value
@@ -189,21 +198,17 @@ class PassCheck:
                 self.raise_first_bad()
 
     def _check_float_arrays(self) -> None:
-        ndarray = np.ndarray
+        ndarray, float64 = np.ndarray, _FLOAT64
         present = []
-        for port, shape, dtype in self._arrays:
+        for port, shape in self._arrays:
             value = port.value
             if value is None:
                 continue
-            if type(value) is not ndarray or value.shape != shape or value.dtype is not dtype:
+            if type(value) is not ndarray or value.shape != shape or value.dtype is not float64:
                 self.raise_first_bad()  # returns if valid after all (an ndarray subclass)
             present.append(value)
-        if self._finite and present:
-            # NaN or ±inf anywhere makes the sum NaN or ±inf (as for the floats, an overflowing
-            # sum only sends the check down the precise path)
-            total = float(_sum(np.concatenate(present, axis=self._concat_axis)))
-            if total - total != 0.0:
-                self.raise_first_bad()
+        if self._finite and present and not all_finite(present):
+            self.raise_first_bad()
 
     def raise_first_bad(self) -> None:
         """Raise a BehaviourFault for the first bad message, in step order (or warn)."""
@@ -231,7 +236,21 @@ class PassCheck:
         )
 
 
+def all_finite(arrays: Sequence[np.ndarray]) -> bool:
+    """False if an element of the float64 arrays is NaN or ±inf (or if their sum overflows:
+    the caller's precise check then finds nothing wrong).
+
+    The arrays' bytes joined cost one C loop; numpy's concatenate costs several times as much
+    per array. A non-contiguous array has no such bytes: then they are concatenated."""
+    try:
+        # an ndarray exports the buffer protocol (numpy's stubs do not declare it)
+        elements = np.frombuffer(b"".join(arrays), dtype=_FLOAT64)  # type: ignore[arg-type]
+    except TypeError:
+        elements = np.concatenate(arrays, axis=None)
+    return math.isfinite(_sum(elements))
+
+
 def _group(port_type: PortType) -> str:
     if port_type.base in ("float", "vec3", "pose"):
         return "float" if not value_shape(port_type) else "float_array"
-    return "other"
+    return "scalar" if not value_shape(port_type) else "other"
