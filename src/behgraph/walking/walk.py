@@ -36,6 +36,7 @@ from behgraph.walking.robot_model import gait_scale, kinematics
 NOT_FREE = -1.0
 SEARCH_STEP_M = 1e-4  # a supporting foot's command going down by less than this is not searching
 NO_SUPPORT = -1.0  # the support polygon's margin when fewer than three feet support (m)
+STEPPING = (phases.LIFT, phases.TRANSFER)  # the phases in which the step commands the foot
 
 
 def may_lift(
@@ -129,6 +130,7 @@ class Step(Behaviour):
         self.hang_ticks = max(1, round(float(p.hang_time) / self.clock.dt))
         reference = kinematics(robot).reference_feet()[self.leg]
         self.reference = reference
+        self.reference_x, self.reference_y = float(reference[0]), float(reference[1])
         self.aep = reference + np.array((float(p.stride) * scale / 2.0, 0.0, 0.0))  # until told
         self.phase = phases.SUPPORT
         self.progress = 0.0
@@ -139,6 +141,10 @@ class Step(Behaviour):
         self.ticks_in_phase = 0
         self.search_low: float | None = None  # lowest command z of this unloaded spell
         self.search_stalled = 0  # cycles since that command last went down
+        # the ports read every cycle, looked up once (None: the instance leaves the port out)
+        self.aep_port = getattr(self.i, "aep", None)
+        self.margin_port = getattr(self.i, "lift_margin", None)
+        self.neighbour_ports = [self.i.neighbour[k] for k in self.slots]
 
     def sense(self) -> None:
         self.previous_published = self.published
@@ -152,27 +158,30 @@ class Step(Behaviour):
         command = self.i.foot_command.value
         if position is None or command is None:
             return
-        aep_port = getattr(self.i, "aep", None)
+        aep_port = self.aep_port
         if aep_port is not None and aep_port.value is not None:
             self.aep = aep_port.value  # held: the drive level may run at a lower rate
-        aep = self.aep
-        self.progress = math.hypot(position[0] - aep[0], position[1] - aep[1])
+        # plain floats: numpy's per-element indexing and arithmetic dominate on 3-vectors
+        foot = position.tolist()
+        aep = self.aep.tolist()
+        self.progress = math.hypot(foot[0] - aep[0], foot[1] - aep[1])
         self.ticks_in_phase += 1
+        phase = self.phase
         self._follow_the_ground_search(command)
-        if self.phase in (phases.LIFT, phases.TRANSFER) and self._support_failing():
+        if phase in STEPPING and self._support_failing():
             self._enter(phases.DESCEND)  # put the foot down where it is
-        elif self.phase == phases.SUPPORT:
+        elif phase == phases.SUPPORT:
             self._support(command, aep)
-        elif self.phase == phases.LIFT:
-            self._lift(position, aep)
-        elif self.phase == phases.TRANSFER:
-            self._transfer(position, aep)
+        elif phase == phases.LIFT:
+            self._lift(foot)
+        elif phase == phases.TRANSFER:
+            self._transfer(foot, aep)
         elif self.i.loaded.value:
             self._enter(phases.SUPPORT)
-        self.o.phase.value = self.phase
-        stepping = self.phase in (phases.LIFT, phases.TRANSFER)
-        step_ended = self.phase == phases.DESCEND and self.ticks_in_phase == 0
-        if stepping or step_ended:  # the cycle a step ends commands its final point, the AEP
+        phase = self.phase
+        self.o.phase.value = phase
+        step_ended = phase == phases.DESCEND and self.ticks_in_phase == 0
+        if phase in STEPPING or step_ended:  # the cycle a step ends commands its final point
             self.o.target.value = self.point.copy()
 
     def _follow_the_ground_search(self, command: np.ndarray) -> None:
@@ -190,16 +199,11 @@ class Step(Behaviour):
         """Unloaded in support, the ground-contact search no longer lowering the foot."""
         return self.search_low is not None and self.search_stalled >= self.hang_ticks
 
-    def _support(self, command: np.ndarray, aep: np.ndarray) -> None:
-        neighbours = [self.i.neighbour[k].value for k in self.slots]
+    def _support(self, command: np.ndarray, aep: list[float]) -> None:
         if self.i.conflict.value:
             return
-        # Near a tight turning centre a leg's AEP is close to its reference: its minimum step
-        # shrinks with it, or that leg would never step.
-        half_step = math.hypot(aep[0] - self.reference[0], aep[1] - self.reference[1]) / 2.0
-        min_step = min(self.min_step, half_step)
         if self.hanging():
-            free = self.progress > min_step and neighbours_support(neighbours)
+            free = self.progress > self._min_step(aep) and neighbours_support(self._neighbours())
             if free and not self.waits_for_diagonal():
                 self._start_step(command, aep)
             return
@@ -211,23 +215,33 @@ class Step(Behaviour):
             return
         if may_lift(
             self.previous_published,
-            neighbours,
+            self._neighbours(),
             self.neighbour_legs,
             self.leg,
-            min_step,
+            self._min_step(aep),
             self.tie_margin,
         ):
             self._start_step(command, aep)
 
-    def _start_step(self, command: np.ndarray, aep: np.ndarray) -> None:
+    def _neighbours(self) -> list[float | None]:
+        """The neighbours' support_progress, in the order of `neighbour_legs`."""
+        return [port.value for port in self.neighbour_ports]
+
+    def _min_step(self, aep: list[float]) -> float:
+        """Near a tight turning centre a leg's AEP is close to its reference: its minimum step
+        shrinks with it, or that leg would never step."""
+        half_step = math.hypot(aep[0] - self.reference_x, aep[1] - self.reference_y) / 2.0
+        return min(self.min_step, half_step)
+
+    def _start_step(self, command: np.ndarray, aep: list[float]) -> None:
         self.point[:] = command
-        self.top_z = max(float(command[2]), float(aep[2])) + self.lift
+        self.top_z = max(float(command[2]), aep[2]) + self.lift
         self._enter(phases.LIFT)
 
     def _stable_without_me(self) -> bool:
         """The support polygon left by this lift keeps the centre of mass `min_margin` inside
         (support.py); without a `lift_margin` input, always."""
-        port = getattr(self.i, "lift_margin", None)
+        port = self.margin_port
         margin = None if port is None else port.value
         return margin is None or margin >= self.min_margin
 
@@ -236,7 +250,7 @@ class Step(Behaviour):
         `touchdown_margin` inside their polygon (support.py) for `touchdown_delay`; without a
         `lift_margin`, never. Fewer than three feet loaded (no polygon: a load passing between
         feet) neither counts nor restarts the count."""
-        port = getattr(self.i, "lift_margin", None)
+        port = self.margin_port
         margin = None if port is None else port.value
         if margin is None or margin >= self.touchdown_margin:
             self.low_ticks = 0
@@ -254,30 +268,32 @@ class Step(Behaviour):
         at_obstacle = getattr(self.i, "at_obstacle", None)
         return not (at_obstacle is not None and bool(at_obstacle.value))
 
-    def _lift(self, position: np.ndarray, aep: np.ndarray) -> None:
+    def _lift(self, foot: list[float]) -> None:
         if self.ticks_in_phase == 1:
-            self._lift_from_where_the_foot_is(position)
-        self.point[2] = min(self.top_z, self.point[2] + self.lift_step)
-        risen = position[2] >= self.top_z - self.tolerance
-        if self.point[2] >= self.top_z and (risen or self.ticks_in_phase > self.timeout_ticks):
-            self._lift_from_where_the_foot_is(position)  # it may have drawn back from a face
+            self._lift_from_where_the_foot_is(foot)
+        z = min(self.top_z, float(self.point[2]) + self.lift_step)
+        self.point[2] = z
+        risen = foot[2] >= self.top_z - self.tolerance
+        if z >= self.top_z and (risen or self.ticks_in_phase > self.timeout_ticks):
+            self._lift_from_where_the_foot_is(foot)  # it may have drawn back from a face
             self._enter(phases.TRANSFER)
 
-    def _lift_from_where_the_foot_is(self, position: np.ndarray) -> None:
+    def _lift_from_where_the_foot_is(self, foot: list[float]) -> None:
         """The lift rises from the measured foot, not from its command: a foot held back by a
         block's face while its command lies inside the block would otherwise press on the face
         all the way up, and the friction of that push drags the trunk down at its corner."""
-        self.point[0], self.point[1] = float(position[0]), float(position[1])
+        self.point[0], self.point[1] = foot[0], foot[1]
 
-    def _transfer(self, position: np.ndarray, aep: np.ndarray) -> None:
-        dx, dy = aep[0] - self.point[0], aep[1] - self.point[1]
+    def _transfer(self, foot: list[float], aep: list[float]) -> None:
+        x, y = float(self.point[0]), float(self.point[1])
+        dx, dy = aep[0] - x, aep[1] - y
         distance = math.hypot(dx, dy)
         if distance > self.swing_step:
-            self.point[0] += dx * self.swing_step / distance
-            self.point[1] += dy * self.swing_step / distance
+            self.point[0] = x + dx * self.swing_step / distance
+            self.point[1] = y + dy * self.swing_step / distance
             return
         self.point[0], self.point[1] = aep[0], aep[1]
-        arrived = math.hypot(position[0] - aep[0], position[1] - aep[1]) < self.tolerance
+        arrived = math.hypot(foot[0] - aep[0], foot[1] - aep[1]) < self.tolerance
         if arrived or self.ticks_in_phase > self.timeout_ticks:
             self._enter(phases.DESCEND)
 
