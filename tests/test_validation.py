@@ -134,10 +134,8 @@ def test_large_finite_values_are_valid() -> None:
     ports, check = pass_check([VEC3, FLOAT, FLOAT])
     ports[0].value = np.array([1e308, 1e308, 1.0])
     ports[1].value = ports[2].value = 1e308
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", RuntimeWarning)  # numpy's overflow warning
-        check.op()
-        assert not all_finite([ports[0].value])
+    check.op()
+    assert not all_finite([ports[0].value])
 
 
 def test_valid_unusual_forms_pass_numpy_scalars_and_array_subclasses() -> None:

@@ -25,7 +25,6 @@ NON_FINITE = 2
 
 Checker = Callable[[object], int]
 _FLOAT64 = np.dtype(np.float64)
-_sum = np.add.reduce
 _SCALAR_TYPE = {"bool": bool, "int": int}
 
 
@@ -240,14 +239,16 @@ def all_finite(arrays: Sequence[np.ndarray]) -> bool:
     """False if an element of the float64 arrays is NaN or ±inf (or if their sum overflows:
     the caller's precise check then finds nothing wrong).
 
-    The arrays' bytes joined cost one C loop; numpy's concatenate costs several times as much
-    per array. A non-contiguous array has no such bytes: then they are concatenated."""
+    Their bytes joined (one C loop; numpy's concatenate costs several times as much per array)
+    and summed as doubles by the builtin `sum`: inside the closed loop, with cold caches, that
+    is cheaper than any numpy call on ~100 elements. A non-contiguous array exports no plain
+    buffer: then the arrays are concatenated."""
     try:
         # an ndarray exports the buffer protocol (numpy's stubs do not declare it)
-        elements = np.frombuffer(b"".join(arrays), dtype=_FLOAT64)  # type: ignore[arg-type]
+        data = b"".join(arrays)  # type: ignore[arg-type]
     except TypeError:
-        elements = np.concatenate(arrays, axis=None)
-    return math.isfinite(_sum(elements))
+        data = np.concatenate(arrays, axis=None).tobytes()
+    return math.isfinite(sum(memoryview(data).cast("d")))
 
 
 def _group(port_type: PortType) -> str:
