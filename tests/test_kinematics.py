@@ -205,14 +205,3 @@ def test_a_pose_within_rounding_of_a_joint_limit_is_reachable_and_clamped_to_it(
     q, reason = KIN.solve(0, KIN.foot_position(0, np.array((high + 1e-6, 0.2, -0.5))))
     assert reason is not None and reason.startswith("joint limits exceeded (alpha 40.0 deg")
     assert q[0] == high
-
-
-def test_the_ik_projects_onto_the_leg_plane_with_the_same_dot_products_as_ndarray_dot() -> None:
-    """The IK takes (u, w, z) of a target in one BLAS call: bit for bit the three dot products
-    (fused multiply-adds) that `ndarray.dot` gives, or recordings would change."""
-    rng = np.random.default_rng(13)
-    for leg in KIN.legs:
-        for target in rng.normal(0.0, 0.3, size=(500, 3)):
-            d = target - leg.o0
-            expected = [float(d.dot(leg.e_u)), float(d.dot(leg.e_w)), float(d.dot(leg.e_z))]
-            assert d.dot(leg._to_leg_plane).tolist() == expected

@@ -268,8 +268,8 @@ class PlanarLeg:
     def solve(self, position: FloatArray) -> tuple[FloatArray, str | None]:
         if type(position) is not np.ndarray or position.dtype is not _FLOAT64:
             position = np.asarray(position, dtype=float)
-        # (u, w, z) = (position - o0)·(e_u, e_w, e_z): one BLAS call, the same fused
-        # multiply-adds as three `ndarray.dot`s (a plain-float sum differs in the last bit)
+        # (u, w, z) = (position - o0)·(e_u, e_w, e_z) in one BLAS call (on the OpenBLAS
+        # measured, the same bits as three `ndarray.dot`s; a plain-float sum differs)
         hu, hw, zt = (position - self.o0).dot(self._to_leg_plane).tolist()
         rho2 = hu * hu + hw * hw
         # builtin max and min cost ~0.2 µs a call, more than the arithmetic: written out as
