@@ -5,6 +5,7 @@ ClientColumns converts at the boundary to the client's position encoding."""
 from __future__ import annotations
 
 import os
+import re
 from collections.abc import Callable
 from typing import Any, TypeVar, cast
 
@@ -17,6 +18,7 @@ from behgraph.compiler.render import source_lines
 from behgraph.compiler.span import Span
 
 T = TypeVar("T")
+URI_SCHEME = re.compile(r"[A-Za-z][A-Za-z0-9+.-]+:")
 
 
 def span_range(span: Span) -> types.Range:
@@ -31,12 +33,20 @@ def location(span: Span) -> types.Location:
 
 
 def path_uri(path: str) -> str:
+    if _is_uri(path):  # a buffer the client named by a URI that is no file (`untitled:1`)
+        return path
     return from_fs_path(os.path.abspath(path)) or path
 
 
 def uri_path(uri: str) -> str:
+    """The file a `file:` URI names; any other URI (`untitled:1`) stands for itself."""
     path = to_fs_path(uri)
     return os.path.normpath(path) if path else uri
+
+
+def _is_uri(path: str) -> bool:
+    """A URI with a scheme of two letters or more (so that `C:` stays a drive)."""
+    return not os.path.isabs(path) and URI_SCHEME.match(path) is not None
 
 
 def line_col(position: types.Position) -> tuple[int, int]:

@@ -37,6 +37,7 @@ from behgraph.lsp.positions import (
     start_of,
     uri_path,
 )
+from behgraph.lsp.protocol import BehProtocol
 from behgraph.lsp.quickfix import quick_fixes
 
 GLOBAL_KINDS = frozenset({"type", "group", "const", "port", "param", "export"})
@@ -45,7 +46,7 @@ DEBOUNCE_S = 0.015  # a burst of keystrokes is checked once, after its last edit
 
 class BehServer(LanguageServer):
     def __init__(self, impl_names: Iterable[str] | None = None) -> None:
-        super().__init__("beh", _version())
+        super().__init__("beh", _version(), protocol_cls=BehProtocol)
         names = frozenset(impl_names) if impl_names is not None else _implementation_names()
         self.impl_names = names or frozenset()
         self.files = OpenFiles(names)
