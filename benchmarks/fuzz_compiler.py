@@ -1,6 +1,7 @@
 """Coverage-guided fuzzing of the compiler with atheris (`pip install -e .[fuzz]`).
 
     python benchmarks/fuzz_compiler.py [CORPUS_DIR ...] [-atheris_runs=N] [-max_total_time=S]
+    python benchmarks/fuzz_compiler.py -help=1     # libFuzzer's own flags
 
 Each input is raw bytes given to `compile_bytes` (decode, parse, load, check, plan) as a file
 in a scratch directory holding a few importable files; a crash is any exception escaping it or
@@ -14,6 +15,10 @@ from __future__ import annotations
 import sys
 import tempfile
 from pathlib import Path
+
+if __name__ == "__main__" and {"-h", "--help"} & set(sys.argv[1:]):
+    print(__doc__)  # libFuzzer takes `--help` for a corpus directory and fuzzes forever
+    sys.exit(0)
 
 import atheris
 

@@ -259,3 +259,17 @@ def compile_file_text(text: str) -> Any:
     """hello.beh's text compiled as a file where it lives (so its import resolves)."""
     examples = Path(__file__).resolve().parents[1] / "examples"
     return compile_bytes(text.encode("utf-8"), str(examples / "x.beh"))
+
+
+def test_the_coverage_guided_fuzzer_answers_help_instead_of_fuzzing() -> None:
+    """`benchmarks/fuzz_compiler.py --help` started a fuzzing run that never ended."""
+    import subprocess
+    import sys
+
+    script = Path(__file__).resolve().parent.parent / "benchmarks" / "fuzz_compiler.py"
+    for flag in ("--help", "-h"):
+        done = subprocess.run(
+            [sys.executable, str(script), flag], capture_output=True, text=True, timeout=60
+        )
+        assert done.returncode == 0, done.stderr
+        assert "-max_total_time=S" in done.stdout and "Instrumenting" not in done.stderr
