@@ -6,7 +6,7 @@
     run.summary["distance_m"]                    # the figures of `beh run`'s summary.json
     run.trace                                    # pandas DataFrame, one row per cycle
     run = behgraph.run("graphs/lauron.beh", turn_centre=(0, 1), overrides=Overrides.of(
-        sets={"drive.gain": 2.0}))
+        sets={"drive.stride": 0.12}))
 
 `run` takes what `beh run` takes (docs/python.md lists every argument) and runs it through the
 same pipeline (`behgraph.runs.session.run_session`), so the same arguments give the same figures

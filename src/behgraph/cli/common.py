@@ -118,7 +118,7 @@ def override_options(command: Command) -> Command:
             "sets",
             multiple=True,
             metavar="PATH.PARAM=VALUE",
-            help="Set a parameter of the instances PATH selects: drive.gain=2, "
+            help="Set a parameter of the instances PATH selects: drive.stride=0.12, "
             "'step[*].stride=0.14' (every element), step[2].stride=0.1, walk.step[0].stride=0.1 "
             "(inside the group instance walk). Beats arguments and defaults. Repeatable.",
         ),

@@ -22,7 +22,7 @@ from behgraph.compiler.overrides import Overrides
     epilog="""\b
 Examples:
   beh compile graphs/lauron.beh -o lauron.schedule.json
-  beh compile graphs/lauron.beh --rate 200 --set 'drive.gain=2' -o fast.json
+  beh compile graphs/lauron.beh --rate 200 --set 'drive.stride=0.12' -o fast.json
   beh compile - < draft.beh             (stdin, shown as <stdin>)""",
 )
 @click.argument("file", type=click.Path(dir_okay=False, allow_dash=True))

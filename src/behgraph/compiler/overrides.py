@@ -2,7 +2,7 @@
 
     from behgraph.compiler.overrides import Overrides
     Overrides(defines={"WAIT_THRESHOLD": "0.004"}, sets={"step[*].stride": "0.14"}, rate_hz=200)
-    Overrides.of(defines={"TURNING": True, "TURN_X": 0.0}, sets={"drive.gain": 2})
+    Overrides.of(defines={"TURNING": True, "TURN_X": 0.0}, sets={"drive.stride": 0.12})
     Overrides.of(defines={"HEADING_HOLD": True, "HEADING_DEG": 30.0}, origin="--heading")
 
 Values are `.beh` expression text, exactly as typed on the command line; `Overrides.of` writes

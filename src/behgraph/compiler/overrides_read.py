@@ -194,7 +194,7 @@ def _malformed_path(path: str, pos: int, line: int, start: int, diags: Diagnosti
         f"`--set {path}`: not an instance parameter's path",
         _span(line, start + pos, 1),
         label="expected INSTANCE.PARAM here",
-        hint="write --set INSTANCE.PARAM=VALUE: `drive.gain`, `step[*].stride` (every element), "
+        hint="write --set INSTANCE.PARAM=VALUE: `drive.stride`, `step[*].stride` (every element), "
         "`step[2].stride` (one), `walk.step[*].stride` (inside the group instance `walk`)",
     )
 
