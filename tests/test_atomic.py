@@ -118,3 +118,32 @@ def test_beh_run_refuses_an_out_dir_of_another_run_unless_forced(tmp_path: Path)
     assert forced.exit_code == 0, forced.output
     assert not (out / "walk.gif").exists()  # no stale animation beside the new summary
     assert '"old"' not in (out / "summary.json").read_text()
+
+
+def test_a_fifo_as_the_target_is_written_into_and_stays_a_fifo(tmp_path: Path) -> None:
+    """`-o PIPE` put a regular file where the FIFO was (and `-o /dev/full`, run as root,
+    replaced the device node): a device or FIFO is written straight into, never renamed over."""
+    import threading
+
+    pipe = tmp_path / "schedule.pipe"
+    os.mkfifo(pipe)
+    received: list[bytes] = []
+    reader = threading.Thread(target=lambda: received.append(pipe.read_bytes()))
+    reader.start()
+    result = CliRunner().invoke(main, ["compile", str(HELLO), "-o", str(pipe)])
+    reader.join(timeout=30)
+    assert result.exit_code == 0, result.output
+    assert stat.S_ISFIFO(pipe.stat().st_mode)
+    assert received and b'"base_rate_hz"' in received[0]
+    assert _leftovers(tmp_path) == []
+
+
+@pytest.mark.skipif(
+    not (os.path.exists("/dev/full") and stat.S_ISCHR(os.stat("/dev/full").st_mode)),
+    reason="needs Linux's /dev/full",
+)
+def test_a_write_to_a_full_device_is_an_error_and_the_device_stays() -> None:
+    result = CliRunner().invoke(main, ["compile", str(HELLO), "-o", "/dev/full"])
+    assert result.exit_code == 2, result.output
+    assert "cannot write /dev/full: No space left on device" in result.output
+    assert stat.S_ISCHR(os.stat("/dev/full").st_mode)

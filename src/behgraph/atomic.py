@@ -9,8 +9,10 @@ A write goes to a temporary file beside the target (`.<name>.<random>.tmp<suffix
 flushed and fsynced, then renamed over the target (atomic on POSIX within one directory) and
 the directory is fsynced. If anything fails — a full disk, a file-size limit, an exception in
 the writer — the temporary file is removed and the previous file is untouched
-(tests/test_atomic.py). Recordings are the exception: they are appended, chunk by chunk, and
-stay readable up to the last complete chunk (behgraph.runtime.recording).
+(tests/test_atomic.py). A target that is a device or a FIFO (`-o /dev/null`, a named pipe) is
+written straight into: a rename would put a regular file in the device node's place.
+Recordings are the exception: they are appended, chunk by chunk, and stay readable up to the
+last complete chunk (behgraph.runtime.recording).
 
 A run directory: `claim_run_dir` refuses a directory that already holds another run's files
 (RUN_FILES: summary.json, the plots, the animation, the recording) unless `force`, which
@@ -22,6 +24,7 @@ from __future__ import annotations
 
 import contextlib
 import os
+import stat
 import tempfile
 from collections.abc import Iterator
 from pathlib import Path
@@ -47,6 +50,9 @@ def atomic_path(path: str | os.PathLike[str], mode: int | None = None) -> Iterat
     mode: the permission bits of the new file (default: as a new file would get).
     """
     target = Path(path)
+    if _is_special(target):
+        yield target
+        return
     handle, name = tempfile.mkstemp(
         dir=target.parent, prefix=f".{target.name}.", suffix=f".tmp{target.suffix}"
     )
@@ -86,6 +92,15 @@ def claim_run_dir(directory: Path, force: bool = False) -> list[Path]:
     for path in stale:
         path.unlink()
     return stale
+
+
+def _is_special(path: Path) -> bool:
+    """A device, FIFO or socket: not a file that a rename may replace."""
+    try:
+        mode = path.stat().st_mode
+    except OSError:
+        return False
+    return not (stat.S_ISREG(mode) or stat.S_ISDIR(mode))
 
 
 def _fsync(path: Path) -> None:
