@@ -182,3 +182,39 @@ def test_python_dash_m_runs_beh(module: str) -> None:
 def test_a_count_that_is_not_a_whole_number_says_so(args: list[str]) -> None:
     code, _, err = beh(*args)
     assert code == 2 and "is not a valid integer." in err, err  # was "integer range"
+
+
+@pytest.mark.parametrize(
+    "args",
+    [
+        ["lint", ""],
+        ["fmt", ""],
+        ["compile", ""],
+        ["plan", ""],
+        ["graph", ""],
+        ["run", ""],
+        ["replay", ""],
+        ["view", "", "-o", "x.rrd"],
+        ["export", "", "--to", "csv", "-o", "x.csv"],
+        ["sweep", ""],
+    ],
+    ids=lambda a: a[0],
+)
+def test_an_empty_path_is_a_usage_error_not_the_current_directory(
+    args: list[str], tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """`beh fmt "$FILE"` with FILE unset read `''` as `.` and rewrote every .beh file below the
+    current directory; `beh lint ''` checked them all."""
+    sloppy = tmp_path / "sloppy.beh"
+    sloppy.write_text("const  A =1 ;\n")
+    monkeypatch.chdir(tmp_path)
+    code, _, err = beh(*args)
+    assert code == 2, err
+    assert "an empty path names no file" in err
+    assert sloppy.read_text() == "const  A =1 ;\n"
+
+
+@pytest.mark.parametrize("verb", ("compile", "graph"))
+def test_an_empty_output_name_is_refused_as_empty(verb: str) -> None:
+    code, _, err = beh(verb, HELLO, "-o", "")
+    assert code == 2 and "-o '': an empty path names no file" in err and "directory" not in err

@@ -307,6 +307,8 @@ def output_file(path: str, option: str = "-o") -> Path:
     output: only `beh compile` writes there, without -o)."""
     if path == STDIN:
         fail(f"error: {option} -: give a file name (this verb writes a file, not to stdout)")
+    if not path:
+        fail(f"error: {option} '': an empty path names no file; give a file name")
     if path.endswith(("/", os.sep)) or Path(path).is_dir():
         fail(f"error: {option} {path}: is a directory; give a file name")
     return Path(path)
@@ -326,6 +328,16 @@ def prepare_output_dir(path: Path, option: str = "--out") -> None:
 
 def _reason(error: OSError) -> str:
     return error.strerror or str(error)
+
+
+class GivenPath(click.Path):
+    """click.Path without the empty path, which pathlib reads as `.`: `beh fmt "$FILE"` with an
+    unset FILE rewrote every .beh file below the current directory."""
+
+    def convert(self, value: Any, param: click.Parameter | None, ctx: click.Context | None) -> Any:
+        if value == "":
+            self.fail("an empty path names no file; give a file or directory", param, ctx)
+        return super().convert(value, param, ctx)
 
 
 class Integer(click.IntRange):

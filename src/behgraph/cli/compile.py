@@ -7,6 +7,7 @@ import click
 from behgraph import atomic
 from behgraph.cli.common import (
     EXIT_USAGE,
+    GivenPath,
     compile_or_exit,
     fail,
     file_access_options,
@@ -25,7 +26,7 @@ Examples:
   beh compile graphs/lauron.beh --rate 200 --set 'drive.stride=0.12' -o fast.json
   beh compile - < draft.beh             (stdin, shown as <stdin>)""",
 )
-@click.argument("file", type=click.Path(dir_okay=False, allow_dash=True))
+@click.argument("file", type=GivenPath(dir_okay=False, allow_dash=True))
 @click.option(
     "-o",
     "--output",

@@ -8,7 +8,7 @@ from typing import TYPE_CHECKING
 
 import click
 
-from behgraph.cli.common import EXIT_USAGE, fail, output_file
+from behgraph.cli.common import EXIT_USAGE, GivenPath, fail, output_file
 
 TABLES = ("parquet", "csv")
 FORMATS = (*TABLES, "mcap", "gif")
@@ -36,7 +36,7 @@ Examples:
   beh export results/walk/recording.arrows --to mcap -o walk.mcap
   beh export results/walk/recording.arrows --to gif -o walk.gif""",
 )
-@click.argument("log", type=click.Path(path_type=Path))
+@click.argument("log", type=GivenPath(path_type=Path))
 @click.option("--to", "target", type=click.Choice(FORMATS), required=True, help="output format")
 @click.option("-o", "--output", "output_name", required=True, metavar="FILE", help="write here")
 def export_command(log: Path, target: str, output_name: str) -> None:

@@ -11,7 +11,7 @@ import click
 
 from behgraph import atomic
 from behgraph.authoring.formatter import FormatError, FormatterBug, format_text
-from behgraph.cli.common import EXIT_ERRORS, EXIT_OK, EXIT_USAGE, STDIN_NAME, read_stdin
+from behgraph.cli.common import EXIT_ERRORS, EXIT_OK, EXIT_USAGE, STDIN_NAME, GivenPath, read_stdin
 from behgraph.compiler.diagnostics import Diagnostic
 
 
@@ -37,7 +37,7 @@ Examples:
   beh fmt --diff graphs/lauron.beh
   beh fmt - < in.beh > out.beh          (stdin to stdout)""",
 )
-@click.argument("paths", nargs=-1, required=True, type=click.Path(path_type=Path))
+@click.argument("paths", nargs=-1, required=True, type=GivenPath(path_type=Path))
 @click.option(
     "--check", is_flag=True, help="Write nothing; list the files that would change; exit 1 if any."
 )

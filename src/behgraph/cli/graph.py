@@ -15,6 +15,7 @@ from behgraph.authoring.graphviz import GraphvizFailed, GraphvizMissing, render
 from behgraph.cli.common import (
     EXIT_ERRORS,
     EXIT_USAGE,
+    GivenPath,
     Integer,
     compile_or_exit,
     fail,
@@ -36,7 +37,7 @@ Examples:
   beh graph graphs/lauron.beh --replay results/walk/recording.arrows -o replay.html
   beh graph examples/hello.beh | dot -Tpng > hello.png""",
 )
-@click.argument("file", type=click.Path(dir_okay=False, allow_dash=True))
+@click.argument("file", type=GivenPath(dir_okay=False, allow_dash=True))
 @click.option(
     "-o",
     "--output",

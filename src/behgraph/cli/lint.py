@@ -11,6 +11,7 @@ from behgraph.cli.common import (
     EXIT_ERRORS,
     EXIT_OK,
     EXIT_USAGE,
+    GivenPath,
     compile_path,
     counts,
     expand_paths,
@@ -44,7 +45,7 @@ Examples:
   beh lint graphs/lauron.beh -D STRIDE=0.14 --rate 200
   beh lint - < draft.beh                (stdin, shown as <stdin>)""",
 )
-@click.argument("paths", nargs=-1, required=True, type=click.Path())
+@click.argument("paths", nargs=-1, required=True, type=GivenPath())
 @click.option("--strict", is_flag=True, help="Treat warnings as errors.")
 @text_or_json_option("fmt", help="`json`: a JSON list of diagnostics on stdout.")
 @click.option(

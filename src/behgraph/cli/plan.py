@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import click
 
-from behgraph.cli.common import compile_or_exit, file_access_options, override_options
+from behgraph.cli.common import GivenPath, compile_or_exit, file_access_options, override_options
 from behgraph.compiler import schedule as s
 from behgraph.compiler.file_access import FileAccess
 from behgraph.compiler.overrides import Overrides
@@ -56,7 +56,7 @@ Examples:
   beh plan examples/multirate.beh --rate 200
   beh plan - < draft.beh                (stdin, shown as <stdin>)""",
 )
-@click.argument("file", type=click.Path(dir_okay=False, allow_dash=True))
+@click.argument("file", type=GivenPath(dir_okay=False, allow_dash=True))
 @override_options
 @file_access_options
 def plan(file: str, overrides: Overrides, access: FileAccess) -> None:

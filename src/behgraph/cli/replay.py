@@ -13,7 +13,7 @@ from pathlib import Path
 
 import click
 
-from behgraph.cli.common import Number, message_of, override_options, text_or_json_option
+from behgraph.cli.common import GivenPath, Number, message_of, override_options, text_or_json_option
 from behgraph.compiler.errors import CompileError
 from behgraph.compiler.overrides import Overrides
 from behgraph.compiler.schedule import Schedule
@@ -41,8 +41,8 @@ Examples:
   beh replay results/walk/recording.arrows graphs/lauron.beh   # the graph as it is now
   beh replay --all --format json results/walk/recording.arrows graphs/lauron.beh""",
 )
-@click.argument("log", type=click.Path(path_type=Path))
-@click.argument("graph", type=click.Path(path_type=Path), required=False)
+@click.argument("log", type=GivenPath(path_type=Path))
+@click.argument("graph", type=GivenPath(path_type=Path), required=False)
 @click.option(
     "--all",
     "all_ports",

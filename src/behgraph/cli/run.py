@@ -13,6 +13,7 @@ import click
 from behgraph import atomic
 from behgraph.cli.common import (
     EXIT_USAGE,
+    GivenPath,
     Integer,
     Number,
     compile_or_exit,
@@ -204,7 +205,7 @@ def _compile_graph(graph: Path, overrides: Any, access: FileAccess) -> Any:
 
 
 @click.command(epilog=EXAMPLE)
-@click.argument("graph", type=click.Path(dir_okay=False, path_type=Path))
+@click.argument("graph", type=GivenPath(dir_okay=False, path_type=Path))
 @click.option(
     "--terrain",
     type=click.Choice(["flat", "rough", "ramp", "obstacle"]),

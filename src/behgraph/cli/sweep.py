@@ -14,6 +14,7 @@ import click
 from behgraph.cli.common import (
     EXIT_ERRORS,
     EXIT_USAGE,
+    GivenPath,
     Integer,
     Number,
     compile_or_exit,
@@ -44,7 +45,7 @@ TERRAINS = ("flat", "rough", "ramp", "obstacle")
 
 
 @click.command("sweep", epilog=EXAMPLE)
-@click.argument("graph", required=False, type=click.Path(dir_okay=False))
+@click.argument("graph", required=False, type=GivenPath(dir_okay=False))
 @click.option(
     "-D",
     "--define",

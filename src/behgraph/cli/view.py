@@ -11,7 +11,7 @@ from typing import TYPE_CHECKING
 
 import click
 
-from behgraph.cli.common import EXIT_USAGE, fail, output_file
+from behgraph.cli.common import EXIT_USAGE, GivenPath, fail, output_file
 from behgraph.runtime.recording import RECORDING_NAME
 
 if TYPE_CHECKING:
@@ -33,7 +33,7 @@ Examples:
   beh run graphs/lauron.beh --seconds 10 --record --out results/walk
   beh view results/walk/recording.arrows -o walk.rrd && rerun walk.rrd""",
 )
-@click.argument("log", type=click.Path(path_type=Path))
+@click.argument("log", type=GivenPath(path_type=Path))
 @click.option("-o", "--output", "output_name", required=True, metavar="FILE.rrd", help="write here")
 def view_command(log: Path, output_name: str) -> None:
     """Write LOG (a recording of `beh run --record`) as a Rerun recording (.rrd)."""
