@@ -130,3 +130,58 @@ def test_a_robot_directory_or_a_binary_sweep_file_is_a_usage_error(tmp_path: Pat
     binary.write_bytes(b"\x00\xff\xfe binary")
     code, output = sweep("--file", str(binary), "--out", str(out))
     assert code == 2 and "not UTF-8 text (byte 1)" in output and "codec" not in output, output
+
+
+@pytest.mark.parametrize(
+    ("line", "message"),
+    [
+        ('seeds = "3"', '`seeds` must be a whole number of seeds, e.g. seeds = 3; got "3"'),
+        ("seeds = 2.7", "`seeds` must be a whole number of seeds, e.g. seeds = 3; got 2.7"),
+        ("seeds = true", "`seeds` must be a whole number"),
+        (
+            'seconds = "x"',
+            '`seconds` must be a number of simulated seconds, e.g. seconds = 5; got "x"',
+        ),
+        ("seconds = [1]", "`seconds` must be a number"),
+        ('zip = "no"', '`zip` must be true or false; got "no"'),
+        ("terrain = []", "`terrain` must be a name or a list of names"),
+        ('graph = ["a.beh"]', "`graph` must be a path string"),
+        ("out = 5", "`out` must be a directory string"),
+    ],
+)
+def test_a_sweep_file_value_of_the_wrong_type_names_its_key(
+    line: str, message: str, tmp_path: Path
+) -> None:
+    """`seeds = "3"` and `seconds = "x"` were tracebacks; `seeds = 2.7` ran 2 seeds and
+    `zip = "no"` zipped."""
+    study = tmp_path / "study.toml"
+    study.write_text(f"{line}\n")
+    result = CliRunner().invoke(
+        main, ["sweep", GRAPH, "--file", str(study), "--out", str(tmp_path / "s")]
+    )
+    assert result.exit_code == 2, result.output
+    assert f"{study}: {message}" in result.output and "Traceback" not in result.output
+    assert not (tmp_path / "s" / "runs.csv").exists()
+
+
+@pytest.mark.parametrize(
+    ("args", "runs"),
+    [
+        (["--seeds", "100000000"], "100,000,000 runs"),
+        (
+            ["-D", "STRIDE=0.1:0.2:10000", "-D", "WAIT_THRESHOLD=0.001:0.01:10000"],
+            "100,000,000 runs",
+        ),
+    ],
+)
+def test_a_sweep_beyond_the_run_limit_is_refused_before_planning(
+    args: list[str], runs: str, tmp_path: Path
+) -> None:
+    """`--seeds 100000000` planned its runs for minutes before anything ran."""
+    code, output = sweep(*args, "--out", str(tmp_path / "s"))
+    assert code == 2 and runs in output and "at most 100,000 in one sweep" in output, output
+
+
+def test_an_address_without_the_ray_backend_is_a_usage_error(tmp_path: Path) -> None:
+    code, output = sweep("--address", "auto", "--seconds", "0.1", "--out", str(tmp_path / "s"))
+    assert code == 2 and "--address is a Ray cluster's address" in output, output

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import signal
 import sys
 import tomllib
@@ -93,6 +94,8 @@ def sweep_command(graph: str | None, sweep_file: str | None, **given: Any) -> No
         spec = _spec(str(graph), settings)
     except AxisError as error:
         fail(f"error: {error}", EXIT_USAGE)
+    if settings.get("address") is not None and settings.get("backend") != "ray":
+        fail("error: --address is a Ray cluster's address: give it with --backend ray", EXIT_USAGE)
     if settings.get("out_dir") is None:
         fail("error: --out DIR is required (where the table, report and runs go)", EXIT_USAGE)
     out_dir = Path(settings["out_dir"])
@@ -143,6 +146,7 @@ def _from_file(table: dict[str, Any], where: str) -> dict[str, Any]:
             raise AxisError(f"{where}: [{key}] must be a table of NAME = values")
         return tuple(f"{name}={_values_text(value)}" for name, value in section.items())
 
+    _check_types(table, where)
     settings: dict[str, Any] = {"defines": entries("define"), "sets": entries("set")}
     for key, name in (("terrain", "terrains"), ("robot", "robots")):
         if key in table:
@@ -155,6 +159,36 @@ def _from_file(table: dict[str, Any], where: str) -> dict[str, Any]:
     if "out" in table:
         settings["out_dir"] = str(table["out"])
     return settings
+
+
+def _check_types(table: dict[str, Any], where: str) -> None:
+    """Each key of the sweep file holds what its option takes (`seeds = "3"` was a traceback,
+    `seeds = 2.7` two seeds, `zip = "no"` a zip)."""
+    from behgraph.sweeps.axes import AxisError
+
+    def is_whole(value: Any) -> bool:
+        return isinstance(value, int) and not isinstance(value, bool)
+
+    def is_number(value: Any) -> bool:
+        return isinstance(value, (int, float)) and not isinstance(value, bool)
+
+    def is_names(value: Any) -> bool:
+        return isinstance(value, str) or (
+            isinstance(value, list) and bool(value) and all(isinstance(v, str) for v in value)
+        )
+
+    expected = {
+        "graph": (lambda v: isinstance(v, str), 'a path string, e.g. graph = "graphs/lauron.beh"'),
+        "out": (lambda v: isinstance(v, str), 'a directory string, e.g. out = "results/study"'),
+        "seeds": (is_whole, "a whole number of seeds, e.g. seeds = 3"),
+        "seconds": (is_number, "a number of simulated seconds, e.g. seconds = 5"),
+        "zip": (lambda v: isinstance(v, bool), "true or false"),
+        "terrain": (is_names, 'a name or a list of names, e.g. terrain = ["flat", "rough"]'),
+        "robot": (is_names, 'a file or a list of files, e.g. robot = ["robots/realistic.toml"]'),
+    }
+    for key, (fits, what) in expected.items():
+        if key in table and not fits(table[key]):
+            raise AxisError(f"{where}: `{key}` must be {what}; got {json.dumps(table[key])}")
 
 
 def _values_text(value: Any) -> str:

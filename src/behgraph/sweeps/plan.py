@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import dataclasses
 import itertools
+import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -25,6 +26,7 @@ from behgraph.runs.sugar import combined
 from behgraph.sweeps.axes import Axis, AxisError
 
 SEED = "seed"
+MAX_RUNS = 100_000  # a sweep larger than this is a typo (`--seeds 100000000` planned forever)
 
 
 @dataclass(frozen=True)
@@ -49,6 +51,18 @@ class SweepSpec:
             if len(set(lengths.values())) > 1:
                 shown = ", ".join(f"{name} ({n})" for name, n in lengths.items())
                 raise AxisError(f"--zip needs axes of one length; got {shown}")
+        if self.runs > MAX_RUNS:
+            raise AxisError(
+                f"{self.runs:,} runs ({self.seeds:,} seed(s) x {self.runs // self.seeds:,} "
+                f"setting(s)): at most {MAX_RUNS:,} in one sweep; split it, or use fewer seeds"
+            )
+
+    @property
+    def runs(self) -> int:
+        """How many runs the sweep makes (its settings times its seeds)."""
+        lengths = [len(axis.values) for axis in self.axes]
+        settings = max(lengths, default=1) if self.zip else math.prod(lengths)
+        return settings * self.seeds
 
     @property
     def columns(self) -> tuple[str, ...]:
