@@ -237,3 +237,33 @@ def test_a_misplaced_brace_does_not_cascade_through_the_body() -> None:
 def test_e001_lists_what_the_parser_state_expects(text: str, col: int, label: str) -> None:
     _, problems = parse_text(text, "t.beh")
     assert [(p.code, p.span.col, p.label) for p in problems if p.span] == [("E001", col, label)]
+
+
+@pytest.mark.parametrize(
+    ("source", "col", "shown"),
+    [
+        ('const A = "a\\u0041";\n', 13, "\\u"),
+        ('import "a\\q.beh";\n', 10, "\\q"),
+        ('const A = "ok \\" \\\\ \\n \\t and \\x";\r\n', 31, "\\x"),
+    ],
+)
+def test_an_unknown_escape_in_a_string_is_e002_at_the_backslash(
+    source: str, col: int, shown: str
+) -> None:
+    """`"a\\u0041"` was read as `au0041`: the backslash of an escape the language does not
+    know was dropped without a word."""
+    from behgraph.compiler.pipeline import compile_text
+
+    (diag,) = [d for d in compile_text(source, "esc.beh").diagnostics if d.code == "E002"]
+    assert diag.message == f"unknown escape `{shown}` in a string"
+    assert (diag.span.line, diag.span.col, diag.span.end_col) == (1, col, col + 2)
+    assert "`\\n` and `\\t`" in (diag.hint or "")
+
+
+def test_the_four_escapes_are_read_and_a_backslash_ending_the_line_is_unterminated() -> None:
+    from behgraph.compiler.pipeline import compile_text
+
+    module = parse('const A = "q\\" b\\\\ n\\n t\\t";\n')
+    assert module.consts[0].value.value == 'q" b\\ n\n t\t'  # type: ignore[union-attr]
+    (diag,) = compile_text('const A = "abc\\\n', "esc.beh").diagnostics
+    assert diag.code == "E002" and diag.message == "unterminated string"

@@ -889,6 +889,16 @@ def _bad_character(text: str, pos: int, path: str, line: int, col: int) -> Diagn
             label="opened here",
             hint="close it with `*/`",
         )
+    escape = _bad_escape(text, pos) if rest.startswith('"') else None
+    if escape is not None:
+        at = col + escape - pos  # the escape is on the quote's line
+        return error(
+            "E002",
+            f"unknown escape `{_shorten(text[escape : escape + 2])}` in a string",
+            Span(file=path, line=line, col=at, end_line=line, end_col=at + 2),
+            label="not an escape",
+            hint='a string knows `\\"`, `\\\\`, `\\n` and `\\t`; write `\\\\` for a backslash',
+        )
     if rest.startswith('"'):
         return error(
             "E002",
@@ -906,6 +916,22 @@ def _bad_character(text: str, pos: int, path: str, line: int, col: int) -> Diagn
         label="not part of the language",
         hint=_character_hint(char, text[max(0, pos - 40) : pos]),
     )
+
+
+def _bad_escape(text: str, quote: int) -> int | None:
+    """Where the string opened at `quote` has its first backslash escape the language does not
+    know, on the quote's line; None if it has none (it is unterminated)."""
+    pos = quote + 1
+    while pos < len(text) and text[pos] not in '"\n\r':
+        if text[pos] == "\\":
+            after = text[pos + 1 : pos + 2]
+            if after in ("", "\n", "\r"):  # a backslash ending the line: unterminated
+                return None
+            if after not in ('"', "\\", "n", "t"):
+                return pos
+            pos += 1
+        pos += 1
+    return None
 
 
 _POSITIVE_AFTER = {
