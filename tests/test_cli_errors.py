@@ -218,3 +218,14 @@ def test_an_empty_path_is_a_usage_error_not_the_current_directory(
 def test_an_empty_output_name_is_refused_as_empty(verb: str) -> None:
     code, _, err = beh(verb, HELLO, "-o", "")
     assert code == 2 and "-o '': an empty path names no file" in err and "directory" not in err
+
+
+def test_a_missing_import_of_stdin_says_imports_are_from_the_current_directory(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """`beh lint - < graphs/lauron.beh` outside graphs/ said "an import is relative to the
+    file that contains it", and standard input is no file."""
+    monkeypatch.chdir(tmp_path)
+    code, _, err = beh("lint", "-", stdin='import "plant.beh";\n')
+    assert code == 1 and "no such file `plant.beh`" in err
+    assert f"`<stdin>` imports relative to the current directory (`{tmp_path}`)" in err

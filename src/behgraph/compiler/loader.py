@@ -74,7 +74,7 @@ def _unreadable(path: str, exc: OSError, span: Span | None) -> Diagnostic:
             f"no such file `{path}`",
             where,
             label="imported here",
-            hint="an import is relative to the file that contains it",
+            hint=_import_hint(span.file),
         )
     if isinstance(exc, IsADirectoryError):
         return error("E108", f"`{path}` is a directory, not a .beh file", where)
@@ -269,17 +269,26 @@ def _refused_hint(exc: Refused) -> str:
     )
 
 
+def _import_hint(importer: str) -> str:
+    if importer.startswith("<"):  # `<stdin>`: no file to be relative to
+        return f"`{importer}` imports relative to the current directory (`{_cwd()}`)"
+    return "an import is relative to the file that contains it"
+
+
+def _cwd() -> str:
+    try:
+        return os.getcwd()
+    except OSError:
+        return "?"
+
+
 def _missing_file_hint(path: str) -> str:
     folder = os.path.dirname(path) or "."
     if not os.path.isdir(folder):
         return f"the folder `{folder}` does not exist either; check the path"
     if os.path.isabs(path):
         return "check the file name"
-    try:
-        cwd = os.getcwd()
-    except OSError:
-        cwd = "?"
-    return f"check the path: it is relative to the current directory (`{cwd}`)"
+    return f"check the path: it is relative to the current directory (`{_cwd()}`)"
 
 
 def _real(path: str) -> str:
