@@ -602,3 +602,18 @@ def test_the_numerical_leg_has_the_batched_kinematics_too(tmp_path: Path) -> Non
     origins, axes = kin.joint_frames(2, q[0, 2])
     assert np.array(origins) == pytest.approx(kin.joint_axes(2, q[0, 2])[0])
     assert np.array(axes) == pytest.approx(kin.joint_axes(2, q[0, 2])[1])
+
+
+def test_export_urdf_answers_help_instead_of_writing_a_file_named_help(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """`python -m behgraph.robot.export_urdf --help` wrote the URDF to a file named `--help`."""
+    from behgraph.robot.export_urdf import main as export_main
+
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(SystemExit) as done:
+        export_main(["--help"])
+    assert done.value.code == 0 and "usage:" in capsys.readouterr().out
+    assert list(tmp_path.iterdir()) == []
+    assert export_main([str(tmp_path / "out.urdf")]) == 0
+    assert (tmp_path / "out.urdf").read_text().startswith("<?xml")

@@ -15,6 +15,7 @@ tests/test_robot_description.py regenerates the shipped file and compares the by
 
 from __future__ import annotations
 
+import argparse
 import math
 import sys
 from pathlib import Path
@@ -188,8 +189,13 @@ def _leg(config: RobotConfig, index: int) -> list[str]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    args = sys.argv[1:] if argv is None else argv
-    output = Path(args[0]) if args else DEFAULT_OUTPUT
+    parser = argparse.ArgumentParser(
+        prog="python -m behgraph.robot.export_urdf",
+        description="Write the built-in LAURON as a URDF file.",
+    )  # `--help` was taken for the output file's name
+    parser.add_argument("output", nargs="?", type=Path, default=DEFAULT_OUTPUT,
+                        help=f"the file to write (default: {DEFAULT_OUTPUT})")  # fmt: skip
+    output: Path = parser.parse_args(sys.argv[1:] if argv is None else argv).output
     output.parent.mkdir(parents=True, exist_ok=True)
     output.write_text(lauron_urdf(RobotConfig()), encoding="utf-8")
     print(f"wrote {output}")
