@@ -368,6 +368,12 @@ def _massless_leaf(text: str) -> str:
     ("text", "message"),
     [
         (
+            # a URDF written in millimetres: LAURON would be 100 m wide and run as that
+            radial_urdf().replace('<origin xyz="0.05 0 0"', '<origin xyz="50 0 0"', 1),
+            "<origin> xyz='50 0 0': more than 10 m from its parent; URDF lengths are metres "
+            "(is the file in millimetres?)",
+        ),
+        (
             radial_urdf().replace('<mass value="0.05"/>', '<mass value="-0.05"/>', 1),
             "robot.urdf:3: link 'leg0_link0': <mass> value='-0.05': a mass is not negative",
         ),

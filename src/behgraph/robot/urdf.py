@@ -27,6 +27,7 @@ FloatArray = NDArray[np.float64]
 
 MOVABLE = ("revolute", "continuous", "prismatic", "floating", "planar")
 JOINT_TYPES = (*MOVABLE, "fixed")
+MAX_OFFSET_M = 10.0  # m: no part of a walking robot sits further from its parent (in mm: yes)
 
 
 class UrdfError(ValueError):
@@ -258,6 +259,12 @@ class _Reader:
         if element is None:
             return np.eye(4)
         xyz = self.numbers(element, "xyz", 3, "0 0 0")
+        if max(abs(v) for v in xyz) > MAX_OFFSET_M:
+            raise UrdfError(
+                f"{self.where(element)}: <origin> xyz={element.get('xyz')!r}: more than "
+                f"{MAX_OFFSET_M:g} m from its parent; URDF lengths are metres (is the file in "
+                "millimetres?)"
+            )
         rpy = self.numbers(element, "rpy", 3, "0 0 0")
         return transform(xyz, rpy)
 
