@@ -217,3 +217,26 @@ def test_cli_rejects_an_unknown_suffix_and_level(tmp_path: Path) -> None:
     assert result.exit_code == 2 and ".svg" in result.stderr  # usage errors exit 2
     result = _graph("tests/golden/groups.beh", "--level", "nowhere")
     assert result.exit_code == 2 and "plant, low, high" in result.stderr
+
+
+def test_a_string_parameter_cannot_end_or_swallow_the_pages_data_block(tmp_path: Path) -> None:
+    """Only `</` was escaped: a string `<!--<script>` in a parameter put the HTML tokenizer in
+    its "double escaped" state, so the data block's own `</script>` no longer closed it and
+    the rest of the page was swallowed."""
+    source = (ROOT / "examples" / "hello.beh").read_text(encoding="utf-8")
+    note = "<!--<script></script><b>"
+    source = source.replace(
+        '    param value: float[3] (rad);',
+        f'    param value: float[3] (rad);\n    param note: string = "{note}";',
+        1,
+    ).replace('import "../graphs/plant.beh"', 'import "plant.beh"')
+    shutil.copy(ROOT / "graphs" / "plant.beh", tmp_path / "plant.beh")
+    graph = tmp_path / "note.beh"
+    graph.write_text(source, encoding="utf-8")
+    result = compile_file(str(graph))
+    assert result.ok and result.schedule is not None, result.diagnostics
+    page = to_html(build_drawing(result.schedule))
+    block = re.search(r'id="behgraph-data">(.*?)</script>', page, re.S)[1]  # type: ignore[index]
+    assert "<" not in block
+    hold = next(n for n in json.loads(block)["nodes"].values() if n["label"] == "stand")
+    assert hold["params"]["note"] == json.dumps(note, ensure_ascii=False)

@@ -84,7 +84,7 @@ def to_html(
         .replace("@CSS@", page.joinpath("graph_page.css").read_text(encoding="utf-8"))
         .replace("@JS@", page.joinpath("graph_page.js").read_text(encoding="utf-8"))
         .replace("@SVG@", to_svg(drawing))
-        .replace("@DATA@", text.replace("</", "<\\/"))
+        .replace("@DATA@", text.replace("<", "\\u003c"))  # no `</script>`, no `<!--<script>`
     )
 
 
