@@ -11,6 +11,7 @@ import re
 import shlex
 from glob import glob
 from pathlib import Path
+from shutil import which
 
 import pytest
 from click.testing import CliRunner
@@ -45,6 +46,8 @@ def _examples(verb: str) -> list[list[str]]:
 def test_each_help_example_of_a_compiling_verb_runs_as_written(
     command: list[str], tmp_path: Path
 ) -> None:
+    if command[0] == "graph" and command[-1].endswith((".svg", ".png")) and not which("dot"):
+        pytest.skip("SVG and PNG need Graphviz's dot, as the help says")
     for shipped in ("graphs", "examples", "robots"):
         (tmp_path / shipped).symlink_to(REPO / shipped)
     if command[:2] == ["fmt", "graphs"]:  # rewrites in place: say --check instead
