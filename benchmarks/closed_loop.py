@@ -7,9 +7,11 @@
 Side by side (`--baseline REV`): the tree at git revision REV (or a directory holding `src/`)
 and this tree are timed alternately, one uninstrumented run per subprocess (each with its own
 `src` on PYTHONPATH and its own graphs), in the same invocation. The report gives, for the
-wall-clock and the CPU-time real-time factor, both medians, their ratio and the median of the
-paired ratios (a loaded machine slows both trees alike; CPU time is the steadier of the two),
-and the machine's load average before and after.
+wall-clock and the CPU-time real-time factor, both medians, each tree's best run, the ratio
+of the medians and the median of the paired ratios (a loaded machine slows both trees alike;
+CPU time is the steadier of the two), and the machine's load average before and after. Other
+tenants of a shared host slow a run without showing in the load average (runs of one tree
+have spread 7-12x within a minute): use several runs, and read the paired ratio first.
 
 Timing: the real-time factor of the whole closed loop (compile excluded) and the share of wall
 time spent in physics (plant.advance), sensors (plant.sense), writing commands (plant.control),
@@ -178,6 +180,9 @@ def _compare(by_tree: dict[str, list[dict[str, float]]], key: str) -> dict[str, 
     pairs = [c / b for b, c in zip(values["baseline"], values["current"], strict=True)]
     return {
         "median": {name: round(m, 2) for name, m in medians.items()},
+        # the run least slowed by other jobs on the machine (the same code cannot run faster
+        # than its fastest run): on a shared machine, the steadier of the absolute figures
+        "best": {name: round(max(v), 2) for name, v in values.items()},
         "speed_up_of_medians": round(medians["current"] / medians["baseline"], 3),
         "speed_up_median_of_pairs": round(statistics.median(pairs), 3),
         "runs": {name: [round(x, 2) for x in v] for name, v in values.items()},
