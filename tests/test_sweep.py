@@ -185,3 +185,23 @@ def test_a_sweep_beyond_the_run_limit_is_refused_before_planning(
 def test_an_address_without_the_ray_backend_is_a_usage_error(tmp_path: Path) -> None:
     code, output = sweep("--address", "auto", "--seconds", "0.1", "--out", str(tmp_path / "s"))
     assert code == 2 and "--address is a Ray cluster's address" in output, output
+
+
+def test_an_empty_terrain_or_robot_list_and_zero_seconds_are_refused_not_defaulted(
+    tmp_path: Path,
+) -> None:
+    """`--terrain ''` ran flat, `--robot ''` the default robot, `--seconds 0` five seconds and
+    `seeds = 0` in a sweep file one seed: a value given is the value meant, so each is an error
+    naming its option."""
+    out = str(tmp_path / "s")
+    code, output = sweep("--terrain", "", "--out", out)
+    assert code == 2 and "--terrain" in output
+    code, output = sweep("--robot", "", "--out", out)
+    assert code == 2 and "--robot" in output
+    code, output = sweep("--seconds", "0", "--out", out)
+    assert code == 2 and "--seconds 0" in output
+    study = tmp_path / "study.toml"
+    study.write_text("seeds = 0\n")
+    code, output = sweep("--file", str(study), "--out", out)
+    assert code == 2 and "seeds = 0" in output
+    assert not (tmp_path / "s").exists()

@@ -207,24 +207,29 @@ def _spec(graph: str, settings: dict[str, Any]) -> Any:
 
     axes = [Axis.parse("define", text) for text in settings.get("defines", ())]
     axes += [Axis.parse("set", text) for text in settings.get("sets", ())]
-    if settings.get("terrains"):
+    # a value given is the value meant: '' is no terrain, 0 no seconds (not the defaults)
+    if settings.get("terrains") is not None:
         terrain = Axis.of_list("terrain", "terrain", settings["terrains"])
         bad = [t for t in terrain.values if t not in TERRAINS]
         if bad:
             raise AxisError(f"--terrain {bad[0]!r}: not a terrain; choose {', '.join(TERRAINS)}")
         axes.append(terrain)
-    if settings.get("robots"):
+    if settings.get("robots") is not None:
         robot = Axis.of_list("robot", "robot", settings["robots"])
         for path in robot.values:
             _check_robot(str(path))
         axes.append(robot)
-    seconds = float(settings.get("seconds") or 5.0)
+    seeds = 1 if settings.get("seeds") is None else int(settings["seeds"])
+    if seeds < 1:
+        raise AxisError(f"seeds = {seeds}: at least 1 seed")
+    given_seconds = settings.get("seconds")
+    seconds = 5.0 if given_seconds is None else float(given_seconds)
     if not 0 < seconds <= MAX_SECONDS:
         raise AxisError(f"--seconds {seconds:g}: must be > 0 and at most {MAX_SECONDS:g}")
     return SweepSpec(
         graph=graph,
         axes=tuple(axes),
-        seeds=int(settings.get("seeds") or 1),
+        seeds=seeds,
         seconds=seconds,
         zip=bool(settings.get("zipped")),
     )
