@@ -152,3 +152,14 @@ def test_a_buffer_named_by_a_uri_that_is_no_file_is_answered_under_that_uri() ->
     assert published[0]["diagnostics"][0]["range"]["start"]["line"] == 1
     assert "GAIN" in _answer(sent, 1)["result"]["contents"]["value"]
     assert _answer(sent, 2)["result"] == {"isIncomplete": False, "items": []}
+
+
+def test_an_answered_malformed_request_shows_no_error_pop_up(tmp_path: Path) -> None:
+    """The InvalidParams answer is the client's error: pygls also sent a window/showMessage
+    "Error in server", which an editor shows as a pop-up for a request it already has an
+    answer to."""
+    uri = (tmp_path / "a.beh").as_uri()
+    sent, _ = _exchange([_open(uri), _hover(1, uri, "line 1")])
+    assert _answer(sent, 1)["error"]["code"] == -32602
+    pop_ups = [m for m in sent if m.get("method") == "window/showMessage"]
+    assert pop_ups == []

@@ -1,7 +1,8 @@
 """The JSON-RPC protocol as the server speaks it to a client that sends malformed messages: a
 request whose params do not fit its method is answered with InvalidParams (-32602) naming the
-field, not only logged (pygls logged it and left the client waiting for an answer), and a change
-to a document that was never opened is ignored with a warning (pygls raised a KeyError)."""
+field (pygls only logged it and left the client waiting), with no "Error in server" pop-up
+beside that answer, and a change to a document that was never opened is ignored with a warning
+(pygls raised a KeyError)."""
 
 from __future__ import annotations
 
@@ -18,6 +19,11 @@ from pygls.protocol import LanguageServerProtocol, lsp_method
 logger = logging.getLogger("pygls.beh")
 
 
+class AnsweredInvalidParams(JsonRpcInvalidParams):
+    """InvalidParams already sent to the client as the request's answer: raised on so that pygls
+    drops the message, and not reported again (no "Error in server" pop-up)."""
+
+
 class BehProtocol(LanguageServerProtocol):
     def structure_message(self, data: dict[str, Any]) -> Any:
         try:
@@ -28,7 +34,7 @@ class BehProtocol(LanguageServerProtocol):
                 # pygls's MsgId has no None, though JSON-RPC answers an unreadable id with null
                 msg_id = cast("int | str", _request_id(data))
                 self._send_response(msg_id, error=answer.to_response_error())
-                raise answer from error.__cause__
+                raise AnsweredInvalidParams(answer.message) from error.__cause__
             raise
 
     @lsp_method(types.TEXT_DOCUMENT_DID_CHANGE)
@@ -61,4 +67,4 @@ def _invalid_params(error: JsonRpcException) -> JsonRpcException:
     return JsonRpcInvalidParams(f"Invalid Params: {fields}")
 
 
-__all__ = ["BehProtocol"]
+__all__ = ["AnsweredInvalidParams", "BehProtocol"]

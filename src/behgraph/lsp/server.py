@@ -10,6 +10,7 @@ import logging
 import os
 import sys
 from collections.abc import Iterable
+from typing import TYPE_CHECKING
 
 from lsprotocol import types
 from pygls.exceptions import JsonRpcInvalidRequest
@@ -37,8 +38,11 @@ from behgraph.lsp.positions import (
     start_of,
     uri_path,
 )
-from behgraph.lsp.protocol import BehProtocol
+from behgraph.lsp.protocol import AnsweredInvalidParams, BehProtocol
 from behgraph.lsp.quickfix import quick_fixes
+
+if TYPE_CHECKING:
+    from pygls.server import ServerErrors
 
 GLOBAL_KINDS = frozenset({"type", "group", "const", "port", "param", "export"})
 DEBOUNCE_S = 0.015  # a burst of keystrokes is checked once, after its last edit
@@ -51,6 +55,11 @@ class BehServer(LanguageServer):
         self.impl_names = names or frozenset()
         self.files = OpenFiles(names)
         self.pending: dict[str, asyncio.TimerHandle] = {}
+
+    def report_server_error(self, error: Exception, source: ServerErrors) -> None:
+        if isinstance(error, AnsweredInvalidParams):
+            return  # the request's own answer carries the error
+        super().report_server_error(error, source)
 
     # ---- checking ---------------------------------------------------------------------------
     def check_now(self, path: str) -> None:
