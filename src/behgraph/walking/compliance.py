@@ -28,8 +28,6 @@ import numpy as np
 from behgraph.runtime.behaviour import Behaviour, declare_ports
 from behgraph.walking import phases
 
-_STEPPING = (phases.LIFT, phases.TRANSFER)  # the phases in which the step behaviour moves a foot
-
 
 class GroundContact(Behaviour):
     """Without a walk level (no `phase`) every leg is supporting.
@@ -66,7 +64,7 @@ class GroundContact(Behaviour):
         phase = (
             phases.SUPPORT if phase_port is None or phase_port.value is None else phase_port.value
         )
-        if phase in _STEPPING:
+        if phase in phases.STEPPING:
             self._reset()
             self.after_step = True
             return
@@ -140,7 +138,7 @@ class StepHigher(Behaviour):
 
     def control(self) -> None:
         target, phase = self.i.step_target.value, self.i.phase.value
-        if target is None or phase not in _STEPPING:
+        if target is None or phase not in phases.STEPPING:
             self.extra, self.raising, self.conflict = 0.0, False, False
             self.lift_xy = None
             return

@@ -6,3 +6,4 @@ TRANSFER = 2  # moving horizontally to its AEP (the step behaviour commands it)
 DESCEND = 3  # lowering until it touches the ground (ground contact commands it)
 
 NAMES = ("support", "lift", "transfer", "descend")
+STEPPING = (LIFT, TRANSFER)  # the phases in which the step behaviour commands the foot

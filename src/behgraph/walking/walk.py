@@ -36,7 +36,6 @@ from behgraph.walking.robot_model import gait_scale, kinematics
 NOT_FREE = -1.0
 SEARCH_STEP_M = 1e-4  # a supporting foot's command going down by less than this is not searching
 NO_SUPPORT = -1.0  # the support polygon's margin when fewer than three feet support (m)
-STEPPING = (phases.LIFT, phases.TRANSFER)  # the phases in which the step commands the foot
 
 
 def may_lift(
@@ -168,7 +167,7 @@ class Step(Behaviour):
         self.ticks_in_phase += 1
         phase = self.phase
         self._follow_the_ground_search(command)
-        if phase in STEPPING and self._support_failing():
+        if phase in phases.STEPPING and self._support_failing():
             self._enter(phases.DESCEND)  # put the foot down where it is
         elif phase == phases.SUPPORT:
             self._support(command, aep)
@@ -181,7 +180,7 @@ class Step(Behaviour):
         phase = self.phase
         self.o.phase.value = phase
         step_ended = phase == phases.DESCEND and self.ticks_in_phase == 0
-        if phase in STEPPING or step_ended:  # the cycle a step ends commands its final point
+        if phase in phases.STEPPING or step_ended:  # the cycle a step ends commands its final point
             self.o.target.value = self.point.copy()
 
     def _follow_the_ground_search(self, command: np.ndarray) -> None:
