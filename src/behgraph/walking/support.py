@@ -114,9 +114,6 @@ def lift_margins(
         lifted = {leg}
         if candidates:  # most cycles have none
             lifted.update(k for k in candidates if k != leg and before(k, leg))
-        if len(ordered) - len(lifted) < 3:  # (lifted are supporting legs) no polygon left
-            margins.append(NO_SUPPORT)
-            continue
         margins.append(_sorted_polygon_margin([feet[k] for k in ordered if k not in lifted]))
     return margins
 
