@@ -29,7 +29,7 @@ from behgraph.robot.description import RobotDescription, describe_config
 from behgraph.robot.kinematics import HexapodKinematics
 from behgraph.sim.actuators import ServoBank
 from behgraph.sim.culling import CULL_MIN_BOXES, GroundCulling, TerrainBoxes, update_every
-from behgraph.sim.model import HexapodModel, build_model
+from behgraph.sim.model import FREE_DOFS, HexapodModel, build_model
 from behgraph.sim.sensors import SensorReadings, SensorSuite, roll_pitch
 from behgraph.sim.terrain import FlatTerrain, GroundGeometry, Terrain, build_ground
 from behgraph.sim.time_step import PHYSICS_TIME_STEP
@@ -41,7 +41,7 @@ DETECTORS = {
     "bullet": dart.simulation.CollisionDetectorType.BULLET,
 }
 DROP_HEIGHT = 0.001  # m, gap between the lowest foot and the ground at placement
-FREE_DOFS = 6  # the trunk's free joint: rotation vector, then translation x, y, z
+# the trunk's free joint's FREE_DOFS positions: rotation vector, then translation x, y, z
 FREE_Z_DOF = 5  # its translation z
 
 
